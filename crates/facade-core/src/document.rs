@@ -1,0 +1,411 @@
+//! The facade document: photo, scale, shape tree, groups, materials, light, camera and render
+//! settings. All edits go through methods that either succeed completely or leave the document
+//! exactly as it was.
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{EditError, EditResult, finite, in_range};
+use crate::{
+    DirectionalLight, GroupId, Material, OrbitCamera, Rect, RenderSettings, ShapeId, ShapeTree,
+};
+
+/// The file format version this build writes. Files with a larger version are refused.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// The source photo of a document.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhotoRef {
+    /// Path of the photo relative to the document's folder (or absolute).
+    pub path: PathBuf,
+    /// Width of the photo in pixels, > 0.
+    pub width_px: u32,
+    /// Height of the photo in pixels, > 0.
+    pub height_px: u32,
+    /// `sha256:` followed by the hex digest of the photo file's bytes; a mismatch means the photo
+    /// changed since the document was made.
+    pub content_hash: String,
+}
+
+/// A set of shapes edited together: splitting one member splits all at the same relative
+/// positions, and attribute edits apply to all.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Group {
+    pub id: GroupId,
+    pub name: String,
+    /// Members in the order they were added; distinct, none an ancestor of another.
+    pub members: Vec<ShapeId>,
+}
+
+/// A facade document.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Facade {
+    pub(crate) format_version: u32,
+    pub(crate) photo: PhotoRef,
+    /// Metres per photo pixel, > 0 (default 0.01: a 1000 px wide photo is a 10 m facade).
+    pub(crate) metres_per_px: f64,
+    /// Smallest width or height a shape may have, in pixels, > 0 (default 2).
+    pub(crate) min_shape_px: f64,
+    pub(crate) tree: ShapeTree,
+    pub(crate) groups: Vec<Group>,
+    pub(crate) materials: Vec<Material>,
+    pub(crate) light: DirectionalLight,
+    pub(crate) camera: OrbitCamera,
+    #[serde(default)]
+    pub(crate) render: RenderSettings,
+    /// The next id to hand out for shapes, groups and materials; larger than every id in use.
+    pub(crate) next_id: u64,
+}
+
+impl Facade {
+    /// Default scale: 1 cm per pixel.
+    pub const DEFAULT_METRES_PER_PX: f64 = 0.01;
+    /// Default minimum shape size in pixels.
+    pub const DEFAULT_MIN_SHAPE_PX: f64 = 2.0;
+
+    /// A new document over `photo` with a single leaf covering the whole photo, default materials,
+    /// a light and a camera framing the facade.
+    pub fn new(photo: PhotoRef, metres_per_px: f64) -> EditResult<Self> {
+        in_range("metres per pixel", metres_per_px, 1e-9, 1e6)?;
+        if photo.width_px == 0 || photo.height_px == 0 {
+            return Err(EditError::OutOfRange {
+                what: "photo size in pixels",
+                value: photo.width_px.min(photo.height_px) as f64,
+                min: 1.0,
+                max: u32::MAX as f64,
+            });
+        }
+        let rect = Rect::new(0.0, 0.0, photo.width_px as f64, photo.height_px as f64);
+        let materials = Material::defaults();
+        let next_id = 2; // materials m0, m1; the root takes the next one.
+        let root = ShapeId(next_id);
+        let mut doc = Self {
+            format_version: FORMAT_VERSION,
+            photo,
+            metres_per_px,
+            min_shape_px: Self::DEFAULT_MIN_SHAPE_PX,
+            tree: ShapeTree::new(root, rect),
+            groups: Vec::new(),
+            materials,
+            light: DirectionalLight::default(),
+            camera: OrbitCamera::default(),
+            render: RenderSettings::default(),
+            next_id: next_id + 1,
+        };
+        doc.frame_defaults();
+        Ok(doc)
+    }
+
+    /// Places the camera target at the facade centre and the light relative to it.
+    fn frame_defaults(&mut self) {
+        let (w, h) = self.size_m();
+        let centre = glam::DVec3::new(w / 2.0, h / 2.0, 0.0);
+        let span = w.max(h);
+        self.camera.target_m = centre;
+        self.camera.distance_m = (span * 1.6).max(1e-3);
+        self.light.look_at_m = centre;
+        self.light.position_m = centre + glam::DVec3::new(-0.4, 0.8, 1.0) * span;
+    }
+
+    pub fn format_version(&self) -> u32 {
+        self.format_version
+    }
+    pub fn photo(&self) -> &PhotoRef {
+        &self.photo
+    }
+    pub fn metres_per_px(&self) -> f64 {
+        self.metres_per_px
+    }
+    pub fn min_shape_px(&self) -> f64 {
+        self.min_shape_px
+    }
+    pub fn tree(&self) -> &ShapeTree {
+        &self.tree
+    }
+    pub fn groups(&self) -> &[Group] {
+        &self.groups
+    }
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+    pub fn material(&self, id: crate::MaterialId) -> Option<&Material> {
+        self.materials.iter().find(|m| m.id == id)
+    }
+    pub fn light(&self) -> &DirectionalLight {
+        &self.light
+    }
+    pub fn camera(&self) -> &OrbitCamera {
+        &self.camera
+    }
+    pub fn render_settings(&self) -> &RenderSettings {
+        &self.render
+    }
+
+    /// Facade width and height in metres.
+    pub fn size_m(&self) -> (f64, f64) {
+        let s = self.metres_per_px;
+        (self.photo.width_px as f64 * s, self.photo.height_px as f64 * s)
+    }
+
+    /// The group `shape` belongs to, if any.
+    pub fn group_of(&self, shape: ShapeId) -> Option<&Group> {
+        self.groups.iter().find(|g| g.members.contains(&shape))
+    }
+
+    pub fn group(&self, id: GroupId) -> Option<&Group> {
+        self.groups.iter().find(|g| g.id == id)
+    }
+
+    /// Runs `f` on a copy and keeps the copy only if `f` succeeds and the result is valid.
+    fn transact<T>(&mut self, f: impl FnOnce(&mut Self) -> EditResult<T>) -> EditResult<T> {
+        let mut copy = self.clone();
+        let out = f(&mut copy)?;
+        debug_assert!(crate::validate::check(&copy).is_ok(), "edit broke an invariant");
+        *self = copy;
+        Ok(out)
+    }
+
+    pub(crate) fn alloc_id(&mut self) -> u64 {
+        let id = self.next_id;
+        self.next_id += 1;
+        id
+    }
+
+    /// The shapes an edit of `shape` applies to: the members of its group, or `shape` alone.
+    fn sync_targets(&self, shape: ShapeId) -> Vec<ShapeId> {
+        self.group_of(shape).map_or_else(|| vec![shape], |g| g.members.clone())
+    }
+
+    /// Splits leaf `shape` along `axis` at absolute positions (photo pixels). If the shape is in a
+    /// group, every member is split at the same relative positions and the i-th children of all
+    /// members form a new group. Returns the new children of `shape`.
+    pub fn split(&mut self, shape: ShapeId, axis: crate::Axis, positions: &[f64]) -> EditResult<Vec<ShapeId>> {
+        self.transact(|doc| {
+            let (start, size) = {
+                let s = doc.tree.shape(shape)?;
+                (s.rect.range(axis).0, s.rect.size(axis))
+            };
+            let fractions: Vec<f64> = positions.iter().map(|p| (p - start) / size).collect();
+            let group = doc.group_of(shape).cloned();
+            let members = group.as_ref().map_or_else(|| vec![shape], |g| g.members.clone());
+            let min = doc.min_shape_px;
+            let mut per_member = Vec::with_capacity(members.len());
+            for &m in &members {
+                let ps: Vec<f64> = if m == shape {
+                    positions.to_vec()
+                } else {
+                    let r = doc.tree.shape(m)?.rect;
+                    let (s0, sz) = (r.range(axis).0, r.size(axis));
+                    fractions.iter().map(|f| s0 + f * sz).collect()
+                };
+                if m != shape && !doc.tree.shape(m)?.is_leaf() {
+                    let group = group.as_ref().map_or(GroupId(0), |g| g.id);
+                    return Err(EditError::GroupMismatch { group, shape, member: m, why: "it is already split" });
+                }
+                let mut next = doc.next_id;
+                let children = doc.tree.split(m, axis, &ps, min, &mut next)?;
+                doc.next_id = next;
+                per_member.push(children);
+            }
+            if let Some(g) = group {
+                for i in 0..per_member[0].len() {
+                    let id = GroupId(doc.alloc_id());
+                    let members = per_member.iter().map(|c| c[i]).collect();
+                    doc.groups.push(Group { id, name: format!("{}/{}", g.name, i + 1), members });
+                }
+            }
+            let own = members.iter().position(|m| *m == shape).expect("shape is a member");
+            Ok(per_member.swap_remove(own))
+        })
+    }
+
+    /// Splits leaf `shape` at relative positions in `0..1` along `axis`.
+    pub fn split_relative(&mut self, shape: ShapeId, axis: crate::Axis, fractions: &[f64]) -> EditResult<Vec<ShapeId>> {
+        let r = self.tree.shape(shape)?.rect;
+        let (s0, sz) = (r.range(axis).0, r.size(axis));
+        for &f in fractions {
+            in_range("relative split position", f, 0.0, 1.0)?;
+        }
+        let positions: Vec<f64> = fractions.iter().map(|f| s0 + f * sz).collect();
+        self.split(shape, axis, &positions)
+    }
+
+    /// Moves split line `line` of `shape` to the absolute `position`. Group members with the same
+    /// structure (same axis and number of children) move the same line to the same relative place.
+    pub fn move_split(&mut self, shape: ShapeId, line: usize, position: f64) -> EditResult<()> {
+        finite("split position", position)?;
+        self.transact(|doc| {
+            let r = doc.tree.shape(shape)?.rect;
+            let axis = doc.tree.shape(shape)?.split_axis().ok_or(EditError::NotSplit(shape))?;
+            let fraction = (position - r.range(axis).0) / r.size(axis);
+            for m in doc.matching_members(shape)? {
+                let p = if m == shape {
+                    position
+                } else {
+                    let mr = doc.tree.shape(m)?.rect;
+                    mr.range(axis).0 + fraction * mr.size(axis)
+                };
+                doc.tree.move_split(m, line, p, doc.min_shape_px)?;
+            }
+            Ok(())
+        })
+    }
+
+    /// Removes split line `line` of `shape`, merging its neighbours (see
+    /// [`ShapeTree`]'s rules); group members with the same structure do the same. Returns the ids
+    /// that no longer exist.
+    pub fn remove_split(&mut self, shape: ShapeId, line: usize) -> EditResult<Vec<ShapeId>> {
+        self.transact(|doc| {
+            let mut removed = Vec::new();
+            for m in doc.matching_members(shape)? {
+                removed.extend(doc.tree.remove_split(m, line)?);
+            }
+            doc.forget_shapes(&removed);
+            Ok(removed)
+        })
+    }
+
+    /// The members of `shape`'s group (or `shape` alone), checking they are split like `shape`.
+    fn matching_members(&self, shape: ShapeId) -> EditResult<Vec<ShapeId>> {
+        let s = self.tree.shape(shape)?;
+        let (axis, n) = (s.split_axis().ok_or(EditError::NotSplit(shape))?, s.children().len());
+        let targets = self.sync_targets(shape);
+        for &m in &targets {
+            let ms = self.tree.shape(m)?;
+            if ms.split_axis() != Some(axis) || ms.children().len() != n {
+                let group = self.group_of(shape).map_or(GroupId(0), |g| g.id);
+                return Err(EditError::GroupMismatch { group, shape, member: m, why: "it is split differently" });
+            }
+        }
+        Ok(targets)
+    }
+
+    /// Drops removed shapes from groups, and groups left with fewer than two members.
+    fn forget_shapes(&mut self, removed: &[ShapeId]) {
+        for g in &mut self.groups {
+            g.members.retain(|m| !removed.contains(m));
+        }
+        self.groups.retain(|g| g.members.len() >= 2);
+    }
+
+    /// Applies `f` to every leaf that an attribute edit of `shapes` reaches: the leaves under
+    /// each shape and under each member of its group.
+    fn edit_leaves(&mut self, shapes: &[ShapeId], f: impl Fn(&mut crate::LeafAttrs)) -> EditResult<()> {
+        self.transact(|doc| {
+            let mut leaves = Vec::new();
+            for &s in shapes {
+                doc.tree.shape(s)?;
+                for m in doc.sync_targets(s) {
+                    leaves.extend(doc.tree.leaves_under(m));
+                }
+            }
+            for l in leaves {
+                doc.tree.edit_leaf(l, &f)?;
+            }
+            Ok(())
+        })
+    }
+
+    /// Sets the depth in metres (negative recessed, positive protruding, |d| <= 100).
+    pub fn set_depth(&mut self, shapes: &[ShapeId], depth_m: f64) -> EditResult<()> {
+        let max = crate::LeafAttrs::MAX_ABS_DEPTH_M;
+        in_range("depth in metres", depth_m, -max, max)?;
+        self.edit_leaves(shapes, |a| a.depth_m = depth_m)
+    }
+
+    /// Sets the material, which must exist.
+    pub fn set_material(&mut self, shapes: &[ShapeId], material: crate::MaterialId) -> EditResult<()> {
+        self.material(material).ok_or(EditError::UnknownMaterial(material))?;
+        self.edit_leaves(shapes, |a| a.material = material)
+    }
+
+    /// Sets the opacity, 0..=1.
+    pub fn set_opacity(&mut self, shapes: &[ShapeId], opacity: f64) -> EditResult<()> {
+        in_range("opacity", opacity, 0.0, 1.0)?;
+        self.edit_leaves(shapes, |a| a.opacity = opacity)
+    }
+
+    /// Makes a group of at least two distinct shapes, none already grouped, none nested in another.
+    pub fn create_group(&mut self, members: &[ShapeId], name: &str) -> EditResult<GroupId> {
+        self.transact(|doc| {
+            let mut uniq: Vec<ShapeId> = Vec::new();
+            for &m in members {
+                doc.tree.shape(m)?;
+                if let Some(g) = doc.group_of(m) {
+                    return Err(EditError::AlreadyGrouped(m, g.id));
+                }
+                if !uniq.contains(&m) {
+                    uniq.push(m);
+                }
+            }
+            if uniq.len() < 2 {
+                return Err(EditError::GroupTooSmall(uniq.len()));
+            }
+            for &a in &uniq {
+                for &b in &uniq {
+                    if a != b && doc.tree.is_ancestor_or_self(a, b) {
+                        return Err(EditError::NestedGroupMembers(a, b));
+                    }
+                }
+            }
+            let id = GroupId(doc.alloc_id());
+            let name = if name.trim().is_empty() { format!("group {}", id.0) } else { name.to_owned() };
+            doc.groups.push(Group { id, name, members: uniq });
+            Ok(id)
+        })
+    }
+
+    /// Dissolves a group; its shapes stay as they are.
+    pub fn dissolve_group(&mut self, group: GroupId) -> EditResult<()> {
+        let i = self.groups.iter().position(|g| g.id == group).ok_or(EditError::UnknownGroup(group))?;
+        self.groups.remove(i);
+        Ok(())
+    }
+
+    /// Replaces the light after validating it.
+    pub fn set_light(&mut self, light: DirectionalLight) -> EditResult<()> {
+        crate::validate::light(&light)?;
+        self.light = light;
+        Ok(())
+    }
+
+    /// Replaces the camera after validating it.
+    pub fn set_camera(&mut self, camera: OrbitCamera) -> EditResult<()> {
+        crate::validate::camera(&camera)?;
+        self.camera = camera;
+        Ok(())
+    }
+
+    /// Replaces the render settings after validating them.
+    pub fn set_render_settings(&mut self, render: RenderSettings) -> EditResult<()> {
+        crate::validate::render(&render)?;
+        self.render = render;
+        Ok(())
+    }
+
+    /// Sets the scale in metres per pixel, > 0.
+    pub fn set_metres_per_px(&mut self, metres_per_px: f64) -> EditResult<()> {
+        in_range("metres per pixel", metres_per_px, 1e-9, 1e6)?;
+        self.metres_per_px = metres_per_px;
+        Ok(())
+    }
+
+    /// Replaces the photo reference (for example after the photo was re-exported), keeping the
+    /// tree. The pixel size must stay the same.
+    pub fn set_photo(&mut self, photo: PhotoRef) -> EditResult<()> {
+        if (photo.width_px, photo.height_px) != (self.photo.width_px, self.photo.height_px) {
+            return Err(EditError::OutOfRange {
+                what: "new photo width in pixels (it must match the old photo)",
+                value: photo.width_px as f64,
+                min: self.photo.width_px as f64,
+                max: self.photo.width_px as f64,
+            });
+        }
+        self.photo = photo;
+        Ok(())
+    }
+}

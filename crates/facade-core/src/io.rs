@@ -1,0 +1,216 @@
+//! Reading and writing documents: versioned, human-readable JSON, validated on load, written
+//! atomically.
+
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, Read, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use sha2::{Digest, Sha256};
+
+use crate::validate::{self, Problem};
+use crate::{FORMAT_VERSION, Facade};
+
+/// The usual file extension of a facade document.
+pub const DOCUMENT_EXTENSION: &str = "facade";
+
+/// Documents larger than this are refused before parsing (256 MiB).
+pub const MAX_DOCUMENT_BYTES: u64 = 256 << 20;
+
+/// Why a document could not be read or written.
+#[derive(Debug, thiserror::Error)]
+pub enum DocumentError {
+    #[error("cannot read {}: {source}", path.display())]
+    Read { path: PathBuf, source: io::Error },
+    #[error("cannot write {}: {source} (the previous file, if any, is unchanged)", path.display())]
+    Write { path: PathBuf, source: io::Error },
+    #[error("{} is {size} bytes; documents over {MAX_DOCUMENT_BYTES} bytes are refused", path.display())]
+    TooLarge { path: PathBuf, size: u64 },
+    #[error("{} is not a valid facade document: {message}", path.display())]
+    Syntax { path: PathBuf, message: String },
+    #[error(
+        "{} has format version {found}, but this build reads up to version {FORMAT_VERSION}; open it with a newer Facade",
+        path.display()
+    )]
+    FutureVersion { path: PathBuf, found: u64 },
+    #[error("{} is invalid {problem}", path.display())]
+    Invalid { path: PathBuf, problem: Problem },
+}
+
+/// Why the photo of a document cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum PhotoError {
+    #[error("the photo {} of this document cannot be read: {source}", path.display())]
+    Missing { path: PathBuf, source: io::Error },
+    #[error(
+        "the photo {} changed since the document was made (hash {found}, expected {expected}); re-split it, or allow a changed photo",
+        path.display()
+    )]
+    Changed { path: PathBuf, expected: String, found: String },
+}
+
+impl Facade {
+    /// Reads and validates a document. Errors name the file, the place and the problem.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, DocumentError> {
+        let path = path.as_ref();
+        let read_err = |source| DocumentError::Read { path: path.to_owned(), source };
+        let file = File::open(path).map_err(read_err)?;
+        let size = file.metadata().map_err(read_err)?.len();
+        if size > MAX_DOCUMENT_BYTES {
+            return Err(DocumentError::TooLarge { path: path.to_owned(), size });
+        }
+        let mut bytes = Vec::with_capacity(size as usize);
+        file.take(MAX_DOCUMENT_BYTES + 1).read_to_end(&mut bytes).map_err(read_err)?;
+        Self::from_json(&bytes).map_err(|e| e.at(path))
+    }
+
+    /// Parses and validates a document from JSON bytes.
+    pub fn from_json(bytes: &[u8]) -> Result<Self, ParseError> {
+        #[derive(serde::Deserialize)]
+        struct Probe {
+            format_version: Option<serde_json::Value>,
+        }
+        let probe: Probe = serde_json::from_slice(bytes).map_err(|e| ParseError::Syntax(e.to_string()))?;
+        match probe.format_version {
+            None => return Err(ParseError::Syntax("missing field `format_version`".into())),
+            Some(v) => match v.as_u64() {
+                Some(n) if n > u64::from(FORMAT_VERSION) => return Err(ParseError::FutureVersion(n)),
+                Some(n) if n >= 1 => {}
+                _ => return Err(ParseError::Syntax(format!("format_version must be a whole number from 1, found {v}"))),
+            },
+        }
+        let mut doc: Self = serde_json::from_slice(bytes).map_err(|e| ParseError::Syntax(e.to_string()))?;
+        validate::link_tree(&mut doc.tree, doc.min_shape_px).map_err(ParseError::Invalid)?;
+        validate::check(&doc).map_err(ParseError::Invalid)?;
+        Ok(doc)
+    }
+
+    /// The document as pretty-printed JSON, the on-disk form.
+    pub fn to_json_pretty(&self) -> String {
+        serde_json::to_string_pretty(self).expect("documents always serialize")
+    }
+
+    /// Saves atomically: a temporary file in the same folder is written and flushed, then renamed
+    /// over `path`, so a crash or a full disk never leaves a half-written document.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), DocumentError> {
+        let path = path.as_ref();
+        let mut text = self.to_json_pretty();
+        text.push('\n');
+        write_atomic(path, text.as_bytes()).map_err(|source| DocumentError::Write { path: path.to_owned(), source })
+    }
+
+    /// Compact bytes for the undo stack.
+    pub(crate) fn to_snapshot(&self) -> Vec<u8> {
+        serde_json::to_vec(self).expect("documents always serialize")
+    }
+
+    /// Restores a snapshot made by [`Self::to_snapshot`].
+    pub(crate) fn from_snapshot(bytes: &[u8]) -> Self {
+        let mut doc: Self = serde_json::from_slice(bytes).expect("snapshots are valid documents");
+        validate::link_tree(&mut doc.tree, doc.min_shape_px).expect("snapshots are valid documents");
+        doc
+    }
+
+    /// Where the photo is, given where the document is.
+    pub fn photo_path(&self, document_path: &Path) -> PathBuf {
+        let dir = document_path.parent().unwrap_or(Path::new(""));
+        dir.join(&self.photo.path)
+    }
+
+    /// Checks that the photo exists and has the recorded content hash.
+    pub fn verify_photo(&self, document_path: &Path) -> Result<PathBuf, PhotoError> {
+        let path = self.photo_path(document_path);
+        let found = content_hash(&path).map_err(|source| PhotoError::Missing { path: path.clone(), source })?;
+        if found != self.photo.content_hash {
+            return Err(PhotoError::Changed { path, expected: self.photo.content_hash.clone(), found });
+        }
+        Ok(path)
+    }
+}
+
+/// A document parse failure before a file name is attached.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParseError {
+    #[error("{0}")]
+    Syntax(String),
+    #[error("format version {0} is newer than this build's {FORMAT_VERSION}")]
+    FutureVersion(u64),
+    #[error("{0}")]
+    Invalid(Problem),
+}
+
+impl ParseError {
+    /// Attaches the file name.
+    pub fn at(self, path: &Path) -> DocumentError {
+        let path = path.to_owned();
+        match self {
+            Self::Syntax(message) => DocumentError::Syntax { path, message },
+            Self::FutureVersion(found) => DocumentError::FutureVersion { path, found },
+            Self::Invalid(problem) => DocumentError::Invalid { path, problem },
+        }
+    }
+}
+
+/// `sha256:` and the hex digest of a file's bytes, read in chunks.
+pub fn content_hash(path: &Path) -> io::Result<String> {
+    let mut file = File::open(path)?;
+    let mut hasher = Sha256::new();
+    let mut buf = vec![0u8; 1 << 16];
+    loop {
+        let n = file.read(&mut buf)?;
+        if n == 0 {
+            break;
+        }
+        hasher.update(&buf[..n]);
+    }
+    Ok(content_hash_finish(hasher))
+}
+
+/// `sha256:` and the hex digest of bytes in memory.
+pub fn content_hash_of(bytes: &[u8]) -> String {
+    content_hash_finish(Sha256::new_with_prefix(bytes))
+}
+
+fn content_hash_finish(hasher: Sha256) -> String {
+    let digest = hasher.finalize();
+    let mut s = String::with_capacity(7 + 64);
+    s.push_str("sha256:");
+    for b in digest {
+        s.push_str(&format!("{b:02x}"));
+    }
+    s
+}
+
+/// Writes `bytes` to `path` atomically (temporary file in the same folder, flush, rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_atomic_with(path, |f| f.write_all(bytes))
+}
+
+/// Like [`write_atomic`], with the content written by `write`. If `write` fails, the temporary
+/// file is removed and `path` is untouched.
+pub fn write_atomic_with(path: &Path, write: impl FnOnce(&mut File) -> io::Result<()>) -> io::Result<()> {
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
+        _ => PathBuf::from("."),
+    };
+    let name = path.file_name().ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "the path has no file name"))?;
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let tmp = dir.join(format!(".{}.{}.{n}.tmp", name.to_string_lossy(), std::process::id()));
+    let result = (|| {
+        let mut file = OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+        write(&mut file)?;
+        file.sync_all()?;
+        drop(file);
+        fs::rename(&tmp, path)?;
+        // Make the rename itself durable; not every platform can open a folder, so this is best effort.
+        if let Ok(d) = File::open(&dir) {
+            let _ = d.sync_all();
+        }
+        Ok(())
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}

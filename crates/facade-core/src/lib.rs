@@ -1,0 +1,37 @@
+//! facade-core: the facade document every other part edits, renders and saves.
+//!
+//! A [`Facade`] holds the source photo reference, the scale, a [`ShapeTree`] of rectangles in
+//! photo space, [`Group`]s, [`Material`]s, a [`DirectionalLight`], an [`OrbitCamera`] and
+//! [`RenderSettings`]. Edits are methods on [`Facade`] (or [`Edit`] values applied through an
+//! [`EditSession`], which records them in a [`History`] of serialized snapshots); every edit either
+//! succeeds or leaves the document exactly as it was, with a typed [`EditError`].
+
+mod document;
+mod edit;
+mod error;
+mod geometry;
+mod history;
+mod ids;
+mod io;
+mod material;
+mod rect;
+mod selection;
+mod settings;
+mod tree;
+pub mod validate;
+
+pub use document::{FORMAT_VERSION, Facade, Group, PhotoRef};
+pub use edit::{Edit, EditSession};
+pub use error::{EditError, EditResult};
+pub use geometry::{LeafBox, PickHit, Ray, ray_box};
+pub use history::{CoalesceKey, History};
+pub use ids::{GroupId, MaterialId, ShapeId};
+pub use io::{
+    DOCUMENT_EXTENSION, DocumentError, MAX_DOCUMENT_BYTES, ParseError, PhotoError, content_hash,
+    content_hash_of, write_atomic, write_atomic_with,
+};
+pub use material::{LeafAttrs, Material, MaterialKind};
+pub use rect::{Axis, Rect};
+pub use selection::{Selection, ShapeState};
+pub use settings::{DirectionalLight, OrbitCamera, RenderSettings, ShadowSettings, SsaoSettings};
+pub use tree::{Node, Shape, ShapeTree};

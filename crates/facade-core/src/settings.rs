@@ -1,0 +1,162 @@
+//! Plain-data settings the document saves: light, camera and render quality. No GPU types here;
+//! facade-render reads these. Every field documents its unit, range and default, and
+//! [`crate::validate`] enforces the ranges when a document is loaded or a setting is edited.
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// A directional light (the sun), given as a position and the point it looks at, as the seed
+/// does; only the direction `look_at_m - position_m` matters for shading.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DirectionalLight {
+    /// Where the light is, world metres. Must differ from `look_at_m`. Default: up, right and in
+    /// front of the facade centre.
+    pub position_m: DVec3,
+    /// The point it shines at, world metres. Default: the facade centre.
+    pub look_at_m: DVec3,
+    /// Strength of the direct light, 0..=100, default 1.
+    pub intensity: f64,
+    /// Strength of the sky (ambient) light, 0..=10, default 0.35.
+    pub ambient: f64,
+}
+
+impl Default for DirectionalLight {
+    fn default() -> Self {
+        Self {
+            position_m: DVec3::new(-10.0, 25.0, 30.0),
+            look_at_m: DVec3::ZERO,
+            intensity: 1.0,
+            ambient: 0.35,
+        }
+    }
+}
+
+impl DirectionalLight {
+    /// Unit direction the light travels in (from the light towards the scene), if defined.
+    pub fn direction(&self) -> Option<DVec3> {
+        (self.look_at_m - self.position_m).try_normalize()
+    }
+}
+
+/// An orbit camera around `target_m`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OrbitCamera {
+    /// The orbit centre, world metres. Default: the origin (documents set the facade centre).
+    pub target_m: DVec3,
+    /// Rotation about the world up axis in degrees, any finite value; 0 looks straight at the
+    /// wall from the front (+z). Default 0.
+    pub yaw_deg: f64,
+    /// Elevation in degrees, -90..=90 (90 looks straight down). Default 10.
+    pub pitch_deg: f64,
+    /// Distance from the target, metres, 1e-4..=1e7. Default 30.
+    pub distance_m: f64,
+    /// Vertical field of view in degrees, 1..=170. Default 45.
+    pub fov_y_deg: f64,
+}
+
+impl Default for OrbitCamera {
+    fn default() -> Self {
+        Self { target_m: DVec3::ZERO, yaw_deg: 0.0, pitch_deg: 10.0, distance_m: 30.0, fov_y_deg: 45.0 }
+    }
+}
+
+impl OrbitCamera {
+    /// Camera position in world metres.
+    pub fn eye_m(&self) -> DVec3 {
+        let (yaw, pitch) = (self.yaw_deg.to_radians(), self.pitch_deg.to_radians());
+        let dir = DVec3::new(yaw.sin() * pitch.cos(), pitch.sin(), yaw.cos() * pitch.cos());
+        self.target_m + dir * self.distance_m
+    }
+}
+
+/// Shadow-map settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ShadowSettings {
+    /// Whether the directional light casts shadows. Default true.
+    pub enabled: bool,
+    /// Shadow map width and height in texels, a power of two in 256..=8192. Default 2048.
+    pub map_size_px: u32,
+    /// PCF kernel width in texels (1 = a single hard tap), odd, 1..=9. Default 3.
+    pub pcf_kernel: u32,
+    /// Depth bias in shadow-map texels applied along the slope, 0..=16. Default 1.5.
+    pub slope_bias_texels: f64,
+}
+
+impl Default for ShadowSettings {
+    fn default() -> Self {
+        Self { enabled: true, map_size_px: 2048, pcf_kernel: 3, slope_bias_texels: 1.5 }
+    }
+}
+
+/// Screen-space ambient occlusion settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SsaoSettings {
+    /// Whether SSAO runs. Default true.
+    pub enabled: bool,
+    /// Hemisphere samples per pixel, 4..=64. Default 16.
+    pub samples: u32,
+    /// Sampling radius in metres, 0.01..=10. Default 0.5.
+    pub radius_m: f64,
+    /// Whether the depth-aware bilateral blur runs on the AO. Default true.
+    pub blur: bool,
+    /// Strength of the darkening, 0..=4. Default 1.
+    pub strength: f64,
+}
+
+impl Default for SsaoSettings {
+    fn default() -> Self {
+        Self { enabled: true, samples: 16, radius_m: 0.5, blur: true, strength: 1.0 }
+    }
+}
+
+/// Everything that decides how a frame looks and what it costs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RenderSettings {
+    pub shadows: ShadowSettings,
+    pub ssao: SsaoSettings,
+    /// Glass reflects the sky cubemap. Default true.
+    pub reflections: bool,
+    /// Draw the edges of the shapes. Default false.
+    pub wireframe: bool,
+    /// Draw the sky behind the facade. Default true.
+    pub sky: bool,
+    /// Draw the ground plane. Default true.
+    pub ground: bool,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self::MEDIUM
+    }
+}
+
+impl RenderSettings {
+    const fn preset(map_size_px: u32, pcf_kernel: u32, samples: u32) -> Self {
+        Self {
+            shadows: ShadowSettings { enabled: true, map_size_px, pcf_kernel, slope_bias_texels: 1.5 },
+            ssao: SsaoSettings { enabled: true, samples, radius_m: 0.5, blur: true, strength: 1.0 },
+            reflections: true,
+            wireframe: false,
+            sky: true,
+            ground: true,
+        }
+    }
+
+    /// Fast: 1024 px shadows, a single hard PCF tap, 8 AO samples.
+    pub const LOW: Self = Self::preset(1024, 1, 8);
+    /// The default: 2048 px shadows, 3x3 PCF, 16 AO samples.
+    pub const MEDIUM: Self = Self::preset(2048, 3, 16);
+    /// 4096 px shadows, 5x5 PCF, 32 AO samples.
+    pub const HIGH: Self = Self::preset(4096, 5, 32);
+    /// The most the renderer does: 8192 px shadows, 9x9 PCF, 64 AO samples.
+    pub const REFERENCE: Self = Self::preset(8192, 9, 64);
+
+    /// The named presets, for menus.
+    pub const PRESETS: [(&'static str, Self); 4] =
+        [("low", Self::LOW), ("medium", Self::MEDIUM), ("high", Self::HIGH), ("reference", Self::REFERENCE)];
+}
