@@ -148,7 +148,10 @@ impl Facade {
     /// Facade width and height in metres.
     pub fn size_m(&self) -> (f64, f64) {
         let s = self.metres_per_px;
-        (self.photo.width_px as f64 * s, self.photo.height_px as f64 * s)
+        (
+            self.photo.width_px as f64 * s,
+            self.photo.height_px as f64 * s,
+        )
     }
 
     /// The group `shape` belongs to, if any.
@@ -164,7 +167,10 @@ impl Facade {
     fn transact<T>(&mut self, f: impl FnOnce(&mut Self) -> EditResult<T>) -> EditResult<T> {
         let mut copy = self.clone();
         let out = f(&mut copy)?;
-        debug_assert!(crate::validate::check(&copy).is_ok(), "edit broke an invariant");
+        debug_assert!(
+            crate::validate::check(&copy).is_ok(),
+            "edit broke an invariant"
+        );
         *self = copy;
         Ok(out)
     }
@@ -177,13 +183,19 @@ impl Facade {
 
     /// The shapes an edit of `shape` applies to: the members of its group, or `shape` alone.
     fn sync_targets(&self, shape: ShapeId) -> Vec<ShapeId> {
-        self.group_of(shape).map_or_else(|| vec![shape], |g| g.members.clone())
+        self.group_of(shape)
+            .map_or_else(|| vec![shape], |g| g.members.clone())
     }
 
     /// Splits leaf `shape` along `axis` at absolute positions (photo pixels). If the shape is in a
     /// group, every member is split at the same relative positions and the i-th children of all
     /// members form a new group. Returns the new children of `shape`.
-    pub fn split(&mut self, shape: ShapeId, axis: crate::Axis, positions: &[f64]) -> EditResult<Vec<ShapeId>> {
+    pub fn split(
+        &mut self,
+        shape: ShapeId,
+        axis: crate::Axis,
+        positions: &[f64],
+    ) -> EditResult<Vec<ShapeId>> {
         self.transact(|doc| {
             let (start, size) = {
                 let s = doc.tree.shape(shape)?;
@@ -191,7 +203,9 @@ impl Facade {
             };
             let fractions: Vec<f64> = positions.iter().map(|p| (p - start) / size).collect();
             let group = doc.group_of(shape).cloned();
-            let members = group.as_ref().map_or_else(|| vec![shape], |g| g.members.clone());
+            let members = group
+                .as_ref()
+                .map_or_else(|| vec![shape], |g| g.members.clone());
             let min = doc.min_shape_px;
             let mut per_member = Vec::with_capacity(members.len());
             for &m in &members {
@@ -204,7 +218,12 @@ impl Facade {
                 };
                 if m != shape && !doc.tree.shape(m)?.is_leaf() {
                     let group = group.as_ref().map_or(GroupId(0), |g| g.id);
-                    return Err(EditError::GroupMismatch { group, shape, member: m, why: "it is already split" });
+                    return Err(EditError::GroupMismatch {
+                        group,
+                        shape,
+                        member: m,
+                        why: "it is already split",
+                    });
                 }
                 let mut next = doc.next_id;
                 let children = doc.tree.split(m, axis, &ps, min, &mut next)?;
@@ -215,16 +234,28 @@ impl Facade {
                 for i in 0..per_member[0].len() {
                     let id = GroupId(doc.alloc_id());
                     let members = per_member.iter().map(|c| c[i]).collect();
-                    doc.groups.push(Group { id, name: format!("{}/{}", g.name, i + 1), members });
+                    doc.groups.push(Group {
+                        id,
+                        name: format!("{}/{}", g.name, i + 1),
+                        members,
+                    });
                 }
             }
-            let own = members.iter().position(|m| *m == shape).expect("shape is a member");
+            let own = members
+                .iter()
+                .position(|m| *m == shape)
+                .expect("shape is a member");
             Ok(per_member.swap_remove(own))
         })
     }
 
     /// Splits leaf `shape` at relative positions in `0..1` along `axis`.
-    pub fn split_relative(&mut self, shape: ShapeId, axis: crate::Axis, fractions: &[f64]) -> EditResult<Vec<ShapeId>> {
+    pub fn split_relative(
+        &mut self,
+        shape: ShapeId,
+        axis: crate::Axis,
+        fractions: &[f64],
+    ) -> EditResult<Vec<ShapeId>> {
         let r = self.tree.shape(shape)?.rect;
         let (s0, sz) = (r.range(axis).0, r.size(axis));
         for &f in fractions {
@@ -240,7 +271,11 @@ impl Facade {
         finite("split position", position)?;
         self.transact(|doc| {
             let r = doc.tree.shape(shape)?.rect;
-            let axis = doc.tree.shape(shape)?.split_axis().ok_or(EditError::NotSplit(shape))?;
+            let axis = doc
+                .tree
+                .shape(shape)?
+                .split_axis()
+                .ok_or(EditError::NotSplit(shape))?;
             let fraction = (position - r.range(axis).0) / r.size(axis);
             for m in doc.matching_members(shape)? {
                 let p = if m == shape {
@@ -272,13 +307,21 @@ impl Facade {
     /// The members of `shape`'s group (or `shape` alone), checking they are split like `shape`.
     fn matching_members(&self, shape: ShapeId) -> EditResult<Vec<ShapeId>> {
         let s = self.tree.shape(shape)?;
-        let (axis, n) = (s.split_axis().ok_or(EditError::NotSplit(shape))?, s.children().len());
+        let (axis, n) = (
+            s.split_axis().ok_or(EditError::NotSplit(shape))?,
+            s.children().len(),
+        );
         let targets = self.sync_targets(shape);
         for &m in &targets {
             let ms = self.tree.shape(m)?;
             if ms.split_axis() != Some(axis) || ms.children().len() != n {
                 let group = self.group_of(shape).map_or(GroupId(0), |g| g.id);
-                return Err(EditError::GroupMismatch { group, shape, member: m, why: "it is split differently" });
+                return Err(EditError::GroupMismatch {
+                    group,
+                    shape,
+                    member: m,
+                    why: "it is split differently",
+                });
             }
         }
         Ok(targets)
@@ -294,7 +337,11 @@ impl Facade {
 
     /// Applies `f` to every leaf that an attribute edit of `shapes` reaches: the leaves under
     /// each shape and under each member of its group.
-    fn edit_leaves(&mut self, shapes: &[ShapeId], f: impl Fn(&mut crate::LeafAttrs)) -> EditResult<()> {
+    fn edit_leaves(
+        &mut self,
+        shapes: &[ShapeId],
+        f: impl Fn(&mut crate::LeafAttrs),
+    ) -> EditResult<()> {
         self.transact(|doc| {
             let mut leaves = Vec::new();
             for &s in shapes {
@@ -318,8 +365,13 @@ impl Facade {
     }
 
     /// Sets the material, which must exist.
-    pub fn set_material(&mut self, shapes: &[ShapeId], material: crate::MaterialId) -> EditResult<()> {
-        self.material(material).ok_or(EditError::UnknownMaterial(material))?;
+    pub fn set_material(
+        &mut self,
+        shapes: &[ShapeId],
+        material: crate::MaterialId,
+    ) -> EditResult<()> {
+        self.material(material)
+            .ok_or(EditError::UnknownMaterial(material))?;
         self.edit_leaves(shapes, |a| a.material = material)
     }
 
@@ -353,15 +405,27 @@ impl Facade {
                 }
             }
             let id = GroupId(doc.alloc_id());
-            let name = if name.trim().is_empty() { format!("group {}", id.0) } else { name.to_owned() };
-            doc.groups.push(Group { id, name, members: uniq });
+            let name = if name.trim().is_empty() {
+                format!("group {}", id.0)
+            } else {
+                name.to_owned()
+            };
+            doc.groups.push(Group {
+                id,
+                name,
+                members: uniq,
+            });
             Ok(id)
         })
     }
 
     /// Dissolves a group; its shapes stay as they are.
     pub fn dissolve_group(&mut self, group: GroupId) -> EditResult<()> {
-        let i = self.groups.iter().position(|g| g.id == group).ok_or(EditError::UnknownGroup(group))?;
+        let i = self
+            .groups
+            .iter()
+            .position(|g| g.id == group)
+            .ok_or(EditError::UnknownGroup(group))?;
         self.groups.remove(i);
         Ok(())
     }

@@ -13,14 +13,39 @@ use crate::{
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Edit {
-    Split { shape: ShapeId, axis: Axis, positions: Vec<f64> },
-    MoveSplit { shape: ShapeId, line: usize, position: f64 },
-    RemoveSplit { shape: ShapeId, line: usize },
-    SetDepth { shapes: Vec<ShapeId>, depth_m: f64 },
-    SetMaterial { shapes: Vec<ShapeId>, material: MaterialId },
-    SetOpacity { shapes: Vec<ShapeId>, opacity: f64 },
-    CreateGroup { members: Vec<ShapeId>, name: String },
-    DissolveGroup { group: GroupId },
+    Split {
+        shape: ShapeId,
+        axis: Axis,
+        positions: Vec<f64>,
+    },
+    MoveSplit {
+        shape: ShapeId,
+        line: usize,
+        position: f64,
+    },
+    RemoveSplit {
+        shape: ShapeId,
+        line: usize,
+    },
+    SetDepth {
+        shapes: Vec<ShapeId>,
+        depth_m: f64,
+    },
+    SetMaterial {
+        shapes: Vec<ShapeId>,
+        material: MaterialId,
+    },
+    SetOpacity {
+        shapes: Vec<ShapeId>,
+        opacity: f64,
+    },
+    CreateGroup {
+        members: Vec<ShapeId>,
+        name: String,
+    },
+    DissolveGroup {
+        group: GroupId,
+    },
     SetLight(DirectionalLight),
     SetRenderSettings(RenderSettings),
     SetMetresPerPx(f64),
@@ -46,7 +71,10 @@ impl Edit {
 
     fn coalesce_key(&self) -> Option<CoalesceKey> {
         match self {
-            Self::MoveSplit { shape, line, .. } => Some(CoalesceKey::MoveSplit { shape: *shape, line: *line }),
+            Self::MoveSplit { shape, line, .. } => Some(CoalesceKey::MoveSplit {
+                shape: *shape,
+                line: *line,
+            }),
             _ => None,
         }
     }
@@ -54,8 +82,16 @@ impl Edit {
     /// Applies the edit to `doc`; on error `doc` is unchanged.
     pub fn apply(&self, doc: &mut Facade) -> EditResult<()> {
         match self {
-            Self::Split { shape, axis, positions } => doc.split(*shape, *axis, positions).map(drop),
-            Self::MoveSplit { shape, line, position } => doc.move_split(*shape, *line, *position),
+            Self::Split {
+                shape,
+                axis,
+                positions,
+            } => doc.split(*shape, *axis, positions).map(drop),
+            Self::MoveSplit {
+                shape,
+                line,
+                position,
+            } => doc.move_split(*shape, *line, *position),
             Self::RemoveSplit { shape, line } => doc.remove_split(*shape, *line).map(drop),
             Self::SetDepth { shapes, depth_m } => doc.set_depth(shapes, *depth_m),
             Self::SetMaterial { shapes, material } => doc.set_material(shapes, *material),
@@ -81,14 +117,20 @@ pub struct EditSession {
 
 impl EditSession {
     pub fn new(doc: Facade) -> Self {
-        Self { doc, history: History::default(), selection: Selection::default(), dirty: false }
+        Self {
+            doc,
+            history: History::default(),
+            selection: Selection::default(),
+            dirty: false,
+        }
     }
 
     /// Applies an edit and records it for undo. A failed edit changes nothing and records nothing.
     pub fn apply(&mut self, edit: &Edit) -> EditResult<()> {
         let before = self.doc.clone();
         edit.apply(&mut self.doc)?;
-        self.history.record(&before, &self.selection, edit.label(), edit.coalesce_key());
+        self.history
+            .record(&before, &self.selection, edit.label(), edit.coalesce_key());
         self.selection.retain_existing(self.doc.tree());
         self.dirty = true;
         Ok(())
@@ -104,7 +146,10 @@ impl EditSession {
         self.step(History::redo)
     }
 
-    fn step(&mut self, f: fn(&mut History, &Facade, &Selection) -> Option<(Facade, Selection)>) -> bool {
+    fn step(
+        &mut self,
+        f: fn(&mut History, &Facade, &Selection) -> Option<(Facade, Selection)>,
+    ) -> bool {
         let Some((doc, mut selection)) = f(&mut self.history, &self.doc, &self.selection) else {
             return false;
         };

@@ -14,19 +14,41 @@ pub enum EditError {
     #[error("{what} must be a finite number, got {value}")]
     NotFinite { what: &'static str, value: f64 },
     #[error("{what} must lie in {min}..={max}, got {value}")]
-    OutOfRange { what: &'static str, value: f64, min: f64, max: f64 },
+    OutOfRange {
+        what: &'static str,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
     #[error("shape {0} is already split; only leaves can be split (remove its split lines first)")]
     NotALeaf(ShapeId),
     #[error("shape {0} is a leaf and has no split lines")]
     NotSplit(ShapeId),
     #[error("split position {position} is outside shape {shape} along {axis} ({start}..{end})")]
-    PositionOutside { shape: ShapeId, axis: Axis, position: f64, start: f64, end: f64 },
-    #[error("a split of {shape} would create a part {size} px wide along {axis}; the minimum is {min} px")]
-    TooThin { shape: ShapeId, axis: Axis, size: f64, min: f64 },
+    PositionOutside {
+        shape: ShapeId,
+        axis: Axis,
+        position: f64,
+        start: f64,
+        end: f64,
+    },
+    #[error(
+        "a split of {shape} would create a part {size} px wide along {axis}; the minimum is {min} px"
+    )]
+    TooThin {
+        shape: ShapeId,
+        axis: Axis,
+        size: f64,
+        min: f64,
+    },
     #[error("give at least one split position")]
     NoPositions,
     #[error("shape {shape} has {lines} split lines; there is no line {index}")]
-    NoSuchLine { shape: ShapeId, index: usize, lines: usize },
+    NoSuchLine {
+        shape: ShapeId,
+        index: usize,
+        lines: usize,
+    },
     #[error("shape {0} is already in group {1}; a shape belongs to at most one group")]
     AlreadyGrouped(ShapeId, GroupId),
     #[error("a group needs at least two distinct shapes, got {0}")]
@@ -34,14 +56,23 @@ pub enum EditError {
     #[error("shapes {0} and {1} are nested; a group cannot hold a shape and its ancestor")]
     NestedGroupMembers(ShapeId, ShapeId),
     #[error("group member {member} of {group} does not match {shape}: {why}")]
-    GroupMismatch { group: GroupId, shape: ShapeId, member: ShapeId, why: &'static str },
+    GroupMismatch {
+        group: GroupId,
+        shape: ShapeId,
+        member: ShapeId,
+        why: &'static str,
+    },
 }
 
 pub type EditResult<T> = Result<T, EditError>;
 
 /// Checks that a value is finite, naming it in the error.
 pub(crate) fn finite(what: &'static str, value: f64) -> EditResult<f64> {
-    if value.is_finite() { Ok(value) } else { Err(EditError::NotFinite { what, value }) }
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(EditError::NotFinite { what, value })
+    }
 }
 
 /// Checks that a value is finite and within `min..=max`.
@@ -50,6 +81,11 @@ pub(crate) fn in_range(what: &'static str, value: f64, min: f64, max: f64) -> Ed
     if (min..=max).contains(&value) {
         Ok(value)
     } else {
-        Err(EditError::OutOfRange { what, value, min, max })
+        Err(EditError::OutOfRange {
+            what,
+            value,
+            min,
+            max,
+        })
     }
 }

@@ -93,7 +93,11 @@ impl Facade {
             if let Some(t) = ray_box(ray, b.min_m, b.max_m)
                 && best.is_none_or(|h| t < h.t)
             {
-                best = Some(PickHit { shape: b.shape, t, point_m: ray.origin_m + ray.dir * t });
+                best = Some(PickHit {
+                    shape: b.shape,
+                    t,
+                    point_m: ray.origin_m + ray.dir * t,
+                });
             }
         }
         best

@@ -44,19 +44,37 @@ impl History {
 
     /// A history keeping at most `max_steps` undo steps and `budget_bytes` of snapshots.
     pub fn new(budget_bytes: usize, max_steps: usize) -> Self {
-        Self { undo: VecDeque::new(), redo: Vec::new(), bytes: 0, budget_bytes, max_steps: max_steps.max(1), last_key: None }
+        Self {
+            undo: VecDeque::new(),
+            redo: Vec::new(),
+            bytes: 0,
+            budget_bytes,
+            max_steps: max_steps.max(1),
+            last_key: None,
+        }
     }
 
     /// Records the state before an edit. An edit with the same coalesce key as the previous one
     /// merges into it (the older "before" state is kept). Clears redo.
-    pub fn record(&mut self, before: &Facade, selection: &Selection, label: &str, key: Option<CoalesceKey>) {
-        let merge = key.is_some() && key == self.last_key && self.redo.is_empty() && !self.undo.is_empty();
+    pub fn record(
+        &mut self,
+        before: &Facade,
+        selection: &Selection,
+        label: &str,
+        key: Option<CoalesceKey>,
+    ) {
+        let merge =
+            key.is_some() && key == self.last_key && self.redo.is_empty() && !self.undo.is_empty();
         self.last_key = key;
         self.clear_redo();
         if merge {
             return;
         }
-        let entry = Entry { snapshot: before.to_snapshot(), selection: selection.clone(), label: label.to_owned() };
+        let entry = Entry {
+            snapshot: before.to_snapshot(),
+            selection: selection.clone(),
+            label: label.to_owned(),
+        };
         self.bytes += entry.snapshot.len();
         self.undo.push_back(entry);
         self.enforce_bounds();
@@ -72,7 +90,11 @@ impl History {
         let entry = self.undo.pop_back()?;
         self.bytes -= entry.snapshot.len();
         self.last_key = None;
-        let redo = Entry { snapshot: current.to_snapshot(), selection: selection.clone(), label: entry.label.clone() };
+        let redo = Entry {
+            snapshot: current.to_snapshot(),
+            selection: selection.clone(),
+            label: entry.label.clone(),
+        };
         self.bytes += redo.snapshot.len();
         self.redo.push(redo);
         let doc = Facade::from_snapshot(&entry.snapshot);
@@ -85,7 +107,11 @@ impl History {
         let entry = self.redo.pop()?;
         self.bytes -= entry.snapshot.len();
         self.last_key = None;
-        let undo = Entry { snapshot: current.to_snapshot(), selection: selection.clone(), label: entry.label.clone() };
+        let undo = Entry {
+            snapshot: current.to_snapshot(),
+            selection: selection.clone(),
+            label: entry.label.clone(),
+        };
         self.bytes += undo.snapshot.len();
         self.undo.push_back(undo);
         let doc = Facade::from_snapshot(&entry.snapshot);
@@ -101,7 +127,9 @@ impl History {
 
     /// Drops the oldest undo steps until both bounds hold.
     fn enforce_bounds(&mut self) {
-        while self.undo.len() > self.max_steps || (self.bytes > self.budget_bytes && !self.undo.is_empty()) {
+        while self.undo.len() > self.max_steps
+            || (self.bytes > self.budget_bytes && !self.undo.is_empty())
+        {
             let old = self.undo.pop_front().expect("not empty");
             self.bytes -= old.snapshot.len();
         }

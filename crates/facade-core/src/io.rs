@@ -46,21 +46,33 @@ pub enum PhotoError {
         "the photo {} changed since the document was made (hash {found}, expected {expected}); re-split it, or allow a changed photo",
         path.display()
     )]
-    Changed { path: PathBuf, expected: String, found: String },
+    Changed {
+        path: PathBuf,
+        expected: String,
+        found: String,
+    },
 }
 
 impl Facade {
     /// Reads and validates a document. Errors name the file, the place and the problem.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, DocumentError> {
         let path = path.as_ref();
-        let read_err = |source| DocumentError::Read { path: path.to_owned(), source };
+        let read_err = |source| DocumentError::Read {
+            path: path.to_owned(),
+            source,
+        };
         let file = File::open(path).map_err(read_err)?;
         let size = file.metadata().map_err(read_err)?.len();
         if size > MAX_DOCUMENT_BYTES {
-            return Err(DocumentError::TooLarge { path: path.to_owned(), size });
+            return Err(DocumentError::TooLarge {
+                path: path.to_owned(),
+                size,
+            });
         }
         let mut bytes = Vec::with_capacity(size as usize);
-        file.take(MAX_DOCUMENT_BYTES + 1).read_to_end(&mut bytes).map_err(read_err)?;
+        file.take(MAX_DOCUMENT_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(read_err)?;
         Self::from_json(&bytes).map_err(|e| e.at(path))
     }
 
@@ -70,16 +82,24 @@ impl Facade {
         struct Probe {
             format_version: Option<serde_json::Value>,
         }
-        let probe: Probe = serde_json::from_slice(bytes).map_err(|e| ParseError::Syntax(e.to_string()))?;
+        let probe: Probe =
+            serde_json::from_slice(bytes).map_err(|e| ParseError::Syntax(e.to_string()))?;
         match probe.format_version {
             None => return Err(ParseError::Syntax("missing field `format_version`".into())),
             Some(v) => match v.as_u64() {
-                Some(n) if n > u64::from(FORMAT_VERSION) => return Err(ParseError::FutureVersion(n)),
+                Some(n) if n > u64::from(FORMAT_VERSION) => {
+                    return Err(ParseError::FutureVersion(n));
+                }
                 Some(n) if n >= 1 => {}
-                _ => return Err(ParseError::Syntax(format!("format_version must be a whole number from 1, found {v}"))),
+                _ => {
+                    return Err(ParseError::Syntax(format!(
+                        "format_version must be a whole number from 1, found {v}"
+                    )));
+                }
             },
         }
-        let mut doc: Self = serde_json::from_slice(bytes).map_err(|e| ParseError::Syntax(e.to_string()))?;
+        let mut doc: Self =
+            serde_json::from_slice(bytes).map_err(|e| ParseError::Syntax(e.to_string()))?;
         validate::link_tree(&mut doc.tree, doc.min_shape_px).map_err(ParseError::Invalid)?;
         validate::check(&doc).map_err(ParseError::Invalid)?;
         Ok(doc)
@@ -96,7 +116,10 @@ impl Facade {
         let path = path.as_ref();
         let mut text = self.to_json_pretty();
         text.push('\n');
-        write_atomic(path, text.as_bytes()).map_err(|source| DocumentError::Write { path: path.to_owned(), source })
+        write_atomic(path, text.as_bytes()).map_err(|source| DocumentError::Write {
+            path: path.to_owned(),
+            source,
+        })
     }
 
     /// Compact bytes for the undo stack.
@@ -107,7 +130,8 @@ impl Facade {
     /// Restores a snapshot made by [`Self::to_snapshot`].
     pub(crate) fn from_snapshot(bytes: &[u8]) -> Self {
         let mut doc: Self = serde_json::from_slice(bytes).expect("snapshots are valid documents");
-        validate::link_tree(&mut doc.tree, doc.min_shape_px).expect("snapshots are valid documents");
+        validate::link_tree(&mut doc.tree, doc.min_shape_px)
+            .expect("snapshots are valid documents");
         doc
     }
 
@@ -120,9 +144,16 @@ impl Facade {
     /// Checks that the photo exists and has the recorded content hash.
     pub fn verify_photo(&self, document_path: &Path) -> Result<PathBuf, PhotoError> {
         let path = self.photo_path(document_path);
-        let found = content_hash(&path).map_err(|source| PhotoError::Missing { path: path.clone(), source })?;
+        let found = content_hash(&path).map_err(|source| PhotoError::Missing {
+            path: path.clone(),
+            source,
+        })?;
         if found != self.photo.content_hash {
-            return Err(PhotoError::Changed { path, expected: self.photo.content_hash.clone(), found });
+            return Err(PhotoError::Changed {
+                path,
+                expected: self.photo.content_hash.clone(),
+                found,
+            });
         }
         Ok(path)
     }
@@ -188,15 +219,24 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
 
 /// Like [`write_atomic`], with the content written by `write`. If `write` fails, the temporary
 /// file is removed and `path` is untouched.
-pub fn write_atomic_with(path: &Path, write: impl FnOnce(&mut File) -> io::Result<()>) -> io::Result<()> {
+pub fn write_atomic_with(
+    path: &Path,
+    write: impl FnOnce(&mut File) -> io::Result<()>,
+) -> io::Result<()> {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
         _ => PathBuf::from("."),
     };
-    let name = path.file_name().ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "the path has no file name"))?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "the path has no file name"))?;
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp = dir.join(format!(".{}.{}.{n}.tmp", name.to_string_lossy(), std::process::id()));
+    let tmp = dir.join(format!(
+        ".{}.{}.{n}.tmp",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
     let result = (|| {
         let mut file = OpenOptions::new().write(true).create_new(true).open(&tmp)?;
         write(&mut file)?;

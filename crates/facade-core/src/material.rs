@@ -35,8 +35,16 @@ impl Material {
     /// The two materials of a new document: plain (`m0`) and glass (`m1`).
     pub fn defaults() -> Vec<Self> {
         vec![
-            Self { id: Self::PLAIN, name: "plain".into(), kind: MaterialKind::Plain },
-            Self { id: Self::GLASS, name: "glass".into(), kind: MaterialKind::Glass { reflectivity: 0.6 } },
+            Self {
+                id: Self::PLAIN,
+                name: "plain".into(),
+                kind: MaterialKind::Plain,
+            },
+            Self {
+                id: Self::GLASS,
+                name: "glass".into(),
+                kind: MaterialKind::Glass { reflectivity: 0.6 },
+            },
         ]
     }
 
@@ -65,6 +73,10 @@ impl LeafAttrs {
 
 impl Default for LeafAttrs {
     fn default() -> Self {
-        Self { depth_m: 0.0, material: Material::PLAIN, opacity: 1.0 }
+        Self {
+            depth_m: 0.0,
+            material: Material::PLAIN,
+            opacity: 1.0,
+        }
     }
 }

@@ -95,7 +95,9 @@ impl Rect {
     }
 
     pub fn is_finite(&self) -> bool {
-        [self.x0, self.y0, self.x1, self.y1].iter().all(|v| v.is_finite())
+        [self.x0, self.y0, self.x1, self.y1]
+            .iter()
+            .all(|v| v.is_finite())
     }
 
     /// Whether the point lies inside (left/top edges inclusive, right/bottom exclusive).

@@ -58,7 +58,13 @@ pub struct OrbitCamera {
 
 impl Default for OrbitCamera {
     fn default() -> Self {
-        Self { target_m: DVec3::ZERO, yaw_deg: 0.0, pitch_deg: 10.0, distance_m: 30.0, fov_y_deg: 45.0 }
+        Self {
+            target_m: DVec3::ZERO,
+            yaw_deg: 0.0,
+            pitch_deg: 10.0,
+            distance_m: 30.0,
+            fov_y_deg: 45.0,
+        }
     }
 }
 
@@ -66,7 +72,11 @@ impl OrbitCamera {
     /// Camera position in world metres.
     pub fn eye_m(&self) -> DVec3 {
         let (yaw, pitch) = (self.yaw_deg.to_radians(), self.pitch_deg.to_radians());
-        let dir = DVec3::new(yaw.sin() * pitch.cos(), pitch.sin(), yaw.cos() * pitch.cos());
+        let dir = DVec3::new(
+            yaw.sin() * pitch.cos(),
+            pitch.sin(),
+            yaw.cos() * pitch.cos(),
+        );
         self.target_m + dir * self.distance_m
     }
 }
@@ -87,7 +97,12 @@ pub struct ShadowSettings {
 
 impl Default for ShadowSettings {
     fn default() -> Self {
-        Self { enabled: true, map_size_px: 2048, pcf_kernel: 3, slope_bias_texels: 1.5 }
+        Self {
+            enabled: true,
+            map_size_px: 2048,
+            pcf_kernel: 3,
+            slope_bias_texels: 1.5,
+        }
     }
 }
 
@@ -109,7 +124,13 @@ pub struct SsaoSettings {
 
 impl Default for SsaoSettings {
     fn default() -> Self {
-        Self { enabled: true, samples: 16, radius_m: 0.5, blur: true, strength: 1.0 }
+        Self {
+            enabled: true,
+            samples: 16,
+            radius_m: 0.5,
+            blur: true,
+            strength: 1.0,
+        }
     }
 }
 
@@ -138,8 +159,19 @@ impl Default for RenderSettings {
 impl RenderSettings {
     const fn preset(map_size_px: u32, pcf_kernel: u32, samples: u32) -> Self {
         Self {
-            shadows: ShadowSettings { enabled: true, map_size_px, pcf_kernel, slope_bias_texels: 1.5 },
-            ssao: SsaoSettings { enabled: true, samples, radius_m: 0.5, blur: true, strength: 1.0 },
+            shadows: ShadowSettings {
+                enabled: true,
+                map_size_px,
+                pcf_kernel,
+                slope_bias_texels: 1.5,
+            },
+            ssao: SsaoSettings {
+                enabled: true,
+                samples,
+                radius_m: 0.5,
+                blur: true,
+                strength: 1.0,
+            },
             reflections: true,
             wireframe: false,
             sky: true,
@@ -157,6 +189,10 @@ impl RenderSettings {
     pub const REFERENCE: Self = Self::preset(8192, 9, 64);
 
     /// The named presets, for menus.
-    pub const PRESETS: [(&'static str, Self); 4] =
-        [("low", Self::LOW), ("medium", Self::MEDIUM), ("high", Self::HIGH), ("reference", Self::REFERENCE)];
+    pub const PRESETS: [(&'static str, Self); 4] = [
+        ("low", Self::LOW),
+        ("medium", Self::MEDIUM),
+        ("high", Self::HIGH),
+        ("reference", Self::REFERENCE),
+    ];
 }

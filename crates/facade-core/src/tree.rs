@@ -92,21 +92,35 @@ impl TryFrom<TreeFile> for ShapeTree {
                 return Err(format!("duplicate shape id {id}"));
             }
         }
-        Ok(Self { root: file.root, shapes })
+        Ok(Self {
+            root: file.root,
+            shapes,
+        })
     }
 }
 
 impl From<ShapeTree> for TreeFile {
     fn from(tree: ShapeTree) -> Self {
-        Self { root: tree.root, shapes: tree.shapes.into_values().collect() }
+        Self {
+            root: tree.root,
+            shapes: tree.shapes.into_values().collect(),
+        }
     }
 }
 
 impl ShapeTree {
     /// A tree with one leaf, `root`, covering `rect`.
     pub fn new(root: ShapeId, rect: Rect) -> Self {
-        let shape = Shape { id: root, rect, parent: None, node: Node::Leaf(LeafAttrs::default()) };
-        Self { root, shapes: BTreeMap::from([(root, shape)]) }
+        let shape = Shape {
+            id: root,
+            rect,
+            parent: None,
+            node: Node::Leaf(LeafAttrs::default()),
+        };
+        Self {
+            root,
+            shapes: BTreeMap::from([(root, shape)]),
+        }
     }
 
     pub fn root(&self) -> ShapeId {
@@ -158,7 +172,10 @@ impl ShapeTree {
 
     /// The leaves at or below `id`.
     pub fn leaves_under(&self, id: ShapeId) -> Vec<ShapeId> {
-        self.subtree(id).into_iter().filter(|s| self.shapes[s].is_leaf()).collect()
+        self.subtree(id)
+            .into_iter()
+            .filter(|s| self.shapes[s].is_leaf())
+            .collect()
     }
 
     /// Whether `ancestor` is `id` or one of its ancestors.
@@ -192,7 +209,11 @@ impl ShapeTree {
             return None;
         }
         loop {
-            let next = cur.children().iter().map(|c| &self.shapes[c]).find(|c| c.rect.contains(x, y));
+            let next = cur
+                .children()
+                .iter()
+                .map(|c| &self.shapes[c])
+                .find(|c| c.rect.contains(x, y));
             match next {
                 Some(n) => cur = n,
                 None => return cur.is_leaf().then_some(cur.id),
@@ -223,7 +244,13 @@ impl ShapeTree {
         for &p in positions {
             finite("split position", p)?;
             if p <= start || p >= end {
-                return Err(EditError::PositionOutside { shape: id, axis, position: p, start, end });
+                return Err(EditError::PositionOutside {
+                    shape: id,
+                    axis,
+                    position: p,
+                    start,
+                    end,
+                });
             }
             cuts.push(p);
         }
@@ -231,7 +258,12 @@ impl ShapeTree {
         cuts[1..positions.len() + 1].sort_by(f64::total_cmp);
         for w in cuts.windows(2) {
             if w[1] - w[0] < min_size {
-                return Err(EditError::TooThin { shape: id, axis, size: w[1] - w[0], min: min_size });
+                return Err(EditError::TooThin {
+                    shape: id,
+                    axis,
+                    size: w[1] - w[0],
+                    min: min_size,
+                });
             }
         }
         let (rect, attrs) = (shape.rect, attrs.clone());
@@ -248,7 +280,10 @@ impl ShapeTree {
             self.shapes.insert(cid, child);
             children.push(cid);
         }
-        self.shape_mut(id)?.node = Node::Split { axis, children: children.clone() };
+        self.shape_mut(id)?.node = Node::Split {
+            axis,
+            children: children.clone(),
+        };
         Ok(children)
     }
 
@@ -266,14 +301,25 @@ impl ShapeTree {
         let (a0, a1) = self.shape(a)?.rect.range(axis);
         let (b0, b1) = self.shape(b)?.rect.range(axis);
         if position <= a0 || position >= b1 {
-            return Err(EditError::PositionOutside { shape: id, axis, position, start: a0, end: b1 });
+            return Err(EditError::PositionOutside {
+                shape: id,
+                axis,
+                position,
+                start: a0,
+                end: b1,
+            });
         }
         self.remap_subtree(a, axis, (a0, a1), (a0, position));
         self.remap_subtree(b, axis, (b0, b1), (position, b1));
         for s in self.subtree(a).into_iter().chain(self.subtree(b)) {
             let size = self.shapes[&s].rect.size(axis);
             if size < min_size {
-                return Err(EditError::TooThin { shape: s, axis, size, min: min_size });
+                return Err(EditError::TooThin {
+                    shape: s,
+                    axis,
+                    size,
+                    min: min_size,
+                });
             }
         }
         Ok(())
@@ -308,7 +354,11 @@ impl ShapeTree {
     }
 
     /// Sets the attributes of leaf `id` through `f`.
-    pub(crate) fn edit_leaf(&mut self, id: ShapeId, f: impl FnOnce(&mut LeafAttrs)) -> EditResult<()> {
+    pub(crate) fn edit_leaf(
+        &mut self,
+        id: ShapeId,
+        f: impl FnOnce(&mut LeafAttrs),
+    ) -> EditResult<()> {
         match &mut self.shape_mut(id)?.node {
             Node::Leaf(attrs) => {
                 f(attrs);
@@ -332,7 +382,11 @@ impl ShapeTree {
             return Err(EditError::NotSplit(id));
         };
         if line + 1 >= children.len() {
-            return Err(EditError::NoSuchLine { shape: id, index: line, lines: children.len() - 1 });
+            return Err(EditError::NoSuchLine {
+                shape: id,
+                index: line,
+                lines: children.len() - 1,
+            });
         }
         Ok((*axis, children[line], children[line + 1]))
     }

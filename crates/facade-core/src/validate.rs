@@ -4,7 +4,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use crate::error::{EditError, EditResult, in_range};
 use crate::{
-    DirectionalLight, Facade, FORMAT_VERSION, MaterialKind, Node, OrbitCamera, RenderSettings,
+    DirectionalLight, FORMAT_VERSION, Facade, MaterialKind, Node, OrbitCamera, RenderSettings,
     ShapeId, ShapeTree,
 };
 
@@ -17,7 +17,10 @@ pub struct Problem {
 }
 
 fn problem(place: impl Into<String>, message: impl Into<String>) -> Problem {
-    Problem { place: place.into(), message: message.into() }
+    Problem {
+        place: place.into(),
+        message: message.into(),
+    }
 }
 
 fn from_edit(place: &str, e: EditError) -> Problem {
@@ -30,7 +33,10 @@ fn from_edit(place: &str, e: EditError) -> Problem {
 pub(crate) fn link_tree(tree: &mut ShapeTree, min_size: f64) -> Result<(), Problem> {
     let root = tree.root;
     if !tree.shapes.contains_key(&root) {
-        return Err(problem("tree.root", format!("root shape {root} is not in tree.shapes")));
+        return Err(problem(
+            "tree.root",
+            format!("root shape {root} is not in tree.shapes"),
+        ));
     }
     let mut parent_of: BTreeMap<ShapeId, ShapeId> = BTreeMap::new();
     let mut seen = BTreeSet::from([root]);
@@ -40,17 +46,29 @@ pub(crate) fn link_tree(tree: &mut ShapeTree, min_size: f64) -> Result<(), Probl
         let place = format!("tree.shapes[{id}]");
         let r = shape.rect;
         if !r.is_finite() {
-            return Err(problem(format!("{place}.rect"), "coordinates must be finite numbers"));
+            return Err(problem(
+                format!("{place}.rect"),
+                "coordinates must be finite numbers",
+            ));
         }
         if r.width() < min_size || r.height() < min_size {
             return Err(problem(
                 format!("{place}.rect"),
-                format!("size {}x{} px is below the minimum of {min_size} px", r.width(), r.height()),
+                format!(
+                    "size {}x{} px is below the minimum of {min_size} px",
+                    r.width(),
+                    r.height()
+                ),
             ));
         }
-        let Node::Split { axis, children } = &shape.node else { continue };
+        let Node::Split { axis, children } = &shape.node else {
+            continue;
+        };
         if children.len() < 2 {
-            return Err(problem(format!("{place}.node.split.children"), "a split needs at least two children"));
+            return Err(problem(
+                format!("{place}.node.split.children"),
+                "a split needs at least two children",
+            ));
         }
         let (start, end) = r.range(*axis);
         let mut cursor = start;
@@ -60,14 +78,19 @@ pub(crate) fn link_tree(tree: &mut ShapeTree, min_size: f64) -> Result<(), Probl
                 return Err(problem(cplace, format!("shape {c} does not exist")));
             };
             if !seen.insert(*c) {
-                return Err(problem(cplace, format!("shape {c} appears twice in the tree (or is the root)")));
+                return Err(problem(
+                    cplace,
+                    format!("shape {c} appears twice in the tree (or is the root)"),
+                ));
             }
             let (c0, c1) = child.rect.range(*axis);
             let (o0, o1) = child.rect.range(axis.other());
             if c0 != cursor || (o0, o1) != r.range(axis.other()) {
                 return Err(problem(
                     format!("tree.shapes[{c}].rect"),
-                    format!("does not tile its parent {id}: expected to start at {cursor} along {axis} and span the parent across"),
+                    format!(
+                        "does not tile its parent {id}: expected to start at {cursor} along {axis} and span the parent across"
+                    ),
                 ));
             }
             cursor = c1;
@@ -82,7 +105,10 @@ pub(crate) fn link_tree(tree: &mut ShapeTree, min_size: f64) -> Result<(), Probl
         }
     }
     if let Some(orphan) = tree.shapes.keys().find(|k| !seen.contains(k)) {
-        return Err(problem(format!("tree.shapes[{orphan}]"), "shape is not reachable from the root"));
+        return Err(problem(
+            format!("tree.shapes[{orphan}]"),
+            "shape is not reachable from the root",
+        ));
     }
     for (id, shape) in &mut tree.shapes {
         shape.parent = parent_of.get(id).copied();
@@ -93,28 +119,46 @@ pub(crate) fn link_tree(tree: &mut ShapeTree, min_size: f64) -> Result<(), Probl
 /// Checks everything a loaded document must satisfy. Returns the first problem found.
 pub fn check(doc: &Facade) -> Result<(), Problem> {
     if doc.format_version != FORMAT_VERSION {
-        return Err(problem("format_version", format!("expected {FORMAT_VERSION}, found {}", doc.format_version)));
+        return Err(problem(
+            "format_version",
+            format!("expected {FORMAT_VERSION}, found {}", doc.format_version),
+        ));
     }
     let p = &doc.photo;
     if p.width_px == 0 || p.height_px == 0 {
-        return Err(problem("photo", format!("size {}x{} px must be positive", p.width_px, p.height_px)));
+        return Err(problem(
+            "photo",
+            format!("size {}x{} px must be positive", p.width_px, p.height_px),
+        ));
     }
     if p.path.as_os_str().is_empty() {
         return Err(problem("photo.path", "must not be empty"));
     }
     let hex = p.content_hash.strip_prefix("sha256:").unwrap_or("");
     if hex.len() != 64 || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
-        return Err(problem("photo.content_hash", "must be \"sha256:\" followed by 64 hex digits"));
+        return Err(problem(
+            "photo.content_hash",
+            "must be \"sha256:\" followed by 64 hex digits",
+        ));
     }
-    in_range("metres per pixel", doc.metres_per_px, 1e-9, 1e6).map_err(|e| from_edit("metres_per_px", e))?;
+    in_range("metres per pixel", doc.metres_per_px, 1e-9, 1e6)
+        .map_err(|e| from_edit("metres_per_px", e))?;
     let max_min = f64::from(p.width_px.min(p.height_px));
-    in_range("minimum shape size in pixels", doc.min_shape_px, 1e-6, max_min)
-        .map_err(|e| from_edit("min_shape_px", e))?;
+    in_range(
+        "minimum shape size in pixels",
+        doc.min_shape_px,
+        1e-6,
+        max_min,
+    )
+    .map_err(|e| from_edit("min_shape_px", e))?;
 
     let mut mat_ids = BTreeSet::new();
     for (i, m) in doc.materials.iter().enumerate() {
         if !mat_ids.insert(m.id) {
-            return Err(problem(format!("materials[{i}].id"), format!("duplicate material id {}", m.id)));
+            return Err(problem(
+                format!("materials[{i}].id"),
+                format!("duplicate material id {}", m.id),
+            ));
         }
         if let MaterialKind::Glass { reflectivity } = m.kind {
             in_range("reflectivity", f64::from(reflectivity), 0.0, 1.0)
@@ -127,16 +171,27 @@ pub fn check(doc: &Facade) -> Result<(), Problem> {
     let root = &tree.shapes[&tree.root];
     let full = crate::Rect::new(0.0, 0.0, f64::from(p.width_px), f64::from(p.height_px));
     if root.rect != full {
-        return Err(problem(format!("tree.shapes[{}].rect", root.id), format!("the root must cover the photo, {:?}", <[f64; 4]>::from(full))));
+        return Err(problem(
+            format!("tree.shapes[{}].rect", root.id),
+            format!(
+                "the root must cover the photo, {:?}",
+                <[f64; 4]>::from(full)
+            ),
+        ));
     }
     for s in tree.leaves() {
         let a = s.leaf().expect("leaf");
         let place = format!("tree.shapes[{}].node.leaf", s.id);
         let max = crate::LeafAttrs::MAX_ABS_DEPTH_M;
-        in_range("depth in metres", a.depth_m, -max, max).map_err(|e| from_edit(&format!("{place}.depth_m"), e))?;
-        in_range("opacity", a.opacity, 0.0, 1.0).map_err(|e| from_edit(&format!("{place}.opacity"), e))?;
+        in_range("depth in metres", a.depth_m, -max, max)
+            .map_err(|e| from_edit(&format!("{place}.depth_m"), e))?;
+        in_range("opacity", a.opacity, 0.0, 1.0)
+            .map_err(|e| from_edit(&format!("{place}.opacity"), e))?;
         if !mat_ids.contains(&a.material) {
-            return Err(problem(format!("{place}.material"), format!("material {} does not exist", a.material)));
+            return Err(problem(
+                format!("{place}.material"),
+                format!("material {} does not exist", a.material),
+            ));
         }
     }
 
@@ -145,21 +200,36 @@ pub fn check(doc: &Facade) -> Result<(), Problem> {
     for (i, g) in doc.groups.iter().enumerate() {
         let place = format!("groups[{i}]");
         if !group_ids.insert(g.id) {
-            return Err(problem(format!("{place}.id"), format!("duplicate group id {}", g.id)));
+            return Err(problem(
+                format!("{place}.id"),
+                format!("duplicate group id {}", g.id),
+            ));
         }
         if g.members.len() < 2 {
-            return Err(problem(format!("{place}.members"), "a group needs at least two members"));
+            return Err(problem(
+                format!("{place}.members"),
+                "a group needs at least two members",
+            ));
         }
         for (j, m) in g.members.iter().enumerate() {
             if !tree.shapes.contains_key(m) {
-                return Err(problem(format!("{place}.members[{j}]"), format!("shape {m} does not exist")));
+                return Err(problem(
+                    format!("{place}.members[{j}]"),
+                    format!("shape {m} does not exist"),
+                ));
             }
             if let Some(other) = grouped.insert(*m, g.id) {
-                return Err(problem(format!("{place}.members[{j}]"), format!("shape {m} is already in group {other}")));
+                return Err(problem(
+                    format!("{place}.members[{j}]"),
+                    format!("shape {m} is already in group {other}"),
+                ));
             }
             for n in &g.members[..j] {
                 if tree.is_ancestor_or_self(*n, *m) || tree.is_ancestor_or_self(*m, *n) {
-                    return Err(problem(format!("{place}.members[{j}]"), format!("shapes {n} and {m} are nested")));
+                    return Err(problem(
+                        format!("{place}.members[{j}]"),
+                        format!("shapes {n} and {m} are nested"),
+                    ));
                 }
             }
         }
@@ -169,9 +239,21 @@ pub fn check(doc: &Facade) -> Result<(), Problem> {
     camera(&doc.camera).map_err(|e| from_edit("camera", e))?;
     render(&doc.render).map_err(|e| from_edit("render", e))?;
 
-    let max_id = tree.shapes.keys().map(|s| s.0).chain(group_ids.iter().map(|g| g.0)).chain(mat_ids.iter().map(|m| m.0)).max();
+    let max_id = tree
+        .shapes
+        .keys()
+        .map(|s| s.0)
+        .chain(group_ids.iter().map(|g| g.0))
+        .chain(mat_ids.iter().map(|m| m.0))
+        .max();
     if max_id.is_some_and(|m| m >= doc.next_id) {
-        return Err(problem("next_id", format!("must be larger than every id in use ({})", max_id.unwrap_or(0))));
+        return Err(problem(
+            "next_id",
+            format!(
+                "must be larger than every id in use ({})",
+                max_id.unwrap_or(0)
+            ),
+        ));
     }
     Ok(())
 }
@@ -189,7 +271,12 @@ pub fn light(l: &DirectionalLight) -> EditResult<()> {
     vec_finite("light look-at point in metres", l.look_at_m)?;
     let d = (l.look_at_m - l.position_m).length();
     if d <= 1e-9 {
-        return Err(EditError::OutOfRange { what: "distance between light position and look-at point", value: d, min: 1e-9, max: f64::INFINITY });
+        return Err(EditError::OutOfRange {
+            what: "distance between light position and look-at point",
+            value: d,
+            min: 1e-9,
+            max: f64::INFINITY,
+        });
     }
     in_range("light intensity", l.intensity, 0.0, 100.0)?;
     in_range("ambient light", l.ambient, 0.0, 10.0)?;
@@ -212,14 +299,29 @@ pub fn render(r: &RenderSettings) -> EditResult<()> {
     let size = f64::from(s.map_size_px);
     in_range("shadow map size in texels", size, 256.0, 8192.0)?;
     if !s.map_size_px.is_power_of_two() {
-        return Err(EditError::OutOfRange { what: "shadow map size (a power of two)", value: size, min: 256.0, max: 8192.0 });
+        return Err(EditError::OutOfRange {
+            what: "shadow map size (a power of two)",
+            value: size,
+            min: 256.0,
+            max: 8192.0,
+        });
     }
     let k = f64::from(s.pcf_kernel);
     in_range("PCF kernel width in texels", k, 1.0, 9.0)?;
-    if s.pcf_kernel % 2 == 0 {
-        return Err(EditError::OutOfRange { what: "PCF kernel width (odd)", value: k, min: 1.0, max: 9.0 });
+    if s.pcf_kernel.is_multiple_of(2) {
+        return Err(EditError::OutOfRange {
+            what: "PCF kernel width (odd)",
+            value: k,
+            min: 1.0,
+            max: 9.0,
+        });
     }
-    in_range("shadow slope bias in texels", s.slope_bias_texels, 0.0, 16.0)?;
+    in_range(
+        "shadow slope bias in texels",
+        s.slope_bias_texels,
+        0.0,
+        16.0,
+    )?;
     let a = &r.ssao;
     in_range("SSAO samples", f64::from(a.samples), 4.0, 64.0)?;
     in_range("SSAO radius in metres", a.radius_m, 0.01, 10.0)?;

@@ -1,0 +1,95 @@
+//! `facade new` and `facade check`: make and validate documents.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use facade_core::{Facade, PhotoRef};
+
+use crate::cli::BadInput;
+
+#[derive(Debug, clap::Args)]
+pub struct NewArgs {
+    /// The rectified facade photo (PNG or JPEG).
+    pub photo: PathBuf,
+    /// Where to write the document [default: the photo's name with the .facade extension].
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+    /// Scale of the photo in metres per pixel.
+    #[arg(long, default_value_t = Facade::DEFAULT_METRES_PER_PX)]
+    pub metres_per_px: f64,
+    /// Overwrite an existing document.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// The document to check.
+    pub document: PathBuf,
+    /// Do not fail when the photo changed since the document was made.
+    #[arg(long)]
+    pub allow_changed_photo: bool,
+}
+
+/// The photo reference for a photo, with its path relative to the document's folder when the
+/// photo lies in or below it.
+pub fn photo_ref(photo: &Path, document: &Path) -> anyhow::Result<PhotoRef> {
+    let (width_px, height_px) = crate::photo::dimensions(photo)?;
+    let content_hash = facade_core::content_hash(photo)
+        .with_context(|| format!("cannot read the photo {}", photo.display()))?;
+    let doc_dir = absolute(document.parent().unwrap_or(Path::new("")))?;
+    let photo_abs = absolute(photo)?;
+    let path = photo_abs.strip_prefix(&doc_dir).map_or(photo_abs.clone(), Path::to_path_buf);
+    Ok(PhotoRef { path, width_px, height_px, content_hash })
+}
+
+fn absolute(p: &Path) -> anyhow::Result<PathBuf> {
+    let p = if p.as_os_str().is_empty() { Path::new(".") } else { p };
+    std::path::absolute(p).with_context(|| format!("cannot resolve {}", p.display()))
+}
+
+pub fn new(args: &NewArgs) -> anyhow::Result<()> {
+    let out = args.out.clone().unwrap_or_else(|| args.photo.with_extension(facade_core::DOCUMENT_EXTENSION));
+    if out.exists() && !args.force {
+        return Err(BadInput(format!("{} exists; pass --force to overwrite it", out.display())).into());
+    }
+    let photo = photo_ref(&args.photo, &out)?;
+    let doc = Facade::new(photo, args.metres_per_px).context("invalid --metres-per-px")?;
+    doc.save(&out)?;
+    eprintln!("wrote {}", out.display());
+    Ok(())
+}
+
+pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
+    let doc = Facade::load(&args.document)?;
+    match doc.verify_photo(&args.document) {
+        Ok(_) => {}
+        Err(e @ facade_core::PhotoError::Changed { .. }) if args.allow_changed_photo => {
+            eprintln!("warning: {e}");
+        }
+        Err(e) => return Err(e.into()),
+    }
+    let (w, h) = doc.size_m();
+    let summary = serde_json::json!({
+        "document": args.document.display().to_string(),
+        "format_version": doc.format_version(),
+        "photo": doc.photo().path.display().to_string(),
+        "width_px": doc.photo().width_px,
+        "height_px": doc.photo().height_px,
+        "size_m": [w, h],
+        "shapes": doc.tree().len(),
+        "leaves": doc.tree().leaves().count(),
+        "groups": doc.groups().len(),
+    });
+    write_stdout_line(&summary.to_string())
+}
+
+/// Prints one line to stdout, treating a closed pipe as success.
+pub fn write_stdout_line(line: &str) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{line}").and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.context("cannot write to standard output"),
+    }
+}

@@ -1,0 +1,201 @@
+//! Undo and redo through the edit session: snapshots, coalescing, selection, memory bound.
+
+mod common;
+
+use common::doc;
+use facade_core::{Axis, Edit, EditSession, History};
+
+#[test]
+fn undo_redo_every_edit() {
+    let mut s = EditSession::new(doc(100, 100));
+    let root = s.doc.tree().root();
+    let initial = s.doc.clone();
+    s.apply(&Edit::Split {
+        shape: root,
+        axis: Axis::X,
+        positions: vec![40.0],
+    })
+    .unwrap();
+    let after_split = s.doc.clone();
+    let kid = s.doc.tree().get(root).unwrap().children()[0];
+    s.apply(&Edit::SetDepth {
+        shapes: vec![kid],
+        depth_m: -0.3,
+    })
+    .unwrap();
+    let after_depth = s.doc.clone();
+    assert!(s.undo());
+    assert_eq!(s.doc, after_split);
+    assert!(s.undo());
+    assert_eq!(s.doc, initial);
+    assert!(!s.undo(), "nothing left to undo");
+    assert!(s.redo());
+    assert_eq!(s.doc, after_split);
+    assert!(s.redo());
+    assert_eq!(s.doc, after_depth);
+    assert!(!s.redo());
+    assert_eq!(
+        s.doc.tree().get(kid).unwrap().parent,
+        Some(root),
+        "parents rebuilt after redo"
+    );
+}
+
+#[test]
+fn new_edit_clears_redo_and_failed_edit_records_nothing() {
+    let mut s = EditSession::new(doc(100, 100));
+    let root = s.doc.tree().root();
+    s.apply(&Edit::Split {
+        shape: root,
+        axis: Axis::X,
+        positions: vec![40.0],
+    })
+    .unwrap();
+    s.undo();
+    assert!(s.history.can_redo());
+    assert!(
+        s.apply(&Edit::Split {
+            shape: root,
+            axis: Axis::X,
+            positions: vec![400.0]
+        })
+        .is_err()
+    );
+    assert!(s.history.can_redo(), "a failed edit must not clear redo");
+    assert_eq!(s.history.undo_len(), 0);
+    s.apply(&Edit::Split {
+        shape: root,
+        axis: Axis::Y,
+        positions: vec![40.0],
+    })
+    .unwrap();
+    assert!(!s.history.can_redo());
+    assert_eq!(s.history.undo_len(), 1);
+}
+
+#[test]
+fn drags_of_one_line_coalesce() {
+    let mut s = EditSession::new(doc(100, 100));
+    let root = s.doc.tree().root();
+    s.apply(&Edit::Split {
+        shape: root,
+        axis: Axis::X,
+        positions: vec![50.0, 75.0],
+    })
+    .unwrap();
+    let before_drag = s.doc.clone();
+    for p in [51.0, 52.0, 55.0, 60.0] {
+        s.apply(&Edit::MoveSplit {
+            shape: root,
+            line: 0,
+            position: p,
+        })
+        .unwrap();
+    }
+    assert_eq!(
+        s.history.undo_len(),
+        2,
+        "one step for the split, one for the whole drag"
+    );
+    s.apply(&Edit::MoveSplit {
+        shape: root,
+        line: 1,
+        position: 80.0,
+    })
+    .unwrap();
+    assert_eq!(s.history.undo_len(), 3, "another line is another step");
+    s.undo();
+    s.undo();
+    assert_eq!(s.doc, before_drag);
+    // end_gesture separates two drags of the same line.
+    s.apply(&Edit::MoveSplit {
+        shape: root,
+        line: 0,
+        position: 52.0,
+    })
+    .unwrap();
+    s.history.end_gesture();
+    s.apply(&Edit::MoveSplit {
+        shape: root,
+        line: 0,
+        position: 53.0,
+    })
+    .unwrap();
+    assert_eq!(s.history.undo_len(), 3);
+}
+
+#[test]
+fn selection_is_restored_on_undo() {
+    let mut s = EditSession::new(doc(100, 100));
+    let root = s.doc.tree().root();
+    s.apply(&Edit::Split {
+        shape: root,
+        axis: Axis::X,
+        positions: vec![50.0],
+    })
+    .unwrap();
+    let kids = s.doc.tree().get(root).unwrap().children().to_vec();
+    s.selection.select_only(kids[1]);
+    s.apply(&Edit::RemoveSplit {
+        shape: root,
+        line: 0,
+    })
+    .unwrap();
+    assert!(
+        s.selection.selected.is_empty(),
+        "removed shapes leave the selection"
+    );
+    s.undo();
+    assert!(
+        s.selection.selected.contains(&kids[1]),
+        "undo brings back the selection of that time"
+    );
+    s.undo();
+    assert!(
+        s.selection.selected.is_empty(),
+        "shapes that no longer exist are dropped"
+    );
+}
+
+#[test]
+fn memory_budget_bounds_the_stack() {
+    let d = doc(100, 100);
+    let one = serde_json::to_vec(&d).unwrap().len();
+    let budget = one * 5 + one / 2;
+    let mut s = EditSession::new(d);
+    s.history = History::new(budget, 1000);
+    let root = s.doc.tree().root();
+    for i in 0..40 {
+        s.apply(&Edit::SetOpacity {
+            shapes: vec![root],
+            opacity: f64::from(i) / 40.0,
+        })
+        .unwrap();
+        assert!(
+            s.history.memory_bytes() <= budget,
+            "{} > {budget}",
+            s.history.memory_bytes()
+        );
+    }
+    assert!(
+        (3..=5).contains(&s.history.undo_len()),
+        "{}",
+        s.history.undo_len()
+    );
+    let mut undone = 0;
+    while s.undo() {
+        undone += 1;
+    }
+    assert!(undone >= 3);
+    // And the count bound.
+    let mut s = EditSession::new(doc(100, 100));
+    s.history = History::new(usize::MAX, 7);
+    for i in 0..20 {
+        s.apply(&Edit::SetOpacity {
+            shapes: vec![root],
+            opacity: f64::from(i) / 20.0,
+        })
+        .unwrap();
+    }
+    assert_eq!(s.history.undo_len(), 7);
+}

@@ -1,0 +1,97 @@
+//! End-to-end: the real `facade` binary makes, checks and refuses documents, with the contracted
+//! exit codes (0 ok, 2 bad input) and messages that name the file.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn facade(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_facade")).args(args).current_dir(cwd).output().expect("run facade")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Writes a small gradient PNG.
+fn write_photo(path: &Path, w: u32, h: u32) {
+    let img = image::RgbImage::from_fn(w, h, |x, y| image::Rgb([(x * 255 / w) as u8, (y * 255 / h) as u8, 128]));
+    img.save(path).unwrap();
+}
+
+fn setup() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    write_photo(&dir.path().join("wall.png"), 64, 48);
+    let doc = dir.path().join("wall.facade");
+    (dir, doc)
+}
+
+#[test]
+fn new_then_check() {
+    let (dir, doc) = setup();
+    let o = facade(&["new", "wall.png"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(doc.exists());
+    let o = facade(&["check", "wall.facade"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((v["width_px"].as_u64(), v["height_px"].as_u64(), v["leaves"].as_u64()), (Some(64), Some(48), Some(1)));
+    assert_eq!(v["photo"], "wall.png", "photo path is relative to the document");
+    // Refuses to overwrite without --force.
+    let o = facade(&["new", "wall.png"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--force"));
+}
+
+#[test]
+fn bad_documents_exit_2_and_name_the_file() {
+    let (dir, doc) = setup();
+    assert!(facade(&["new", "wall.png"], dir.path()).status.success());
+    let good = std::fs::read_to_string(&doc).unwrap();
+    let cases = [
+        ("truncated", good[..good.len() / 3].to_owned(), "line"),
+        ("future", good.replace("\"format_version\": 1", "\"format_version\": 99"), "newer Facade"),
+        ("negative scale", good.replace("\"metres_per_px\": 0.01", "\"metres_per_px\": -0.01"), "metres_per_px"),
+    ];
+    for (name, text, expect) in cases {
+        let path = dir.path().join(format!("{}.facade", name.replace(' ', "_")));
+        std::fs::write(&path, text).unwrap();
+        let o = facade(&["check", path.to_str().unwrap()], dir.path());
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(path.file_name().unwrap().to_str().unwrap()) && err.contains(expect), "{name}: {err}");
+        assert_eq!(err.lines().filter(|l| l.starts_with("error")).count(), 1, "reported once: {err}");
+    }
+}
+
+#[test]
+fn changed_or_missing_photo_exits_2() {
+    let (dir, _doc) = setup();
+    assert!(facade(&["new", "wall.png"], dir.path()).status.success());
+    write_photo(&dir.path().join("wall.png"), 64, 47);
+    let o = facade(&["check", "wall.facade"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("changed") && stderr(&o).contains("wall.png"), "{}", stderr(&o));
+    let o = facade(&["check", "wall.facade", "--allow-changed-photo"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::remove_file(dir.path().join("wall.png")).unwrap();
+    let o = facade(&["check", "wall.facade"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("wall.png"), "{}", stderr(&o));
+}
+
+#[test]
+fn bad_photos_and_usage_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("junk.png"), b"\x89PNG\r\n\x1a\nnot really").unwrap();
+    let o = facade(&["new", "junk.png"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("junk.png"), "{}", stderr(&o));
+    let o = facade(&["new", "absent.png"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    let o = facade(&["frobnicate"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    write_photo(&dir.path().join("ok.png"), 8, 8);
+    let o = facade(&["new", "ok.png", "--metres-per-px", "0"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(facade(&["--help"], dir.path()).status.success());
+}
