@@ -1,0 +1,65 @@
+//! Errors of split detection and image loading.
+
+use std::path::PathBuf;
+
+/// Why an image could not be loaded or a detection could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum SplitError {
+    /// The file could not be opened or read.
+    #[error("cannot read {}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is not an image this build decodes, or its data is corrupt or truncated.
+    #[error(
+        "cannot decode {} as an image ({message}); check that it is a complete PNG or JPEG file",
+        path.display()
+    )]
+    Decode { path: PathBuf, message: String },
+    /// The image header claims a size over the limits; nothing was allocated for it.
+    #[error(
+        "{} is too large: its header claims {width_px} x {height_px} px, over the limit of \
+         {max_side_px} px per side or {max_alloc_bytes} bytes decoded; downscale it first",
+        path.display()
+    )]
+    TooLarge {
+        path: PathBuf,
+        width_px: u32,
+        height_px: u32,
+        max_side_px: u32,
+        max_alloc_bytes: u64,
+    },
+    /// A raw luminance buffer does not hold `width * height` samples.
+    #[error("a {width_px} x {height_px} luminance buffer needs {expected} samples, got {found}")]
+    BufferSize {
+        width_px: u32,
+        height_px: u32,
+        expected: usize,
+        found: usize,
+    },
+    /// The region is empty or reaches outside the image.
+    #[error(
+        "region x {x0}..{x1}, y {y0}..{y1} is empty or outside the {width_px} x {height_px} px image"
+    )]
+    BadRegion {
+        x0: u32,
+        y0: u32,
+        x1: u32,
+        y1: u32,
+        width_px: u32,
+        height_px: u32,
+    },
+    /// Building the facade document failed (a split the core refused).
+    #[error("cannot build the facade document: {0}")]
+    Edit(#[from] facade_core::EditError),
+}
+
+impl SplitError {
+    /// True for errors caused by the input (missing, corrupt or oversized file, bad buffer or
+    /// region): the CLI maps these to exit code 2. Only [`SplitError::Edit`] is a runtime failure.
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, Self::Edit(_))
+    }
+}

@@ -1,0 +1,142 @@
+//! Decoding photos into luminance, with limits checked before anything is allocated.
+
+use std::io::{BufRead, Cursor, Seek};
+use std::path::Path;
+
+use image::{DynamicImage, ImageError, ImageReader};
+
+use crate::{Luma, SplitError};
+
+/// Size limits for decoding. The header is read first and checked against `max_side_px`, so a
+/// file that claims 100,000 x 100,000 px is refused before any pixel buffer exists; the decoder
+/// also gets `max_alloc_bytes` as a hard cap on what it allocates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LoadLimits {
+    /// Largest width or height in pixels (default 40,000).
+    pub max_side_px: u32,
+    /// Largest decoded buffer in bytes (default 4 GiB: a 20,000 x 20,000 RGB8 photo is 1.2 GB,
+    /// RGB16 2.4 GB).
+    pub max_alloc_bytes: u64,
+}
+
+impl Default for LoadLimits {
+    fn default() -> Self {
+        Self {
+            max_side_px: 40_000,
+            max_alloc_bytes: 4 << 30,
+        }
+    }
+}
+
+/// Loads an image file (any format this build of `image` decodes: PNG, JPEG; 8 or 16 bits; grey,
+/// grey+alpha, RGB, RGBA) as luminance. Alpha is ignored.
+pub fn load_luma(path: &Path, limits: LoadLimits) -> Result<Luma, SplitError> {
+    let open = || {
+        std::fs::File::open(path)
+            .map(std::io::BufReader::new)
+            .map_err(|source| SplitError::Io {
+                path: path.to_owned(),
+                source,
+            })
+    };
+    decode_with(open, path, limits)
+}
+
+/// Decodes image bytes in memory; `name` only labels errors.
+pub fn decode_luma(bytes: &[u8], name: &Path, limits: LoadLimits) -> Result<Luma, SplitError> {
+    decode_with(|| Ok(Cursor::new(bytes)), name, limits)
+}
+
+fn decode_with<R: BufRead + Seek>(
+    open: impl Fn() -> Result<R, SplitError>,
+    path: &Path,
+    limits: LoadLimits,
+) -> Result<Luma, SplitError> {
+    let decode_err = |e: &dyn std::fmt::Display| SplitError::Decode {
+        path: path.to_owned(),
+        message: e.to_string().trim().to_owned(),
+    };
+    let reader = |r: R| {
+        ImageReader::new(r)
+            .with_guessed_format()
+            .map_err(|e| decode_err(&e))
+    };
+    let (width_px, height_px) = reader(open()?)?
+        .into_dimensions()
+        .map_err(|e| decode_err(&e))?;
+    let too_large = || SplitError::TooLarge {
+        path: path.to_owned(),
+        width_px,
+        height_px,
+        max_side_px: limits.max_side_px,
+        max_alloc_bytes: limits.max_alloc_bytes,
+    };
+    if width_px > limits.max_side_px || height_px > limits.max_side_px {
+        return Err(too_large());
+    }
+    let mut image_limits = image::Limits::default();
+    image_limits.max_image_width = Some(limits.max_side_px);
+    image_limits.max_image_height = Some(limits.max_side_px);
+    image_limits.max_alloc = Some(limits.max_alloc_bytes);
+    let mut r = reader(open()?)?;
+    r.limits(image_limits);
+    let image = r.decode().map_err(|e| match e {
+        ImageError::Limits(_) => too_large(),
+        other => decode_err(&other),
+    })?;
+    Ok(luma_of(image))
+}
+
+/// Rec. 709 luma weights in 1/10,000.
+const LUMA_WEIGHTS: [u32; 3] = [2126, 7152, 722];
+
+/// Converts a decoded image to luminance. Grey 8/16-bit images are used as they are; colour
+/// images become 16-bit luma `(2126 R + 7152 G + 722 B) / 10000` on the 16-bit scale, computed
+/// so that an 8-bit image and its 16-bit widening (`v * 257`) give the same samples.
+pub fn luma_of(image: DynamicImage) -> Luma {
+    let (w, h) = (image.width(), image.height());
+    let weigh = |r: u32, g: u32, b: u32| {
+        let [wr, wg, wb] = LUMA_WEIGHTS;
+        (wr * r + wg * g + wb * b + 5000) / 10_000
+    };
+    let samples16: Vec<u16> = match image {
+        DynamicImage::ImageLuma8(img) => {
+            return Luma::from_u8(w, h, img.into_raw()).expect("decoder sizes match");
+        }
+        DynamicImage::ImageLuma16(img) => img.into_raw(),
+        DynamicImage::ImageLumaA8(img) => img.pixels().map(|p| u16::from(p.0[0]) * 257).collect(),
+        DynamicImage::ImageLumaA16(img) => img.pixels().map(|p| p.0[0]).collect(),
+        DynamicImage::ImageRgb8(img) => img
+            .pixels()
+            .map(|p| {
+                weigh(
+                    257 * u32::from(p[0]),
+                    257 * u32::from(p[1]),
+                    257 * u32::from(p[2]),
+                )
+            })
+            .map(|v| v as u16)
+            .collect(),
+        DynamicImage::ImageRgba8(img) => img
+            .pixels()
+            .map(|p| {
+                weigh(
+                    257 * u32::from(p[0]),
+                    257 * u32::from(p[1]),
+                    257 * u32::from(p[2]),
+                )
+            })
+            .map(|v| v as u16)
+            .collect(),
+        DynamicImage::ImageRgb16(img) => img
+            .pixels()
+            .map(|p| weigh(u32::from(p[0]), u32::from(p[1]), u32::from(p[2])) as u16)
+            .collect(),
+        DynamicImage::ImageRgba16(img) => img
+            .pixels()
+            .map(|p| weigh(u32::from(p[0]), u32::from(p[1]), u32::from(p[2])) as u16)
+            .collect(),
+        other => other.into_luma16().into_raw(),
+    };
+    Luma::from_u16(w, h, samples16).expect("decoder sizes match")
+}
