@@ -1,1 +1,45 @@
-//! facade-render: the wgpu renderer. Not built yet (issue 4); this crate has no API so far.
+//! facade-render: the wgpu renderer of facade documents, headless (CLI, tests) or in the editor.
+//!
+//! * [`RenderContext`] picks an adapter (honouring `WGPU_BACKEND` or a [`Backend`]) and makes the
+//!   device.
+//! * [`Scene`] is the CPU geometry of a document: one box per leaf with photo UVs, the ground, the
+//!   shape edges. [`Renderer::upload`] puts it on the GPU with the [`PhotoImage`] and a
+//!   [`SkyCube`].
+//! * [`Renderer::render`] runs the [`FramePlan`] of the frame ([`PassKind`] lists the passes in
+//!   order) and returns [`FrameStats`]. [`render_offscreen`] does all of it in one call.
+//! * [`camera`] holds the orbit camera's matrices (reverse-Z, infinite far plane, fitted near).
+//! * [`export`] writes multilayer OpenEXR and binary glTF.
+
+pub mod camera;
+mod context;
+mod error;
+pub mod export;
+mod gpu_scene;
+mod layouts;
+mod offscreen;
+mod passes;
+mod photo;
+mod plan;
+mod readback;
+mod renderer;
+mod scene;
+mod scene_faces;
+pub mod shaders;
+mod sky_image;
+mod stats;
+mod targets;
+mod timing;
+mod uniforms;
+
+pub use glam;
+
+pub use context::{Backend, ContextOptions, RenderContext};
+pub use error::{RenderError, RenderResult};
+pub use gpu_scene::GpuScene;
+pub use offscreen::{Layers, OffscreenFrame, OffscreenRequest, render_offscreen};
+pub use photo::PhotoImage;
+pub use plan::{FramePlan, PassKind, PlanInputs};
+pub use renderer::{FrameInput, Renderer};
+pub use scene::{LeafGeometry, Quad, Scene, Vertex};
+pub use sky_image::{SkyCube, SkySource, cube_direction};
+pub use stats::{FrameStats, PassTime, TimingSource};

@@ -1,0 +1,4 @@
+//! Writing rendered frames and the facade model to files.
+
+pub mod exr;
+pub mod glb;

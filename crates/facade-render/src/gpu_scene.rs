@@ -1,0 +1,288 @@
+//! A [`Scene`] uploaded to the GPU: geometry buffers, the photo texture (with mips) and the sky
+//! cubemap, with their bind groups. Rebuilt when the document's geometry or photo changes; a
+//! camera move reuses it.
+
+use std::ops::Range;
+
+use wgpu::util::DeviceExt;
+
+use crate::RenderContext;
+use crate::layouts::Layouts;
+use crate::photo::{PhotoImage, mip_chain};
+use crate::scene::{Quad, Scene, Vertex};
+use crate::sky_image::SkyCube;
+
+/// Scene buffers and textures on the GPU.
+pub struct GpuScene {
+    pub(crate) vertices: wgpu::Buffer,
+    pub(crate) indices: wgpu::Buffer,
+    /// Index ranges: opaque faces and the ground; see-through faces; glass front faces.
+    pub(crate) opaque: Range<u32>,
+    pub(crate) translucent: Range<u32>,
+    /// Each see-through leaf's centre and its indices, re-sorted far to near every frame.
+    translucent_leaves: Vec<(glam::Vec3, Vec<u32>)>,
+    pub(crate) glass: Range<u32>,
+    pub(crate) lines: wgpu::Buffer,
+    pub(crate) line_vertices: u32,
+    pub(crate) photo_bind: wgpu::BindGroup,
+    pub(crate) sky_bind: wgpu::BindGroup,
+    pub bounds_m: (glam::DVec3, glam::DVec3),
+    pub ground: bool,
+    /// What the upload noticed (a photo downscaled to the texture limit).
+    pub warnings: Vec<String>,
+}
+
+fn push_quad(q: &Quad, vertices: &mut Vec<Vertex>, indices: &mut Vec<u32>) -> [u32; 6] {
+    let base = vertices.len() as u32;
+    vertices.extend_from_slice(&q.corners);
+    let tri = Quad::TRIANGLES.map(|i| base + i as u32);
+    indices.extend_from_slice(&tri);
+    tri
+}
+
+impl GpuScene {
+    pub fn new(
+        ctx: &RenderContext,
+        layouts: &Layouts,
+        scene: &Scene,
+        photo: &PhotoImage,
+        sky: &SkyCube,
+    ) -> Self {
+        let device = &ctx.device;
+        let (mut vertices, mut opaque, mut translucent, mut glass) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        if let Some(g) = &scene.ground {
+            push_quad(g, &mut vertices, &mut opaque);
+        }
+        let mut translucent_leaves = Vec::new();
+        for leaf in &scene.leaves {
+            let see_through = leaf.leaf.opacity < 1.0;
+            let mut own = Vec::new();
+            for q in &leaf.quads {
+                let tri = push_quad(
+                    q,
+                    &mut vertices,
+                    if see_through { &mut own } else { &mut opaque },
+                );
+                if q.glass {
+                    glass.extend_from_slice(&tri);
+                }
+            }
+            if see_through {
+                translucent.extend_from_slice(&own);
+                let centre = ((leaf.leaf.min_m + leaf.leaf.max_m) / 2.0).as_vec3();
+                translucent_leaves.push((centre, own));
+            }
+        }
+        let n_opaque = opaque.len() as u32;
+        let n_translucent = translucent.len() as u32;
+        let n_glass = glass.len() as u32;
+        let mut indices = opaque;
+        indices.extend(translucent);
+        indices.extend(glass);
+        let lines: Vec<[f32; 3]> = scene
+            .edges_m
+            .iter()
+            .flat_map(|e| [e[0].to_array(), e[1].to_array()])
+            .collect();
+        let buffer = |label: &str, bytes: &[u8], usage| {
+            let mut contents = bytes.to_vec();
+            contents.resize(contents.len().max(16), 0);
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: &contents,
+                usage,
+            })
+        };
+        let (photo_rgba, warning) = photo.fitted(ctx.max_texture_side_px());
+        let warnings = warning.into_iter().collect();
+        let photo_bind = upload_photo(ctx, layouts, photo_rgba);
+        let sky_bind = upload_sky(ctx, layouts, sky);
+        Self {
+            vertices: buffer(
+                "scene vertices",
+                bytemuck::cast_slice(&vertices),
+                wgpu::BufferUsages::VERTEX,
+            ),
+            indices: buffer(
+                "scene indices",
+                bytemuck::cast_slice(&indices),
+                wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST,
+            ),
+            opaque: 0..n_opaque,
+            translucent: n_opaque..n_opaque + n_translucent,
+            translucent_leaves,
+            glass: n_opaque + n_translucent..n_opaque + n_translucent + n_glass,
+            lines: buffer(
+                "scene edges",
+                bytemuck::cast_slice(&lines),
+                wgpu::BufferUsages::VERTEX,
+            ),
+            line_vertices: lines.len() as u32,
+            photo_bind,
+            sky_bind,
+            bounds_m: scene.bounds_m,
+            ground: scene.ground.is_some(),
+            warnings,
+        }
+    }
+
+    /// Whether any face is glass.
+    pub fn has_glass(&self) -> bool {
+        !self.glass.is_empty()
+    }
+
+    /// Orders the see-through leaves far to near as seen from `eye_m`, so blending composes
+    /// them correctly (leaves do not interpenetrate, so per-leaf order suffices).
+    pub(crate) fn sort_translucent(&self, queue: &wgpu::Queue, eye_m: glam::Vec3) {
+        if self.translucent_leaves.len() < 2 {
+            return;
+        }
+        let mut order: Vec<&(glam::Vec3, Vec<u32>)> = self.translucent_leaves.iter().collect();
+        order.sort_by(|a, b| {
+            b.0.distance_squared(eye_m)
+                .total_cmp(&a.0.distance_squared(eye_m))
+        });
+        let indices: Vec<u32> = order.iter().flat_map(|(_, i)| i.iter().copied()).collect();
+        queue.write_buffer(
+            &self.indices,
+            u64::from(self.translucent.start) * 4,
+            bytemuck::cast_slice(&indices),
+        );
+    }
+}
+
+fn linear_sampler(device: &wgpu::Device, label: &str) -> wgpu::Sampler {
+    device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some(label),
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        mipmap_filter: wgpu::MipmapFilterMode::Linear,
+        ..Default::default()
+    })
+}
+
+fn upload_photo(ctx: &RenderContext, layouts: &Layouts, rgba: image::RgbaImage) -> wgpu::BindGroup {
+    let levels = mip_chain(rgba);
+    let (w, h) = levels[0].dimensions();
+    let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("photo"),
+        size: wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: levels.len() as u32,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8UnormSrgb,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    for (level, img) in levels.iter().enumerate() {
+        let (lw, lh) = img.dimensions();
+        ctx.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: level as u32,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            img.as_raw(),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(4 * lw),
+                rows_per_image: Some(lh),
+            },
+            wgpu::Extent3d {
+                width: lw,
+                height: lh,
+                depth_or_array_layers: 1,
+            },
+        );
+    }
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    let sampler = linear_sampler(&ctx.device, "photo sampler");
+    ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("photo bind group"),
+        layout: &layouts.photo,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::Sampler(&sampler),
+            },
+        ],
+    })
+}
+
+fn upload_sky(ctx: &RenderContext, layouts: &Layouts, sky: &SkyCube) -> wgpu::BindGroup {
+    let size = sky.face_px;
+    let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("sky cubemap"),
+        size: wgpu::Extent3d {
+            width: size,
+            height: size,
+            depth_or_array_layers: 6,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba16Float,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    for (layer, face) in sky.faces.iter().enumerate() {
+        let halves: Vec<u16> = face
+            .iter()
+            .flatten()
+            .map(|&c| half::f16::from_f32(c).to_bits())
+            .collect();
+        ctx.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d {
+                    x: 0,
+                    y: 0,
+                    z: layer as u32,
+                },
+                aspect: wgpu::TextureAspect::All,
+            },
+            bytemuck::cast_slice(&halves),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(8 * size),
+                rows_per_image: Some(size),
+            },
+            wgpu::Extent3d {
+                width: size,
+                height: size,
+                depth_or_array_layers: 1,
+            },
+        );
+    }
+    let view = texture.create_view(&wgpu::TextureViewDescriptor {
+        label: Some("sky cube view"),
+        dimension: Some(wgpu::TextureViewDimension::Cube),
+        ..Default::default()
+    });
+    let sampler = linear_sampler(&ctx.device, "sky sampler");
+    ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("sky bind group"),
+        layout: &layouts.sky,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::Sampler(&sampler),
+            },
+        ],
+    })
+}

@@ -1,0 +1,113 @@
+//! Bind group layouts shared by several passes, created once with the renderer.
+
+/// The layouts; group 0 of every pass is `frame`.
+pub struct Layouts {
+    /// The frame uniforms (WGSL `frame`).
+    pub frame: wgpu::BindGroupLayout,
+    /// The photo texture and its sampler (G-buffer pass).
+    pub photo: wgpu::BindGroupLayout,
+    /// The sky cubemap and its sampler (glass and sky passes).
+    pub sky: wgpu::BindGroupLayout,
+    /// One unfiltered float texture read with `textureLoad` (compose pass).
+    pub color: wgpu::BindGroupLayout,
+    /// The depth buffer and the normals (layers pass).
+    pub depth_normal: wgpu::BindGroupLayout,
+}
+
+fn texture_entry(
+    binding: u32,
+    sample_type: wgpu::TextureSampleType,
+    view_dimension: wgpu::TextureViewDimension,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type,
+            view_dimension,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        count: None,
+    }
+}
+
+impl Layouts {
+    pub fn new(device: &wgpu::Device) -> Self {
+        let layout = |label: &str, entries: &[wgpu::BindGroupLayoutEntry]| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(label),
+                entries,
+            })
+        };
+        let float = wgpu::TextureSampleType::Float { filterable: true };
+        let unfiltered = wgpu::TextureSampleType::Float { filterable: false };
+        let d2 = wgpu::TextureViewDimension::D2;
+        let frame = layout(
+            "frame layout",
+            &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: wgpu::BufferSize::new(
+                        size_of::<crate::uniforms::FrameUniforms>() as u64,
+                    ),
+                },
+                count: None,
+            }],
+        );
+        let photo = layout(
+            "photo layout",
+            &[texture_entry(0, float, d2), sampler_entry(1)],
+        );
+        let sky = layout(
+            "sky layout",
+            &[
+                texture_entry(0, float, wgpu::TextureViewDimension::Cube),
+                sampler_entry(1),
+            ],
+        );
+        let color = layout("color layout", &[texture_entry(0, unfiltered, d2)]);
+        let depth_normal = layout(
+            "depth and normal layout",
+            // Depth bound as unfilterable float: GLSL has no texelFetch on depth samplers.
+            &[
+                texture_entry(0, unfiltered, d2),
+                texture_entry(1, unfiltered, d2),
+            ],
+        );
+        Self {
+            frame,
+            photo,
+            sky,
+            color,
+            depth_normal,
+        }
+    }
+
+    /// A pipeline layout of the frame group followed by `groups`.
+    pub fn pipeline(
+        &self,
+        device: &wgpu::Device,
+        label: &str,
+        groups: &[&wgpu::BindGroupLayout],
+    ) -> wgpu::PipelineLayout {
+        let mut all: Vec<Option<&wgpu::BindGroupLayout>> = vec![Some(&self.frame)];
+        all.extend(groups.iter().map(|g| Some(*g)));
+        device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
+            bind_group_layouts: &all,
+            immediate_size: 0,
+        })
+    }
+}

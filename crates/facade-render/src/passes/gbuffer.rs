@@ -1,0 +1,98 @@
+//! G-buffer pass (shaders/gbuffer.wgsl): draws the ground and the leaves, lit, into colour
+//! (premultiplied, coverage alpha), view-space normals and reverse-Z depth. Opaque faces first
+//! with depth writes; see-through faces after, blended over, testing depth without writing it.
+
+use super::{
+    PREMULTIPLIED_OVER, PassInputs, clear_attachment, depth_state, geometry_vertex_layout,
+};
+use crate::targets::{COLOR_FORMAT, NORMAL_FORMAT};
+
+pub struct GBufferPass {
+    opaque: wgpu::RenderPipeline,
+    translucent: wgpu::RenderPipeline,
+}
+
+impl GBufferPass {
+    pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
+        let module = crate::shaders::module(device, "gbuffer");
+        let layout = layouts.pipeline(device, "gbuffer layout", &[&layouts.photo]);
+        let pipeline = |label: &str, blend: Option<wgpu::BlendState>, write_depth: bool| {
+            let target = |format| {
+                Some(wgpu::ColorTargetState {
+                    format,
+                    blend,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })
+            };
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(geometry_vertex_layout())],
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: Some(wgpu::Face::Back),
+                    ..Default::default()
+                },
+                depth_stencil: Some(depth_state(write_depth, wgpu::CompareFunction::Greater)),
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[target(COLOR_FORMAT), target(NORMAL_FORMAT)],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        Self {
+            opaque: pipeline("gbuffer opaque", None, true),
+            translucent: pipeline("gbuffer translucent", Some(PREMULTIPLIED_OVER), false),
+        }
+    }
+
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &PassInputs<'_>,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) {
+        let t = inputs.targets;
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("gbuffer"),
+            color_attachments: &[
+                clear_attachment(&t.color.view, wgpu::Color::TRANSPARENT),
+                clear_attachment(&t.normal.view, wgpu::Color::TRANSPARENT),
+            ],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &t.depth.view,
+                // Reverse-Z: clear to 0, the far end.
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(0.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        let scene = inputs.scene;
+        pass.set_bind_group(0, inputs.frame_bind, &[]);
+        pass.set_bind_group(1, &scene.photo_bind, &[]);
+        pass.set_vertex_buffer(0, scene.vertices.slice(..));
+        pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+        if !scene.opaque.is_empty() {
+            pass.set_pipeline(&self.opaque);
+            pass.draw_indexed(scene.opaque.clone(), 0, 0..1);
+        }
+        if !scene.translucent.is_empty() {
+            pass.set_pipeline(&self.translucent);
+            pass.draw_indexed(scene.translucent.clone(), 0, 0..1);
+        }
+    }
+}

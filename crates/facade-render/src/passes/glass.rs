@@ -1,0 +1,89 @@
+//! Glass pass (shaders/glass.wgsl): the front faces of glass leaves again, at exactly the depth
+//! the G-buffer wrote (greater-or-equal, read-only depth), mixing in the reflected sky. Runs only
+//! when the scene has glass and reflections are on, so a scene without glass never samples the
+//! cubemap for its surfaces.
+
+use super::{PassInputs, depth_state, geometry_vertex_layout, load_attachment};
+use crate::targets::COLOR_FORMAT;
+
+pub struct GlassPass {
+    pipeline: wgpu::RenderPipeline,
+}
+
+/// `src + dst * (1 - src.a)` on colour, destination alpha (coverage) kept.
+const REFLECTION_BLEND: wgpu::BlendState = wgpu::BlendState {
+    color: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::One,
+        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+        operation: wgpu::BlendOperation::Add,
+    },
+    alpha: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::Zero,
+        dst_factor: wgpu::BlendFactor::One,
+        operation: wgpu::BlendOperation::Add,
+    },
+};
+
+impl GlassPass {
+    pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
+        let module = crate::shaders::module(device, "glass");
+        let layout = layouts.pipeline(device, "glass layout", &[&layouts.sky]);
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("glass"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(geometry_vertex_layout())],
+            },
+            primitive: wgpu::PrimitiveState {
+                cull_mode: Some(wgpu::Face::Back),
+                ..Default::default()
+            },
+            depth_stencil: Some(depth_state(false, wgpu::CompareFunction::GreaterEqual)),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: COLOR_FORMAT,
+                    blend: Some(REFLECTION_BLEND),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        Self { pipeline }
+    }
+
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &PassInputs<'_>,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) {
+        let t = inputs.targets;
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("glass"),
+            color_attachments: &[load_attachment(&t.color.view)],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &t.depth.view,
+                depth_ops: None,
+                stencil_ops: None,
+            }),
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        let scene = inputs.scene;
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, inputs.frame_bind, &[]);
+        pass.set_bind_group(1, &scene.sky_bind, &[]);
+        pass.set_vertex_buffer(0, scene.vertices.slice(..));
+        pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(scene.glass.clone(), 0, 0..1);
+    }
+}

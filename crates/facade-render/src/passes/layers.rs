@@ -1,0 +1,66 @@
+//! Layers pass (shaders/layers.wgsl): resolves the G-buffer depth (reverse-Z) to metres and the
+//! normals to unit vectors in one RGBA32F texture for export. Runs only when a caller asks.
+
+use super::{PassInputs, clear_attachment, fullscreen_pipeline};
+use crate::targets::Target;
+
+pub struct LayersPass {
+    pipeline: wgpu::RenderPipeline,
+    /// The format of the layers target (see [`crate::targets::layers_format`]).
+    pub format: wgpu::TextureFormat,
+}
+
+impl LayersPass {
+    pub fn new(
+        device: &wgpu::Device,
+        layouts: &crate::layouts::Layouts,
+        format: wgpu::TextureFormat,
+    ) -> Self {
+        let module = crate::shaders::module(device, "layers");
+        let layout = layouts.pipeline(device, "layers layout", &[&layouts.depth_normal]);
+        Self {
+            pipeline: fullscreen_pipeline(device, "layers", &layout, &module, format, None, None),
+            format,
+        }
+    }
+
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &PassInputs<'_>,
+        out: &Target,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) {
+        let t = inputs.targets;
+        let depth_view = t.depth.texture.create_view(&wgpu::TextureViewDescriptor {
+            aspect: wgpu::TextureAspect::DepthOnly,
+            ..Default::default()
+        });
+        let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("layers inputs"),
+            layout: &inputs.layouts.depth_normal,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&depth_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&t.normal.view),
+                },
+            ],
+        });
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("layers"),
+            color_attachments: &[clear_attachment(&out.view, wgpu::Color::TRANSPARENT)],
+            depth_stencil_attachment: None,
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, inputs.frame_bind, &[]);
+        pass.set_bind_group(1, &bind, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}

@@ -1,0 +1,78 @@
+//! Wireframe pass (shaders/wireframe.wgsl): the real edges of the shapes (box outlines, not
+//! triangle edges) as lines over the output, hidden where the G-buffer depth is nearer.
+
+use super::{PassInputs, depth_state, load_attachment};
+use crate::targets::OUTPUT_FORMAT;
+
+pub struct WireframePass {
+    pipeline: wgpu::RenderPipeline,
+}
+
+const LINE_ATTRIBUTES: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
+
+impl WireframePass {
+    pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
+        let module = crate::shaders::module(device, "wireframe");
+        let layout = layouts.pipeline(device, "wireframe layout", &[]);
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("wireframe"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: 12,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &LINE_ATTRIBUTES,
+                })],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::LineList,
+                ..Default::default()
+            },
+            depth_stencil: Some(depth_state(false, wgpu::CompareFunction::GreaterEqual)),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: OUTPUT_FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        Self { pipeline }
+    }
+
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &PassInputs<'_>,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) {
+        let t = inputs.targets;
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("wireframe"),
+            color_attachments: &[load_attachment(&t.output.view)],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &t.depth.view,
+                depth_ops: None,
+                stencil_ops: None,
+            }),
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        if inputs.scene.line_vertices > 0 {
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, inputs.frame_bind, &[]);
+            pass.set_vertex_buffer(0, inputs.scene.lines.slice(..));
+            pass.draw(0..inputs.scene.line_vertices, 0..1);
+        }
+    }
+}

@@ -1,0 +1,34 @@
+//! WGSL sources. Each pass has one file in the top-level `shaders/` folder named like the pass's
+//! Rust file; `common.wgsl` (the frame uniforms, the vertex layout, full-screen helpers) is
+//! prepended to each of them.
+
+/// Declarations shared by every pass.
+pub const COMMON: &str = include_str!("../../../shaders/common.wgsl");
+
+/// Every pass shader, by file stem.
+pub const PASS_SHADERS: &[(&str, &str)] = &[
+    ("gbuffer", include_str!("../../../shaders/gbuffer.wgsl")),
+    ("glass", include_str!("../../../shaders/glass.wgsl")),
+    ("sky", include_str!("../../../shaders/sky.wgsl")),
+    ("compose", include_str!("../../../shaders/compose.wgsl")),
+    ("wireframe", include_str!("../../../shaders/wireframe.wgsl")),
+    ("layers", include_str!("../../../shaders/layers.wgsl")),
+];
+
+/// The full source of a pass module: the common part, then the pass.
+pub fn source(name: &str) -> String {
+    let pass = PASS_SHADERS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, s)| *s)
+        .unwrap_or_else(|| panic!("no shader named {name}"));
+    format!("{COMMON}\n{pass}")
+}
+
+/// Compiles a pass module.
+pub fn module(device: &wgpu::Device, name: &str) -> wgpu::ShaderModule {
+    device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(name),
+        source: wgpu::ShaderSource::Wgsl(source(name).into()),
+    })
+}

@@ -1,0 +1,131 @@
+//! The textures a frame renders into, sized to the output.
+
+/// Premultiplied linear colour with coverage alpha (G-buffer, glass, sky).
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// View-space normals times coverage, coverage in alpha.
+pub const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// Reverse-Z depth.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// The final image.
+pub const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// Export data: view normal xyz, depth in metres. RGBA32F where the adapter can render to it
+/// (Vulkan, Metal, DX12), else RGBA16F (some GL drivers): depth then has 11 significant bits
+/// (about 5 mm at 10 m).
+pub fn layers_format(adapter: &wgpu::Adapter) -> wgpu::TextureFormat {
+    let renderable = |f| {
+        adapter
+            .get_texture_format_features(f)
+            .allowed_usages
+            .contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
+    };
+    if renderable(wgpu::TextureFormat::Rgba32Float) {
+        wgpu::TextureFormat::Rgba32Float
+    } else {
+        wgpu::TextureFormat::Rgba16Float
+    }
+}
+
+/// One render target.
+pub struct Target {
+    pub texture: wgpu::Texture,
+    pub view: wgpu::TextureView,
+}
+
+impl Target {
+    fn new(
+        device: &wgpu::Device,
+        label: &str,
+        width: u32,
+        height: u32,
+        format: wgpu::TextureFormat,
+        usage: wgpu::TextureUsages,
+    ) -> Self {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: usage | wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        Self { texture, view }
+    }
+}
+
+/// All targets of one output size.
+pub struct Targets {
+    pub width: u32,
+    pub height: u32,
+    pub color: Target,
+    pub normal: Target,
+    pub depth: Target,
+    pub output: Target,
+    /// Created on the first frame that asks for data layers.
+    pub layers: Option<Target>,
+}
+
+impl Targets {
+    pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
+        use wgpu::TextureUsages as U;
+        let sampled = U::TEXTURE_BINDING;
+        Self {
+            width,
+            height,
+            color: Target::new(
+                device,
+                "gbuffer color",
+                width,
+                height,
+                COLOR_FORMAT,
+                sampled,
+            ),
+            normal: Target::new(
+                device,
+                "gbuffer normal",
+                width,
+                height,
+                NORMAL_FORMAT,
+                sampled,
+            ),
+            depth: Target::new(
+                device,
+                "gbuffer depth",
+                width,
+                height,
+                DEPTH_FORMAT,
+                sampled,
+            ),
+            output: Target::new(
+                device,
+                "output",
+                width,
+                height,
+                OUTPUT_FORMAT,
+                sampled | U::COPY_SRC,
+            ),
+            layers: None,
+        }
+    }
+
+    /// The layers target, created when first needed.
+    pub fn layers(&mut self, device: &wgpu::Device, format: wgpu::TextureFormat) -> &Target {
+        let (w, h) = (self.width, self.height);
+        self.layers.get_or_insert_with(|| {
+            Target::new(
+                device,
+                "layers",
+                w,
+                h,
+                format,
+                wgpu::TextureUsages::COPY_SRC,
+            )
+        })
+    }
+}

@@ -1,0 +1,224 @@
+//! Exports read back by independent readers, and photo checks on files.
+
+use facade_core::{Facade, PhotoRef, content_hash_of};
+use facade_render::export::glb::{EmbeddedImage, glb_bytes};
+use facade_render::{PhotoImage, RenderError, Scene};
+
+use crate::common;
+
+#[test]
+fn glb_reads_back_with_counts_bounds_names_and_texture() {
+    let doc = common::glass_grid();
+    let scene = Scene::from_facade(&doc);
+    let photo = EmbeddedImage::png(&common::test_photo()).expect("png");
+    let bytes = glb_bytes(&scene, &photo);
+    let (gltf, buffers, images) =
+        gltf::import_slice(&bytes).expect("a conforming glTF reader loads it");
+    assert_eq!(
+        gltf.nodes().count(),
+        scene.leaves.len(),
+        "one node per leaf"
+    );
+    for (node, leaf) in gltf.nodes().zip(&scene.leaves) {
+        assert_eq!(node.name(), Some(leaf.shape.to_string().as_str()));
+        let mesh = node.mesh().expect("mesh");
+        let quads: usize = mesh
+            .primitives()
+            .map(|p| p.indices().expect("indices").count() / 6)
+            .sum();
+        assert_eq!(quads, leaf.quads.len());
+        for p in mesh.primitives() {
+            let b = p.bounding_box();
+            let (lo, hi) = (leaf.leaf.min_m.as_vec3(), leaf.leaf.max_m.as_vec3());
+            for a in 0..3 {
+                assert!(
+                    b.min[a] >= lo[a] - 1e-5 && b.max[a] <= hi[a] + 1e-5,
+                    "primitive inside its leaf box"
+                );
+            }
+            let reader = p.reader(|buf| Some(&buffers[buf.index()]));
+            assert_eq!(
+                reader.read_positions().expect("positions").count(),
+                reader.read_tex_coords(0).expect("uvs").into_f32().count()
+            );
+        }
+    }
+    let names: Vec<_> = gltf
+        .materials()
+        .filter_map(|m| m.name().map(str::to_owned))
+        .collect();
+    assert!(
+        names.contains(&"glass".to_owned()) && names.contains(&"plain".to_owned()),
+        "materials {names:?}"
+    );
+    assert_eq!(images.len(), 1);
+    assert_eq!(
+        (images[0].width, images[0].height),
+        (common::PHOTO_W, common::PHOTO_H)
+    );
+    assert_eq!(gltf.textures().count(), 1);
+}
+
+/// A document saved next to its photo in a temporary folder.
+fn saved_doc(dir: &std::path::Path) -> (Facade, std::path::PathBuf) {
+    let png = dir.join("photo.png");
+    common::test_photo().save(&png).expect("save photo");
+    let bytes = std::fs::read(&png).expect("read photo");
+    let photo = PhotoRef {
+        path: "photo.png".into(),
+        width_px: common::PHOTO_W,
+        height_px: common::PHOTO_H,
+        content_hash: content_hash_of(&bytes),
+    };
+    let doc = Facade::new(photo, 0.1).expect("doc");
+    let path = dir.join("doc.facade");
+    doc.save(&path).expect("save doc");
+    (doc, path)
+}
+
+#[test]
+fn photo_missing_or_changed_is_bad_input_unless_allowed() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let (doc, path) = saved_doc(dir.path());
+    let ok = PhotoImage::load(&doc, &path, false).expect("photo loads");
+    assert!(ok.warnings.is_empty());
+    // Changed: refused, or used with a warning when allowed.
+    let mut changed = common::test_photo();
+    changed.put_pixel(0, 0, image::Rgba([0, 255, 0, 255]));
+    changed
+        .save(dir.path().join("photo.png"))
+        .expect("overwrite");
+    let err = PhotoImage::load(&doc, &path, false).expect_err("changed photo");
+    assert!(
+        matches!(
+            err,
+            RenderError::Photo(facade_core::PhotoError::Changed { .. })
+        ) && err.is_bad_input(),
+        "{err}"
+    );
+    let allowed = PhotoImage::load(&doc, &path, true).expect("allowed");
+    assert_eq!(allowed.warnings.len(), 1);
+    // Missing.
+    std::fs::remove_file(dir.path().join("photo.png")).expect("remove");
+    let err = PhotoImage::load(&doc, &path, true).expect_err("missing photo");
+    assert!(
+        matches!(
+            err,
+            RenderError::Photo(facade_core::PhotoError::Missing { .. })
+        ) && err.is_bad_input(),
+        "{err}"
+    );
+}
+
+#[test]
+fn photos_beyond_the_texture_limit_are_downscaled_with_a_warning() {
+    let photo = common::photo_image();
+    let (same, none) = photo.fitted(64);
+    assert_eq!((same.dimensions(), none), ((64, 48), None));
+    let (small, warning) = photo.fitted(32);
+    assert_eq!(small.dimensions(), (32, 24));
+    assert!(warning.expect("a warning").contains("downscaled"));
+}
+
+#[test]
+fn exr_has_color_depth_and_normal_layers() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("frame.exr");
+    let color = image::RgbaImage::from_pixel(4, 3, image::Rgba([255, 128, 0, 255]));
+    let layers = facade_render::Layers {
+        width_px: 4,
+        height_px: 3,
+        normal_depth: vec![[0.0, 0.0, 1.0, 7.5]; 12],
+        full_precision: true,
+    };
+    facade_render::export::exr::write_exr(&path, &color, &layers).expect("write");
+    let image = exr::prelude::read_all_flat_layers_from_file(&path).expect("read back");
+    let names: Vec<String> = image
+        .layer_data
+        .iter()
+        .map(|l| {
+            l.attributes
+                .layer_name
+                .as_ref()
+                .map(|n| n.to_string())
+                .unwrap_or_default()
+        })
+        .collect();
+    assert_eq!(names, ["color", "depth", "normal"]);
+    let depth = &image.layer_data[1].channel_data.list[0];
+    assert_eq!(depth.name.to_string(), "Z");
+    assert_eq!(depth.sample_data.value_by_flat_index(0).to_f32(), 7.5);
+}
+
+#[test]
+fn skies_load_from_six_images_and_from_an_equirectangular_exr() {
+    use facade_render::{SkyCube, SkySource};
+    let dir = tempfile::tempdir().expect("tempdir");
+    // Six faces, each a flat grey of its own level.
+    let paths: [std::path::PathBuf; 6] = std::array::from_fn(|i| {
+        let p = dir.path().join(format!("face{i}.png"));
+        image::RgbaImage::from_pixel(8, 8, image::Rgba([40 * i as u8, 0, 0, 255]))
+            .save(&p)
+            .expect("face");
+        p
+    });
+    let cube =
+        SkyCube::load(&SkySource::SixImages(paths.clone()), glam::Vec3::Y).expect("six faces");
+    assert_eq!(cube.face_px, 8);
+    assert!(
+        cube.faces[0][0][0] < cube.faces[5][0][0],
+        "faces keep their order"
+    );
+    // A wrongly sized face is refused as bad input.
+    image::RgbaImage::new(4, 8)
+        .save(&paths[2])
+        .expect("bad face");
+    let err =
+        SkyCube::load(&SkySource::SixImages(paths), glam::Vec3::Y).expect_err("non-square face");
+    assert!(err.is_bad_input(), "{err}");
+    // Equirect EXR: bright upper half, dark lower half.
+    let exr_path = dir.path().join("sky.exr");
+    let pano = image::Rgba32FImage::from_fn(64, 32, |_, y| {
+        image::Rgba(if y < 16 {
+            [4.0, 4.0, 4.0, 1.0]
+        } else {
+            [0.1, 0.1, 0.1, 1.0]
+        })
+    });
+    image::DynamicImage::ImageRgba32F(pano)
+        .save(&exr_path)
+        .expect("exr");
+    let cube = SkyCube::load(&SkySource::Equirect(exr_path), glam::Vec3::Y).expect("equirect");
+    let up = &cube.faces[2][(cube.face_px * cube.face_px / 2) as usize];
+    let down = &cube.faces[3][(cube.face_px * cube.face_px / 2) as usize];
+    assert!(
+        up[0] > 3.9 && down[0] < 0.2,
+        "HDR values kept: up {up:?}, down {down:?}"
+    );
+}
+
+#[test]
+fn cube_directions_follow_the_cubemap_convention() {
+    use facade_render::cube_direction;
+    let centre = |f| cube_direction(f, 0.5, 0.5);
+    assert_eq!(
+        [
+            centre(0),
+            centre(1),
+            centre(2),
+            centre(3),
+            centre(4),
+            centre(5)
+        ],
+        [
+            glam::Vec3::X,
+            -glam::Vec3::X,
+            glam::Vec3::Y,
+            -glam::Vec3::Y,
+            glam::Vec3::Z,
+            -glam::Vec3::Z
+        ]
+    );
+    // Row 0 of a side face is towards +y.
+    assert!(cube_direction(4, 0.5, 0.0).y > 0.5);
+}

@@ -1,0 +1,378 @@
+//! CPU geometry tests: boxes, normals, UVs, the fitted near plane, focus and frame plans.
+
+use std::collections::HashMap;
+
+use facade_core::{Facade, OrbitCamera, RenderSettings};
+use facade_render::camera::{ViewProjection, focus};
+use facade_render::{FramePlan, PassKind, PlanInputs, Quad, Scene};
+use glam::{DVec3, Vec3};
+
+use crate::common::{self, window_grid};
+
+/// Documents with every kind of leaf: flat, protruding, recessed, mixed.
+fn documents() -> Vec<Facade> {
+    let (mut mixed, windows) = window_grid(-0.3);
+    let root = mixed.tree().root();
+    let rows = mixed.tree().get(root).expect("root").children().to_vec();
+    mixed.set_depth(&[rows[0]], 0.25).expect("cornice");
+    mixed.set_depth(&[windows[1]], -1.2).expect("deep window");
+    vec![
+        common::flat_doc(),
+        common::single_box(),
+        window_grid(-0.4).0,
+        window_grid(0.2).0,
+        mixed,
+    ]
+}
+
+type Key = [u32; 3];
+fn key(p: [f32; 3]) -> Key {
+    p.map(f32::to_bits)
+}
+
+/// Directed edges of a set of quads' triangles.
+fn directed_edges(quads: &[Quad]) -> HashMap<(Key, Key), usize> {
+    let mut edges = HashMap::new();
+    for q in quads {
+        for tri in Quad::TRIANGLES.chunks(3) {
+            for i in 0..3 {
+                let a = key(q.corners[tri[i]].position_m);
+                let b = key(q.corners[tri[(i + 1) % 3]].position_m);
+                *edges.entry((a, b)).or_insert(0) += 1;
+            }
+        }
+    }
+    edges
+}
+
+/// The quad closing a cavity at the wall plane, oriented like the cavity's faces (into it).
+fn opening(lo: Vec3, hi: Vec3) -> Quad {
+    let mut q = Scene::from_facade(&common::flat_doc()).leaves[0].quads[0].clone();
+    let c = [[lo.x, lo.y], [lo.x, hi.y], [hi.x, hi.y], [hi.x, lo.y]];
+    for (v, xy) in q.corners.iter_mut().zip(c) {
+        v.position_m = [xy[0], xy[1], 0.0];
+        v.normal = [0.0, 0.0, -1.0];
+    }
+    q
+}
+
+#[test]
+fn boxes_are_watertight() {
+    for doc in documents() {
+        for leaf in Scene::from_facade(&doc).leaves {
+            if leaf.leaf.depth_m == 0.0 {
+                assert_eq!(leaf.quads.len(), 1, "a flat leaf is one quad");
+                continue;
+            }
+            let mut quads = leaf.quads.clone();
+            if leaf.leaf.depth_m < 0.0 {
+                quads.push(opening(
+                    leaf.leaf.min_m.as_vec3(),
+                    leaf.leaf.max_m.as_vec3(),
+                ));
+            }
+            let edges = directed_edges(&quads);
+            for (&(a, b), &n) in &edges {
+                assert_eq!(
+                    n, 1,
+                    "leaf {}: edge used {n} times in one direction",
+                    leaf.shape
+                );
+                assert_eq!(
+                    edges.get(&(b, a)),
+                    Some(&1),
+                    "leaf {}: edge has no opposite twin",
+                    leaf.shape
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn normals_match_winding_and_point_out_of_the_solid() {
+    for doc in documents() {
+        for leaf in Scene::from_facade(&doc).leaves {
+            let centre = ((leaf.leaf.min_m + leaf.leaf.max_m) / 2.0).as_vec3();
+            for q in &leaf.quads {
+                let p: Vec<Vec3> = q.corners.iter().map(|v| Vec3::from(v.position_m)).collect();
+                let n = Vec3::from(q.corners[0].normal);
+                assert!((n.length() - 1.0).abs() < 1e-6, "unit normal");
+                assert!(
+                    q.corners.iter().all(|v| v.normal == q.corners[0].normal),
+                    "flat face"
+                );
+                let winding = (p[1] - p[0]).cross(p[2] - p[0]).normalize();
+                assert!(
+                    winding.dot(n) > 0.999,
+                    "leaf {}: winding disagrees with normal {n}",
+                    leaf.shape
+                );
+                let face_centre = (p[0] + p[1] + p[2] + p[3]) / 4.0;
+                let out = (face_centre - centre).dot(n);
+                match leaf.leaf.depth_m {
+                    d if d > 0.0 => assert!(out > 0.0, "protrusion normals point out of the box"),
+                    d if d < 0.0 => assert!(out < 0.0, "cavity normals point into the cavity"),
+                    _ => assert_eq!(n, Vec3::Z),
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn uvs_lie_inside_the_photo_and_cavity_sides_take_neighbour_pixels() {
+    for doc in documents() {
+        for leaf in Scene::from_facade(&doc).leaves {
+            for q in &leaf.quads {
+                for v in &q.corners {
+                    assert!(
+                        v.uv.iter().all(|c| (0.0..=1.0).contains(c)),
+                        "uv {:?} outside the photo",
+                        v.uv
+                    );
+                }
+            }
+        }
+    }
+    let (doc, windows) = window_grid(-0.4);
+    let scene = Scene::from_facade(&doc);
+    let leaf = scene
+        .leaves
+        .iter()
+        .find(|l| l.shape == windows[0])
+        .expect("window");
+    let x0_u = leaf.leaf.rect_px.x0 as f32 / common::PHOTO_W as f32;
+    // The left reveal (normal +x, into the cavity) reads the wall left of the window.
+    let left = leaf
+        .quads
+        .iter()
+        .find(|q| q.corners[0].normal == [1.0, 0.0, 0.0])
+        .expect("left side");
+    let min_u = left
+        .corners
+        .iter()
+        .map(|v| v.uv[0])
+        .fold(f32::INFINITY, f32::min);
+    assert!(
+        left.corners.iter().all(|v| v.uv[0] <= x0_u + 1e-6),
+        "reveal reads outside the window"
+    );
+    assert!(
+        (x0_u - min_u - 4.0 / common::PHOTO_W as f32).abs() < 1e-5,
+        "strip as wide as the depth (4 px)"
+    );
+    // The front face sits at the depth and maps to the window's own pixels.
+    let front = &leaf.quads[0];
+    assert!(
+        front
+            .corners
+            .iter()
+            .all(|v| (v.position_m[2] + 0.4).abs() < 1e-6)
+    );
+    for l in scene.leaves.iter().filter(|l| l.leaf.depth_m < 0.0) {
+        let at_wall = |q: &&Quad| q.corners.iter().all(|v| v.position_m[2] == 0.0);
+        assert_eq!(
+            l.quads.iter().filter(at_wall).count(),
+            0,
+            "a recessed leaf has no face at the wall plane"
+        );
+        assert_eq!(l.quads.len(), 5, "front face and four sides");
+    }
+}
+
+/// A small deterministic random generator.
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn corners(lo: DVec3, hi: DVec3) -> Vec<DVec3> {
+    (0..8)
+        .map(|i| {
+            DVec3::new(
+                [lo.x, hi.x][i & 1],
+                [lo.y, hi.y][(i >> 1) & 1],
+                [lo.z, hi.z][(i >> 2) & 1],
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn fitted_near_plane_contains_the_facade_and_ground_at_random_poses() {
+    let (doc, _) = window_grid(-0.4);
+    let bounds = doc.bounds_m();
+    let centre = (bounds.0 + bounds.1) / 2.0;
+    let mut rng = Lcg(7);
+    let mut poses: Vec<OrbitCamera> = Vec::new();
+    // Straight down, straight up, along the wall from both sides, grazing the ground.
+    for (yaw, pitch) in [
+        (0.0, 90.0),
+        (37.0, 90.0),
+        (0.0, -90.0),
+        (90.0, 0.0),
+        (-90.0, 0.0),
+        (90.0, 0.5),
+        (0.0, 0.0),
+    ] {
+        poses.push(OrbitCamera {
+            target_m: centre,
+            yaw_deg: yaw,
+            pitch_deg: pitch,
+            distance_m: 12.0,
+            fov_y_deg: 45.0,
+        });
+    }
+    for _ in 0..500 {
+        poses.push(OrbitCamera {
+            target_m: centre
+                + DVec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 6.0,
+            yaw_deg: rng.next() * 360.0,
+            pitch_deg: rng.next() * 180.0 - 90.0,
+            distance_m: 0.5 + rng.next() * 60.0,
+            fov_y_deg: 10.0 + rng.next() * 110.0,
+        });
+    }
+    let (w, h) = (1280, 720);
+    for cam in &poses {
+        let view = ViewProjection::new(cam, w, h, bounds, true);
+        assert!(
+            view.clip_from_world.is_finite() && view.world_from_clip.is_finite(),
+            "finite matrices at {cam:?}"
+        );
+        assert!(view.near_m > 0.0 && view.near_m.is_finite());
+        let inside = (0..3).all(|a| view.eye_m[a] >= bounds.0[a] && view.eye_m[a] <= bounds.1[a]);
+        if inside {
+            continue;
+        }
+        for c in corners(bounds.0, bounds.1) {
+            let depth = view.view_depth_m(c);
+            if depth > 0.0 {
+                assert!(
+                    depth >= view.near_m,
+                    "corner {c} at depth {depth} is clipped by near {} at {cam:?}",
+                    view.near_m
+                );
+                let z = view.ndc(c).z;
+                assert!(z > 0.0 && z <= 1.0, "ndc z {z} outside (0, 1]");
+            }
+        }
+        // Ground points on screen are never in front of the near plane.
+        for _ in 0..50 {
+            let (sx, sy) = (rng.next() * 2.0 - 1.0, rng.next() * 2.0 - 1.0);
+            let far = view
+                .world_from_clip
+                .project_point3(DVec3::new(sx, sy, 1e-6));
+            let dir = far - view.eye_m;
+            if dir.y.abs() < 1e-12 || (-view.eye_m.y / dir.y) <= 0.0 {
+                continue;
+            }
+            let p = view.eye_m + dir * (-view.eye_m.y / dir.y);
+            assert!(
+                view.view_depth_m(p) >= view.near_m * (1.0 - 1e-9),
+                "ground clipped at {cam:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn focus_fits_the_boxes_on_screen_with_a_margin() {
+    let scene = Scene::from_facade(&window_grid(-0.4).0);
+    let boxes = scene.leaf_boxes_m();
+    for (yaw, pitch) in [
+        (0.0, 0.0),
+        (45.0, 30.0),
+        (90.0, 0.0),
+        (200.0, -60.0),
+        (10.0, 90.0),
+    ] {
+        let mut cam = OrbitCamera {
+            yaw_deg: yaw,
+            pitch_deg: pitch,
+            distance_m: 500.0,
+            ..Default::default()
+        };
+        focus(&mut cam, &boxes, 16.0 / 9.0, 0.1);
+        let view = ViewProjection::new(&cam, 1600, 900, scene.bounds_m, true);
+        for (lo, hi) in &boxes {
+            for c in corners(*lo, *hi) {
+                let p = view.ndc(c);
+                assert!(
+                    p.x.abs() < 0.98 && p.y.abs() < 0.98,
+                    "corner {c} at ndc {p} off screen (yaw {yaw}, pitch {pitch})"
+                );
+                assert!(view.view_depth_m(c) > view.near_m);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_frame_plan_runs_only_what_the_scene_needs() {
+    let mut settings = RenderSettings::default();
+    let plan = |s: &RenderSettings, glass, layers| {
+        FramePlan::new(PlanInputs::new(s, glass, layers)).passes
+    };
+    assert_eq!(
+        plan(&settings, false, false),
+        [PassKind::GBuffer, PassKind::Sky, PassKind::Compose]
+    );
+    assert_eq!(
+        plan(&settings, true, false),
+        [
+            PassKind::GBuffer,
+            PassKind::Glass,
+            PassKind::Sky,
+            PassKind::Compose
+        ]
+    );
+    settings.reflections = false;
+    settings.sky = false;
+    settings.wireframe = true;
+    assert_eq!(
+        plan(&settings, true, true),
+        [
+            PassKind::GBuffer,
+            PassKind::Compose,
+            PassKind::Wireframe,
+            PassKind::Layers
+        ]
+    );
+}
+
+#[test]
+fn orbit_pan_and_zoom_move_the_camera_as_dragged() {
+    use facade_render::camera::{orbit, pan, zoom};
+    let mut cam = OrbitCamera {
+        target_m: DVec3::new(3.0, 2.0, 0.0),
+        distance_m: 10.0,
+        fov_y_deg: 90.0,
+        ..Default::default()
+    };
+    // 90° fov, 10 m away: the viewport is 20 m tall, so 100 px of a 1000 px viewport is 2 m.
+    let before = ViewProjection::new(&cam, 1000, 1000, (DVec3::ZERO, DVec3::ONE), false);
+    pan(&mut cam, 100.0, 0.0, 1000.0);
+    let right = before.world_from_view.x_axis.truncate();
+    assert!(
+        (cam.target_m - (DVec3::new(3.0, 2.0, 0.0) - right * 2.0)).length() < 1e-9,
+        "target {}",
+        cam.target_m
+    );
+    zoom(&mut cam, 0.5);
+    assert_eq!(cam.distance_m, 5.0);
+    zoom(&mut cam, f64::NAN);
+    assert_eq!(cam.distance_m, 5.0, "non-finite factors are ignored");
+    orbit(&mut cam, 370.0, 200.0);
+    assert!(
+        (cam.yaw_deg - 10.0).abs() < 1e-9 && cam.pitch_deg < 90.0,
+        "yaw wraps, pitch stops short of the pole"
+    );
+}

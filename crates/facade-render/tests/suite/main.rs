@@ -1,0 +1,12 @@
+//! The facade-render test suite, one binary (one link, shared GPU contexts):
+//!
+//! * `shaders`: every WGSL file under shaders/ parses and validates with naga (no GPU).
+//! * `geometry`: watertight boxes, normals, UVs, near plane fitting, focus, frame plans (no GPU).
+//! * `images`: offscreen renders on software adapters compared with reference PNGs (GPU).
+//! * `export`: glTF read back with the gltf crate, EXR read back with the exr crate.
+
+mod common;
+mod export;
+mod geometry;
+mod images;
+mod shaders;

@@ -1,0 +1,64 @@
+// Shared declarations, prepended to every pass module by facade-render's src/shaders.rs (and by
+// the naga validation test). Declares nothing that needs a binding other than the frame.
+
+// Mirrors `FrameUniforms` in crates/facade-render/src/uniforms.rs.
+struct Frame {
+    clip_from_world: mat4x4<f32>,
+    view_from_world: mat4x4<f32>,
+    world_from_clip: mat4x4<f32>,
+    // xyz: eye position, world metres.
+    eye_m: vec4<f32>,
+    // xyz: unit direction the light travels in, world frame.
+    light_dir_world: vec4<f32>,
+    // x: direct intensity, y: ambient, z: near plane in metres, w: wireframe depth bias.
+    light: vec4<f32>,
+    // rgb: linear background colour where no sky is drawn.
+    background: vec4<f32>,
+    // rgb: linear albedo of the ground.
+    ground_albedo: vec4<f32>,
+    // x, y: size in pixels; z, w: their reciprocals.
+    viewport_px: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+
+// Mirrors `Vertex` in crates/facade-render/src/scene.rs.
+struct VertexIn {
+    @location(0) position_m: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    // x: opacity, y: glass reflectivity, z: 1 on the ground, w: 0.
+    @location(3) params: vec4<f32>,
+};
+
+struct GeometryOut {
+    // Invariant so the glass pass reproduces the G-buffer depth exactly.
+    @builtin(position) @invariant clip: vec4<f32>,
+    @location(0) position_world: vec3<f32>,
+    @location(1) normal_world: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    @location(3) params: vec4<f32>,
+};
+
+fn geometry_vertex(v: VertexIn) -> GeometryOut {
+    var out: GeometryOut;
+    out.clip = frame.clip_from_world * vec4<f32>(v.position_m, 1.0);
+    out.position_world = v.position_m;
+    out.normal_world = v.normal;
+    out.uv = v.uv;
+    out.params = v.params;
+    return out;
+}
+
+// A triangle covering the screen from vertex indices 0, 1, 2.
+fn fullscreen_clip(index: u32) -> vec4<f32> {
+    let corner = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    return vec4<f32>(corner * 2.0 - 1.0, 0.0, 1.0);
+}
+
+// World direction through a pixel centre given in framebuffer coordinates (y down).
+fn view_ray_world(pixel: vec2<f32>) -> vec3<f32> {
+    let ndc = vec2<f32>(pixel.x * frame.viewport_px.z * 2.0 - 1.0, 1.0 - pixel.y * frame.viewport_px.w * 2.0);
+    let p = frame.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
+    return normalize(p.xyz / p.w - frame.eye_m.xyz);
+}
