@@ -75,6 +75,9 @@ impl Edit {
                 shape: *shape,
                 line: *line,
             }),
+            Self::SetDepth { shapes, .. } => Some(CoalesceKey::Depth(shapes.clone())),
+            Self::SetOpacity { shapes, .. } => Some(CoalesceKey::Opacity(shapes.clone())),
+            Self::SetRenderSettings(_) => Some(CoalesceKey::RenderSettings),
             _ => None,
         }
     }
@@ -136,6 +139,19 @@ impl EditSession {
         Ok(())
     }
 
+    /// Replaces the whole document as one undoable step (for example with the result of an
+    /// automatic subdivision computed elsewhere). The new document must be valid.
+    pub fn replace_document(&mut self, doc: Facade, label: &str) {
+        debug_assert!(
+            crate::validate::check(&doc).is_ok(),
+            "replacement document is invalid"
+        );
+        self.history.record(&self.doc, &self.selection, label, None);
+        self.doc = doc;
+        self.selection.retain_existing(self.doc.tree());
+        self.dirty = true;
+    }
+
     /// Undoes the last step; returns false when there is nothing to undo.
     pub fn undo(&mut self) -> bool {
         self.step(History::undo)
@@ -163,6 +179,11 @@ impl EditSession {
     /// Whether there are changes since the last save.
     pub fn is_dirty(&self) -> bool {
         self.dirty
+    }
+
+    /// Marks the document as having unsaved changes (for example after recovering an autosave).
+    pub fn mark_dirty(&mut self) {
+        self.dirty = true;
     }
 
     /// Marks the document saved.

@@ -13,10 +13,14 @@ struct Entry {
     label: String,
 }
 
-/// Identifies edits that merge into the previous step when repeated (dragging one split line).
+/// Identifies edits that merge into the previous step when repeated: dragging one split line, or
+/// dragging a slider of the same attribute of the same shapes.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum CoalesceKey {
     MoveSplit { shape: crate::ShapeId, line: usize },
+    Depth(Vec<crate::ShapeId>),
+    Opacity(Vec<crate::ShapeId>),
+    RenderSettings,
 }
 
 /// The undo and redo stacks.

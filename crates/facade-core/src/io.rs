@@ -20,9 +20,9 @@ pub const MAX_DOCUMENT_BYTES: u64 = 256 << 20;
 /// Why a document could not be read or written.
 #[derive(Debug, thiserror::Error)]
 pub enum DocumentError {
-    #[error("cannot read {}: {source}", path.display())]
+    #[error("cannot read {}", path.display())]
     Read { path: PathBuf, source: io::Error },
-    #[error("cannot write {}: {source} (the previous file, if any, is unchanged)", path.display())]
+    #[error("cannot write {} (the previous file, if any, is unchanged)", path.display())]
     Write { path: PathBuf, source: io::Error },
     #[error("{} is {size} bytes; documents over {MAX_DOCUMENT_BYTES} bytes are refused", path.display())]
     TooLarge { path: PathBuf, size: u64 },
@@ -40,7 +40,7 @@ pub enum DocumentError {
 /// Why the photo of a document cannot be used.
 #[derive(Debug, thiserror::Error)]
 pub enum PhotoError {
-    #[error("the photo {} of this document cannot be read: {source}", path.display())]
+    #[error("the photo {} of this document cannot be read", path.display())]
     Missing { path: PathBuf, source: io::Error },
     #[error(
         "the photo {} changed since the document was made (hash {found}, expected {expected}); re-split it, or allow a changed photo",

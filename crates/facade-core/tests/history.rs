@@ -107,6 +107,24 @@ fn drags_of_one_line_coalesce() {
     s.undo();
     s.undo();
     assert_eq!(s.doc, before_drag);
+    // A slider drag of one attribute on the same shapes is one step as well.
+    s.apply(&Edit::SetDepth {
+        shapes: vec![root],
+        depth_m: 0.1,
+    })
+    .unwrap();
+    s.apply(&Edit::SetDepth {
+        shapes: vec![root],
+        depth_m: 0.2,
+    })
+    .unwrap();
+    assert_eq!(
+        s.history.undo_len(),
+        2,
+        "the split, and one step for both depth edits"
+    );
+    s.undo();
+    assert_eq!(s.doc, before_drag);
     // end_gesture separates two drags of the same line.
     s.apply(&Edit::MoveSplit {
         shape: root,
@@ -171,6 +189,7 @@ fn memory_budget_bounds_the_stack() {
             opacity: f64::from(i) / 40.0,
         })
         .unwrap();
+        s.history.end_gesture(); // separate steps, not one coalesced slider drag
         assert!(
             s.history.memory_bytes() <= budget,
             "{} > {budget}",
@@ -196,6 +215,7 @@ fn memory_budget_bounds_the_stack() {
             opacity: f64::from(i) / 20.0,
         })
         .unwrap();
+        s.history.end_gesture();
     }
     assert_eq!(s.history.undo_len(), 7);
 }
