@@ -5,7 +5,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn facade(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_facade")).args(args).current_dir(cwd).output().expect("run facade")
+    Command::new(env!("CARGO_BIN_EXE_facade"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run facade")
 }
 
 fn stderr(o: &Output) -> String {
@@ -14,7 +18,9 @@ fn stderr(o: &Output) -> String {
 
 /// Writes a small gradient PNG.
 fn write_photo(path: &Path, w: u32, h: u32) {
-    let img = image::RgbImage::from_fn(w, h, |x, y| image::Rgb([(x * 255 / w) as u8, (y * 255 / h) as u8, 128]));
+    let img = image::RgbImage::from_fn(w, h, |x, y| {
+        image::Rgb([(x * 255 / w) as u8, (y * 255 / h) as u8, 128])
+    });
     img.save(path).unwrap();
 }
 
@@ -34,8 +40,18 @@ fn new_then_check() {
     let o = facade(&["check", "wall.facade"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!((v["width_px"].as_u64(), v["height_px"].as_u64(), v["leaves"].as_u64()), (Some(64), Some(48), Some(1)));
-    assert_eq!(v["photo"], "wall.png", "photo path is relative to the document");
+    assert_eq!(
+        (
+            v["width_px"].as_u64(),
+            v["height_px"].as_u64(),
+            v["leaves"].as_u64()
+        ),
+        (Some(64), Some(48), Some(1))
+    );
+    assert_eq!(
+        v["photo"], "wall.png",
+        "photo path is relative to the document"
+    );
     // Refuses to overwrite without --force.
     let o = facade(&["new", "wall.png"], dir.path());
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -49,17 +65,34 @@ fn bad_documents_exit_2_and_name_the_file() {
     let good = std::fs::read_to_string(&doc).unwrap();
     let cases = [
         ("truncated", good[..good.len() / 3].to_owned(), "line"),
-        ("future", good.replace("\"format_version\": 1", "\"format_version\": 99"), "newer Facade"),
-        ("negative scale", good.replace("\"metres_per_px\": 0.01", "\"metres_per_px\": -0.01"), "metres_per_px"),
+        (
+            "future",
+            good.replace("\"format_version\": 1", "\"format_version\": 99"),
+            "newer Facade",
+        ),
+        (
+            "negative scale",
+            good.replace("\"metres_per_px\": 0.01", "\"metres_per_px\": -0.01"),
+            "metres_per_px",
+        ),
     ];
     for (name, text, expect) in cases {
-        let path = dir.path().join(format!("{}.facade", name.replace(' ', "_")));
+        let path = dir
+            .path()
+            .join(format!("{}.facade", name.replace(' ', "_")));
         std::fs::write(&path, text).unwrap();
         let o = facade(&["check", path.to_str().unwrap()], dir.path());
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{name}: {err}");
-        assert!(err.contains(path.file_name().unwrap().to_str().unwrap()) && err.contains(expect), "{name}: {err}");
-        assert_eq!(err.lines().filter(|l| l.starts_with("error")).count(), 1, "reported once: {err}");
+        assert!(
+            err.contains(path.file_name().unwrap().to_str().unwrap()) && err.contains(expect),
+            "{name}: {err}"
+        );
+        assert_eq!(
+            err.lines().filter(|l| l.starts_with("error")).count(),
+            1,
+            "reported once: {err}"
+        );
     }
 }
 
@@ -70,8 +103,15 @@ fn changed_or_missing_photo_exits_2() {
     write_photo(&dir.path().join("wall.png"), 64, 47);
     let o = facade(&["check", "wall.facade"], dir.path());
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("changed") && stderr(&o).contains("wall.png"), "{}", stderr(&o));
-    let o = facade(&["check", "wall.facade", "--allow-changed-photo"], dir.path());
+    assert!(
+        stderr(&o).contains("changed") && stderr(&o).contains("wall.png"),
+        "{}",
+        stderr(&o)
+    );
+    let o = facade(
+        &["check", "wall.facade", "--allow-changed-photo"],
+        dir.path(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     std::fs::remove_file(dir.path().join("wall.png")).unwrap();
     let o = facade(&["check", "wall.facade"], dir.path());

@@ -5,7 +5,12 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use crate::cmd_demo::DemoArgs;
 use crate::cmd_doc::{CheckArgs, NewArgs};
+use crate::cmd_edit::EditArgs;
+use crate::cmd_export::ExportArgs;
+use crate::cmd_render::RenderArgs;
+use crate::cmd_split::SplitArgs;
 
 /// Facade: turn a photo of a building facade into an editable, rendered 3D facade.
 #[derive(Debug, Parser)]
@@ -13,14 +18,30 @@ use crate::cmd_doc::{CheckArgs, NewArgs};
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// With no subcommand: close the editor after this many frames (for scripts).
+    #[arg(long, value_name = "N")]
+    pub exit_after_frames: Option<u64>,
+    /// With no subcommand: shrink the window to zero size and back while running (smoke tests).
+    #[arg(long, hide = true)]
+    pub smoke_resize: bool,
 }
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// The main job on the built-in sample: generate, split, recess windows, write the results.
+    Demo(DemoArgs),
+    /// Open the editor on a document or a photo (the default with no subcommand: the sample).
+    Edit(EditArgs),
     /// Make a new document from a photo (one shape covering the whole photo).
     New(NewArgs),
     /// Validate a document and its photo, and print a summary.
     Check(CheckArgs),
+    /// Detect split lines in photos (JSON lines), or split a photo into a document.
+    Split(SplitArgs),
+    /// Render a document to PNG (and a multilayer EXR).
+    Render(RenderArgs),
+    /// Export a document as binary glTF.
+    Export(ExportArgs),
 }
 
 /// An error caused by the user's input (a bad file, an impossible value): exit code 2.
@@ -38,11 +59,18 @@ pub fn main() -> ExitCode {
         }
     };
     let result = match &cli.command {
+        Some(Command::Demo(args)) => crate::cmd_demo::run(args),
         Some(Command::New(args)) => crate::cmd_doc::new(args),
         Some(Command::Check(args)) => crate::cmd_doc::check(args),
-        None => Err(anyhow::Error::new(BadInput(
-            "the editor window is not built yet; use a subcommand (see `facade --help`)".into(),
-        ))),
+        Some(Command::Edit(args)) => crate::cmd_edit::run(args),
+        Some(Command::Split(args)) => crate::cmd_split::run(args),
+        Some(Command::Render(args)) => crate::cmd_render::run(args),
+        Some(Command::Export(args)) => crate::cmd_export::run(args),
+        None => crate::cmd_edit::run(&EditArgs {
+            file: None,
+            exit_after_frames: cli.exit_after_frames,
+            smoke_resize: cli.smoke_resize,
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -59,9 +87,12 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
         c.is::<BadInput>()
             || c.is::<facade_core::PhotoError>()
             || c.is::<facade_core::EditError>()
+            || c.downcast_ref::<facade_split::SplitError>()
+                .is_some_and(facade_split::SplitError::is_bad_input)
             || c.downcast_ref::<facade_core::DocumentError>()
                 .is_some_and(|d| !matches!(d, facade_core::DocumentError::Write { .. }))
-            || c.downcast_ref::<crate::photo::PhotoReadError>().is_some_and(|p| p.is_bad_input())
+            || c.downcast_ref::<crate::photo::PhotoReadError>()
+                .is_some_and(|p| p.is_bad_input())
     });
     if bad_input { 2 } else { 1 }
 }

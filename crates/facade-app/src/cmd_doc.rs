@@ -39,19 +39,37 @@ pub fn photo_ref(photo: &Path, document: &Path) -> anyhow::Result<PhotoRef> {
         .with_context(|| format!("cannot read the photo {}", photo.display()))?;
     let doc_dir = absolute(document.parent().unwrap_or(Path::new("")))?;
     let photo_abs = absolute(photo)?;
-    let path = photo_abs.strip_prefix(&doc_dir).map_or(photo_abs.clone(), Path::to_path_buf);
-    Ok(PhotoRef { path, width_px, height_px, content_hash })
+    let path = photo_abs
+        .strip_prefix(&doc_dir)
+        .map_or(photo_abs.clone(), Path::to_path_buf);
+    Ok(PhotoRef {
+        path,
+        width_px,
+        height_px,
+        content_hash,
+    })
 }
 
 fn absolute(p: &Path) -> anyhow::Result<PathBuf> {
-    let p = if p.as_os_str().is_empty() { Path::new(".") } else { p };
+    let p = if p.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        p
+    };
     std::path::absolute(p).with_context(|| format!("cannot resolve {}", p.display()))
 }
 
 pub fn new(args: &NewArgs) -> anyhow::Result<()> {
-    let out = args.out.clone().unwrap_or_else(|| args.photo.with_extension(facade_core::DOCUMENT_EXTENSION));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| args.photo.with_extension(facade_core::DOCUMENT_EXTENSION));
     if out.exists() && !args.force {
-        return Err(BadInput(format!("{} exists; pass --force to overwrite it", out.display())).into());
+        return Err(BadInput(format!(
+            "{} exists; pass --force to overwrite it",
+            out.display()
+        ))
+        .into());
     }
     let photo = photo_ref(&args.photo, &out)?;
     let doc = Facade::new(photo, args.metres_per_px).context("invalid --metres-per-px")?;

@@ -1,0 +1,91 @@
+//! `facade` / `facade edit [FILE]`: the editor window.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use facade_core::Facade;
+
+use crate::cli::BadInput;
+use crate::editor::EditorApp;
+
+#[derive(Debug, Default, clap::Args)]
+pub struct EditArgs {
+    /// A document (.facade) or a photo to start a new document from [default: the built-in sample].
+    pub file: Option<PathBuf>,
+    /// Close the window after this many frames (for scripts and smoke tests).
+    #[arg(long, value_name = "N")]
+    pub exit_after_frames: Option<u64>,
+    /// Shrink the window to zero size and back while running (smoke tests).
+    #[arg(long, hide = true)]
+    pub smoke_resize: bool,
+}
+
+/// Why the editor cannot open a window.
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "no display: neither DISPLAY nor WAYLAND_DISPLAY is set, so the editor cannot open a window. \
+     Use the command-line tool instead (`facade --help`: split, render, export), or run the \
+     editor under a virtual display (`xvfb-run facade`)"
+)]
+pub struct NoDisplay;
+
+/// The document, its path (None when untitled) and its photo, from the command line.
+fn initial_document(file: Option<&Path>) -> anyhow::Result<(Facade, Option<PathBuf>, PathBuf)> {
+    let Some(file) = file else {
+        let dir = crate::editor::state_dir().join("sample");
+        let (doc, photo) = crate::sample::build(&dir).context("cannot make the built-in sample")?;
+        return Ok((doc, None, photo));
+    };
+    if file
+        .extension()
+        .is_some_and(|e| e == facade_core::DOCUMENT_EXTENSION)
+    {
+        let doc = Facade::load(file)?;
+        let photo = match doc.verify_photo(file) {
+            Ok(p) => p,
+            Err(e @ facade_core::PhotoError::Changed { .. }) => {
+                tracing::warn!("{e}");
+                doc.photo_path(file)
+            }
+            Err(e) => return Err(e.into()),
+        };
+        return Ok((doc, Some(file.to_owned()), photo));
+    }
+    if !file.exists() {
+        return Err(BadInput(format!("{} does not exist", file.display())).into());
+    }
+    let mut photo_ref =
+        crate::cmd_doc::photo_ref(file, &file.with_extension(facade_core::DOCUMENT_EXTENSION))?;
+    photo_ref.path = std::path::absolute(file)?;
+    Ok((
+        Facade::new(photo_ref, Facade::DEFAULT_METRES_PER_PX)?,
+        None,
+        file.to_owned(),
+    ))
+}
+
+pub fn run(args: &EditArgs) -> anyhow::Result<()> {
+    crate::logging::init();
+    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        return Err(NoDisplay.into());
+    }
+    let (doc, doc_path, photo) = initial_document(args.file.as_deref())?;
+    let mut app = EditorApp::new(doc, doc_path, photo);
+    app.exit_after_frames = args.exit_after_frames;
+    app.smoke_resize = args.smoke_resize;
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1400.0, 860.0])
+            .with_title(app.title()),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    tracing::info!("opening the editor window");
+    eframe::run_native("Facade", options, Box::new(|_cc| Ok(Box::new(app))))
+        .map_err(|e| anyhow::anyhow!("the editor window failed: {e}"))?;
+    let errors = crate::logging::buffer().count_at_least(tracing::Level::ERROR);
+    if errors > 0 {
+        anyhow::bail!("the editor logged {errors} error(s); see above");
+    }
+    Ok(())
+}

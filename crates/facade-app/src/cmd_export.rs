@@ -1,0 +1,51 @@
+//! `facade export DOC --gltf model.glb`: the facade as binary glTF 2.0.
+
+use std::path::{Path, PathBuf};
+
+use facade_core::Facade;
+use facade_render::export::glb::{EmbeddedImage, write_glb};
+use facade_render::{PhotoImage, Scene};
+
+/// Raw flags of `facade export`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct ExportArgs {
+    /// The facade document to export.
+    pub doc: PathBuf,
+    /// Where to write the binary glTF (.glb): one node per leaf named after its shape id, the
+    /// photo embedded as the texture, glass as its own material.
+    #[arg(long, value_name = "PATH")]
+    pub gltf: PathBuf,
+    /// Export even if the photo's content hash differs from the document's.
+    #[arg(long)]
+    pub allow_changed_photo: bool,
+}
+
+/// Writes the GLB of `doc`, whose photo (already checked) is `photo`, found at `photo_path`.
+/// PNG and JPEG photos are embedded as they are; others are re-encoded as PNG.
+pub fn export_glb(
+    doc: &Facade,
+    photo: &PhotoImage,
+    photo_path: &Path,
+    out: &Path,
+) -> anyhow::Result<()> {
+    let embedded = match std::fs::read(photo_path)
+        .ok()
+        .and_then(EmbeddedImage::from_encoded)
+    {
+        Some(e) => e,
+        None => EmbeddedImage::png(&photo.rgba)?,
+    };
+    let scene = Scene::from_facade(doc);
+    write_glb(out, &scene, &embedded)?;
+    Ok(())
+}
+
+/// Runs `facade export`.
+pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
+    let doc = Facade::load(&args.doc)?;
+    let photo = PhotoImage::load(&doc, &args.doc, args.allow_changed_photo)?;
+    for w in &photo.warnings {
+        eprintln!("warning: {w}");
+    }
+    export_glb(&doc, &photo, &doc.photo_path(&args.doc), &args.gltf)
+}

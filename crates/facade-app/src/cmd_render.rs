@@ -1,0 +1,197 @@
+//! `facade render DOC --out frame.png [--size WxH] [--exr frame.exr] [--camera overrides]`:
+//! renders one frame of a document offscreen.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use facade_core::{Facade, OrbitCamera, RenderSettings};
+use facade_render::glam::DVec3;
+use facade_render::{
+    Backend, ContextOptions, FrameStats, OffscreenRequest, PhotoImage, RenderContext, Scene,
+    SkySource, render_offscreen,
+};
+
+/// Raw flags of `facade render`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct RenderArgs {
+    /// The facade document to render.
+    pub doc: PathBuf,
+    /// Where to write the image (PNG).
+    #[arg(long, value_name = "PNG")]
+    pub out: Option<PathBuf>,
+    /// Image size in pixels, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size, value_name = "WxH")]
+    pub size: (u32, u32),
+    /// Also write a multilayer OpenEXR: layers `color` (linear RGBA), `depth` (Z, metres from
+    /// the eye along the view axis, 0 for sky) and `normal` (X, Y, Z, view space).
+    #[arg(long, value_name = "PATH")]
+    pub exr: Option<PathBuf>,
+    /// Graphics backend: auto, vulkan, gl, metal or dx12 (auto honours WGPU_BACKEND).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+    /// Render even if the photo's content hash differs from the document's.
+    #[arg(long)]
+    pub allow_changed_photo: bool,
+    /// Camera yaw in degrees (0 looks at the wall from the front).
+    #[arg(long)]
+    pub yaw: Option<f64>,
+    /// Camera pitch in degrees, -90..=90 (90 looks straight down).
+    #[arg(long)]
+    pub pitch: Option<f64>,
+    /// Camera distance from the orbit centre, metres.
+    #[arg(long)]
+    pub distance: Option<f64>,
+    /// Vertical field of view in degrees, 1..=170.
+    #[arg(long)]
+    pub fov: Option<f64>,
+    /// Orbit centre X,Y,Z in world metres.
+    #[arg(long, value_parser = parse_vec3, value_name = "X,Y,Z")]
+    pub target: Option<DVec3>,
+    /// Fit the whole facade on screen (after the overrides above), keeping yaw and pitch.
+    #[arg(long)]
+    pub fit: bool,
+    /// Draw the shape edges.
+    #[arg(long)]
+    pub wireframe: bool,
+    /// Sky panorama (equirectangular PNG, JPEG, HDR or EXR) instead of the procedural sky.
+    #[arg(long, value_name = "PATH")]
+    pub sky: Option<PathBuf>,
+    /// Print the frame's passes and their times as one line of JSON.
+    #[arg(long)]
+    pub stats: bool,
+}
+
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WIDTHxHEIGHT, got {s:?}"))?;
+    let n = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|e| format!("bad size {v:?} in {s:?}: {e}"))
+    };
+    Ok((n(w)?, n(h)?))
+}
+
+fn parse_vec3(s: &str) -> Result<DVec3, String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|c| c.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("bad X,Y,Z {s:?}: {e}"))?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(DVec3::new(x, y, z)),
+        _ => Err(format!("expected three finite numbers X,Y,Z, got {s:?}")),
+    }
+}
+
+/// The document's camera with the overrides applied.
+fn camera(args: &RenderArgs, doc: &Facade) -> OrbitCamera {
+    let mut cam = doc.camera().clone();
+    if let Some(v) = args.yaw {
+        cam.yaw_deg = v;
+    }
+    if let Some(v) = args.pitch {
+        cam.pitch_deg = v.clamp(-90.0, 90.0);
+    }
+    if let Some(v) = args.distance {
+        cam.distance_m = v.clamp(1e-4, 1e7);
+    }
+    if let Some(v) = args.fov {
+        cam.fov_y_deg = v.clamp(1.0, 170.0);
+    }
+    if let Some(t) = args.target {
+        cam.target_m = t;
+    }
+    if args.fit {
+        let boxes = Scene::from_facade(doc).leaf_boxes_m();
+        let aspect = f64::from(args.size.0.max(1)) / f64::from(args.size.1.max(1));
+        facade_render::camera::focus(&mut cam, &boxes, aspect, 0.05);
+    }
+    cam
+}
+
+/// Where and how to render, for [`render_to_files`] (also used by `facade demo`).
+pub struct RenderJob<'a> {
+    pub doc: &'a Facade,
+    pub photo: &'a PhotoImage,
+    pub camera: &'a OrbitCamera,
+    pub settings: &'a RenderSettings,
+    pub sky: &'a SkySource,
+    pub size: (u32, u32),
+    pub backend: Backend,
+    pub png: Option<&'a Path>,
+    pub exr: Option<&'a Path>,
+}
+
+/// Renders one frame and writes the PNG and/or EXR. Warnings go to stderr.
+pub fn render_to_files(job: &RenderJob<'_>) -> anyhow::Result<FrameStats> {
+    let ctx = RenderContext::new(&ContextOptions {
+        backend: job.backend,
+        prefer_software: false,
+    })?;
+    let req = OffscreenRequest {
+        doc: job.doc,
+        photo: job.photo,
+        camera: job.camera,
+        settings: job.settings,
+        sky: job.sky,
+        width_px: job.size.0,
+        height_px: job.size.1,
+        layers: job.exr.is_some(),
+    };
+    let frame = render_offscreen(&ctx, &req)?;
+    for w in &frame.warnings {
+        eprintln!("warning: {w}");
+    }
+    if let Some(png) = job.png {
+        let mut bytes = Vec::new();
+        frame
+            .color
+            .write_to(
+                &mut std::io::Cursor::new(&mut bytes),
+                image::ImageFormat::Png,
+            )
+            .context("cannot encode the PNG")?;
+        facade_core::write_atomic(png, &bytes)
+            .with_context(|| format!("cannot write {}", png.display()))?;
+    }
+    if let (Some(exr), Some(layers)) = (job.exr, &frame.layers) {
+        facade_render::export::exr::write_exr(exr, &frame.color, layers)?;
+    }
+    Ok(frame.stats)
+}
+
+/// Runs `facade render`.
+pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    if args.out.is_none() && args.exr.is_none() {
+        anyhow::bail!(facade_render::RenderError::NoOutput);
+    }
+    let backend: Backend = args.backend.parse()?;
+    let doc = Facade::load(&args.doc)?;
+    let photo = PhotoImage::load(&doc, &args.doc, args.allow_changed_photo)?;
+    let cam = camera(args, &doc);
+    let mut settings = doc.render_settings().clone();
+    settings.wireframe |= args.wireframe;
+    let sky = args
+        .sky
+        .clone()
+        .map_or(SkySource::Procedural, SkySource::Equirect);
+    let job = RenderJob {
+        doc: &doc,
+        photo: &photo,
+        camera: &cam,
+        settings: &settings,
+        sky: &sky,
+        size: args.size,
+        backend,
+        png: args.out.as_deref(),
+        exr: args.exr.as_deref(),
+    };
+    let stats = render_to_files(&job)?;
+    if args.stats {
+        writeln!(std::io::stdout().lock(), "{}", stats.to_json())?;
+    }
+    Ok(())
+}

@@ -1,0 +1,251 @@
+//! `facade split`: detect split lines in photos, print them, optionally build a document.
+//!
+//! `facade split IMAGE --json` prints one JSON line per image:
+//! `{"image": NAME, "width": W, "height": H, "splits_x": [px...], "splits_y": [px...],
+//! "detect_ms": MS}` with the top-level split lines of the whole image in original pixels;
+//! `detect_ms` times the detection alone (decoding excluded). Folders are expanded to the PNG
+//! and JPEG files in them (sorted, not recursive); with more than one image a progress bar runs
+//! on stderr. `--out DOC.facade` (one image only) writes a full document: the photo split into
+//! floors and tiles, with `--groups` also groups of similar tiles.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use facade_split::{LoadLimits, Params, SplitError, SubdivideOptions};
+
+use crate::cli::BadInput;
+
+/// Arguments of `facade split`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct SplitArgs {
+    /// Photos (PNG or JPEG, 8 or 16 bit) or folders of photos.
+    #[arg(required = true, value_name = "IMAGE")]
+    pub inputs: Vec<PathBuf>,
+    /// Print one JSON object per image on its own line.
+    #[arg(long)]
+    pub json: bool,
+    /// Write a facade document (`.facade`) with the photo split into floors and tiles.
+    #[arg(long, value_name = "DOC")]
+    pub out: Option<PathBuf>,
+    /// With --out: also propose groups of similar tiles.
+    #[arg(long)]
+    pub groups: bool,
+    /// Scale of the document written by --out, in metres per photo pixel.
+    #[arg(long, default_value_t = 0.01, value_name = "M")]
+    pub metres_per_px: f64,
+    /// Working resolution: longer side in pixels after box downsampling (the gradient scale).
+    #[arg(long, default_value_t = Params::default().max_work_px, value_name = "PX")]
+    pub work_px: u32,
+    /// Line threshold: minimum prominence in units of the evidence profile's mean.
+    #[arg(long, default_value_t = Params::default().threshold, value_name = "T")]
+    pub threshold: f64,
+    /// Profile smoothing sigma as a fraction of the region size.
+    #[arg(long, default_value_t = Params::default().sigma_frac, value_name = "F")]
+    pub sigma: f64,
+    /// Window-structure weighting window as a fraction of the region size (0 = off).
+    #[arg(long, default_value_t = Params::default().step_frac, value_name = "F")]
+    pub step: f64,
+}
+
+impl SplitArgs {
+    /// Validates the flags into detector parameters.
+    fn params(&self) -> Result<Params, BadInput> {
+        let frac = |name: &str, v: f64| {
+            if (0.0..=0.5).contains(&v) {
+                Ok(v)
+            } else {
+                Err(BadInput(format!(
+                    "--{name} must be between 0 and 0.5, got {v}"
+                )))
+            }
+        };
+        if self.work_px < 8 {
+            return Err(BadInput(format!(
+                "--work-px must be at least 8, got {}",
+                self.work_px
+            )));
+        }
+        if !(self.metres_per_px.is_finite() && self.metres_per_px > 0.0) {
+            return Err(BadInput(format!(
+                "--metres-per-px must be > 0, got {}",
+                self.metres_per_px
+            )));
+        }
+        if !(self.threshold.is_finite() && self.threshold >= 0.0) {
+            return Err(BadInput(format!(
+                "--threshold must be >= 0, got {}",
+                self.threshold
+            )));
+        }
+        Ok(Params {
+            max_work_px: self.work_px,
+            sigma_frac: frac("sigma", self.sigma)?,
+            step_frac: frac("step", self.step)?,
+            threshold: self.threshold,
+            ..Params::default()
+        })
+    }
+}
+
+/// Runs `facade split`.
+pub fn run(args: &SplitArgs) -> anyhow::Result<()> {
+    let params = args.params()?;
+    let files = expand_inputs(&args.inputs)?;
+    if args.out.is_some() && files.len() != 1 {
+        return Err(BadInput(format!(
+            "--out takes exactly one image, got {}",
+            files.len()
+        ))
+        .into());
+    }
+    if files.len() == 1 {
+        return run_one(&files[0], args, &params);
+    }
+    let bar = indicatif::ProgressBar::new(files.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {eta} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut failed = 0;
+    for file in &files {
+        bar.set_message(file_name(file));
+        if let Err(e) = run_one(file, args, &params) {
+            failed += 1;
+            bar.suspend(|| eprintln!("error: {e:#}"));
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    if failed > 0 {
+        return Err(BadInput(format!(
+            "{failed} of {} images failed (see above)",
+            files.len()
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+fn file_name(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// Files named directly, and the PNG/JPEG files of named folders (sorted).
+fn expand_inputs(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    for input in inputs {
+        if !input.is_dir() {
+            files.push(input.clone());
+            continue;
+        }
+        let mut found: Vec<PathBuf> = std::fs::read_dir(input)
+            .with_context(|| format!("cannot list folder {}", input.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.is_file() && is_image_name(p))
+            .collect();
+        if found.is_empty() {
+            return Err(BadInput(format!(
+                "folder {} holds no PNG or JPEG files",
+                input.display()
+            ))
+            .into());
+        }
+        found.sort();
+        files.extend(found);
+    }
+    Ok(files)
+}
+
+fn is_image_name(path: &Path) -> bool {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    matches!(ext.as_deref(), Some("png" | "jpg" | "jpeg"))
+}
+
+/// Detects, prints and (with --out) writes the document for one image.
+fn run_one(path: &Path, args: &SplitArgs, params: &Params) -> anyhow::Result<()> {
+    let luma = facade_split::load_luma(path, LoadLimits::default())?;
+    let start = Instant::now();
+    let splits = facade_split::top_level_splits(luma.view(), params)?;
+    let detect_ms = start.elapsed().as_secs_f64() * 1e3;
+    let round =
+        |v: Vec<f64>| -> Vec<f64> { v.into_iter().map(|p| (p * 100.0).round() / 100.0).collect() };
+    let (xs, ys) = (
+        round(splits.x.positions_px()),
+        round(splits.y.positions_px()),
+    );
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        let line = serde_json::json!({
+            "image": file_name(path), "width": luma.width_px(), "height": luma.height_px(),
+            "splits_x": xs, "splits_y": ys, "detect_ms": (detect_ms * 1000.0).round() / 1000.0,
+        });
+        writeln!(out, "{line}")?;
+    } else {
+        writeln!(
+            out,
+            "{}: {} x {} px, {} vertical lines at x {:?}, {} horizontal lines at y {:?} ({detect_ms:.2} ms)",
+            file_name(path),
+            luma.width_px(),
+            luma.height_px(),
+            xs.len(),
+            xs,
+            ys.len(),
+            ys,
+        )?;
+    }
+    if let Some(doc_path) = &args.out {
+        write_document(path, doc_path, &luma, args, params)?;
+    }
+    Ok(())
+}
+
+fn write_document(
+    photo: &Path,
+    doc_path: &Path,
+    luma: &facade_split::Luma,
+    args: &SplitArgs,
+    params: &Params,
+) -> anyhow::Result<()> {
+    let content_hash = facade_core::content_hash(photo).map_err(|source| SplitError::Io {
+        path: photo.to_owned(),
+        source,
+    })?;
+    let photo_ref = facade_core::PhotoRef {
+        path: photo_path_for(photo, doc_path),
+        width_px: luma.width_px(),
+        height_px: luma.height_px(),
+        content_hash,
+    };
+    let options = SubdivideOptions {
+        params: params.clone(),
+        groups: args.groups,
+    };
+    let doc = facade_split::subdivide(luma.view(), photo_ref, args.metres_per_px, &options)?;
+    doc.save(doc_path)
+        .with_context(|| format!("cannot write {}", doc_path.display()))?;
+    Ok(())
+}
+
+/// The photo path as the document stores it: relative to the document's folder when the photo
+/// is inside it, absolute otherwise.
+fn photo_path_for(photo: &Path, doc_path: &Path) -> PathBuf {
+    let abs_photo = std::fs::canonicalize(photo).unwrap_or_else(|_| photo.to_owned());
+    let doc_dir = doc_path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    match std::fs::canonicalize(doc_dir) {
+        Ok(dir) => abs_photo
+            .strip_prefix(&dir)
+            .map_or_else(|_| abs_photo.clone(), Path::to_path_buf),
+        Err(_) => abs_photo,
+    }
+}
