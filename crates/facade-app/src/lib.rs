@@ -1,5 +1,13 @@
 //! facade-app: the Facade editor and the `facade` command-line tool.
 
 pub mod cli;
+mod cmd_demo;
 mod cmd_doc;
+mod cmd_edit;
+mod cmd_export;
+mod cmd_render;
+mod cmd_split;
+pub mod editor;
+pub mod logging;
 pub mod photo;
+pub mod sample;

@@ -1,0 +1,154 @@
+//! Automatic splitting from the editor, on a worker thread so the window never freezes: the
+//! photo's luminance is decoded once in the background; split-x / split-y of the selected leaves
+//! and full auto-subdivision produce a new document that replaces the old one as one undo step.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, channel};
+use std::time::Instant;
+
+use facade_core::{Axis, Facade, ShapeId};
+use facade_split::{LoadLimits, Luma, Params, Region, SubdivideOptions};
+
+/// What a job computes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AutoSplitKind {
+    /// Split each of these leaves along the axis at the detected lines.
+    Leaves(Axis, Vec<ShapeId>),
+    /// Split the whole photo into floors and tiles, with groups of similar tiles.
+    Subdivide,
+}
+
+enum Outcome {
+    Luma(Arc<Luma>),
+    Done(Box<Facade>, String),
+    Failed(String),
+}
+
+/// A running background job.
+pub struct Job {
+    rx: Receiver<Outcome>,
+    pub label: String,
+    pub started: Instant,
+}
+
+/// The editor's photo luminance and at most one running job.
+#[derive(Default)]
+pub struct AutoSplitter {
+    pub luma: Option<Arc<Luma>>,
+    pub job: Option<Job>,
+}
+
+impl AutoSplitter {
+    /// Starts a job on a copy of `doc`; refused while another runs.
+    pub fn start(
+        &mut self,
+        doc: &Facade,
+        photo: PathBuf,
+        kind: AutoSplitKind,
+    ) -> Result<(), String> {
+        if self.job.is_some() {
+            return Err("an automatic split is already running".into());
+        }
+        let (tx, rx) = channel();
+        let (doc, luma) = (doc.clone(), self.luma.clone());
+        let label = match &kind {
+            AutoSplitKind::Leaves(axis, l) => format!("auto-split {axis} of {} shape(s)", l.len()),
+            AutoSplitKind::Subdivide => "auto-subdivide".to_owned(),
+        };
+        std::thread::Builder::new()
+            .name("auto-split".into())
+            .spawn(move || {
+                let luma = match luma {
+                    Some(l) => l,
+                    None => match facade_split::load_luma(&photo, LoadLimits::default()) {
+                        Ok(l) => {
+                            let l = Arc::new(l);
+                            let _ = tx.send(Outcome::Luma(l.clone()));
+                            l
+                        }
+                        Err(e) => {
+                            let _ = tx.send(Outcome::Failed(e.to_string()));
+                            return;
+                        }
+                    },
+                };
+                let _ = tx.send(match run(&doc, &luma, &kind) {
+                    Ok((d, msg)) => Outcome::Done(Box::new(d), msg),
+                    Err(e) => Outcome::Failed(e),
+                });
+            })
+            .map_err(|e| format!("cannot start a worker thread: {e}"))?;
+        self.job = Some(Job {
+            rx,
+            label,
+            started: Instant::now(),
+        });
+        Ok(())
+    }
+
+    /// Collects a finished job: `Some(Ok((doc, message)))` or `Some(Err(message))`.
+    pub fn poll(&mut self) -> Option<Result<(Facade, String), String>> {
+        let job = self.job.as_ref()?;
+        let mut result = None;
+        while let Ok(o) = job.rx.try_recv() {
+            match o {
+                Outcome::Luma(l) => self.luma = Some(l),
+                Outcome::Done(d, m) => result = Some(Ok((*d, m))),
+                Outcome::Failed(e) => result = Some(Err(e)),
+            }
+        }
+        if result.is_some() {
+            self.job = None;
+        }
+        result
+    }
+}
+
+fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<(Facade, String), String> {
+    let params = Params::default();
+    let image = luma.view();
+    if (image.width_px(), image.height_px()) != (doc.photo().width_px, doc.photo().height_px) {
+        return Err("the photo's size differs from the document's".into());
+    }
+    match kind {
+        AutoSplitKind::Subdivide => {
+            let options = SubdivideOptions::default();
+            let mut new =
+                facade_split::subdivide(image, doc.photo().clone(), doc.metres_per_px(), &options)
+                    .map_err(|e| e.to_string())?;
+            new.set_light(doc.light().clone())
+                .map_err(|e| e.to_string())?;
+            new.set_camera(doc.camera().clone())
+                .map_err(|e| e.to_string())?;
+            new.set_render_settings(doc.render_settings().clone())
+                .map_err(|e| e.to_string())?;
+            let msg = format!(
+                "{} leaves, {} groups",
+                new.tree().leaves().count(),
+                new.groups().len()
+            );
+            Ok((new, msg))
+        }
+        AutoSplitKind::Leaves(axis, leaves) => {
+            let mut new = doc.clone();
+            let mut lines = 0;
+            for &leaf in leaves {
+                let Some(shape) = new.tree().get(leaf) else {
+                    continue;
+                };
+                if !shape.is_leaf() {
+                    continue;
+                }
+                let region = Region::from_rect(shape.rect, image.width_px(), image.height_px());
+                let found = facade_split::detect_axis(image, region, *axis, &params)
+                    .map_err(|e| e.to_string())?;
+                let positions = found.positions_px();
+                if !positions.is_empty() && new.split(leaf, *axis, &positions).is_ok() {
+                    lines += positions.len();
+                }
+            }
+            Ok((new, format!("{lines} split line(s) found")))
+        }
+    }
+}

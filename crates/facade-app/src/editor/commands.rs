@@ -1,0 +1,193 @@
+//! Everything the panels can ask for, applied in one place.
+
+use std::path::PathBuf;
+
+use facade_core::{Edit, GroupId, ShapeId};
+
+use super::{EditorApp, PathPrompt};
+
+/// What a file prompt is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PathAction {
+    NewFromPhoto,
+    Open,
+    SaveAs,
+    ExportPng,
+    ExportExr,
+    ExportGltf,
+}
+
+impl PathAction {
+    pub fn title(self) -> &'static str {
+        match self {
+            Self::NewFromPhoto => "New from photo",
+            Self::Open => "Open document",
+            Self::SaveAs => "Save as",
+            Self::ExportPng => "Export PNG frame",
+            Self::ExportExr => "Export EXR layers",
+            Self::ExportGltf => "Export glTF",
+        }
+    }
+}
+
+/// A request from a panel, a menu, a shortcut or a view.
+#[derive(Clone, Debug, PartialEq)]
+pub enum UiCommand {
+    /// An undoable document edit.
+    Edit(Edit),
+    /// A drag or slider gesture ended: the next edit is a new undo step.
+    EndGesture,
+    Undo,
+    Redo,
+    /// Select a shape; `extend` adds or removes it (Shift/Ctrl click).
+    Select {
+        shape: ShapeId,
+        extend: bool,
+    },
+    ClearSelection,
+    Hover(Option<ShapeId>),
+    /// Split the selected leaves along an axis at detected lines; `None`: auto-subdivide the
+    /// whole photo into floors and tiles.
+    AutoSplit(Option<facade_core::Axis>),
+    /// Focus the 3D view on the selection (F).
+    Focus,
+    /// Leave focus (Esc).
+    LeaveFocus,
+    /// Make a group of the selected shapes.
+    GroupSelection,
+    DissolveGroup(GroupId),
+    /// Select every member of a group.
+    SelectGroup(GroupId),
+    /// Open the file prompt for an action.
+    Prompt(PathAction),
+    /// Carry out a file action on a path.
+    File(PathAction, PathBuf),
+    Save,
+    /// Replace the document with the autosave it was offered.
+    Recover(PathBuf),
+    /// Save, then close (asks for a path first when untitled).
+    SaveAndQuit,
+    /// Close the window even with unsaved changes.
+    QuitDiscarding,
+    Quit,
+}
+
+impl EditorApp {
+    /// Applies one command. Errors are logged and shown in the status line; the document is
+    /// unchanged when an edit fails.
+    pub fn apply(&mut self, ctx: &egui::Context, cmd: UiCommand) {
+        let s = &mut self.session;
+        match cmd {
+            UiCommand::Edit(edit) => {
+                if let Err(e) = s.apply(&edit) {
+                    self.report(format!("cannot {}: {e}", edit.label()));
+                }
+            }
+            UiCommand::EndGesture => s.history.end_gesture(),
+            UiCommand::Undo => {
+                let label = s.history.undo_label().map(str::to_owned);
+                self.status = match (s.undo(), label) {
+                    (true, Some(l)) => format!("undid {l}"),
+                    _ => "nothing to undo".into(),
+                };
+            }
+            UiCommand::Redo => {
+                let label = s.history.redo_label().map(str::to_owned);
+                self.status = match (s.redo(), label) {
+                    (true, Some(l)) => format!("redid {l}"),
+                    _ => "nothing to redo".into(),
+                };
+            }
+            UiCommand::Select { shape, extend } => {
+                if extend {
+                    s.selection.toggle(shape);
+                } else {
+                    s.selection.select_only(shape);
+                }
+            }
+            UiCommand::ClearSelection => s.selection.clear(),
+            UiCommand::Hover(h) => s.selection.hovered = h,
+            UiCommand::AutoSplit(axis) => {
+                let kind = match axis {
+                    Some(a) => super::autosplit::AutoSplitKind::Leaves(
+                        a,
+                        s.selection.selected.iter().copied().collect(),
+                    ),
+                    None => super::autosplit::AutoSplitKind::Subdivide,
+                };
+                match self
+                    .splitter
+                    .start(&self.session.doc, self.photo_path.clone(), kind)
+                {
+                    Ok(()) => {
+                        self.splitter_label = self.splitter.job.as_ref().map(|j| j.label.clone())
+                    }
+                    Err(e) => self.report(e),
+                }
+            }
+            UiCommand::Focus => {
+                let sel = s.selection.selected.clone();
+                if sel.is_empty() {
+                    self.status = "select shapes to focus on".into();
+                } else {
+                    self.view3d.focus_on(&self.session.doc, &sel, 16.0 / 9.0);
+                }
+            }
+            UiCommand::LeaveFocus => self.view3d.leave_focus(),
+            UiCommand::GroupSelection => {
+                let members: Vec<ShapeId> = s.selection.selected.iter().copied().collect();
+                let edit = Edit::CreateGroup {
+                    members,
+                    name: String::new(),
+                };
+                if let Err(e) = s.apply(&edit) {
+                    self.report(format!("cannot make a group: {e}"));
+                }
+            }
+            UiCommand::DissolveGroup(g) => {
+                if let Err(e) = s.apply(&Edit::DissolveGroup { group: g }) {
+                    self.report(format!("cannot dissolve the group: {e}"));
+                }
+            }
+            UiCommand::SelectGroup(g) => {
+                if let Some(group) = s.doc.group(g) {
+                    s.selection.selected = group.members.iter().copied().collect();
+                }
+            }
+            UiCommand::Prompt(action) => {
+                let text = match action {
+                    PathAction::SaveAs => self
+                        .doc_path
+                        .as_ref()
+                        .map(|p| p.display().to_string())
+                        .unwrap_or_default(),
+                    _ => String::new(),
+                };
+                self.prompt = Some(PathPrompt { action, text });
+            }
+            UiCommand::File(action, path) => self.file_action(ctx, action, path),
+            UiCommand::Save => match self.doc_path.clone() {
+                Some(p) => self.file_action(ctx, PathAction::SaveAs, p),
+                None => {
+                    self.prompt = Some(PathPrompt {
+                        action: PathAction::SaveAs,
+                        text: String::new(),
+                    })
+                }
+            },
+            UiCommand::Recover(path) => self.recover(&path),
+            UiCommand::SaveAndQuit => self.save_and_quit(ctx),
+            UiCommand::QuitDiscarding => {
+                self.closing = true;
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+            UiCommand::Quit => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+        }
+    }
+
+    /// Logs an error once and shows it in the status line.
+    pub(super) fn report(&mut self, message: String) {
+        tracing::warn!(target: "facade_app::editor", "{message}");
+        self.status = message;
+    }
+}

@@ -1,0 +1,343 @@
+//! Opening, saving, autosave and recovery, the recent-files list, and the editor's own file
+//! prompt and confirmation dialogs.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use facade_core::{EditSession, Facade};
+
+use super::{EditorApp, PathAction, UiCommand};
+
+/// How often unsaved work is written to the autosave file.
+pub const AUTOSAVE_INTERVAL: Duration = Duration::from_secs(60);
+
+/// Where the autosave of a document lives: `.NAME.autosave` beside it, or a per-user file for
+/// untitled documents.
+pub fn autosave_path(doc_path: Option<&Path>, state_dir: &Path) -> PathBuf {
+    match doc_path {
+        Some(p) => {
+            let name = p
+                .file_name()
+                .map_or_else(|| "document".into(), |n| n.to_string_lossy().into_owned());
+            p.with_file_name(format!(".{name}.autosave"))
+        }
+        None => state_dir.join("untitled.facade.autosave"),
+    }
+}
+
+/// Per-user folder for recent files and untitled autosaves (`FACADE_STATE_DIR` overrides it).
+pub fn state_dir() -> PathBuf {
+    if let Some(d) = std::env::var_os("FACADE_STATE_DIR") {
+        return d.into();
+    }
+    let base = std::env::var_os("XDG_STATE_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local/state")))
+        .unwrap_or_else(std::env::temp_dir);
+    base.join("facade")
+}
+
+/// The autosave of `doc_path` if it is newer than the document.
+pub fn newer_autosave(doc_path: &Path) -> Option<PathBuf> {
+    let auto = autosave_path(Some(doc_path), Path::new(""));
+    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    match (modified(&auto), modified(doc_path)) {
+        (Some(a), Some(d)) if a > d => Some(auto),
+        (Some(_), None) => Some(auto),
+        _ => None,
+    }
+}
+
+pub fn load_recent(state_dir: &Path) -> Vec<PathBuf> {
+    std::fs::read(state_dir.join("recent.json"))
+        .ok()
+        .and_then(|b| serde_json::from_slice::<Vec<PathBuf>>(&b).ok())
+        .unwrap_or_default()
+}
+
+fn remember_recent(recent: &mut Vec<PathBuf>, path: &Path, dir: &Path) {
+    recent.retain(|p| p != path);
+    recent.insert(0, path.to_owned());
+    recent.truncate(10);
+    let json = serde_json::to_vec(recent).unwrap_or_default();
+    if let Err(e) = std::fs::create_dir_all(dir)
+        .and_then(|()| facade_core::write_atomic(&dir.join("recent.json"), &json))
+    {
+        tracing::debug!(target: "facade_app::editor", "cannot store the recent files list: {e}");
+    }
+}
+
+/// A copy of `doc` whose photo path is given relative to `new_doc_path`'s folder (absolute when
+/// the photo is not inside it), so the saved file finds its photo.
+fn rebased(doc: &Facade, photo_abs: &Path, new_doc_path: &Path) -> Facade {
+    let mut doc = doc.clone();
+    let dir = std::path::absolute(new_doc_path.parent().unwrap_or(Path::new("."))).ok();
+    let photo = std::path::absolute(photo_abs).unwrap_or_else(|_| photo_abs.to_owned());
+    let rel = dir
+        .and_then(|d| photo.strip_prefix(&d).ok().map(Path::to_path_buf))
+        .unwrap_or(photo);
+    let mut photo_ref = doc.photo().clone();
+    photo_ref.path = rel;
+    doc.set_photo(photo_ref).expect("same photo size");
+    doc
+}
+
+impl EditorApp {
+    pub(super) fn file_action(&mut self, ctx: &egui::Context, action: PathAction, path: PathBuf) {
+        let result = match action {
+            PathAction::Open => self.open(&path),
+            PathAction::NewFromPhoto => self.new_from_photo(&path),
+            PathAction::SaveAs => self.save_as(&path),
+            PathAction::ExportPng | PathAction::ExportExr | PathAction::ExportGltf => {
+                self.export(action, path)
+            }
+        };
+        match result {
+            Ok(msg) => {
+                tracing::info!(target: "facade_app::editor", "{msg}");
+                self.status = msg;
+                if matches!(action, PathAction::Open | PathAction::NewFromPhoto) {
+                    self.photo = None; // reloaded on the next frame
+                    self.profiles.reset();
+                    self.view3d.reset_document();
+                    ctx.request_repaint();
+                }
+            }
+            Err(e) => self.report(format!("{e:#}")),
+        }
+    }
+
+    fn open(&mut self, path: &Path) -> anyhow::Result<String> {
+        let doc = Facade::load(path)?;
+        let photo_path = match doc.verify_photo(path) {
+            Ok(p) => p,
+            Err(e @ facade_core::PhotoError::Changed { .. }) => {
+                tracing::warn!(target: "facade_app::editor", "{e}");
+                doc.photo_path(path)
+            }
+            Err(e) => return Err(e.into()),
+        };
+        self.replace(doc, Some(path.to_owned()), photo_path);
+        self.recover_from = newer_autosave(path);
+        remember_recent(&mut self.recent, path, &self.state_dir);
+        Ok(format!("opened {}", path.display()))
+    }
+
+    fn new_from_photo(&mut self, photo: &Path) -> anyhow::Result<String> {
+        let photo_ref = crate::cmd_doc::photo_ref(
+            photo,
+            &photo.with_extension(facade_core::DOCUMENT_EXTENSION),
+        )?;
+        let mut doc = Facade::new(photo_ref, Facade::DEFAULT_METRES_PER_PX)?;
+        let mut p = doc.photo().clone();
+        p.path = std::path::absolute(photo)?;
+        doc.set_photo(p)?;
+        self.replace(doc, None, photo.to_owned());
+        Ok(format!("new document from {}", photo.display()))
+    }
+
+    fn save_as(&mut self, path: &Path) -> anyhow::Result<String> {
+        let doc = rebased(&self.session.doc, &self.photo_path, path);
+        doc.save(path)?;
+        self.session.doc = doc;
+        self.session.mark_saved();
+        let _ = std::fs::remove_file(autosave_path(self.doc_path.as_deref(), &self.state_dir));
+        self.doc_path = Some(path.to_owned());
+        remember_recent(&mut self.recent, path, &self.state_dir);
+        Ok(format!("saved {}", path.display()))
+    }
+
+    /// Starts an export on a worker thread (its own headless GPU context); the status line
+    /// shows progress and the result.
+    fn export(&mut self, action: PathAction, out: PathBuf) -> anyhow::Result<String> {
+        if self.export.is_some() {
+            anyhow::bail!("an export is already running");
+        }
+        let doc = self.session.doc.clone();
+        let photo_path = self.photo_path.clone();
+        let camera = self
+            .view3d
+            .camera
+            .clone()
+            .unwrap_or_else(|| doc.camera().clone());
+        let (tx, rx) = std::sync::mpsc::channel();
+        let label = format!("{} to {}", action.title(), out.display());
+        std::thread::Builder::new()
+            .name("export".into())
+            .spawn(move || {
+                let result = export_job(&doc, &photo_path, &camera, action, &out)
+                    .map_err(|e| format!("{e:#}"));
+                let _ = tx.send(result.map(|()| format!("exported {}", out.display())));
+            })?;
+        self.export = Some((rx, label.clone(), std::time::Instant::now()));
+        Ok(format!("started: {label}"))
+    }
+
+    fn replace(&mut self, doc: Facade, doc_path: Option<PathBuf>, photo_path: PathBuf) {
+        self.session = EditSession::new(doc);
+        self.doc_path = doc_path;
+        self.photo_path = photo_path;
+    }
+
+    pub(super) fn recover(&mut self, autosave: &Path) {
+        match Facade::load(autosave) {
+            Ok(doc) => {
+                let photo_path = doc.photo_path(autosave);
+                let doc_path = self.doc_path.clone();
+                self.replace(doc, doc_path, photo_path);
+                // Recovered work is not saved at the document's path yet.
+                self.session.mark_dirty();
+                self.photo = None;
+                self.status = format!("recovered {}", autosave.display());
+            }
+            Err(e) => self.report(format!("cannot recover: {e}")),
+        }
+        self.recover_from = None;
+    }
+
+    /// Saves and closes; an untitled document asks for a path first and stays open.
+    pub(super) fn save_and_quit(&mut self, ctx: &egui::Context) {
+        let Some(path) = self.doc_path.clone() else {
+            self.prompt = Some(super::PathPrompt {
+                action: PathAction::SaveAs,
+                text: String::new(),
+            });
+            return;
+        };
+        self.file_action(ctx, PathAction::SaveAs, path);
+        if !self.session.is_dirty() {
+            self.closing = true;
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+    }
+}
+
+fn export_job(
+    doc: &Facade,
+    photo_path: &Path,
+    camera: &facade_core::OrbitCamera,
+    action: PathAction,
+    out: &Path,
+) -> anyhow::Result<()> {
+    // The photo path may be relative to a folder we do not know here: resolve it first.
+    let mut doc = doc.clone();
+    let mut photo_ref = doc.photo().clone();
+    photo_ref.path = std::path::absolute(photo_path)?;
+    doc.set_photo(photo_ref)?;
+    let image = facade_render::PhotoImage::load(&doc, Path::new("/"), true)?;
+    if action == PathAction::ExportGltf {
+        return crate::cmd_export::export_glb(&doc, &image, photo_path, out);
+    }
+    let job = crate::cmd_render::RenderJob {
+        doc: &doc,
+        photo: &image,
+        camera,
+        settings: doc.render_settings(),
+        sky: &facade_render::SkySource::Procedural,
+        size: (1920, 1080),
+        backend: facade_render::Backend::Auto,
+        png: (action == PathAction::ExportPng).then_some(out),
+        exr: (action == PathAction::ExportExr).then_some(out),
+    };
+    crate::cmd_render::render_to_files(&job).map(drop)
+}
+
+/// Writes the autosave when there are unsaved changes and the interval has passed.
+pub(super) fn autosave_tick(app: &mut EditorApp) {
+    if !app.session.is_dirty() || app.last_autosave.elapsed() < AUTOSAVE_INTERVAL {
+        return;
+    }
+    app.last_autosave = std::time::Instant::now();
+    write_autosave(app);
+}
+
+/// Writes the autosave now (photo path made absolute, so it opens from anywhere).
+pub fn write_autosave(app: &EditorApp) {
+    let path = autosave_path(app.doc_path.as_deref(), &app.state_dir);
+    let photo = std::path::absolute(&app.photo_path).unwrap_or_else(|_| app.photo_path.clone());
+    let doc = rebased(&app.session.doc, &photo, Path::new("/"));
+    let result = path
+        .parent()
+        .map_or(Ok(()), std::fs::create_dir_all)
+        .map_err(anyhow::Error::from);
+    match result.and_then(|()| doc.save(&path).map_err(Into::into)) {
+        Ok(()) => tracing::debug!(target: "facade_app::editor", "autosaved to {}", path.display()),
+        Err(e) => tracing::warn!(target: "facade_app::editor", "autosave failed: {e:#}"),
+    }
+}
+
+/// The file prompt, the unsaved-changes question and the recovery offer.
+pub(super) fn dialogs(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<UiCommand>) {
+    if let Some(prompt) = &mut app.prompt {
+        let mut done: Option<bool> = None;
+        egui::Window::new(prompt.action.title())
+            .collapsible(false)
+            .resizable(false)
+            .show(ctx, |ui| {
+                let label = ui.label("Path");
+                let edit = ui
+                    .text_edit_singleline(&mut prompt.text)
+                    .labelled_by(label.id);
+                let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+                ui.horizontal(|ui| {
+                    let ok = match prompt.action {
+                        PathAction::NewFromPhoto => "Create",
+                        PathAction::Open => "Open",
+                        PathAction::SaveAs => "Save",
+                        PathAction::ExportPng | PathAction::ExportExr | PathAction::ExportGltf => {
+                            "Export"
+                        }
+                    };
+                    if ui.button(ok).clicked() || enter {
+                        done = Some(true);
+                    }
+                    if ui.button("Cancel").clicked() {
+                        done = Some(false);
+                    }
+                });
+            });
+        if let Some(ok) = done {
+            if ok && !prompt.text.trim().is_empty() {
+                cmds.push(UiCommand::File(
+                    prompt.action,
+                    PathBuf::from(prompt.text.trim()),
+                ));
+            }
+            app.prompt = None;
+        }
+    }
+    if app.confirm_close {
+        egui::Modal::new(egui::Id::unique("confirm_close")).show(ctx, |ui| {
+            ui.label("There are unsaved changes. Save them before closing?");
+            ui.horizontal(|ui| {
+                if ui.button("Save and close").clicked() {
+                    cmds.push(UiCommand::SaveAndQuit);
+                    app.confirm_close = false;
+                }
+                if ui.button("Discard changes").clicked() {
+                    cmds.push(UiCommand::QuitDiscarding);
+                    app.confirm_close = false;
+                }
+                if ui.button("Keep editing").clicked() {
+                    app.confirm_close = false;
+                }
+            });
+        });
+    }
+    if let Some(auto) = app.recover_from.clone() {
+        egui::Modal::new(egui::Id::unique("recover")).show(ctx, |ui| {
+            ui.label(format!(
+                "Unsaved work from an earlier session was found in {}.",
+                auto.display()
+            ));
+            ui.horizontal(|ui| {
+                if ui.button("Recover").clicked() {
+                    cmds.push(UiCommand::Recover(auto.clone()));
+                }
+                if ui.button("Ignore").clicked() {
+                    app.recover_from = None;
+                }
+            });
+        });
+    }
+}

@@ -1,0 +1,331 @@
+//! The egui editor: menu bar, shape tree, the 2D split view and the 3D view, property and
+//! render-settings panels, the log panel and a status line. Panels return [`UiCommand`]s that are
+//! applied in one place ([`EditorApp::apply`]).
+
+mod autosplit;
+mod commands;
+mod files;
+mod log_panel;
+mod menu;
+mod panels;
+mod profiles;
+mod split_view;
+mod tree_panel;
+mod view3d;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use facade_core::{EditSession, Facade};
+
+pub use commands::{PathAction, UiCommand};
+pub use files::state_dir;
+pub use split_view::{SplitViewState, Tool, VIEW_LABEL, screen_of_photo};
+pub use view3d::{VIEW_3D_LABEL, View3d};
+
+/// How the centre area shows the two views.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CentreLayout {
+    SideBySide,
+    Only2d,
+    Only3d,
+}
+
+/// A prompt for a file path (the editor's own file dialog, which also works in tests).
+#[derive(Clone, Debug)]
+pub struct PathPrompt {
+    pub action: PathAction,
+    pub text: String,
+}
+
+/// The editor's whole state.
+pub struct EditorApp {
+    pub session: EditSession,
+    /// Where the document is saved; `None` for an untitled document (the built-in sample).
+    pub doc_path: Option<PathBuf>,
+    /// The photo file of the document.
+    pub photo_path: PathBuf,
+    photo: Option<Result<split_view::PhotoTexture, String>>,
+    pub view2d: SplitViewState,
+    pub layout: CentreLayout,
+    pub log_view: log_panel::LogView,
+    pub prompt: Option<PathPrompt>,
+    /// Close was requested with unsaved changes: ask.
+    pub confirm_close: bool,
+    /// An autosave newer than the document was found: offer it.
+    pub recover_from: Option<PathBuf>,
+    pub recent: Vec<PathBuf>,
+    /// Folder for the recent-files list and untitled autosaves.
+    pub state_dir: PathBuf,
+    /// Frames drawn so far, and the count after which the window closes (`--exit-after-frames`).
+    pub frames: u64,
+    pub exit_after_frames: Option<u64>,
+    /// Shrink the window to zero size at frame 5 and restore it at frame 10 (smoke tests).
+    pub smoke_resize: bool,
+    /// The last message for the status line.
+    pub status: String,
+    last_autosave: Instant,
+    closing: bool,
+    last_title: String,
+    pub splitter: autosplit::AutoSplitter,
+    splitter_label: Option<String>,
+    pub view3d: View3d,
+    pub profiles: profiles::Profiles,
+    /// A running export: its result, label and start.
+    export: Option<(
+        std::sync::mpsc::Receiver<Result<String, String>>,
+        String,
+        Instant,
+    )>,
+}
+
+impl EditorApp {
+    /// An editor on `doc`, whose photo is `photo_path` and which is saved at `doc_path`.
+    pub fn new(doc: Facade, doc_path: Option<PathBuf>, photo_path: PathBuf) -> Self {
+        let recover_from = doc_path.as_deref().and_then(files::newer_autosave);
+        Self {
+            session: EditSession::new(doc),
+            doc_path,
+            photo_path,
+            photo: None,
+            view2d: SplitViewState::default(),
+            layout: CentreLayout::SideBySide,
+            log_view: log_panel::LogView::default(),
+            prompt: None,
+            confirm_close: false,
+            recover_from,
+            recent: files::load_recent(&state_dir()),
+            state_dir: state_dir(),
+            frames: 0,
+            exit_after_frames: None,
+            smoke_resize: false,
+            status: String::new(),
+            last_autosave: Instant::now(),
+            closing: false,
+            last_title: String::new(),
+            splitter: autosplit::AutoSplitter::default(),
+            splitter_label: None,
+            view3d: View3d::default(),
+            profiles: profiles::Profiles::default(),
+            export: None,
+        }
+    }
+
+    /// The window title: document name, and a bullet when there are unsaved changes.
+    pub fn title(&self) -> String {
+        let name = self
+            .doc_path
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map_or_else(
+                || "untitled".to_owned(),
+                |n| n.to_string_lossy().into_owned(),
+            );
+        let dirty = if self.session.is_dirty() {
+            " \u{2022}"
+        } else {
+            ""
+        };
+        format!("{name}{dirty} \u{2014} Facade")
+    }
+
+    /// One frame of the whole editor.
+    pub fn show(&mut self, ui: &mut egui::Ui, frame: &eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        let mut cmds = Vec::new();
+        menu::shortcuts(&ctx, self, &mut cmds);
+        egui::Panel::top("menu_bar").show(ui, |ui| menu::menu_bar(ui, self, &mut cmds));
+        egui::Panel::bottom("status_line").show(ui, |ui| self.status_line(ui));
+        egui::Panel::bottom("log_panel")
+            .resizable(true)
+            .default_size(140.0)
+            .show(ui, |ui| {
+                self.log_view.ui(ui, crate::logging::buffer());
+            });
+        egui::Panel::left("tree_panel")
+            .resizable(true)
+            .default_size(220.0)
+            .show(ui, |ui| {
+                tree_panel::ui(ui, &self.session, &mut cmds);
+            });
+        egui::Panel::right("properties_panel")
+            .resizable(true)
+            .default_size(260.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    panels::properties(ui, &self.session, &mut cmds);
+                    ui.separator();
+                    panels::render_settings(ui, self.session.doc.render_settings(), &mut cmds);
+                });
+            });
+        egui::CentralPanel::default().show(ui, |ui| self.centre(ui, frame, &mut cmds));
+        files::dialogs(&ctx, self, &mut cmds);
+        for cmd in cmds {
+            self.apply(&ctx, cmd);
+        }
+        self.after_frame(&ctx);
+    }
+
+    fn centre(&mut self, ui: &mut egui::Ui, frame: &eframe::Frame, cmds: &mut Vec<UiCommand>) {
+        ui.horizontal(|ui| {
+            ui.selectable_value(&mut self.layout, CentreLayout::SideBySide, "Side by side");
+            ui.selectable_value(&mut self.layout, CentreLayout::Only2d, "2D only");
+            ui.selectable_value(&mut self.layout, CentreLayout::Only3d, "3D only");
+            ui.separator();
+            split_view::toolbar(ui, &mut self.view2d);
+            ui.toggle_value(&mut self.profiles.show, "Profiles")
+                .on_hover_text("projection profiles of the selection");
+        });
+        let ctx = ui.ctx().clone();
+        if self.photo.is_none() {
+            let loaded = split_view::PhotoTexture::load(&ctx, &self.photo_path);
+            if let Err(e) = &loaded {
+                tracing::warn!(target: "facade_app::editor", "{e}");
+            }
+            self.photo = Some(loaded);
+        }
+        match self.layout {
+            CentreLayout::Only2d => self.view_2d(ui, cmds),
+            CentreLayout::Only3d => self.view_3d(ui, frame, cmds),
+            CentreLayout::SideBySide => {
+                ui.columns(2, |cols| {
+                    self.view_2d(&mut cols[0], cmds);
+                    self.view_3d(&mut cols[1], frame, cmds);
+                });
+            }
+        }
+    }
+
+    fn view_2d(&mut self, ui: &mut egui::Ui, cmds: &mut Vec<UiCommand>) {
+        let profiles = self
+            .profiles
+            .show
+            .then_some((&mut self.profiles, self.photo_path.as_path()));
+        split_view::ui(
+            ui,
+            &mut self.view2d,
+            &self.session,
+            self.photo.as_ref(),
+            profiles,
+            cmds,
+        );
+    }
+
+    fn view_3d(&mut self, ui: &mut egui::Ui, frame: &eframe::Frame, cmds: &mut Vec<UiCommand>) {
+        let doc_path = self
+            .doc_path
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("untitled.facade"));
+        self.view3d.ui(ui, frame, &self.session, &doc_path, cmds);
+    }
+
+    fn status_line(&self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            let d = &self.session.doc;
+            ui.label(format!(
+                "{} shapes, {} leaves, {} groups",
+                d.tree().len(),
+                d.tree().leaves().count(),
+                d.groups().len()
+            ));
+            ui.separator();
+            if let Some(job) = &self.splitter.job {
+                ui.spinner();
+                ui.label(format!(
+                    "{} \u{2026} {:.1} s",
+                    job.label,
+                    job.started.elapsed().as_secs_f32()
+                ));
+                ui.separator();
+            }
+            if let Some((_, label, start)) = &self.export {
+                ui.spinner();
+                ui.label(format!(
+                    "{label} \u{2026} {:.1} s",
+                    start.elapsed().as_secs_f32()
+                ));
+                ui.separator();
+            }
+            if let Some(st) = &self.view3d.last_stats {
+                let passes: Vec<String> = st
+                    .passes
+                    .iter()
+                    .map(|p| format!("{} {:.1} ms", p.pass.label(), p.ms))
+                    .collect();
+                ui.label(format!(
+                    "frame {}x{}: {}",
+                    st.width_px,
+                    st.height_px,
+                    passes.join(", ")
+                ));
+                ui.separator();
+            }
+            ui.label(&self.status);
+        });
+    }
+
+    fn after_frame(&mut self, ctx: &egui::Context) {
+        self.frames += 1;
+        if self.smoke_resize && (self.frames == 5 || self.frames == 10) {
+            let size = if self.frames == 5 {
+                egui::Vec2::ZERO
+            } else {
+                egui::vec2(1200.0, 800.0)
+            };
+            tracing::info!(target: "facade_app::editor", "smoke test: window size {size:?}");
+            ctx.send_viewport_cmd(egui::ViewportCommand::InnerSize(size));
+        }
+        let title = self.title();
+        if title != self.last_title {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.last_title = title;
+        }
+        if self.exit_after_frames.is_some_and(|n| self.frames >= n) {
+            self.closing = true;
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+        if ctx.input(|i| i.viewport().close_requested()) && !self.closing && self.session.is_dirty()
+        {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.confirm_close = true;
+        }
+        files::autosave_tick(self);
+        match self.splitter.poll() {
+            Some(Ok((doc, msg))) => {
+                let label = self.splitter_label.take().unwrap_or_default();
+                self.session.replace_document(doc, &label);
+                self.status = format!("{label}: {msg}");
+                tracing::info!(target: "facade_app::editor", "{}", self.status);
+            }
+            Some(Err(e)) => self.report(format!("automatic split failed: {e}")),
+            None => {}
+        }
+        if let Some((rx, label, _)) = &self.export
+            && let Ok(result) = rx.try_recv()
+        {
+            let label = label.clone();
+            self.export = None;
+            match result {
+                Ok(msg) => {
+                    tracing::info!(target: "facade_app::editor", "{msg}");
+                    self.status = msg;
+                }
+                Err(e) => self.report(format!("{label} failed: {e}")),
+            }
+        }
+        if self.splitter.job.is_some() || self.export.is_some() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        }
+        if self.exit_after_frames.is_some() {
+            ctx.request_repaint();
+        } else {
+            ctx.request_repaint_after(std::time::Duration::from_secs(30));
+        }
+    }
+}
+
+impl eframe::App for EditorApp {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        self.show(ui, frame);
+    }
+}

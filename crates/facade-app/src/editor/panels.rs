@@ -1,0 +1,204 @@
+//! The property panel (the selection's depth, material, opacity, size) and the render settings.
+
+use facade_core::{Edit, EditSession, LeafAttrs, RenderSettings, ShapeId};
+
+use super::UiCommand;
+
+/// Pushes an `EndGesture` when a drag or text entry on `r` finishes.
+fn end_gesture(r: &egui::Response, cmds: &mut Vec<UiCommand>) {
+    if r.drag_stopped() || r.lost_focus() {
+        cmds.push(UiCommand::EndGesture);
+    }
+}
+
+pub fn properties(ui: &mut egui::Ui, session: &EditSession, cmds: &mut Vec<UiCommand>) {
+    ui.heading("Properties");
+    let doc = &session.doc;
+    let selected: Vec<ShapeId> = session.selection.selected.iter().copied().collect();
+    ui.horizontal(|ui| {
+        if ui
+            .button("Auto-subdivide")
+            .on_hover_text("split the whole photo into floors and tiles")
+            .clicked()
+        {
+            cmds.push(UiCommand::AutoSplit(None));
+        }
+        let any = !selected.is_empty();
+        if ui
+            .add_enabled(any, egui::Button::new("Auto split X"))
+            .clicked()
+        {
+            cmds.push(UiCommand::AutoSplit(Some(facade_core::Axis::X)));
+        }
+        if ui
+            .add_enabled(any, egui::Button::new("Auto split Y"))
+            .clicked()
+        {
+            cmds.push(UiCommand::AutoSplit(Some(facade_core::Axis::Y)));
+        }
+    });
+    let Some(&first) = selected.first() else {
+        ui.label("Nothing selected. Click a shape in the 2D view or the tree.");
+        return;
+    };
+    let tree = doc.tree();
+    let Some(shape) = tree.get(first) else { return };
+    if selected.len() == 1 {
+        let r = shape.rect;
+        let s = doc.metres_per_px();
+        ui.label(format!("Shape {first}"));
+        ui.label(format!(
+            "{:.0} x {:.0} px ({:.2} x {:.2} m)",
+            r.width(),
+            r.height(),
+            r.width() * s,
+            r.height() * s
+        ));
+    } else {
+        ui.label(format!(
+            "{} shapes selected; edits apply to all",
+            selected.len()
+        ));
+    }
+    if let Some(g) = doc.group_of(first) {
+        ui.horizontal(|ui| {
+            ui.label(format!(
+                "In group \u{201c}{}\u{201d} ({} members)",
+                g.name,
+                g.members.len()
+            ));
+            if ui.button("Dissolve group").clicked() {
+                cmds.push(UiCommand::DissolveGroup(g.id));
+            }
+        });
+    }
+    let leaf = tree
+        .leaves_under(first)
+        .first()
+        .and_then(|l| tree.get(*l))
+        .and_then(|l| l.leaf().cloned());
+    let mut attrs = leaf.unwrap_or_default();
+    let before = attrs.clone();
+    let max = LeafAttrs::MAX_ABS_DEPTH_M;
+    egui::Grid::new("props").num_columns(2).show(ui, |ui| {
+        let label = ui.label("Depth");
+        let r = ui
+            .add(
+                egui::DragValue::new(&mut attrs.depth_m)
+                    .speed(0.01)
+                    .range(-max..=max)
+                    .suffix(" m"),
+            )
+            .labelled_by(label.id)
+            .on_hover_text("negative: recessed (windows); positive: protruding (cornices)");
+        end_gesture(&r, cmds);
+        ui.end_row();
+        let label = ui.label("Material");
+        let name = |id| {
+            doc.material(id)
+                .map_or_else(|| id.to_string(), |m| m.name.clone())
+        };
+        egui::ComboBox::from_id_salt("material")
+            .selected_text(name(attrs.material))
+            .show_ui(ui, |ui| {
+                for m in doc.materials() {
+                    ui.selectable_value(&mut attrs.material, m.id, &m.name);
+                }
+            })
+            .response
+            .labelled_by(label.id);
+        ui.end_row();
+        let label = ui.label("Opacity");
+        let r = ui
+            .add(egui::Slider::new(&mut attrs.opacity, 0.0..=1.0))
+            .labelled_by(label.id);
+        end_gesture(&r, cmds);
+        ui.end_row();
+    });
+    let shapes = selected.clone();
+    if attrs.depth_m != before.depth_m {
+        cmds.push(UiCommand::Edit(Edit::SetDepth {
+            shapes: shapes.clone(),
+            depth_m: attrs.depth_m,
+        }));
+    }
+    if attrs.material != before.material {
+        cmds.push(UiCommand::Edit(Edit::SetMaterial {
+            shapes: shapes.clone(),
+            material: attrs.material,
+        }));
+    }
+    if attrs.opacity != before.opacity {
+        cmds.push(UiCommand::Edit(Edit::SetOpacity {
+            shapes,
+            opacity: attrs.opacity,
+        }));
+    }
+    if selected.len() >= 2 && ui.button("Make group").clicked() {
+        cmds.push(UiCommand::GroupSelection);
+    }
+}
+
+pub fn render_settings(ui: &mut egui::Ui, current: &RenderSettings, cmds: &mut Vec<UiCommand>) {
+    ui.heading("Render settings");
+    let mut r = current.clone();
+    ui.horizontal(|ui| {
+        ui.label("Preset");
+        for (name, preset) in RenderSettings::PRESETS {
+            if ui.selectable_label(r == preset, name).clicked() {
+                r = preset;
+            }
+        }
+    });
+    ui.label(
+        egui::RichText::new("Shadows and ambient occlusion are saved with the document; the renderer does not draw them yet.")
+            .small()
+            .weak(),
+    );
+    ui.checkbox(&mut r.shadows.enabled, "Shadows");
+    ui.add_enabled_ui(r.shadows.enabled, |ui| {
+        egui::ComboBox::from_label("Shadow map size")
+            .selected_text(format!("{} px", r.shadows.map_size_px))
+            .show_ui(ui, |ui| {
+                for size in [256, 512, 1024, 2048, 4096, 8192] {
+                    ui.selectable_value(&mut r.shadows.map_size_px, size, format!("{size} px"));
+                }
+            });
+        egui::ComboBox::from_label("PCF kernel")
+            .selected_text(format!("{0}x{0}", r.shadows.pcf_kernel))
+            .show_ui(ui, |ui| {
+                for k in [1, 3, 5, 7, 9] {
+                    ui.selectable_value(&mut r.shadows.pcf_kernel, k, format!("{k}x{k}"));
+                }
+            });
+    });
+    ui.checkbox(&mut r.ssao.enabled, "Ambient occlusion");
+    ui.add_enabled_ui(r.ssao.enabled, |ui| {
+        let s = ui.add(egui::Slider::new(&mut r.ssao.samples, 4..=64).text("AO samples"));
+        end_gesture(&s, cmds);
+        let s = ui.add(
+            egui::Slider::new(&mut r.ssao.radius_m, 0.01..=10.0)
+                .logarithmic(true)
+                .text("AO radius (m)"),
+        );
+        end_gesture(&s, cmds);
+        let s = ui.add(egui::Slider::new(&mut r.ssao.strength, 0.0..=4.0).text("AO strength"));
+        end_gesture(&s, cmds);
+        ui.checkbox(&mut r.ssao.blur, "AO blur");
+    });
+    ui.checkbox(&mut r.reflections, "Reflections");
+    ui.checkbox(&mut r.wireframe, "Wireframe");
+    ui.checkbox(&mut r.sky, "Sky");
+    ui.checkbox(&mut r.ground, "Ground");
+    if r != *current {
+        // Slider drags coalesce into one undo step; any other change is a step of its own.
+        let mut sliders_only = current.clone();
+        sliders_only.ssao.samples = r.ssao.samples;
+        sliders_only.ssao.radius_m = r.ssao.radius_m;
+        sliders_only.ssao.strength = r.ssao.strength;
+        if r != sliders_only {
+            cmds.push(UiCommand::EndGesture);
+        }
+        cmds.push(UiCommand::Edit(Edit::SetRenderSettings(r)));
+    }
+}

@@ -1,0 +1,83 @@
+//! The shape tree and the groups.
+
+use facade_core::{EditSession, ShapeId};
+
+use super::UiCommand;
+
+pub fn ui(ui: &mut egui::Ui, session: &EditSession, cmds: &mut Vec<UiCommand>) {
+    ui.heading("Shapes");
+    egui::ScrollArea::vertical()
+        .id_salt("tree_scroll")
+        .max_height(ui.available_height() * 0.65)
+        .show(ui, |ui| {
+            node(ui, session, session.doc.tree().root(), cmds);
+        });
+    ui.separator();
+    ui.heading("Groups");
+    let two = session.selection.selected.len() >= 2;
+    if ui
+        .add_enabled(two, egui::Button::new("Group selection"))
+        .clicked()
+    {
+        cmds.push(UiCommand::GroupSelection);
+    }
+    if session.doc.groups().is_empty() {
+        ui.label("No groups. Select shapes (Shift-click) and group them.");
+    }
+    for g in session.doc.groups() {
+        ui.horizontal(|ui| {
+            if ui
+                .selectable_label(false, format!("{} ({})", g.name, g.members.len()))
+                .clicked()
+            {
+                cmds.push(UiCommand::SelectGroup(g.id));
+            }
+            if ui
+                .small_button("Dissolve")
+                .on_hover_text("Dissolve the group; its shapes stay")
+                .clicked()
+            {
+                cmds.push(UiCommand::DissolveGroup(g.id));
+            }
+        });
+    }
+}
+
+fn node(ui: &mut egui::Ui, session: &EditSession, id: ShapeId, cmds: &mut Vec<UiCommand>) {
+    let tree = session.doc.tree();
+    let Some(shape) = tree.get(id) else { return };
+    let selected = session.selection.selected.contains(&id);
+    let label = match shape.split_axis() {
+        Some(axis) => format!("{id} split {axis} ({})", shape.children().len()),
+        None => {
+            let a = shape.leaf().expect("leaf");
+            let glass = session
+                .doc
+                .material(a.material)
+                .is_some_and(facade_core::Material::is_glass);
+            format!(
+                "{id} {:+.2} m{}",
+                a.depth_m,
+                if glass { " glass" } else { "" }
+            )
+        }
+    };
+    let clicked = |r: egui::Response, cmds: &mut Vec<UiCommand>| {
+        if r.clicked() {
+            let extend = r.ctx.input(|i| i.modifiers.shift || i.modifiers.command);
+            cmds.push(UiCommand::Select { shape: id, extend });
+        }
+    };
+    if shape.is_leaf() {
+        clicked(ui.selectable_label(selected, label), cmds);
+    } else {
+        egui::CollapsingHeader::new(label)
+            .id_salt(id)
+            .default_open(shape.parent.is_none())
+            .show(ui, |ui| {
+                for c in shape.children() {
+                    node(ui, session, *c, cmds);
+                }
+            });
+    }
+}

@@ -1,0 +1,378 @@
+//! The 3D view: the facade-render passes drawn into a texture on egui's own wgpu device and shown
+//! as an image (no copy of the renderer here). Orbit with a left drag, pan with a right or
+//! middle drag, zoom with the wheel or a pinch; a click picks a shape by ray. F focuses the
+//! selection with a short camera animation while the other shapes fade; Esc returns.
+//! A frame is rendered only when the scene, the camera, the settings or the size changed.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+use std::time::Instant;
+
+use facade_core::{EditSession, Facade, OrbitCamera, Ray, RenderSettings, ShapeId};
+use facade_render::glam::DVec3;
+use facade_render::{
+    FrameInput, FrameStats, GpuScene, PhotoImage, RenderContext, Renderer, Scene, SkyCube,
+};
+
+use super::UiCommand;
+
+/// Opacity of the shapes outside the focus.
+pub const FADED_OPACITY: f64 = 0.2;
+/// Length of the focus animation, seconds.
+pub const FOCUS_ANIMATION_S: f32 = 0.35;
+
+/// What the uploaded scene was built from; a change means re-upload.
+#[derive(Clone, PartialEq)]
+struct SceneKey {
+    tree: facade_core::ShapeTree,
+    materials: Vec<facade_core::Material>,
+    metres_per_px: f64,
+    focus: Option<BTreeSet<ShapeId>>,
+    settings: RenderSettings,
+}
+
+/// What the last frame was rendered with; a change means render again.
+#[derive(Clone, PartialEq)]
+struct FrameKey {
+    camera: OrbitCamera,
+    light: facade_core::DirectionalLight,
+    settings: RenderSettings,
+    size: (u32, u32),
+}
+
+struct Gpu {
+    ctx: RenderContext,
+    renderer: Renderer,
+    egui: std::sync::Arc<egui::mutex::RwLock<eframe::egui_wgpu::Renderer>>,
+    photo: Option<PhotoImage>,
+    scene: Option<(SceneKey, GpuScene)>,
+    frame: Option<FrameKey>,
+    texture: Option<egui::TextureId>,
+}
+
+struct Animation {
+    from: OrbitCamera,
+    to: OrbitCamera,
+    start: Instant,
+}
+
+/// State of the 3D view.
+#[derive(Default)]
+pub struct View3d {
+    pub camera: Option<OrbitCamera>,
+    /// The shapes in focus, and the camera to return to.
+    pub focus: Option<(BTreeSet<ShapeId>, OrbitCamera)>,
+    animation: Option<Animation>,
+    gpu: Option<Result<Gpu, String>>,
+    pub last_stats: Option<FrameStats>,
+}
+
+fn init_gpu(frame: &eframe::Frame) -> Result<Gpu, String> {
+    let rs = frame
+        .wgpu_render_state()
+        .ok_or("the window has no wgpu device (the 3D view needs the wgpu renderer)")?;
+    let info = rs.adapter.get_info();
+    let ctx = RenderContext {
+        instance: rs.instance.clone(),
+        adapter: rs.adapter.clone(),
+        device: rs.device.clone(),
+        queue: rs.queue.clone(),
+        info,
+        // egui's device was created without timestamp queries: passes are timed on the CPU.
+        timestamps: false,
+    };
+    let renderer = Renderer::new(&ctx).map_err(|e| e.to_string())?;
+    tracing::info!(target: "facade_app::view3d", "3D view on {}", ctx.describe());
+    Ok(Gpu {
+        ctx,
+        renderer,
+        egui: rs.renderer.clone(),
+        photo: None,
+        scene: None,
+        frame: None,
+        texture: None,
+    })
+}
+
+impl View3d {
+    /// Focuses the selection (F): animate to fit it, fade the rest.
+    pub fn focus_on(&mut self, doc: &Facade, shapes: &BTreeSet<ShapeId>, aspect: f64) {
+        let Some(cam) = self.camera.clone() else {
+            return;
+        };
+        let boxes: Vec<(DVec3, DVec3)> = doc
+            .leaf_boxes()
+            .into_iter()
+            .filter(|b| {
+                shapes
+                    .iter()
+                    .any(|s| doc.tree().is_ancestor_or_self(*s, b.shape))
+            })
+            .map(|b| (b.min_m, b.max_m))
+            .collect();
+        if boxes.is_empty() {
+            return;
+        }
+        let mut to = cam.clone();
+        facade_render::camera::focus(&mut to, &boxes, aspect, 0.25);
+        let back = self.focus.take().map_or(cam.clone(), |(_, b)| b);
+        self.focus = Some((shapes.clone(), back));
+        self.animation = Some(Animation {
+            from: cam,
+            to,
+            start: Instant::now(),
+        });
+    }
+
+    /// Forgets the camera, focus, photo and scene of the previous document (keeps the GPU).
+    pub fn reset_document(&mut self) {
+        self.camera = None;
+        self.focus = None;
+        self.animation = None;
+        if let Some(Ok(gpu)) = &mut self.gpu {
+            gpu.photo = None;
+            gpu.scene = None;
+            gpu.frame = None;
+        }
+    }
+
+    /// Leaves focus (Esc): animate back to the camera before focusing.
+    pub fn leave_focus(&mut self) {
+        if let (Some((_, back)), Some(cam)) = (self.focus.take(), self.camera.clone()) {
+            self.animation = Some(Animation {
+                from: cam,
+                to: back,
+                start: Instant::now(),
+            });
+        }
+    }
+
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        frame: &eframe::Frame,
+        session: &EditSession,
+        doc_path: &Path,
+        cmds: &mut Vec<UiCommand>,
+    ) {
+        let doc = &session.doc;
+        let (rect, response) =
+            ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
+        response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, VIEW_3D_LABEL));
+        let camera = self.camera.get_or_insert_with(|| doc.camera().clone());
+        navigate(ui, &response, camera, rect);
+        if let Some(a) = &self.animation {
+            let t = (a.start.elapsed().as_secs_f32() / FOCUS_ANIMATION_S).min(1.0);
+            *camera = lerp_camera(&a.from, &a.to, f64::from(smooth(t)));
+            if t >= 1.0 {
+                self.animation = None;
+            } else {
+                ui.ctx().request_repaint();
+            }
+        }
+        let gpu = match self.gpu.get_or_insert_with(|| init_gpu(frame)) {
+            Ok(g) => g,
+            Err(e) => {
+                ui.put(rect, egui::Label::new(format!("3D view unavailable: {e}")));
+                return;
+            }
+        };
+        let ppp = ui.ctx().pixels_per_point();
+        let size = (
+            (rect.width() * ppp).round().max(1.0) as u32,
+            (rect.height() * ppp).round().max(1.0) as u32,
+        );
+        let camera = camera.clone();
+        let focus = self.focus.as_ref().map(|(s, _)| s.clone());
+        match draw(gpu, doc, doc_path, &camera, focus, size) {
+            Ok(Some(stats)) => self.last_stats = Some(stats),
+            Ok(None) => {}
+            Err(e) => {
+                ui.put(rect, egui::Label::new(format!("3D view: {e}")));
+                return;
+            }
+        }
+        if let Some(tex) = gpu.texture {
+            let uv = egui::Rect::from_min_max(egui::Pos2::ZERO, egui::pos2(1.0, 1.0));
+            ui.painter_at(rect)
+                .image(tex, rect, uv, egui::Color32::WHITE);
+        }
+        if response.clicked()
+            && let Some(pos) = response.interact_pointer_pos()
+        {
+            let hit = gpu.renderer.last_view().and_then(|v| {
+                let ndc_x = f64::from((pos.x - rect.left()) / rect.width() * 2.0 - 1.0);
+                let ndc_y = f64::from(1.0 - (pos.y - rect.top()) / rect.height() * 2.0);
+                let near = v
+                    .world_from_clip
+                    .project_point3(DVec3::new(ndc_x, ndc_y, 1.0));
+                let mid = v
+                    .world_from_clip
+                    .project_point3(DVec3::new(ndc_x, ndc_y, 0.5));
+                doc.pick(&Ray {
+                    origin_m: v.eye_m,
+                    dir: (mid - near).normalize_or_zero(),
+                })
+            });
+            let extend = ui.input(|i| i.modifiers.shift || i.modifiers.command);
+            cmds.push(match hit {
+                Some(h) => UiCommand::Select {
+                    shape: h.shape,
+                    extend,
+                },
+                None => UiCommand::ClearSelection,
+            });
+        }
+    }
+}
+
+/// The accessibility label of the 3D view.
+pub const VIEW_3D_LABEL: &str = "3D view";
+
+/// Uploads the scene and renders a frame when something changed; returns the frame's stats.
+fn draw(
+    gpu: &mut Gpu,
+    doc: &Facade,
+    doc_path: &Path,
+    camera: &OrbitCamera,
+    focus: Option<BTreeSet<ShapeId>>,
+    size: (u32, u32),
+) -> Result<Option<FrameStats>, String> {
+    let settings = doc.render_settings().clone();
+    let key = SceneKey {
+        tree: doc.tree().clone(),
+        materials: doc.materials().to_vec(),
+        metres_per_px: doc.metres_per_px(),
+        focus: focus.clone(),
+        settings: settings.clone(),
+    };
+    if gpu.photo.is_none() {
+        let photo = PhotoImage::load(doc, doc_path, true).map_err(|e| e.to_string())?;
+        for w in &photo.warnings {
+            tracing::warn!(target: "facade_app::view3d", "{w}");
+        }
+        gpu.photo = Some(photo);
+    }
+    let photo = gpu.photo.as_ref().expect("loaded above");
+    if gpu.scene.as_ref().is_none_or(|(k, _)| *k != key) {
+        let shown = faded(doc, focus.as_ref());
+        let scene = Scene::from_facade_with(&shown, &settings);
+        let to_sun = doc
+            .light()
+            .direction()
+            .map_or(facade_render::glam::Vec3::Y, |d| -d.as_vec3());
+        let sky = SkyCube::procedural(to_sun);
+        let uploaded = gpu
+            .renderer
+            .upload(&gpu.ctx, &scene, photo, &sky)
+            .map_err(|e| e.to_string())?;
+        gpu.scene = Some((key, uploaded));
+        gpu.frame = None;
+    }
+    let frame_key = FrameKey {
+        camera: camera.clone(),
+        light: doc.light().clone(),
+        settings: settings.clone(),
+        size,
+    };
+    if gpu.frame.as_ref() == Some(&frame_key) {
+        return Ok(None);
+    }
+    let input = FrameInput {
+        camera,
+        light: doc.light(),
+        settings: &settings,
+        width_px: size.0,
+        height_px: size.1,
+        layers: false,
+    };
+    let (_, scene) = gpu.scene.as_ref().expect("uploaded above");
+    let stats = gpu
+        .renderer
+        .render(&gpu.ctx, scene, &input)
+        .map_err(|e| e.to_string())?;
+    let texture = gpu
+        .renderer
+        .output()
+        .ok_or("the renderer produced no output")?;
+    let view = texture.create_view(&Default::default());
+    let mut egui = gpu.egui.write();
+    match gpu.texture {
+        Some(id) => {
+            egui.update_egui_texture_from_wgpu_texture(&gpu.ctx.device, &view, wgpu_filter(), id)
+        }
+        None => {
+            gpu.texture = Some(egui.register_native_texture(&gpu.ctx.device, &view, wgpu_filter()))
+        }
+    }
+    gpu.frame = Some(frame_key);
+    Ok(Some(stats))
+}
+
+fn wgpu_filter() -> eframe::wgpu::FilterMode {
+    eframe::wgpu::FilterMode::Linear
+}
+
+/// `doc` with every leaf outside `focus` faded (for display only; never saved).
+fn faded(doc: &Facade, focus: Option<&BTreeSet<ShapeId>>) -> Facade {
+    let Some(focus) = focus else {
+        return doc.clone();
+    };
+    let mut shown = doc.clone();
+    let others: Vec<ShapeId> = doc
+        .tree()
+        .leaves()
+        .filter(|l| {
+            !focus
+                .iter()
+                .any(|f| doc.tree().is_ancestor_or_self(*f, l.id))
+        })
+        .map(|l| l.id)
+        .collect();
+    // Groups would spread the fade to the focused twins: fade on an ungrouped copy.
+    for g in doc.groups() {
+        let _ = shown.dissolve_group(g.id);
+    }
+    let _ = shown.set_opacity(&others, FADED_OPACITY);
+    shown
+}
+
+fn navigate(ui: &egui::Ui, response: &egui::Response, camera: &mut OrbitCamera, rect: egui::Rect) {
+    let d = response.drag_delta();
+    if response.dragged_by(egui::PointerButton::Primary) {
+        facade_render::camera::orbit(camera, f64::from(-d.x) * 0.3, f64::from(d.y) * 0.3);
+    }
+    if response.dragged_by(egui::PointerButton::Secondary)
+        || response.dragged_by(egui::PointerButton::Middle)
+    {
+        facade_render::camera::pan(
+            camera,
+            f64::from(d.x),
+            f64::from(d.y),
+            f64::from(rect.height()),
+        );
+    }
+    if response.hovered() {
+        let (scroll, pinch) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+        let factor = f64::from((-scroll * 0.002).exp() / pinch.max(1e-3));
+        if (factor - 1.0).abs() > 1e-6 {
+            facade_render::camera::zoom(camera, factor);
+        }
+    }
+}
+
+fn smooth(t: f32) -> f32 {
+    t * t * (3.0 - 2.0 * t)
+}
+
+fn lerp_camera(a: &OrbitCamera, b: &OrbitCamera, t: f64) -> OrbitCamera {
+    let mut yaw = b.yaw_deg - a.yaw_deg;
+    yaw -= 360.0 * (yaw / 360.0).round();
+    OrbitCamera {
+        target_m: a.target_m.lerp(b.target_m, t),
+        yaw_deg: a.yaw_deg + yaw * t,
+        pitch_deg: a.pitch_deg + (b.pitch_deg - a.pitch_deg) * t,
+        distance_m: a.distance_m * (b.distance_m / a.distance_m).powf(t),
+        fov_y_deg: a.fov_y_deg + (b.fov_y_deg - a.fov_y_deg) * t,
+    }
+}

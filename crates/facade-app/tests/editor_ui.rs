@@ -1,0 +1,213 @@
+//! The editor driven through its accessibility labels with egui_kittest, rendered with the wgpu
+//! harness on the software adapter for snapshots.
+
+use std::path::{Path, PathBuf};
+
+use egui::{Key, Modifiers, Vec2};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use facade_app::editor::{EditorApp, VIEW_LABEL, screen_of_photo};
+use facade_core::{Axis, Facade, PhotoRef};
+
+const SIZE: Vec2 = Vec2::new(1280.0, 800.0);
+
+/// A 240 x 160 photo with a 3 x 2 window grid, and a document with floors and tiles split.
+fn fixture(dir: &Path) -> (Facade, PathBuf, PathBuf) {
+    let photo = dir.join("wall.png");
+    let img = image::RgbImage::from_fn(240, 160, |x, y| {
+        let window = (x % 80) > 20 && (x % 80) < 60 && (y % 80) > 20 && (y % 80) < 60;
+        if window {
+            image::Rgb([40, 60, 90])
+        } else {
+            image::Rgb([200, 180, 150])
+        }
+    });
+    img.save(&photo).unwrap();
+    let doc_path = dir.join("wall.facade");
+    let photo_ref = PhotoRef {
+        path: "wall.png".into(),
+        width_px: 240,
+        height_px: 160,
+        content_hash: facade_core::content_hash(&photo).unwrap(),
+    };
+    let mut doc = Facade::new(photo_ref, 0.05).unwrap();
+    let floors = doc.split(doc.tree().root(), Axis::Y, &[80.0]).unwrap();
+    for f in floors {
+        doc.split(f, Axis::X, &[80.0, 160.0]).unwrap();
+    }
+    doc.save(&doc_path).unwrap();
+    (doc, doc_path, photo)
+}
+
+fn harness(dir: &Path) -> Harness<'static, EditorApp> {
+    let (doc, doc_path, photo) = fixture(dir);
+    let mut app = EditorApp::new(doc, Some(doc_path), photo);
+    app.state_dir = dir.join("state"); // recent files and autosaves stay in the test folder
+    let mut h = Harness::builder()
+        .with_size(SIZE)
+        .wgpu()
+        .build_eframe(|_cc| app);
+    h.run();
+    h
+}
+
+/// A snapshot compared under egui_kittest's default threshold (no pixel may differ by more than
+/// a YIQ distance of 0.6). The status line is masked: it shows measured frame times.
+fn snapshot(h: &mut Harness<'_, EditorApp>, name: &str) {
+    h.mask(egui::Rect::from_min_max(egui::pos2(0.0, SIZE.y - 26.0), egui::pos2(SIZE.x, SIZE.y)));
+    h.snapshot(name);
+}
+
+/// The leaf whose rectangle contains photo point (x, y).
+fn leaf_at(h: &Harness<'_, EditorApp>, x: f64, y: f64) -> facade_core::ShapeId {
+    h.state()
+        .session
+        .doc
+        .tree()
+        .leaf_at(x, y)
+        .expect("a leaf there")
+}
+
+/// Clicks photo point (x, y) in the 2D view.
+fn click_photo(h: &mut Harness<'_, EditorApp>, x: f64, y: f64, modifiers: Modifiers) {
+    let view = h.get_by_label(VIEW_LABEL).rect();
+    let st = h.state();
+    let px = Vec2::new(
+        st.session.doc.photo().width_px as f32,
+        st.session.doc.photo().height_px as f32,
+    );
+    let pos = screen_of_photo(view, px, &st.view2d, x, y);
+    h.hover_at(pos);
+    h.run();
+    h.event_modifiers(
+        egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed: true,
+            modifiers,
+        },
+        modifiers,
+    );
+    h.event_modifiers(
+        egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed: false,
+            modifiers,
+        },
+        modifiers,
+    );
+    h.run();
+}
+
+#[test]
+fn select_change_depth_undo_redo() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let tile = leaf_at(&h, 120.0, 40.0);
+    click_photo(&mut h, 120.0, 40.0, Modifiers::NONE);
+    assert!(
+        h.state().session.selection.selected.contains(&tile),
+        "click selects the tile"
+    );
+    h.get_by_label("Depth").set_value_accesskit(-0.3);
+    h.run();
+    let depth = |h: &Harness<'_, EditorApp>| {
+        h.state()
+            .session
+            .doc
+            .tree()
+            .get(tile)
+            .unwrap()
+            .leaf()
+            .unwrap()
+            .depth_m
+    };
+    assert_eq!(depth(&h), -0.3);
+    assert!(
+        h.state().title().contains('\u{2022}'),
+        "title shows unsaved changes: {}",
+        h.state().title()
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(depth(&h), 0.0, "Ctrl+Z undoes");
+    h.key_press_modifiers(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::Z);
+    h.run();
+    assert_eq!(depth(&h), -0.3, "Ctrl+Shift+Z redoes");
+    snapshot(&mut h, "editor_tile_selected");
+}
+
+#[test]
+fn group_and_split_in_sync() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let a = leaf_at(&h, 40.0, 40.0);
+    let b = leaf_at(&h, 200.0, 120.0);
+    click_photo(&mut h, 40.0, 40.0, Modifiers::NONE);
+    click_photo(&mut h, 200.0, 120.0, Modifiers::SHIFT);
+    assert_eq!(h.state().session.selection.selected.len(), 2);
+    h.get_by_label("Make group").click();
+    h.run();
+    assert!(
+        h.state()
+            .session
+            .doc
+            .group_of(a)
+            .is_some_and(|g| g.members.contains(&b))
+    );
+    h.get_by_label("Split X").click();
+    h.run();
+    click_photo(&mut h, 20.0, 40.0, Modifiers::NONE); // a quarter into tile a
+    let doc = &h.state().session.doc;
+    assert_eq!(doc.tree().split_lines(a).unwrap(), vec![20.0]);
+    assert_eq!(
+        doc.tree().split_lines(b).unwrap(),
+        vec![180.0],
+        "the twin split at the same relative place"
+    );
+    snapshot(&mut h, "editor_group_split");
+}
+
+#[test]
+fn save_and_reopen_and_toggle_ao() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    h.get_by_label("Ambient occlusion").click();
+    h.run();
+    assert!(!h.state().session.doc.render_settings().ssao.enabled);
+    let other = dir.path().join("copy.facade");
+    h.key_press_modifiers(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::S);
+    h.run();
+    let field = h.get_by_label("Path");
+    assert!(
+        field.value().is_some_and(|v| v.ends_with("wall.facade")),
+        "Save as starts from the current path"
+    );
+    field.set_text_value_accesskit(other.to_str().unwrap());
+    h.run();
+    h.get_by_label("Save").click();
+    h.run();
+    assert!(!h.state().session.is_dirty(), "saved: {}", h.state().status);
+    let saved = Facade::load(&other).unwrap();
+    assert_eq!(saved, h.state().session.doc);
+    assert!(!saved.render_settings().ssao.enabled);
+    // Reopen the original through the prompt: AO is back on there.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::O);
+    h.run();
+    let field = h.get_by_label("Path");
+    field.focus();
+    field.type_text(dir.path().join("wall.facade").to_str().unwrap());
+    h.run();
+    h.get_by_label("Open").click();
+    h.run();
+    assert!(
+        h.state().session.doc.render_settings().ssao.enabled,
+        "{}",
+        h.state().status
+    );
+    assert_eq!(
+        h.state().doc_path.as_deref(),
+        Some(dir.path().join("wall.facade").as_path())
+    );
+}
