@@ -47,11 +47,36 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         doc.tree().leaves().count(),
         doc.groups().len()
     );
-    eprintln!(
-        "wrote {} and {} in {:.2} s",
-        photo.display(),
-        doc_path.display(),
-        start.elapsed().as_secs_f64()
+    let backend: facade_render::Backend = args.backend.parse()?;
+    let image = facade_render::PhotoImage::load(&doc, &doc_path, false)?;
+    let mut camera = doc.camera().clone();
+    camera.yaw_deg = -28.0;
+    camera.pitch_deg = 12.0;
+    let boxes = facade_render::Scene::from_facade(&doc).leaf_boxes_m();
+    let aspect = f64::from(args.size.0) / f64::from(args.size.1.max(1));
+    facade_render::camera::focus(&mut camera, &boxes, aspect, 0.08);
+    let (png, exr, glb) = (
+        dir.join("frame.png"),
+        dir.join("frame.exr"),
+        dir.join("sample.glb"),
     );
+    let job = crate::cmd_render::RenderJob {
+        doc: &doc,
+        photo: &image,
+        camera: &camera,
+        settings: doc.render_settings(),
+        sky: &facade_render::SkySource::Procedural,
+        size: args.size,
+        backend,
+        png: Some(&png),
+        exr: Some(&exr),
+    };
+    let stats = crate::cmd_render::render_to_files(&job)?;
+    crate::cmd_export::export_glb(&doc, &image, &photo, &glb)?;
+    eprintln!("frame: {}", stats.to_json());
+    for p in [&photo, &doc_path, &png, &exr, &glb] {
+        eprintln!("wrote {}", p.display());
+    }
+    eprintln!("done in {:.2} s", start.elapsed().as_secs_f64());
     crate::cmd_doc::write_stdout_line(&std::path::absolute(dir)?.display().to_string())
 }

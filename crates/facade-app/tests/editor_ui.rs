@@ -54,7 +54,10 @@ fn harness(dir: &Path) -> Harness<'static, EditorApp> {
 /// A snapshot compared under egui_kittest's default threshold (no pixel may differ by more than
 /// a YIQ distance of 0.6). The status line is masked: it shows measured frame times.
 fn snapshot(h: &mut Harness<'_, EditorApp>, name: &str) {
-    h.mask(egui::Rect::from_min_max(egui::pos2(0.0, SIZE.y - 26.0), egui::pos2(SIZE.x, SIZE.y)));
+    h.mask(egui::Rect::from_min_max(
+        egui::pos2(0.0, SIZE.y - 26.0),
+        egui::pos2(SIZE.x, SIZE.y),
+    ));
     h.snapshot(name);
 }
 
@@ -209,5 +212,53 @@ fn save_and_reopen_and_toggle_ao() {
     assert_eq!(
         h.state().doc_path.as_deref(),
         Some(dir.path().join("wall.facade").as_path())
+    );
+}
+
+#[test]
+fn open_the_sample_and_auto_subdivide_in_the_background() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut doc, photo) = facade_app::sample::build(dir.path()).unwrap();
+    // Start from the bare photo: one leaf, as a user who just opened it.
+    let root = doc.tree().root();
+    let lines = doc.tree().split_lines(root).unwrap().len();
+    for _ in 0..lines {
+        doc.remove_split(root, 0).unwrap();
+    }
+    assert_eq!(doc.tree().len(), 1);
+    let mut app = EditorApp::new(doc, None, photo);
+    app.state_dir = dir.path().join("state");
+    let mut h = Harness::builder()
+        .with_size(SIZE)
+        .wgpu()
+        .build_eframe(|_cc| app);
+    h.run();
+    let before = h.state().session.doc.clone();
+    h.get_by_label("Auto-subdivide").click();
+    let start = std::time::Instant::now();
+    h.step();
+    while h.state().splitter.job.is_some() && start.elapsed() < std::time::Duration::from_secs(60) {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        h.step();
+    }
+    h.run();
+    let doc = &h.state().session.doc;
+    assert!(h.state().splitter.job.is_none(), "the job finished");
+    assert!(
+        doc.tree().leaves().count() >= 20,
+        "floors and tiles were found: {}",
+        h.state().status
+    );
+    assert!(
+        !doc.groups().is_empty(),
+        "similar tiles were grouped: {}",
+        h.state().status
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(
+        h.state().session.doc,
+        before,
+        "one undo step restores the old tree"
     );
 }

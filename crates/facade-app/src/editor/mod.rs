@@ -23,6 +23,13 @@ pub use files::state_dir;
 pub use split_view::{SplitViewState, Tool, VIEW_LABEL, screen_of_photo};
 pub use view3d::{VIEW_3D_LABEL, View3d};
 
+/// A running export: its result channel, label and start time.
+type ExportJob = (
+    std::sync::mpsc::Receiver<Result<String, String>>,
+    String,
+    Instant,
+);
+
 /// How the centre area shows the two views.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CentreLayout {
@@ -72,11 +79,7 @@ pub struct EditorApp {
     pub view3d: View3d,
     pub profiles: profiles::Profiles,
     /// A running export: its result, label and start.
-    export: Option<(
-        std::sync::mpsc::Receiver<Result<String, String>>,
-        String,
-        Instant,
-    )>,
+    export: Option<ExportJob>,
 }
 
 impl EditorApp {

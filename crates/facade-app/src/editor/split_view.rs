@@ -354,6 +354,16 @@ fn draw_shapes(
     selected_line: Option<(ShapeId, usize)>,
 ) {
     let doc = &session.doc;
+    // Tint the group twins of the selected or hovered shapes, so a group's reach is visible.
+    let focus = session
+        .selection
+        .selected
+        .iter()
+        .chain(session.selection.hovered.iter());
+    let twins: std::collections::BTreeSet<ShapeId> = focus
+        .filter_map(|s| doc.group_of(*s))
+        .flat_map(|g| g.members.iter().flat_map(|m| doc.tree().leaves_under(*m)))
+        .collect();
     for leaf in doc.tree().leaves() {
         let r = m.rect(&leaf.rect);
         match session.selection.state(leaf.id) {
@@ -368,7 +378,7 @@ fn draw_shapes(
                     egui::StrokeKind::Inside,
                 );
             }
-            ShapeState::None if doc.group_of(leaf.id).is_some() => {
+            ShapeState::None if twins.contains(&leaf.id) => {
                 painter.rect_filled(r, 0.0, Color32::from_rgba_unmultiplied(255, 160, 40, 40));
             }
             ShapeState::None => {}

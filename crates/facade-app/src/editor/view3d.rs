@@ -159,7 +159,18 @@ impl View3d {
         let (rect, response) =
             ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
         response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, VIEW_3D_LABEL));
-        let camera = self.camera.get_or_insert_with(|| doc.camera().clone());
+        let camera = self.camera.get_or_insert_with(|| {
+            // Start from the document's camera, fitted so the whole facade is in view.
+            let mut cam = doc.camera().clone();
+            let boxes: Vec<(DVec3, DVec3)> = doc
+                .leaf_boxes()
+                .iter()
+                .map(|b| (b.min_m, b.max_m))
+                .collect();
+            let aspect = f64::from(rect.width() / rect.height().max(1.0));
+            facade_render::camera::focus(&mut cam, &boxes, aspect, 0.05);
+            cam
+        });
         navigate(ui, &response, camera, rect);
         if let Some(a) = &self.animation {
             let t = (a.start.elapsed().as_secs_f32() / FOCUS_ANIMATION_S).min(1.0);
