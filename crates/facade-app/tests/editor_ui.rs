@@ -249,16 +249,31 @@ fn open_the_sample_and_auto_subdivide_in_the_background() {
         "floors and tiles were found: {}",
         h.state().status
     );
+    let suggested = h.state().suggested_groups.clone();
     assert!(
-        !doc.groups().is_empty(),
-        "similar tiles were grouped: {}",
+        !suggested.is_empty(),
+        "similar tiles were proposed: {}",
         h.state().status
     );
+    h.get_all_by_label("Accept")
+        .next()
+        .expect("an Accept button")
+        .click();
+    h.run();
+    let g = h
+        .state()
+        .session
+        .doc
+        .group_of(suggested[0][0])
+        .expect("accepted into a group");
+    assert_eq!(g.members, suggested[0]);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
     assert_eq!(
         h.state().session.doc,
         before,
-        "one undo step restores the old tree"
+        "two undo steps restore the old tree"
     );
 }

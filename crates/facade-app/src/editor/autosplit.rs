@@ -17,11 +17,22 @@ pub enum AutoSplitKind {
     Leaves(Axis, Vec<ShapeId>),
     /// Split the whole photo into floors and tiles, with groups of similar tiles.
     Subdivide,
+    /// Propose groups of similar leaves for the user to accept (the document is not changed).
+    SuggestGroups,
+}
+
+/// What a finished job produced.
+pub struct JobResult {
+    /// The new document, for jobs that change it.
+    pub doc: Option<Facade>,
+    /// Proposed groups of similar leaves.
+    pub suggestions: Vec<Vec<ShapeId>>,
+    pub message: String,
 }
 
 enum Outcome {
     Luma(Arc<Luma>),
-    Done(Box<Facade>, String),
+    Done(Box<JobResult>),
     Failed(String),
 }
 
@@ -55,6 +66,7 @@ impl AutoSplitter {
         let label = match &kind {
             AutoSplitKind::Leaves(axis, l) => format!("auto-split {axis} of {} shape(s)", l.len()),
             AutoSplitKind::Subdivide => "auto-subdivide".to_owned(),
+            AutoSplitKind::SuggestGroups => "suggest groups".to_owned(),
         };
         std::thread::Builder::new()
             .name("auto-split".into())
@@ -74,7 +86,7 @@ impl AutoSplitter {
                     },
                 };
                 let _ = tx.send(match run(&doc, &luma, &kind) {
-                    Ok((d, msg)) => Outcome::Done(Box::new(d), msg),
+                    Ok(r) => Outcome::Done(Box::new(r)),
                     Err(e) => Outcome::Failed(e),
                 });
             })
@@ -87,14 +99,14 @@ impl AutoSplitter {
         Ok(())
     }
 
-    /// Collects a finished job: `Some(Ok((doc, message)))` or `Some(Err(message))`.
-    pub fn poll(&mut self) -> Option<Result<(Facade, String), String>> {
+    /// Collects a finished job, if one finished.
+    pub fn poll(&mut self) -> Option<Result<JobResult, String>> {
         let job = self.job.as_ref()?;
         let mut result = None;
         while let Ok(o) = job.rx.try_recv() {
             match o {
                 Outcome::Luma(l) => self.luma = Some(l),
-                Outcome::Done(d, m) => result = Some(Ok((*d, m))),
+                Outcome::Done(r) => result = Some(Ok(*r)),
                 Outcome::Failed(e) => result = Some(Err(e)),
             }
         }
@@ -105,7 +117,7 @@ impl AutoSplitter {
     }
 }
 
-fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<(Facade, String), String> {
+fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<JobResult, String> {
     let params = Params::default();
     let image = luma.view();
     if (image.width_px(), image.height_px()) != (doc.photo().width_px, doc.photo().height_px) {
@@ -113,7 +125,11 @@ fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<(Facade, Strin
     }
     match kind {
         AutoSplitKind::Subdivide => {
-            let options = SubdivideOptions::default();
+            // Groups are proposed for the user to accept, not made silently.
+            let options = SubdivideOptions {
+                groups: false,
+                ..SubdivideOptions::default()
+            };
             let mut new =
                 facade_split::subdivide(image, doc.photo().clone(), doc.metres_per_px(), &options)
                     .map_err(|e| e.to_string())?;
@@ -123,12 +139,17 @@ fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<(Facade, Strin
                 .map_err(|e| e.to_string())?;
             new.set_render_settings(doc.render_settings().clone())
                 .map_err(|e| e.to_string())?;
+            let suggestions = facade_split::groups::propose_groups(image, &new);
             let msg = format!(
-                "{} leaves, {} groups",
+                "{} leaves, {} suggested groups",
                 new.tree().leaves().count(),
-                new.groups().len()
+                suggestions.len()
             );
-            Ok((new, msg))
+            Ok(JobResult {
+                doc: Some(new),
+                suggestions,
+                message: msg,
+            })
         }
         AutoSplitKind::Leaves(axis, leaves) => {
             let mut new = doc.clone();
@@ -148,7 +169,28 @@ fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<(Facade, Strin
                     lines += positions.len();
                 }
             }
-            Ok((new, format!("{lines} split line(s) found")))
+            Ok(JobResult {
+                doc: Some(new),
+                suggestions: Vec::new(),
+                message: format!("{lines} split line(s) found"),
+            })
+        }
+        AutoSplitKind::SuggestGroups => {
+            let suggestions: Vec<Vec<ShapeId>> = facade_split::groups::propose_groups(image, doc)
+                .into_iter()
+                .map(|g| {
+                    g.into_iter()
+                        .filter(|s| doc.group_of(*s).is_none())
+                        .collect::<Vec<_>>()
+                })
+                .filter(|g| g.len() >= 2)
+                .collect();
+            let message = format!("{} group(s) of similar tiles proposed", suggestions.len());
+            Ok(JobResult {
+                doc: None,
+                suggestions,
+                message,
+            })
         }
     }
 }

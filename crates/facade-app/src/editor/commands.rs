@@ -53,6 +53,13 @@ pub enum UiCommand {
     Focus,
     /// Leave focus (Esc).
     LeaveFocus,
+    /// Ask facade-split for groups of similar tiles.
+    SuggestGroups,
+    /// Accept (make a group of) or reject suggestion `index`.
+    Suggestion {
+        index: usize,
+        accept: bool,
+    },
     /// Make a group of the selected shapes.
     GroupSelection,
     DissolveGroup(GroupId),
@@ -134,6 +141,31 @@ impl EditorApp {
                 }
             }
             UiCommand::LeaveFocus => self.view3d.leave_focus(),
+            UiCommand::SuggestGroups => {
+                let kind = super::autosplit::AutoSplitKind::SuggestGroups;
+                match self
+                    .splitter
+                    .start(&self.session.doc, self.photo_path.clone(), kind)
+                {
+                    Ok(()) => {
+                        self.splitter_label = self.splitter.job.as_ref().map(|j| j.label.clone())
+                    }
+                    Err(e) => self.report(e),
+                }
+            }
+            UiCommand::Suggestion { index, accept } => {
+                if index < self.suggested_groups.len() {
+                    let members = self.suggested_groups.remove(index);
+                    if accept
+                        && let Err(e) = self.session.apply(&Edit::CreateGroup {
+                            members,
+                            name: String::new(),
+                        })
+                    {
+                        self.report(format!("cannot make the suggested group: {e}"));
+                    }
+                }
+            }
             UiCommand::GroupSelection => {
                 let members: Vec<ShapeId> = s.selection.selected.iter().copied().collect();
                 let edit = Edit::CreateGroup {

@@ -78,6 +78,8 @@ pub struct EditorApp {
     splitter_label: Option<String>,
     pub view3d: View3d,
     pub profiles: profiles::Profiles,
+    /// Groups of similar tiles proposed by facade-split, waiting to be accepted or rejected.
+    pub suggested_groups: Vec<Vec<facade_core::ShapeId>>,
     /// A running export: its result, label and start.
     export: Option<ExportJob>,
 }
@@ -110,6 +112,7 @@ impl EditorApp {
             splitter_label: None,
             view3d: View3d::default(),
             profiles: profiles::Profiles::default(),
+            suggested_groups: Vec::new(),
             export: None,
         }
     }
@@ -149,7 +152,7 @@ impl EditorApp {
             .resizable(true)
             .default_size(220.0)
             .show(ui, |ui| {
-                tree_panel::ui(ui, &self.session, &mut cmds);
+                tree_panel::ui(ui, &self.session, &self.suggested_groups, &mut cmds);
             });
         egui::Panel::right("properties_panel")
             .resizable(true)
@@ -294,10 +297,15 @@ impl EditorApp {
         }
         files::autosave_tick(self);
         match self.splitter.poll() {
-            Some(Ok((doc, msg))) => {
+            Some(Ok(result)) => {
                 let label = self.splitter_label.take().unwrap_or_default();
-                self.session.replace_document(doc, &label);
-                self.status = format!("{label}: {msg}");
+                if let Some(doc) = result.doc {
+                    self.session.replace_document(doc, &label);
+                }
+                if !result.suggestions.is_empty() {
+                    self.suggested_groups = result.suggestions;
+                }
+                self.status = format!("{label}: {}", result.message);
                 tracing::info!(target: "facade_app::editor", "{}", self.status);
             }
             Some(Err(e)) => self.report(format!("automatic split failed: {e}")),

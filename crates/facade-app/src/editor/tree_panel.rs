@@ -4,7 +4,12 @@ use facade_core::{EditSession, ShapeId};
 
 use super::UiCommand;
 
-pub fn ui(ui: &mut egui::Ui, session: &EditSession, cmds: &mut Vec<UiCommand>) {
+pub fn ui(
+    ui: &mut egui::Ui,
+    session: &EditSession,
+    suggested: &[Vec<ShapeId>],
+    cmds: &mut Vec<UiCommand>,
+) {
     ui.heading("Shapes");
     egui::ScrollArea::vertical()
         .id_salt("tree_scroll")
@@ -20,6 +25,30 @@ pub fn ui(ui: &mut egui::Ui, session: &EditSession, cmds: &mut Vec<UiCommand>) {
         .clicked()
     {
         cmds.push(UiCommand::GroupSelection);
+    }
+    if ui
+        .button("Suggest groups")
+        .on_hover_text("find tiles of the same size and look")
+        .clicked()
+    {
+        cmds.push(UiCommand::SuggestGroups);
+    }
+    for (i, members) in suggested.iter().enumerate() {
+        ui.horizontal(|ui| {
+            ui.label(format!("Suggested: {} similar tiles", members.len()));
+            if ui.small_button("Accept").clicked() {
+                cmds.push(UiCommand::Suggestion {
+                    index: i,
+                    accept: true,
+                });
+            }
+            if ui.small_button("Reject").clicked() {
+                cmds.push(UiCommand::Suggestion {
+                    index: i,
+                    accept: false,
+                });
+            }
+        });
     }
     if session.doc.groups().is_empty() {
         ui.label("No groups. Select shapes (Shift-click) and group them.");
