@@ -107,7 +107,9 @@ impl Facade {
 
     /// The document as pretty-printed JSON, the on-disk form.
     pub fn to_json_pretty(&self) -> String {
-        serde_json::to_string_pretty(self).expect("documents always serialize")
+        compact_number_arrays(
+            &serde_json::to_string_pretty(self).expect("documents always serialize"),
+        )
     }
 
     /// Saves atomically: a temporary file in the same folder is written and flushed, then renamed
@@ -157,6 +159,44 @@ impl Facade {
         }
         Ok(path)
     }
+}
+
+/// Puts arrays of plain numbers (rectangles, points, member lists) on one line, so the pretty
+/// form stays short: `"rect": [0.0, 0.0, 64.0, 48.0]`.
+fn compact_number_arrays(pretty: &str) -> String {
+    let lines: Vec<&str> = pretty.lines().collect();
+    let mut out = String::with_capacity(pretty.len());
+    let mut i = 0;
+    while i < lines.len() {
+        let line = lines[i];
+        if line.ends_with('[') {
+            let mut j = i + 1;
+            let mut items = Vec::new();
+            while j < lines.len() {
+                let t = lines[j].trim();
+                let v = t.strip_suffix(',').unwrap_or(t);
+                if v.parse::<f64>().is_ok() {
+                    items.push(v);
+                    j += 1;
+                } else {
+                    break;
+                }
+            }
+            if !items.is_empty() && j < lines.len() && lines[j].trim_start().starts_with(']') {
+                out.push_str(line);
+                out.push_str(&items.join(", "));
+                out.push_str(lines[j].trim_start());
+                out.push('\n');
+                i = j + 1;
+                continue;
+            }
+        }
+        out.push_str(line);
+        out.push('\n');
+        i += 1;
+    }
+    out.pop();
+    out
 }
 
 /// A document parse failure before a file name is attached.
