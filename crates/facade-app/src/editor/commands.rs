@@ -122,15 +122,7 @@ impl EditorApp {
                     ),
                     None => super::autosplit::AutoSplitKind::Subdivide,
                 };
-                match self
-                    .splitter
-                    .start(&self.session.doc, self.photo_path.clone(), kind)
-                {
-                    Ok(()) => {
-                        self.splitter_label = self.splitter.job.as_ref().map(|j| j.label.clone())
-                    }
-                    Err(e) => self.report(e),
-                }
+                self.start_job(kind);
             }
             UiCommand::Focus => {
                 let sel = s.selection.selected.clone();
@@ -143,15 +135,7 @@ impl EditorApp {
             UiCommand::LeaveFocus => self.view3d.leave_focus(),
             UiCommand::SuggestGroups => {
                 let kind = super::autosplit::AutoSplitKind::SuggestGroups;
-                match self
-                    .splitter
-                    .start(&self.session.doc, self.photo_path.clone(), kind)
-                {
-                    Ok(()) => {
-                        self.splitter_label = self.splitter.job.as_ref().map(|j| j.label.clone())
-                    }
-                    Err(e) => self.report(e),
-                }
+                self.start_job(kind);
             }
             UiCommand::Suggestion { index, accept } => {
                 if index < self.suggested_groups.len() {
@@ -214,6 +198,17 @@ impl EditorApp {
                 ctx.send_viewport_cmd(egui::ViewportCommand::Close);
             }
             UiCommand::Quit => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+        }
+    }
+
+    /// Starts a background split job on the current document.
+    fn start_job(&mut self, kind: super::autosplit::AutoSplitKind) {
+        match self
+            .splitter
+            .start(&self.session.doc, self.photo_path.clone(), kind)
+        {
+            Ok(()) => self.splitter_label = self.splitter.job.as_ref().map(|j| j.label.clone()),
+            Err(e) => self.report(e),
         }
     }
 
