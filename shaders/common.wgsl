@@ -22,6 +22,17 @@ struct Frame {
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 
+// Mirrors `ShadowUniforms` in crates/facade-render/src/passes/shadow.rs. Bound by the shadow pass
+// (to render the map) and the G-buffer pass (to sample it).
+struct Shadow {
+    // World to light clip space: x, y in -1..1 over the map, z in 0..1 from near to far.
+    clip_from_world: mat4x4<f32>,
+    // x: 1 when shadows are on, y: PCF radius in texels, z: one texel in uv, w: 0.
+    params: vec4<f32>,
+    // x: one texel in metres, y: slope bias in texels, z: near-to-far range in metres, w: 0.
+    bias: vec4<f32>,
+};
+
 // Mirrors `Vertex` in crates/facade-render/src/scene.rs.
 struct VertexIn {
     @location(0) position_m: vec3<f32>,

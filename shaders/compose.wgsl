@@ -1,7 +1,8 @@
-// Compose pass: the G-buffer colour over the background, into the sRGB output. (Ambient
-// occlusion will multiply in here; see the frame plan in crates/facade-render/src/plan.rs.)
+// Compose pass: the G-buffer colour over the background, into the sRGB output. `fs_main` when
+// AO is off; `fs_ao` multiplies the colour by the (blurred) ambient occlusion when it ran.
 
 @group(1) @binding(0) var scene_color: texture_2d<f32>;
+@group(1) @binding(1) var ambient_occlusion: texture_2d<f32>;
 
 struct ComposeOut {
     @builtin(position) clip: vec4<f32>,
@@ -16,5 +17,14 @@ fn vs_main(@builtin(vertex_index) index: u32) -> ComposeOut {
 fn fs_main(in: ComposeOut) -> @location(0) vec4<f32> {
     let c = textureLoad(scene_color, vec2<i32>(in.clip.xy), 0);
     let rgb = c.rgb + frame.background.rgb * (1.0 - c.a);
+    return vec4<f32>(clamp(rgb, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+}
+
+@fragment
+fn fs_ao(in: ComposeOut) -> @location(0) vec4<f32> {
+    let pixel = vec2<i32>(in.clip.xy);
+    let c = textureLoad(scene_color, pixel, 0);
+    let ao = textureLoad(ambient_occlusion, pixel, 0).r;
+    let rgb = c.rgb * ao + frame.background.rgb * (1.0 - c.a);
     return vec4<f32>(clamp(rgb, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
 }

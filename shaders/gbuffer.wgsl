@@ -3,6 +3,39 @@
 
 @group(1) @binding(0) var photo: texture_2d<f32>;
 @group(1) @binding(1) var photo_sampler: sampler;
+@group(2) @binding(0) var<uniform> shadow: Shadow;
+@group(2) @binding(1) var shadow_map: texture_depth_2d;
+@group(2) @binding(2) var shadow_sampler: sampler_comparison;
+
+// Share of the light reaching `p_world` (normal `n`): PCF over a (2r+1)^2 texel square of the
+// shadow map. Receivers are offset one texel along the normal and biased by
+// `slope bias * texel * tan(angle to the light)` so lit faces show no acne. Points outside the
+// map are lit: every caster lies inside it.
+fn shadow_factor(p_world: vec3<f32>, n: vec3<f32>) -> f32 {
+    if shadow.params.x < 0.5 {
+        return 1.0;
+    }
+    let cos_l = clamp(dot(n, -frame.light_dir_world.xyz), 0.0, 1.0);
+    let texel_m = shadow.bias.x;
+    let c = shadow.clip_from_world * vec4<f32>(p_world + n * texel_m, 1.0);
+    let uv = vec2<f32>(c.x * 0.5 + 0.5, 0.5 - c.y * 0.5);
+    if any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) {
+        return 1.0;
+    }
+    let tan_l = min(sqrt(max(1.0 - cos_l * cos_l, 0.0)) / max(cos_l, 1e-3), 8.0);
+    let bias_m = texel_m * (0.5 + shadow.bias.y * tan_l);
+    let z = clamp(c.z - bias_m / shadow.bias.z, 0.0, 1.0);
+    let r = i32(shadow.params.y);
+    var lit = 0.0;
+    for (var y = -r; y <= r; y++) {
+        for (var x = -r; x <= r; x++) {
+            let offset = vec2<f32>(f32(x), f32(y)) * shadow.params.z;
+            lit += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + offset, z);
+        }
+    }
+    let taps = f32((2 * r + 1) * (2 * r + 1));
+    return lit / taps;
+}
 
 @vertex
 fn vs_main(v: VertexIn) -> GeometryOut {
@@ -21,7 +54,8 @@ fn fs_main(in: GeometryOut) -> GBufferOut {
     let n = normalize(in.normal_world);
     let texel = textureSample(photo, photo_sampler, in.uv).rgb;
     let albedo = select(texel, frame.ground_albedo.rgb, in.params.z > 0.5);
-    let diffuse = max(dot(n, -frame.light_dir_world.xyz), 0.0) * frame.light.x;
+    let shadowed = shadow_factor(in.position_world, n);
+    let diffuse = max(dot(n, -frame.light_dir_world.xyz), 0.0) * frame.light.x * shadowed;
     let lit = albedo * (frame.light.y + diffuse);
     let coverage = in.params.x;
     let n_view = normalize((frame.view_from_world * vec4<f32>(n, 0.0)).xyz);

@@ -1,7 +1,11 @@
 //! Frame times of a demo-like scene: a 1024x768 synthetic facade, five floors of six recessed
 //! glass windows, rendered at 1280x720 (or `FRAME_SIZE=WxH`) for `FRAMES` frames (default 15)
-//! while the camera orbits. Prints the median time per pass and writes the last frame to
-//! `frame_times.png` in the current folder.
+//! while the camera orbits, then `FRAMES` more while the light moves (so the shadow map, reused
+//! during the orbit, is re-rendered each frame). Prints the median time per pass and writes the
+//! last orbit frame to `frame_times.png` in the current folder.
+//!
+//! `PRESET=low|medium|high|reference` picks the settings (default: the document's), `SHADOWS=0`
+//! and `AO=0` turn shadows and ambient occlusion off.
 //!
 //! `WGPU_BACKEND=vulkan cargo run -p facade-render --example frame_times` (the dev profile optimises
 //! dependencies; the time is spent in the driver)
@@ -9,70 +13,14 @@
 use std::collections::BTreeMap;
 use std::io::Write;
 
-use facade_core::{Axis, Facade, Material, PhotoRef};
 use facade_render::{
     Backend, ContextOptions, FrameInput, PassKind, PhotoImage, RenderContext, Renderer, Scene,
     SkyCube,
 };
-use image::{Rgba, RgbaImage};
 
-const W: u32 = 1024;
-const H: u32 = 768;
-const FLOORS: u32 = 5;
-const COLUMNS: u32 = 6;
+mod demo;
 
-fn photo() -> RgbaImage {
-    let (fh, cw) = (H / FLOORS, W / COLUMNS);
-    RgbaImage::from_fn(W, H, |x, y| {
-        let (fx, fy) = (x % cw, y % fh);
-        let window = (cw / 4..cw * 3 / 4).contains(&fx) && (fh / 4..fh * 3 / 4).contains(&fy);
-        if window {
-            Rgba([50, 60, 80, 255])
-        } else if y % 12 == 0 || (x + 12 * ((y / 12) % 2)) % 24 == 0 {
-            Rgba([120, 105, 95, 255])
-        } else {
-            Rgba([180, 100, 75, 255])
-        }
-    })
-}
-
-fn document() -> Facade {
-    let hash = format!("sha256:{}", "0".repeat(64));
-    let photo = PhotoRef {
-        path: "demo.png".into(),
-        width_px: W,
-        height_px: H,
-        content_hash: hash,
-    };
-    let mut doc = Facade::new(photo, 0.015).expect("document");
-    let (fh, cw) = (f64::from(H / FLOORS), f64::from(W / COLUMNS));
-    let root = doc.tree().root();
-    let floors = doc.split(
-        root,
-        Axis::Y,
-        &(1..FLOORS).map(|i| f64::from(i) * fh).collect::<Vec<_>>(),
-    );
-    let mut windows = Vec::new();
-    for floor in floors.expect("floors") {
-        let top = doc.tree().get(floor).expect("floor").rect.y0;
-        let bands = doc
-            .split(floor, Axis::Y, &[top + fh / 4.0, top + fh * 3.0 / 4.0])
-            .expect("bands");
-        let xs: Vec<f64> = (0..COLUMNS)
-            .flat_map(|c| {
-                [
-                    f64::from(c) * cw + cw / 4.0,
-                    f64::from(c) * cw + cw * 3.0 / 4.0,
-                ]
-            })
-            .collect();
-        let cells = doc.split(bands[1], Axis::X, &xs).expect("cells");
-        windows.extend(cells.iter().skip(1).step_by(2).copied());
-    }
-    doc.set_depth(&windows, -0.25).expect("depth");
-    doc.set_material(&windows, Material::GLASS).expect("glass");
-    doc
-}
+use demo::{document, photo};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -102,7 +50,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut renderer = Renderer::new(&ctx)?;
     let gpu = renderer.upload(&ctx, &scene, &PhotoImage::from_rgba(photo()), &sky)?;
     let mut camera = doc.camera().clone();
-    let settings = doc.render_settings().clone();
+    let mut settings = match std::env::var("PRESET").ok() {
+        Some(name) => facade_core::RenderSettings::PRESETS
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, s)| s.clone())
+            .ok_or(format!(
+                "PRESET={name}: expected low, medium, high or reference"
+            ))?,
+        None => doc.render_settings().clone(),
+    };
+    let off = |var: &str| std::env::var(var).is_ok_and(|v| v == "0");
+    settings.shadows.enabled &= !off("SHADOWS");
+    settings.ssao.enabled &= !off("AO");
     let mut per_pass: BTreeMap<PassKind, Vec<f64>> = BTreeMap::new();
     let (mut walls, mut timing) = (Vec::new(), None);
     for i in 0..frames {
@@ -126,6 +86,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         timing = Some(stats.timing);
     }
     renderer.read_output(&ctx)?.save("frame_times.png")?;
+    let mut light = doc.light().clone();
+    let mut shadow_times = Vec::new();
+    for i in 0..frames {
+        light.position_m.x += 0.01 * (i + 1) as f64;
+        let input = FrameInput {
+            camera: &camera,
+            light: &light,
+            settings: &settings,
+            width_px: width,
+            height_px: height,
+            layers: false,
+        };
+        let stats = renderer.render(&ctx, &gpu, &input)?;
+        shadow_times.extend(
+            stats
+                .passes
+                .iter()
+                .filter(|p| p.pass == PassKind::Shadow)
+                .map(|p| p.ms),
+        );
+    }
     let mut out = std::io::stdout().lock();
     writeln!(out, "adapter: {}", ctx.describe())?;
     writeln!(
@@ -148,5 +129,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "frame wall",
         median(walls)
     )?;
+    if !shadow_times.is_empty() {
+        writeln!(
+            out,
+            "  shadow map re-rendered while the light moves: median {:8.2} ms ({} frames)",
+            median(shadow_times.clone()),
+            shadow_times.len()
+        )?;
+    }
     Ok(())
 }

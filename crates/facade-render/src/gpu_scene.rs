@@ -28,9 +28,14 @@ pub struct GpuScene {
     pub(crate) sky_bind: wgpu::BindGroup,
     pub bounds_m: (glam::DVec3, glam::DVec3),
     pub ground: bool,
+    /// Unique per upload: the shadow map is re-rendered when the geometry changes.
+    pub generation: u64,
     /// What the upload noticed (a photo downscaled to the texture limit).
     pub warnings: Vec<String>,
 }
+
+/// The generation of the next upload.
+static NEXT_GENERATION: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 fn push_quad(q: &Quad, vertices: &mut Vec<Vertex>, indices: &mut Vec<u32>) -> [u32; 6] {
     let base = vertices.len() as u32;
@@ -123,6 +128,7 @@ impl GpuScene {
             sky_bind,
             bounds_m: scene.bounds_m,
             ground: scene.ground.is_some(),
+            generation: NEXT_GENERATION.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             warnings,
         }
     }

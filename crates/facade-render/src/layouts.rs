@@ -8,10 +8,31 @@ pub struct Layouts {
     pub photo: wgpu::BindGroupLayout,
     /// The sky cubemap and its sampler (glass and sky passes).
     pub sky: wgpu::BindGroupLayout,
-    /// One unfiltered float texture read with `textureLoad` (compose pass).
+    /// One unfiltered float texture read with `textureLoad` (compose and blur passes).
     pub color: wgpu::BindGroupLayout,
-    /// The depth buffer and the normals (layers pass).
+    /// The depth buffer and the normals (layers and SSAO passes).
     pub depth_normal: wgpu::BindGroupLayout,
+    /// Two unfiltered float textures: colour and AO (compose with AO).
+    pub pair: wgpu::BindGroupLayout,
+    /// The shadow uniforms alone (shadow pass).
+    pub shadow_uniform: wgpu::BindGroupLayout,
+    /// The shadow uniforms, the shadow map and its comparison sampler (G-buffer pass).
+    pub shadow_sample: wgpu::BindGroupLayout,
+    /// The SSAO uniforms (kernel) and the rotation noise texture (SSAO pass).
+    pub ssao: wgpu::BindGroupLayout,
+}
+
+fn uniform_entry(binding: u32, size: usize) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: wgpu::BufferSize::new(size as u64),
+        },
+        count: None,
+    }
 }
 
 fn texture_entry(
@@ -86,12 +107,45 @@ impl Layouts {
                 texture_entry(1, unfiltered, d2),
             ],
         );
+        let pair = layout(
+            "texture pair layout",
+            &[
+                texture_entry(0, unfiltered, d2),
+                texture_entry(1, unfiltered, d2),
+            ],
+        );
+        let shadow_size = size_of::<crate::passes::shadow::ShadowUniforms>();
+        let shadow_uniform = layout("shadow layout", &[uniform_entry(0, shadow_size)]);
+        let shadow_sample = layout(
+            "shadow sampling layout",
+            &[
+                uniform_entry(0, shadow_size),
+                texture_entry(1, wgpu::TextureSampleType::Depth, d2),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                    count: None,
+                },
+            ],
+        );
+        let ssao = layout(
+            "ssao layout",
+            &[
+                uniform_entry(0, size_of::<crate::passes::ssao::SsaoUniforms>()),
+                texture_entry(1, unfiltered, d2),
+            ],
+        );
         Self {
             frame,
             photo,
             sky,
             color,
             depth_normal,
+            pair,
+            shadow_uniform,
+            shadow_sample,
+            ssao,
         }
     }
 

@@ -69,3 +69,68 @@ pub fn read_texture(
     }
     Ok(out)
 }
+
+/// Reading a frame's results back to the CPU.
+impl crate::Renderer {
+    /// Reads the ambient occlusion the last frame composed (blurred when the blur ran), one value
+    /// per pixel row-major, 0 occluded to 1 open; none when AO was off.
+    pub fn read_ao(&self, ctx: &RenderContext) -> RenderResult<Option<Vec<f32>>> {
+        let (Some(t), Some(blurred)) = (self.targets.as_ref(), self.last_ao_blurred) else {
+            return Ok(None);
+        };
+        Ok(Some(if blurred {
+            read_texture(ctx, &t.ao_blurred.texture, 1)?
+                .into_iter()
+                .map(|b| f32::from(b) / 255.0)
+                .collect()
+        } else {
+            let halves: Vec<u16> =
+                bytemuck::pod_collect_to_vec(&read_texture(ctx, &t.ao.texture, 4)?);
+            halves
+                .chunks_exact(2)
+                .map(|c| half::f16::from_bits(c[0]).to_f32())
+                .collect()
+        }))
+    }
+
+    /// Reads the last frame's image back (sRGB-encoded RGBA8).
+    pub fn read_output(&self, ctx: &RenderContext) -> RenderResult<image::RgbaImage> {
+        let t = self.targets.as_ref().ok_or(RenderError::Gpu {
+            during: "reading the image",
+            detail: "no frame was rendered".into(),
+        })?;
+        let bytes = read_texture(ctx, &t.output.texture, 4)?;
+        image::RgbaImage::from_raw(t.width, t.height, bytes).ok_or(RenderError::Gpu {
+            during: "reading the image",
+            detail: "short read".into(),
+        })
+    }
+
+    /// Reads the last frame's data layers, if it made them: per pixel the view-space normal and
+    /// the view depth in metres (0 where nothing was drawn).
+    pub fn read_layers(&self, ctx: &RenderContext) -> RenderResult<Option<crate::Layers>> {
+        let Some(t) = self.targets.as_ref() else {
+            return Ok(None);
+        };
+        let Some(layers) = &t.layers else {
+            return Ok(None);
+        };
+        let full_precision = layers.texture.format() == wgpu::TextureFormat::Rgba32Float;
+        let texels: Vec<[f32; 4]> = if full_precision {
+            bytemuck::pod_collect_to_vec(&read_texture(ctx, &layers.texture, 16)?)
+        } else {
+            let halves: Vec<u16> =
+                bytemuck::pod_collect_to_vec(&read_texture(ctx, &layers.texture, 8)?);
+            halves
+                .chunks_exact(4)
+                .map(|c| std::array::from_fn(|i| half::f16::from_bits(c[i]).to_f32()))
+                .collect()
+        };
+        Ok(Some(crate::Layers {
+            width_px: t.width,
+            height_px: t.height,
+            normal_depth: texels,
+            full_precision,
+        }))
+    }
+}

@@ -7,7 +7,9 @@ use facade_core::{DirectionalLight, OrbitCamera, RenderSettings};
 use crate::camera::ViewProjection;
 use crate::gpu_scene::GpuScene;
 use crate::layouts::Layouts;
-use crate::passes::{PassInputs, compose, gbuffer, glass, layers, sky, wireframe};
+use crate::passes::{
+    PassInputs, blur, compose, gbuffer, glass, layers, shadow, sky, ssao, wireframe,
+};
 use crate::plan::{FramePlan, PassKind, PlanInputs};
 use crate::stats::{FrameStats, PassTime, TimingSource};
 use crate::targets::Targets;
@@ -32,15 +34,21 @@ pub struct Renderer {
     layouts: Layouts,
     frame_buffer: wgpu::Buffer,
     frame_bind: wgpu::BindGroup,
+    shadow: shadow::ShadowPass,
     gbuffer: gbuffer::GBufferPass,
     glass: glass::GlassPass,
+    ssao: ssao::SsaoPass,
+    blur: blur::BlurPass,
     sky: sky::SkyPass,
     compose: compose::ComposePass,
     wireframe: wireframe::WireframePass,
     layers: layers::LayersPass,
-    targets: Option<Targets>,
+    pub(crate) targets: Option<Targets>,
     timer: Option<GpuTimer>,
     last_view: Option<ViewProjection>,
+    last_light: Option<crate::light_view::LightProjection>,
+    /// Which AO the last frame composed: `Some(true)` blurred, `Some(false)` raw, none when off.
+    pub(crate) last_ao_blurred: Option<bool>,
 }
 
 impl Renderer {
@@ -65,8 +73,11 @@ impl Renderer {
             }],
         });
         let renderer = Self {
+            shadow: shadow::ShadowPass::new(device, &layouts),
             gbuffer: gbuffer::GBufferPass::new(device, &layouts),
             glass: glass::GlassPass::new(device, &layouts),
+            ssao: ssao::SsaoPass::new(device, &ctx.queue, &layouts),
+            blur: blur::BlurPass::new(device, &layouts),
             sky: sky::SkyPass::new(device, &layouts),
             compose: compose::ComposePass::new(device, &layouts),
             wireframe: wireframe::WireframePass::new(device, &layouts),
@@ -81,6 +92,8 @@ impl Renderer {
             targets: None,
             timer: GpuTimer::new(ctx, PassKind::ALL.len() as u32),
             last_view: None,
+            last_light: None,
+            last_ao_blurred: None,
         };
         gpu_check(scope, "creating the render passes")?;
         Ok(renderer)
@@ -121,18 +134,27 @@ impl Renderer {
         if input.layers {
             targets.layers(device, self.layers.format);
         }
-        let plan = FramePlan::new(PlanInputs::new(
-            input.settings,
-            scene.has_glass(),
-            input.layers,
-        ));
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let shadow_frame = shadow::ShadowFrame::new(input.light, scene, &input.settings.shadows);
+        let shadow_stale = self
+            .shadow
+            .prepare(device, &ctx.queue, &self.layouts, &shadow_frame);
+        let plan = FramePlan::new(
+            PlanInputs::new(input.settings, scene.has_glass(), input.layers)
+                .with_shadow_map_stale(shadow_stale),
+        );
         let view = ViewProjection::new(input.camera, w, h, scene.bounds_m, scene.ground);
         self.last_view = Some(view);
         let uniforms = FrameUniforms::new(&view, input.light, w, h);
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         ctx.queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniforms));
         scene.sort_translucent(&ctx.queue, view.eye_m.as_vec3());
+        if plan.contains(PassKind::Ssao) {
+            self.ssao.prepare(
+                &ctx.queue,
+                &ssao::SsaoUniforms::new(&input.settings.ssao, &view),
+            );
+        }
         let start = Instant::now();
         let targets = self.targets.as_ref().expect("targets were just made");
         let inputs = PassInputs {
@@ -141,8 +163,23 @@ impl Renderer {
             frame_bind: &self.frame_bind,
             targets,
             scene,
+            shadow_bind: &self.shadow.sample_bind,
+            ao: if plan.contains(PassKind::Blur) {
+                Some(&targets.ao_blurred.view)
+            } else if plan.contains(PassKind::Ssao) {
+                Some(&targets.ao.view)
+            } else {
+                None
+            },
         };
         let (timing, times) = self.run_passes(ctx, &plan, &inputs);
+        self.last_light = Some(shadow_frame.projection);
+        self.last_ao_blurred = plan
+            .contains(PassKind::Ssao)
+            .then(|| plan.contains(PassKind::Blur));
+        if plan.contains(PassKind::Shadow) {
+            self.shadow.mark_rendered(shadow_frame.key);
+        }
         let _ = device.poll(wgpu::PollType::wait_indefinitely());
         let wall_ms = start.elapsed().as_secs_f64() * 1e3;
         gpu_check(scope, "rendering a frame")?;
@@ -211,8 +248,11 @@ impl Renderer {
         ts: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         match pass {
+            PassKind::Shadow => self.shadow.record(encoder, inputs, ts),
             PassKind::GBuffer => self.gbuffer.record(encoder, inputs, ts),
             PassKind::Glass => self.glass.record(encoder, inputs, ts),
+            PassKind::Ssao => self.ssao.record(encoder, inputs, ts),
+            PassKind::Blur => self.blur.record(encoder, inputs, ts),
             PassKind::Sky => self.sky.record(encoder, inputs, ts),
             PassKind::Compose => self.compose.record(encoder, inputs, ts),
             PassKind::Wireframe => self.wireframe.record(encoder, inputs, ts),
@@ -244,48 +284,9 @@ impl Renderer {
         self.last_view.as_ref()
     }
 
-    /// Reads the last frame's image back (sRGB-encoded RGBA8).
-    pub fn read_output(&self, ctx: &RenderContext) -> RenderResult<image::RgbaImage> {
-        let t = self.targets.as_ref().ok_or(RenderError::Gpu {
-            during: "reading the image",
-            detail: "no frame was rendered".into(),
-        })?;
-        let bytes = crate::readback::read_texture(ctx, &t.output.texture, 4)?;
-        image::RgbaImage::from_raw(t.width, t.height, bytes).ok_or(RenderError::Gpu {
-            during: "reading the image",
-            detail: "short read".into(),
-        })
-    }
-
-    /// Reads the last frame's data layers, if it made them: per pixel the view-space normal and
-    /// the view depth in metres (0 where nothing was drawn).
-    pub fn read_layers(&self, ctx: &RenderContext) -> RenderResult<Option<crate::Layers>> {
-        let Some(t) = self.targets.as_ref() else {
-            return Ok(None);
-        };
-        let Some(layers) = &t.layers else {
-            return Ok(None);
-        };
-        let full_precision = layers.texture.format() == wgpu::TextureFormat::Rgba32Float;
-        let texels: Vec<[f32; 4]> = if full_precision {
-            bytemuck::pod_collect_to_vec(&crate::readback::read_texture(ctx, &layers.texture, 16)?)
-        } else {
-            let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&crate::readback::read_texture(
-                ctx,
-                &layers.texture,
-                8,
-            )?);
-            halves
-                .chunks_exact(4)
-                .map(|c| std::array::from_fn(|i| half::f16::from_bits(c[i]).to_f32()))
-                .collect()
-        };
-        Ok(Some(crate::Layers {
-            width_px: t.width,
-            height_px: t.height,
-            normal_depth: texels,
-            full_precision,
-        }))
+    /// The light's shadow projection of the last frame.
+    pub fn last_light_projection(&self) -> Option<&crate::light_view::LightProjection> {
+        self.last_light.as_ref()
     }
 }
 

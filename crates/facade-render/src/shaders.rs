@@ -7,8 +7,11 @@ pub const COMMON: &str = include_str!("../../../shaders/common.wgsl");
 
 /// Every pass shader, by file stem.
 pub const PASS_SHADERS: &[(&str, &str)] = &[
+    ("shadow", include_str!("../../../shaders/shadow.wgsl")),
     ("gbuffer", include_str!("../../../shaders/gbuffer.wgsl")),
     ("glass", include_str!("../../../shaders/glass.wgsl")),
+    ("ssao", include_str!("../../../shaders/ssao.wgsl")),
+    ("blur", include_str!("../../../shaders/blur.wgsl")),
     ("sky", include_str!("../../../shaders/sky.wgsl")),
     ("compose", include_str!("../../../shaders/compose.wgsl")),
     ("wireframe", include_str!("../../../shaders/wireframe.wgsl")),

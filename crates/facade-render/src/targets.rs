@@ -6,6 +6,11 @@ pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// Reverse-Z depth.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// SSAO output: r the ambient occlusion, 0 (occluded) to 1 (open); g the view depth in metres
+/// (0 where nothing was drawn) for the blur.
+pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg16Float;
+/// Blurred ambient occlusion.
+pub const BLURRED_AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
 /// The final image.
 pub const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 /// Export data: view normal xyz, depth in metres. RGBA32F where the adapter can render to it
@@ -67,6 +72,10 @@ pub struct Targets {
     pub normal: Target,
     pub depth: Target,
     pub output: Target,
+    /// SSAO output.
+    pub ao: Target,
+    /// Blurred SSAO.
+    pub ao_blurred: Target,
     /// Created on the first frame that asks for data layers.
     pub layers: Option<Target>,
 }
@@ -108,6 +117,22 @@ impl Targets {
                 width,
                 height,
                 OUTPUT_FORMAT,
+                sampled | U::COPY_SRC,
+            ),
+            ao: Target::new(
+                device,
+                "ao",
+                width,
+                height,
+                AO_FORMAT,
+                sampled | U::COPY_SRC,
+            ),
+            ao_blurred: Target::new(
+                device,
+                "ao blurred",
+                width,
+                height,
+                BLURRED_AO_FORMAT,
                 sampled | U::COPY_SRC,
             ),
             layers: None,

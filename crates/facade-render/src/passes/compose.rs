@@ -1,27 +1,36 @@
 //! Compose pass (shaders/compose.wgsl): the G-buffer colour over the background colour into the
-//! sRGB output image. The ambient occlusion of the next step multiplies in here.
+//! sRGB output image. When SSAO ran, a second pipeline (`fs_ao`) multiplies the colour by the
+//! AO (blurred when the blur ran); when AO is off the colour is used alone, with no AO texture
+//! bound.
 
-use super::{PassInputs, clear_attachment, fullscreen_pipeline};
+use super::{PassInputs, clear_attachment, fullscreen_pipeline_at};
 use crate::targets::OUTPUT_FORMAT;
 
 pub struct ComposePass {
-    pipeline: wgpu::RenderPipeline,
+    plain: wgpu::RenderPipeline,
+    with_ao: wgpu::RenderPipeline,
 }
 
 impl ComposePass {
     pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
         let module = crate::shaders::module(device, "compose");
-        let layout = layouts.pipeline(device, "compose layout", &[&layouts.color]);
-        Self {
-            pipeline: fullscreen_pipeline(
+        let plain = layouts.pipeline(device, "compose layout", &[&layouts.color]);
+        let with_ao = layouts.pipeline(device, "compose with AO layout", &[&layouts.pair]);
+        let pipeline = |label, layout, entry| {
+            fullscreen_pipeline_at(
                 device,
-                "compose",
-                &layout,
+                label,
+                layout,
                 &module,
+                entry,
                 OUTPUT_FORMAT,
                 None,
                 None,
-            ),
+            )
+        };
+        Self {
+            plain: pipeline("compose", &plain, "fs_main"),
+            with_ao: pipeline("compose with AO", &with_ao, "fs_ao"),
         }
     }
 
@@ -32,14 +41,34 @@ impl ComposePass {
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let t = inputs.targets;
-        let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("compose inputs"),
-            layout: &inputs.layouts.color,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::TextureView(&t.color.view),
-            }],
-        });
+        let color = wgpu::BindGroupEntry {
+            binding: 0,
+            resource: wgpu::BindingResource::TextureView(&t.color.view),
+        };
+        let (pipeline, bind) = match inputs.ao {
+            None => (
+                &self.plain,
+                inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("compose inputs"),
+                    layout: &inputs.layouts.color,
+                    entries: &[color],
+                }),
+            ),
+            Some(ao) => (
+                &self.with_ao,
+                inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("compose inputs with AO"),
+                    layout: &inputs.layouts.pair,
+                    entries: &[
+                        color,
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: wgpu::BindingResource::TextureView(ao),
+                        },
+                    ],
+                }),
+            ),
+        };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("compose"),
             color_attachments: &[clear_attachment(&t.output.view, wgpu::Color::BLACK)],
@@ -48,7 +77,7 @@ impl ComposePass {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(&self.pipeline);
+        pass.set_pipeline(pipeline);
         pass.set_bind_group(0, inputs.frame_bind, &[]);
         pass.set_bind_group(1, &bind, &[]);
         pass.draw(0..3, 0..1);

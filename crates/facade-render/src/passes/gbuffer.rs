@@ -1,6 +1,8 @@
 //! G-buffer pass (shaders/gbuffer.wgsl): draws the ground and the leaves, lit, into colour
 //! (premultiplied, coverage alpha), view-space normals and reverse-Z depth. Opaque faces first
 //! with depth writes; see-through faces after, blended over, testing depth without writing it.
+//! The direct term is attenuated by the shadow map (PCF with a comparison sampler), the ground
+//! included.
 
 use super::{
     PREMULTIPLIED_OVER, PassInputs, clear_attachment, depth_state, geometry_vertex_layout,
@@ -15,7 +17,11 @@ pub struct GBufferPass {
 impl GBufferPass {
     pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
         let module = crate::shaders::module(device, "gbuffer");
-        let layout = layouts.pipeline(device, "gbuffer layout", &[&layouts.photo]);
+        let layout = layouts.pipeline(
+            device,
+            "gbuffer layout",
+            &[&layouts.photo, &layouts.shadow_sample],
+        );
         let pipeline = |label: &str, blend: Option<wgpu::BlendState>, write_depth: bool| {
             let target = |format| {
                 Some(wgpu::ColorTargetState {
@@ -84,6 +90,7 @@ impl GBufferPass {
         let scene = inputs.scene;
         pass.set_bind_group(0, inputs.frame_bind, &[]);
         pass.set_bind_group(1, &scene.photo_bind, &[]);
+        pass.set_bind_group(2, inputs.shadow_bind, &[]);
         pass.set_vertex_buffer(0, scene.vertices.slice(..));
         pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
         if !scene.opaque.is_empty() {

@@ -1,11 +1,14 @@
 //! The render passes, one file each, each with its WGSL file of the same name in `shaders/`.
 //! A pass object is long-lived and owns its pipelines; what a frame gives it is [`PassInputs`].
 
+pub mod blur;
 pub mod compose;
 pub mod gbuffer;
 pub mod glass;
 pub mod layers;
+pub mod shadow;
 pub mod sky;
+pub mod ssao;
 pub mod wireframe;
 
 use crate::gpu_scene::GpuScene;
@@ -19,6 +22,11 @@ pub struct PassInputs<'a> {
     pub frame_bind: &'a wgpu::BindGroup,
     pub targets: &'a Targets,
     pub scene: &'a GpuScene,
+    /// Group 2 of the G-buffer pass: the shadow map and how to sample it.
+    pub shadow_bind: &'a wgpu::BindGroup,
+    /// The AO compose multiplies in: blurred when the blur ran, raw when only SSAO ran, none
+    /// when AO is off.
+    pub ao: Option<&'a wgpu::TextureView>,
 }
 
 const GEOMETRY_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
@@ -57,6 +65,26 @@ pub fn fullscreen_pipeline(
     blend: Option<wgpu::BlendState>,
     depth: Option<wgpu::DepthStencilState>,
 ) -> wgpu::RenderPipeline {
+    fullscreen_pipeline_at(
+        device, label, layout, module, "fs_main", format, blend, depth,
+    )
+}
+
+/// [`fullscreen_pipeline`] with the fragment entry point `fragment_entry`.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a pipeline descriptor's few varying parts, named at the call site"
+)]
+pub fn fullscreen_pipeline_at(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    fragment_entry: &str,
+    format: wgpu::TextureFormat,
+    blend: Option<wgpu::BlendState>,
+    depth: Option<wgpu::DepthStencilState>,
+) -> wgpu::RenderPipeline {
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
         layout: Some(layout),
@@ -71,7 +99,7 @@ pub fn fullscreen_pipeline(
         multisample: wgpu::MultisampleState::default(),
         fragment: Some(wgpu::FragmentState {
             module,
-            entry_point: Some("fs_main"),
+            entry_point: Some(fragment_entry),
             compilation_options: Default::default(),
             targets: &[Some(wgpu::ColorTargetState {
                 format,

@@ -323,13 +323,23 @@ fn the_frame_plan_runs_only_what_the_scene_needs() {
     };
     assert_eq!(
         plan(&settings, false, false),
-        [PassKind::GBuffer, PassKind::Sky, PassKind::Compose]
+        [
+            PassKind::Shadow,
+            PassKind::GBuffer,
+            PassKind::Ssao,
+            PassKind::Blur,
+            PassKind::Sky,
+            PassKind::Compose
+        ]
     );
     assert_eq!(
         plan(&settings, true, false),
         [
+            PassKind::Shadow,
             PassKind::GBuffer,
             PassKind::Glass,
+            PassKind::Ssao,
+            PassKind::Blur,
             PassKind::Sky,
             PassKind::Compose
         ]
@@ -340,7 +350,10 @@ fn the_frame_plan_runs_only_what_the_scene_needs() {
     assert_eq!(
         plan(&settings, true, true),
         [
+            PassKind::Shadow,
             PassKind::GBuffer,
+            PassKind::Ssao,
+            PassKind::Blur,
             PassKind::Compose,
             PassKind::Wireframe,
             PassKind::Layers
@@ -375,4 +388,32 @@ fn orbit_pan_and_zoom_move_the_camera_as_dragged() {
         (cam.yaw_deg - 10.0).abs() < 1e-9 && cam.pitch_deg < 90.0,
         "yaw wraps, pitch stops short of the pole"
     );
+}
+
+#[test]
+fn the_plan_drops_a_current_shadow_map_and_ao_when_off() {
+    let mut settings = RenderSettings::default();
+    let inputs = |s: &RenderSettings| PlanInputs::new(s, false, false);
+    let reused = FramePlan::new(inputs(&settings).with_shadow_map_stale(false));
+    assert!(
+        !reused.contains(PassKind::Shadow),
+        "a current map is reused"
+    );
+    assert!(FramePlan::new(inputs(&settings)).contains(PassKind::Shadow));
+    settings.ssao.blur = false;
+    let plan = FramePlan::new(inputs(&settings));
+    assert!(plan.contains(PassKind::Ssao) && !plan.contains(PassKind::Blur));
+    settings.ssao.enabled = false;
+    settings.ssao.blur = true;
+    settings.shadows.enabled = false;
+    assert_eq!(
+        FramePlan::new(inputs(&settings)).passes,
+        [PassKind::GBuffer, PassKind::Sky, PassKind::Compose],
+        "no shadow, SSAO or blur work when they are off, even with a stale map"
+    );
+    // Passes run in the order of `PassKind::ALL`.
+    let all = FramePlan::new(PlanInputs::new(&RenderSettings::default(), true, true));
+    let mut sorted = all.passes.clone();
+    sorted.sort();
+    assert_eq!(all.passes, sorted);
 }

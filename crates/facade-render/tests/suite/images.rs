@@ -115,7 +115,14 @@ fn single_box() {
         &doc,
         &cam,
         &plain_settings(),
-        &[PassKind::GBuffer, PassKind::Sky, PassKind::Compose],
+        &[
+            PassKind::Shadow,
+            PassKind::GBuffer,
+            PassKind::Ssao,
+            PassKind::Blur,
+            PassKind::Sky,
+            PassKind::Compose,
+        ],
     );
 }
 
@@ -128,7 +135,14 @@ fn recessed_window_grid() {
         &doc,
         &cam,
         &plain_settings(),
-        &[PassKind::GBuffer, PassKind::Sky, PassKind::Compose],
+        &[
+            PassKind::Shadow,
+            PassKind::GBuffer,
+            PassKind::Ssao,
+            PassKind::Blur,
+            PassKind::Sky,
+            PassKind::Compose,
+        ],
     );
 }
 
@@ -142,8 +156,11 @@ fn glass_reflects_the_sky() {
         &cam,
         &plain_settings(),
         &[
+            PassKind::Shadow,
             PassKind::GBuffer,
             PassKind::Glass,
+            PassKind::Ssao,
+            PassKind::Blur,
             PassKind::Sky,
             PassKind::Compose,
         ],
@@ -164,7 +181,10 @@ fn wireframe_on_and_off() {
         &cam,
         &on,
         &[
+            PassKind::Shadow,
             PassKind::GBuffer,
+            PassKind::Ssao,
+            PassKind::Blur,
             PassKind::Sky,
             PassKind::Compose,
             PassKind::Wireframe,
@@ -271,7 +291,14 @@ fn see_through_leaves_show_what_is_behind() {
         &doc,
         &cam,
         &plain_settings(),
-        &[PassKind::GBuffer, PassKind::Sky, PassKind::Compose],
+        &[
+            PassKind::Shadow,
+            PassKind::GBuffer,
+            PassKind::Ssao,
+            PassKind::Blur,
+            PassKind::Sky,
+            PassKind::Compose,
+        ],
     );
 }
 
@@ -303,8 +330,11 @@ fn frame_stats_report_passes_with_gpu_or_cpu_times() {
         layers: true,
     };
     let all = [
+        PassKind::Shadow,
         PassKind::GBuffer,
         PassKind::Glass,
+        PassKind::Ssao,
+        PassKind::Blur,
         PassKind::Sky,
         PassKind::Compose,
         PassKind::Wireframe,
@@ -317,11 +347,12 @@ fn frame_stats_report_passes_with_gpu_or_cpu_times() {
     }
     renderer.set_gpu_timestamps(ctx, false);
     let cpu_stats = renderer.render(ctx, &gpu, &input).expect("frame");
+    // The second frame reuses the shadow map: nothing it depends on changed.
     assert_eq!(
         (cpu_stats.ran(), cpu_stats.timing),
-        (all.to_vec(), TimingSource::CpuWait)
+        (all[1..].to_vec(), TimingSource::CpuWait)
     );
     assert!(cpu_stats.passes.iter().all(|p| p.ms > 0.0));
     let json = cpu_stats.to_json();
-    assert_eq!(json["passes"][5]["pass"], "layers");
+    assert_eq!(json["passes"][7]["pass"], "layers");
 }

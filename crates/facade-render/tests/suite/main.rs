@@ -3,10 +3,13 @@
 //! * `shaders`: every WGSL file under shaders/ parses and validates with naga (no GPU).
 //! * `geometry`: watertight boxes, normals, UVs, near plane fitting, focus, frame plans (no GPU).
 //! * `images`: offscreen renders on software adapters compared with reference PNGs (GPU).
+//! * `lighting`: shadow-map reuse over frames, AO passes on and off, finite light projections
+//!   and frames at extreme lights, sizes and cameras (GPU; the plan tests on the first backend).
 //! * `export`: glTF read back with the gltf crate, EXR read back with the exr crate.
 
 mod common;
 mod export;
 mod geometry;
 mod images;
+mod lighting;
 mod shaders;

@@ -1,0 +1,280 @@
+//! Shadow pass (shaders/shadow.wgsl): depth of the leaves from the directional light into a
+//! square shadow map kept across frames, with the orthographic projection of
+//! [`LightProjection::fit`]. The G-buffer pass samples it with a comparison sampler and PCF.
+//!
+//! The map is re-rendered only when its [`ShadowKey`] changes: the light's position or target,
+//! the uploaded geometry (each [`GpuScene`] upload has its own generation) or the shadow
+//! settings. A camera move reuses it. The ground is not drawn (it casts on nothing), but it
+//! receives shadows in the G-buffer pass.
+
+use facade_core::{DirectionalLight, ShadowSettings};
+use glam::DVec3;
+
+use super::{PassInputs, geometry_vertex_layout};
+use crate::gpu_scene::GpuScene;
+use crate::layouts::Layouts;
+use crate::light_view::LightProjection;
+
+/// Depth format of the shadow map.
+pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// Mirrors WGSL `Shadow` in shaders/common.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ShadowUniforms {
+    pub clip_from_world: [[f32; 4]; 4],
+    /// x: 1 when shadows are on, y: PCF radius in texels, z: one texel in uv, w: 0 (padding).
+    pub params: [f32; 4],
+    /// x: one texel in metres, y: slope bias in texels, z: depth range in metres, w: 0 (padding).
+    pub bias: [f32; 4],
+}
+const _: () = assert!(size_of::<ShadowUniforms>() == 96);
+
+/// What the shadow map was rendered from; a different key means the map is stale.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShadowKey {
+    pub light_position_m: DVec3,
+    pub light_look_at_m: DVec3,
+    pub scene_generation: u64,
+    pub settings: ShadowSettings,
+}
+
+/// The shadow inputs of one frame.
+#[derive(Clone, Debug)]
+pub struct ShadowFrame {
+    pub key: ShadowKey,
+    pub projection: LightProjection,
+    pub uniforms: ShadowUniforms,
+}
+
+impl ShadowFrame {
+    pub fn new(light: &DirectionalLight, scene: &GpuScene, settings: &ShadowSettings) -> Self {
+        let size = settings.map_size_px.clamp(1, 8192);
+        let radius = settings.pcf_kernel.clamp(1, 9) / 2;
+        let direction = light.look_at_m - light.position_m;
+        let projection = LightProjection::fit(direction, scene.bounds_m, size, radius + 2);
+        let texel_m = projection.texel_m(size);
+        let uniforms = ShadowUniforms {
+            clip_from_world: projection.clip_from_world.as_mat4().to_cols_array_2d(),
+            params: [
+                if settings.enabled { 1.0 } else { 0.0 },
+                radius as f32,
+                1.0 / size as f32,
+                0.0,
+            ],
+            bias: [
+                texel_m as f32,
+                settings.slope_bias_texels.clamp(0.0, 16.0) as f32,
+                projection.depth_range_m as f32,
+                0.0,
+            ],
+        };
+        Self {
+            key: ShadowKey {
+                light_position_m: light.position_m,
+                light_look_at_m: light.look_at_m,
+                scene_generation: scene.generation,
+                settings: settings.clone(),
+            },
+            projection,
+            uniforms,
+        }
+    }
+}
+
+/// The pipeline, the map and what it holds.
+pub struct ShadowPass {
+    pipeline: wgpu::RenderPipeline,
+    uniforms: wgpu::Buffer,
+    uniform_bind: wgpu::BindGroup,
+    sampler: wgpu::Sampler,
+    map_size_px: u32,
+    map_view: wgpu::TextureView,
+    /// Group 2 of the G-buffer pass: uniforms, map, comparison sampler.
+    pub sample_bind: wgpu::BindGroup,
+    /// What the map holds; none before the first render.
+    rendered: Option<ShadowKey>,
+}
+
+impl ShadowPass {
+    pub fn new(device: &wgpu::Device, layouts: &Layouts) -> Self {
+        let module = crate::shaders::module(device, "shadow");
+        let layout = layouts.pipeline(device, "shadow layout", &[&layouts.shadow_uniform]);
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadow"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(geometry_vertex_layout())],
+            },
+            // No culling: a leaf of depth 0 is a single front quad, which must cast whichever
+            // side the light comes from. The receivers' slope-scaled bias removes acne.
+            primitive: wgpu::PrimitiveState {
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: SHADOW_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: wgpu::StencilState::default(),
+                bias: wgpu::DepthBiasState::default(),
+            }),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        });
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shadow uniforms"),
+            size: size_of::<ShadowUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let uniform_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shadow uniforms"),
+            layout: &layouts.shadow_uniform,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniforms.as_entire_binding(),
+            }],
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow comparison"),
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let map_view = map_view(device, 1);
+        let sample_bind = sample_bind(device, layouts, &uniforms, &map_view, &sampler);
+        Self {
+            pipeline,
+            uniforms,
+            uniform_bind,
+            sampler,
+            map_size_px: 1,
+            map_view,
+            sample_bind,
+            rendered: None,
+        }
+    }
+
+    /// Uploads the frame's uniforms and sizes the map; returns whether the map must be rendered
+    /// this frame (shadows on and the map stale).
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        layouts: &Layouts,
+        frame: &ShadowFrame,
+    ) -> bool {
+        let settings = &frame.key.settings;
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&frame.uniforms));
+        if !settings.enabled {
+            return false;
+        }
+        let size = settings.map_size_px.clamp(1, 8192);
+        if size != self.map_size_px {
+            self.map_view = map_view(device, size);
+            self.map_size_px = size;
+            self.sample_bind = sample_bind(
+                device,
+                layouts,
+                &self.uniforms,
+                &self.map_view,
+                &self.sampler,
+            );
+            self.rendered = None;
+        }
+        self.rendered.as_ref() != Some(&frame.key)
+    }
+
+    /// Records that the map now holds `key`.
+    pub fn mark_rendered(&mut self, key: ShadowKey) {
+        self.rendered = Some(key);
+    }
+
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &PassInputs<'_>,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("shadow"),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &self.map_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        let scene = inputs.scene;
+        // The ground quad comes first in the opaque range; it casts on nothing.
+        let start = scene.opaque.start + if scene.ground { 6 } else { 0 };
+        // See-through leaves cast no shadow: a depth map has no partial occlusion.
+        let casters = start..scene.opaque.end.max(start);
+        if casters.is_empty() {
+            return;
+        }
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, inputs.frame_bind, &[]);
+        pass.set_bind_group(1, &self.uniform_bind, &[]);
+        pass.set_vertex_buffer(0, scene.vertices.slice(..));
+        pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(casters, 0, 0..1);
+    }
+}
+
+fn map_view(device: &wgpu::Device, size_px: u32) -> wgpu::TextureView {
+    device
+        .create_texture(&wgpu::TextureDescriptor {
+            label: Some("shadow map"),
+            size: wgpu::Extent3d {
+                width: size_px,
+                height: size_px,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: SHADOW_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        })
+        .create_view(&wgpu::TextureViewDescriptor::default())
+}
+
+fn sample_bind(
+    device: &wgpu::Device,
+    layouts: &Layouts,
+    uniforms: &wgpu::Buffer,
+    map: &wgpu::TextureView,
+    sampler: &wgpu::Sampler,
+) -> wgpu::BindGroup {
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("shadow sampling"),
+        layout: &layouts.shadow_sample,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniforms.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::TextureView(map),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: wgpu::BindingResource::Sampler(sampler),
+            },
+        ],
+    })
+}

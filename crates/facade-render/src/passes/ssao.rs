@@ -1,0 +1,202 @@
+//! SSAO pass (shaders/ssao.wgsl): ambient occlusion from the G-buffer depth and view normals
+//! into the AO target, with a hemisphere kernel of `samples` points (4..=64) scaled to
+//! `radius_m`, rotated per pixel by a tiled 4x4 random-rotation texture (the blur pass is 4x4 so
+//! the pattern averages out). Runs only when AO is on.
+
+use facade_core::SsaoSettings;
+
+use super::{PassInputs, clear_attachment, fullscreen_pipeline};
+use crate::camera::ViewProjection;
+use crate::layouts::Layouts;
+use crate::targets::AO_FORMAT;
+
+/// Most kernel samples (the WGSL array length).
+pub const MAX_SAMPLES: usize = 64;
+/// Side of the tiled rotation texture, texels.
+pub const NOISE_SIDE: u32 = 4;
+
+/// Mirrors WGSL `Ssao` in shaders/ssao.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct SsaoUniforms {
+    /// xyz: tangent-space sample (z along the normal, length <= 1); w: 0 (padding).
+    pub kernel: [[f32; 4]; MAX_SAMPLES],
+    /// x: sample count, y: radius in metres, z: strength (exponent), w: 0 (padding).
+    pub params: [f32; 4],
+    /// x, y: `clip_from_view[0][0]`, `[1][1]`; z, w: 0 (padding).
+    pub projection: [f32; 4],
+}
+const _: () = assert!(size_of::<SsaoUniforms>() == 1056);
+
+/// A small deterministic generator (xorshift), so kernels and noise are the same every run.
+struct Rng(u32);
+
+impl Rng {
+    /// Uniform in 0..1.
+    fn next(&mut self) -> f32 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 17;
+        self.0 ^= self.0 << 5;
+        (self.0 >> 8) as f32 / (1u32 << 24) as f32
+    }
+}
+
+/// `samples` points in the unit hemisphere around +z, denser near the centre (scale
+/// `0.1 + 0.9 (i/n)^2`), the rest zero.
+pub fn hemisphere_kernel(samples: u32) -> [[f32; 4]; MAX_SAMPLES] {
+    let n = (samples as usize).clamp(1, MAX_SAMPLES);
+    let mut rng = Rng(0x9E37_79B9);
+    let mut kernel = [[0.0; 4]; MAX_SAMPLES];
+    for (i, k) in kernel.iter_mut().take(n).enumerate() {
+        let v = loop {
+            let v = glam::Vec3::new(rng.next() * 2.0 - 1.0, rng.next() * 2.0 - 1.0, rng.next());
+            if v.length_squared() <= 1.0 && v.length_squared() > 1e-4 && v.z > 0.05 {
+                break v.normalize();
+            }
+        };
+        let t = i as f32 / n as f32;
+        let scale = 0.1 + 0.9 * t * t;
+        *k = (v * rng.next().max(0.1) * scale).extend(0.0).to_array();
+    }
+    kernel
+}
+
+impl SsaoUniforms {
+    pub fn new(settings: &SsaoSettings, view: &ViewProjection) -> Self {
+        let samples = settings.samples.clamp(4, MAX_SAMPLES as u32);
+        Self {
+            kernel: hemisphere_kernel(samples),
+            params: [
+                samples as f32,
+                settings.radius_m.clamp(0.01, 10.0) as f32,
+                settings.strength.clamp(0.0, 4.0) as f32,
+                0.0,
+            ],
+            projection: [
+                view.clip_from_view.x_axis.x as f32,
+                view.clip_from_view.y_axis.y as f32,
+                0.0,
+                0.0,
+            ],
+        }
+    }
+}
+
+pub struct SsaoPass {
+    pipeline: wgpu::RenderPipeline,
+    uniforms: wgpu::Buffer,
+    bind: wgpu::BindGroup,
+}
+
+impl SsaoPass {
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, layouts: &Layouts) -> Self {
+        let module = crate::shaders::module(device, "ssao");
+        let layout = layouts.pipeline(
+            device,
+            "ssao layout",
+            &[&layouts.depth_normal, &layouts.ssao],
+        );
+        let pipeline = fullscreen_pipeline(device, "ssao", &layout, &module, AO_FORMAT, None, None);
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ssao uniforms"),
+            size: size_of::<SsaoUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let noise = noise_view(device, queue);
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ssao inputs"),
+            layout: &layouts.ssao,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniforms.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&noise),
+                },
+            ],
+        });
+        Self {
+            pipeline,
+            uniforms,
+            bind,
+        }
+    }
+
+    /// Uploads the kernel and projection of this frame.
+    pub fn prepare(&self, queue: &wgpu::Queue, uniforms: &SsaoUniforms) {
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(uniforms));
+    }
+
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &PassInputs<'_>,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) {
+        let t = inputs.targets;
+        let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ssao depth and normals"),
+            layout: &inputs.layouts.depth_normal,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&t.depth.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&t.normal.view),
+                },
+            ],
+        });
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("ssao"),
+            color_attachments: &[clear_attachment(&t.ao.view, wgpu::Color::WHITE)],
+            depth_stencil_attachment: None,
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, inputs.frame_bind, &[]);
+        pass.set_bind_group(1, &bind, &[]);
+        pass.set_bind_group(2, &self.bind, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}
+
+/// The 4x4 rotation texture: random unit vectors in the tangent plane, encoded `v * 0.5 + 0.5`.
+fn noise_view(device: &wgpu::Device, queue: &wgpu::Queue) -> wgpu::TextureView {
+    use wgpu::util::DeviceExt;
+    let mut rng = Rng(0x2545_F491);
+    let texels: Vec<u8> = (0..NOISE_SIDE * NOISE_SIDE)
+        .flat_map(|_| {
+            let a = rng.next() * std::f32::consts::TAU;
+            let enc = |v: f32| ((v * 0.5 + 0.5) * 255.0).round() as u8;
+            [enc(a.cos()), enc(a.sin()), enc(0.0), 255]
+        })
+        .collect();
+    device
+        .create_texture_with_data(
+            queue,
+            &wgpu::TextureDescriptor {
+                label: Some("ssao noise"),
+                size: wgpu::Extent3d {
+                    width: NOISE_SIDE,
+                    height: NOISE_SIDE,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            &texels,
+        )
+        .create_view(&wgpu::TextureViewDescriptor::default())
+}

@@ -1,0 +1,273 @@
+//! A CPU reference for the lighting passes, ray traced against the same quads the GPU draws:
+//! hard shadows (one ray per pixel toward the light from the G-buffer position) and
+//! bounded-radius ambient occlusion (cosine-weighted hemisphere rays of the SSAO radius), with
+//! the error measures the accuracy bench reports.
+//!
+//! Casters are the opaque leaves' quads (the GPU's shadow map draws those); the ground occludes
+//! AO but casts no shadow (as on the GPU). The positions come from a frame's data layers (view
+//! depth and normal), so the reference sees the same camera and resolution. Brute force over the
+//! quads, split over threads by rows: fine for test scenes and a few hundred leaves at small sizes.
+
+use glam::{DMat4, DVec3};
+
+use crate::camera::ViewProjection;
+use crate::{Layers, Scene};
+
+/// An axis-aligned rectangle: corner, two edges.
+#[derive(Clone, Copy, Debug)]
+struct Rect {
+    origin: DVec3,
+    edge_u: DVec3,
+    edge_v: DVec3,
+    normal: DVec3,
+}
+
+impl Rect {
+    fn from_corners(c: [DVec3; 4]) -> Self {
+        let (edge_u, edge_v) = (c[1] - c[0], c[3] - c[0]);
+        Self {
+            origin: c[0],
+            edge_u,
+            edge_v,
+            normal: edge_u.cross(edge_v).normalize_or_zero(),
+        }
+    }
+
+    /// Distance along the unit `dir` to the rectangle, either side, if in `0..max_t`.
+    fn hit(&self, origin: DVec3, dir: DVec3, max_t: f64) -> bool {
+        let denom = self.normal.dot(dir);
+        if denom.abs() < 1e-12 {
+            return false;
+        }
+        let t = self.normal.dot(self.origin - origin) / denom;
+        if !(t > 0.0 && t < max_t) {
+            return false;
+        }
+        let rel = origin + dir * t - self.origin;
+        let u = rel.dot(self.edge_u) / self.edge_u.length_squared();
+        let v = rel.dot(self.edge_v) / self.edge_v.length_squared();
+        (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v)
+    }
+}
+
+/// Whether the segment `origin + dir * (0..max_t)` meets the box `lo..hi` (slab test).
+fn meets_box(lo: DVec3, hi: DVec3, origin: DVec3, dir: DVec3, max_t: f64) -> bool {
+    let inv = dir.recip();
+    let (a, b) = ((lo - origin) * inv, (hi - origin) * inv);
+    let (near, far) = (a.min(b), a.max(b));
+    // NaN (0 * inf on a slab edge) counts as a hit: the quads decide.
+    let t0 = near.max_element().max(0.0);
+    let t1 = far.min_element().min(max_t);
+    t0.is_nan() || t1.is_nan() || t0 <= t1
+}
+
+/// The occluders of a scene: each opaque leaf's quads with their bounding box.
+#[derive(Clone, Debug)]
+pub struct ReferenceScene {
+    leaves: Vec<(DVec3, DVec3, Vec<Rect>)>,
+    ground: Option<Rect>,
+}
+
+impl ReferenceScene {
+    pub fn new(scene: &Scene) -> Self {
+        let rect = |q: &crate::Quad| {
+            Rect::from_corners(q.corners.map(|v| glam::Vec3::from(v.position_m).as_dvec3()))
+        };
+        let leaves = scene
+            .leaves
+            .iter()
+            .filter(|l| l.leaf.opacity >= 1.0 && !l.quads.is_empty())
+            .map(|l| {
+                let rects: Vec<Rect> = l.quads.iter().map(rect).collect();
+                let points = rects
+                    .iter()
+                    .flat_map(|r| [r.origin, r.origin + r.edge_u + r.edge_v]);
+                let (lo, hi) = points.fold(
+                    (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+                    |(lo, hi), p| (lo.min(p), hi.max(p)),
+                );
+                let pad = DVec3::splat(1e-6 * (1.0 + hi.abs().max_element()));
+                (lo - pad, hi + pad, rects)
+            })
+            .collect();
+        Self {
+            leaves,
+            ground: scene.ground.as_ref().map(rect),
+        }
+    }
+
+    fn blocked(&self, origin: DVec3, dir: DVec3, max_t: f64, with_ground: bool) -> bool {
+        (with_ground && self.ground.is_some_and(|g| g.hit(origin, dir, max_t)))
+            || self.leaves.iter().any(|(lo, hi, rects)| {
+                meets_box(*lo, *hi, origin, dir, max_t)
+                    && rects.iter().any(|r| r.hit(origin, dir, max_t))
+            })
+    }
+}
+
+/// Reference values per pixel, row-major; NaN where nothing was drawn.
+#[derive(Clone, Debug)]
+pub struct ReferenceImages {
+    /// 1 lit, 0 in shadow (0 too where the surface faces away from the light).
+    pub shadow: Vec<f32>,
+    /// Unoccluded share of cosine-weighted rays within the radius, raised to `strength`.
+    pub ao: Vec<f32>,
+}
+
+/// What [`trace`] computes.
+#[derive(Clone, Copy, Debug)]
+pub struct TraceOptions {
+    /// Unit direction the light travels in.
+    pub light_dir: DVec3,
+    pub radius_m: f64,
+    pub strength: f64,
+    pub ao_rays: u32,
+}
+
+/// World position and normal of each drawn pixel of `layers` seen through `view`.
+fn surface(view: &ViewProjection, layers: &Layers, index: usize) -> Option<(DVec3, DVec3)> {
+    let [nx, ny, nz, depth_m] = layers.normal_depth[index].map(f64::from);
+    if depth_m <= 0.0 {
+        return None;
+    }
+    let (w, h) = (f64::from(layers.width_px), f64::from(layers.height_px));
+    let (x, y) = (
+        (index as u32 % layers.width_px) as f64,
+        (index as u32 / layers.width_px) as f64,
+    );
+    let ndc_x = (x + 0.5) / w * 2.0 - 1.0;
+    let ndc_y = 1.0 - (y + 0.5) / h * 2.0;
+    let p = &view.clip_from_view;
+    let p_view = DVec3::new(
+        ndc_x * depth_m / p.x_axis.x,
+        ndc_y * depth_m / p.y_axis.y,
+        -depth_m,
+    );
+    let world: &DMat4 = &view.world_from_view;
+    let n = world
+        .transform_vector3(DVec3::new(nx, ny, nz))
+        .normalize_or_zero();
+    Some((world.transform_point3(p_view), n))
+}
+
+/// Cosine-weighted direction around `n` from two uniform numbers.
+fn cosine_dir(n: DVec3, u1: f64, u2: f64) -> DVec3 {
+    let (t, b) = n.any_orthonormal_pair();
+    let (r, phi) = (u1.sqrt(), std::f64::consts::TAU * u2);
+    (t * (r * phi.cos()) + b * (r * phi.sin()) + n * (1.0 - u1).max(0.0).sqrt()).normalize()
+}
+
+/// Traces the reference of a frame, on all cores.
+pub fn trace(
+    scene: &ReferenceScene,
+    view: &ViewProjection,
+    layers: &Layers,
+    options: &TraceOptions,
+) -> ReferenceImages {
+    let n = layers.normal_depth.len();
+    let mut shadow = vec![f32::NAN; n];
+    let mut ao = vec![f32::NAN; n];
+    let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
+    let chunk = n.div_ceil(threads).max(1);
+    std::thread::scope(|s| {
+        for (c, (sh, a)) in shadow
+            .chunks_mut(chunk)
+            .zip(ao.chunks_mut(chunk))
+            .enumerate()
+        {
+            s.spawn(move || {
+                for (i, (sh, a)) in sh.iter_mut().zip(a.iter_mut()).enumerate() {
+                    if let Some((lit, open)) =
+                        trace_pixel(scene, view, layers, options, c * chunk + i)
+                    {
+                        (*sh, *a) = (lit, open);
+                    }
+                }
+            });
+        }
+    });
+    ReferenceImages { shadow, ao }
+}
+
+fn trace_pixel(
+    scene: &ReferenceScene,
+    view: &ViewProjection,
+    layers: &Layers,
+    o: &TraceOptions,
+    index: usize,
+) -> Option<(f32, f32)> {
+    let (p, n) = surface(view, layers, index)?;
+    let eps = 1e-4 * (1.0 + p.abs().max_element()) + 1e-4 * o.radius_m;
+    let start = p + n * eps;
+    let to_light = -o.light_dir;
+    let lit = n.dot(to_light) > 0.0 && !scene.blocked(start, to_light, f64::INFINITY, false);
+    let mut state = (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let rays = o.ao_rays.max(1);
+    let open = (0..rays)
+        .filter(|_| {
+            let d = cosine_dir(n, next(), next());
+            !scene.blocked(start, d, o.radius_m, true)
+        })
+        .count();
+    let ao = (open as f64 / f64::from(rays)).powf(o.strength);
+    Some((if lit { 1.0 } else { 0.0 }, ao as f32))
+}
+
+/// AO error over pixels where both have a value: (RMSE, 95th percentile of absolute error).
+pub fn ao_error(gpu: &[f32], reference: &[f32]) -> (f64, f64) {
+    let mut errors: Vec<f64> = gpu
+        .iter()
+        .zip(reference)
+        .filter(|(g, r)| g.is_finite() && r.is_finite())
+        .map(|(g, r)| f64::from((g - r).abs()))
+        .collect();
+    if errors.is_empty() {
+        return (0.0, 0.0);
+    }
+    errors.sort_by(f64::total_cmp);
+    let rmse = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
+    let p95 = errors[((errors.len() - 1) as f64 * 0.95).round() as usize];
+    (rmse, p95)
+}
+
+/// Share of receiving pixels whose GPU shadow factor (0..1) is on the other side of 0.5 from
+/// the reference, leaving out pixels within `band_px` (per pixel) of a reference shadow edge;
+/// with the number of pixels compared and how many of them the reference has in shadow.
+pub fn shadow_mismatch(
+    gpu: &[f32],
+    reference: &[f32],
+    width_px: u32,
+    band_px: &[u32],
+) -> (f64, usize, usize) {
+    let w = width_px as usize;
+    let h = reference.len() / w.max(1);
+    let (mut counted, mut wrong, mut dark) = (0usize, 0usize, 0usize);
+    for (i, (&g, &r)) in gpu.iter().zip(reference).enumerate() {
+        if !(g.is_finite() && r.is_finite()) {
+            continue;
+        }
+        let (x, y, b) = (i % w, i / w, band_px[i] as usize);
+        let near_edge = (y.saturating_sub(b)..(y + b + 1).min(h)).any(|yy| {
+            (x.saturating_sub(b)..(x + b + 1).min(w))
+                .any(|xx| reference[yy * w + xx].is_finite() && reference[yy * w + xx] != r)
+        });
+        if near_edge {
+            continue;
+        }
+        counted += 1;
+        dark += usize::from(r < 0.5);
+        wrong += usize::from((g >= 0.5) != (r >= 0.5));
+    }
+    let share = if counted == 0 {
+        0.0
+    } else {
+        wrong as f64 / counted as f64
+    };
+    (share, counted, dark)
+}

@@ -1,0 +1,394 @@
+//! Shadows, SSAO and blur: what the frame plan runs over several frames, and numerical stability
+//! of the light's projection and of whole frames at extreme lights, sizes and cameras.
+
+use facade_core::{DirectionalLight, Facade, OrbitCamera, RenderSettings};
+use facade_render::light_view::LightProjection;
+use facade_render::{FrameInput, FrameStats, PassKind, Renderer, Scene, SkyCube};
+use glam::{DVec3, DVec4};
+
+use crate::common;
+
+/// Light directions the tests try: straight down and up (parallel to the up vector), along the
+/// wall both ways, perpendicular to it, from below the ground, and an ordinary one.
+const DIRECTIONS: [DVec3; 8] = [
+    DVec3::NEG_Y,
+    DVec3::Y,
+    DVec3::X,
+    DVec3::NEG_X,
+    DVec3::NEG_Z,
+    DVec3::new(0.3, 1.0, -0.2),
+    DVec3::new(0.4, -0.8, -0.5),
+    DVec3::new(0.0, -1.0, 1e-12),
+];
+
+fn light_along(direction: DVec3, centre: DVec3) -> DirectionalLight {
+    DirectionalLight {
+        position_m: centre - direction * 30.0,
+        look_at_m: centre,
+        ..DirectionalLight::default()
+    }
+}
+
+fn corners(lo: DVec3, hi: DVec3) -> impl Iterator<Item = DVec3> {
+    (0..8).map(move |i| {
+        DVec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        )
+    })
+}
+
+#[test]
+fn light_projection_is_finite_and_holds_the_box_for_every_direction_and_size() {
+    let boxes = [
+        (DVec3::new(0.0, 0.0, -0.6), DVec3::new(6.4, 4.8, 0.8)),
+        (DVec3::ZERO, DVec3::new(6.4, 4.8, 0.0)), // flat facade
+        (DVec3::ZERO, DVec3::new(0.01, 0.0075, 0.001)), // 1 cm facade
+        (DVec3::ZERO, DVec3::new(10_000.0, 7_500.0, 20.0)), // 10 km facade
+        (DVec3::new(5.0, 5.0, 0.0), DVec3::new(5.001, 5.001, 0.001)), // 1 mm leaf
+        (DVec3::splat(2.0), DVec3::splat(2.0)),   // a point: near equals far
+    ];
+    for (lo, hi) in boxes {
+        for d in DIRECTIONS {
+            let p = LightProjection::fit(d, (lo, hi), 2048, 5);
+            assert!(p.is_finite(), "{d} {lo} {hi}: {p:?}");
+            assert!(p.clip_from_world.determinant().abs() > 0.0, "{d}: singular");
+            for c in corners(lo, hi) {
+                let q = p.clip_from_world * DVec4::from((c, 1.0));
+                let ok = q.x.abs() <= 1.0 && q.y.abs() <= 1.0 && (0.0..=1.0).contains(&q.z);
+                assert!(ok, "{d} {lo} {hi}: corner {c} maps to {q}");
+            }
+            // Depth grows along the light: a point further along it is deeper.
+            let centre = (lo + hi) / 2.0;
+            let z = |p_m: DVec3| (p.clip_from_world * DVec4::from((p_m, 1.0))).z;
+            assert!(
+                z(centre + p.direction * 1e-3) > z(centre),
+                "{d}: depth order"
+            );
+        }
+    }
+    for bad in [DVec3::ZERO, DVec3::NAN, DVec3::INFINITY] {
+        let p = LightProjection::fit(bad, (DVec3::ZERO, DVec3::ONE), 1024, 1);
+        assert!(p.is_finite() && p.direction == DVec3::NEG_Y, "{bad}");
+    }
+}
+
+/// A renderer with `doc` uploaded.
+struct Bench {
+    ctx: &'static facade_render::RenderContext,
+    renderer: Renderer,
+    gpu: facade_render::GpuScene,
+}
+
+impl Bench {
+    fn new(doc: &Facade, settings: &RenderSettings) -> Self {
+        Self::on(common::test_backends()[0], doc, settings)
+    }
+
+    fn on(backend: facade_render::Backend, doc: &Facade, settings: &RenderSettings) -> Self {
+        let ctx = common::context(backend);
+        let renderer = Renderer::new(ctx).expect("renderer");
+        let scene = Scene::from_facade_with(doc, settings);
+        let sky = SkyCube::procedural(glam::Vec3::Y);
+        let gpu = renderer
+            .upload(ctx, &scene, &common::photo_image(), &sky)
+            .expect("upload");
+        Self { ctx, renderer, gpu }
+    }
+
+    fn frame(
+        &mut self,
+        camera: &OrbitCamera,
+        light: &DirectionalLight,
+        settings: &RenderSettings,
+        layers: bool,
+    ) -> FrameStats {
+        let input = FrameInput {
+            camera,
+            light,
+            settings,
+            width_px: 48,
+            height_px: 32,
+            layers,
+        };
+        self.renderer
+            .render(self.ctx, &self.gpu, &input)
+            .unwrap_or_else(|e| panic!("{}: {e}", self.ctx.describe()))
+    }
+}
+
+fn shadow_renders(stats: &FrameStats) -> usize {
+    usize::from(stats.ran().contains(&PassKind::Shadow))
+}
+
+#[test]
+fn the_shadow_map_is_rendered_once_while_the_camera_orbits() {
+    let doc = common::single_box();
+    let settings = RenderSettings::default();
+    let mut bench = Bench::new(&doc, &settings);
+    let mut cam = doc.camera().clone();
+    let light = doc.light().clone();
+    let mut renders = 0;
+    for i in 0..10 {
+        cam.yaw_deg = -40.0 + 8.0 * f64::from(i);
+        cam.distance_m = 12.0 + f64::from(i);
+        renders += shadow_renders(&bench.frame(&cam, &light, &settings, false));
+    }
+    assert_eq!(renders, 1, "ten orbit frames render the shadow map once");
+    // Light, shadow settings and geometry each make it stale; AO and other settings do not.
+    let mut moved = light.clone();
+    moved.position_m.x += 0.5;
+    assert_eq!(
+        shadow_renders(&bench.frame(&cam, &moved, &settings, false)),
+        1
+    );
+    assert_eq!(
+        shadow_renders(&bench.frame(&cam, &moved, &settings, false)),
+        0
+    );
+    let no_ao = RenderSettings {
+        ssao: facade_core::SsaoSettings {
+            enabled: false,
+            ..settings.ssao.clone()
+        },
+        ..settings.clone()
+    };
+    assert_eq!(shadow_renders(&bench.frame(&cam, &moved, &no_ao, false)), 0);
+    let mut sharper = settings.clone();
+    sharper.shadows.map_size_px = 1024;
+    assert_eq!(
+        shadow_renders(&bench.frame(&cam, &moved, &sharper, false)),
+        1
+    );
+    sharper.shadows.slope_bias_texels = 3.0;
+    assert_eq!(
+        shadow_renders(&bench.frame(&cam, &moved, &sharper, false)),
+        1
+    );
+    let scene = Scene::from_facade_with(&doc, &sharper);
+    bench.gpu = bench
+        .renderer
+        .upload(
+            bench.ctx,
+            &scene,
+            &common::photo_image(),
+            &SkyCube::procedural(glam::Vec3::Y),
+        )
+        .expect("upload");
+    assert_eq!(
+        shadow_renders(&bench.frame(&cam, &moved, &sharper, false)),
+        1
+    );
+    sharper.shadows.enabled = false;
+    assert_eq!(
+        shadow_renders(&bench.frame(&cam, &moved, &sharper, false)),
+        0
+    );
+}
+
+#[test]
+fn ao_off_removes_ssao_and_blur_and_glass_only_with_glass() {
+    let doc = common::single_box();
+    let mut settings = RenderSettings::default();
+    let mut bench = Bench::new(&doc, &settings);
+    let (cam, light) = (doc.camera().clone(), doc.light().clone());
+    let ran = bench.frame(&cam, &light, &settings, false).ran();
+    assert!(ran.contains(&PassKind::Ssao) && ran.contains(&PassKind::Blur));
+    assert!(
+        !ran.contains(&PassKind::Glass),
+        "no glass in the scene: {ran:?}"
+    );
+    settings.ssao.blur = false;
+    let ran = bench.frame(&cam, &light, &settings, false).ran();
+    assert!(ran.contains(&PassKind::Ssao) && !ran.contains(&PassKind::Blur));
+    settings.ssao.enabled = false;
+    settings.ssao.blur = true;
+    let ran = bench.frame(&cam, &light, &settings, false).ran();
+    assert!(!ran.contains(&PassKind::Ssao) && !ran.contains(&PassKind::Blur));
+    assert_eq!(
+        ran,
+        [PassKind::GBuffer, PassKind::Sky, PassKind::Compose],
+        "nothing but the G-buffer, sky and compose on an unchanged frame without AO"
+    );
+}
+
+fn tiny_photo_doc(metres_per_px: f64, depth_m: f64) -> Facade {
+    let mut doc = Facade::new(common::photo_ref(), metres_per_px).expect("document");
+    let root = doc.tree().root();
+    doc.set_depth(&[root], depth_m).expect("depth");
+    doc
+}
+
+#[test]
+fn extreme_lights_sizes_and_cameras_give_finite_frames() {
+    let docs = [
+        ("flat facade", common::flat_doc()),
+        ("window grid", common::window_grid(-0.6).0),
+        ("1 cm facade", tiny_photo_doc(0.01 / 64.0, 0.002)),
+        ("10 km facade", tiny_photo_doc(10_000.0 / 64.0, 50.0)),
+        ("1 mm leaf", tiny_photo_doc(1e-3 / 64.0, 1e-3)),
+    ];
+    let settings = RenderSettings::default();
+    for (backend, (name, doc)) in common::test_backends()
+        .into_iter()
+        .flat_map(|b| docs.iter().map(move |d| (b, d)))
+    {
+        let mut bench = Bench::on(backend, doc, &settings);
+        let (lo, hi) = doc.bounds_m();
+        let centre = (lo + hi) / 2.0;
+        let mut cam = doc.camera().clone();
+        let boxes = [(lo, hi)];
+        facade_render::camera::focus(&mut cam, &boxes, 1.5, 0.05);
+        let at_centre = OrbitCamera {
+            distance_m: 1e-4,
+            ..cam.clone()
+        };
+        for d in DIRECTIONS {
+            for camera in [&cam, &at_centre] {
+                let stats = bench.frame(camera, &light_along(d, centre), &settings, true);
+                assert!(stats.ran().contains(&PassKind::Ssao), "{name}");
+                let r = &bench.renderer;
+                let view = r.last_view().expect("view");
+                assert!(
+                    view.clip_from_world.is_finite() && view.world_from_clip.is_finite(),
+                    "{name} {d}: camera matrices"
+                );
+                let light = r.last_light_projection().expect("light projection");
+                assert!(light.is_finite(), "{name} {d}: light matrix {light:?}");
+                let layers = r.read_layers(bench.ctx).expect("read").expect("layers");
+                assert!(
+                    layers.normal_depth.iter().flatten().all(|v| v.is_finite()),
+                    "{name} {d}: NaN or infinity in the read-back layers"
+                );
+                // A NaN in a shader's colour or AO reads back as 0 in every channel; nothing in
+                // these scenes is black (ambient light, sky or background everywhere).
+                let image = r.read_output(bench.ctx).expect("read image");
+                let black = image.pixels().filter(|p| p.0[..3] == [0, 0, 0]).count();
+                assert_eq!(black, 0, "{name} {d}: black (NaN) pixels");
+            }
+        }
+    }
+}
+
+/// Mean of the sRGB channels over the image.
+fn mean_level(image: &image::RgbaImage) -> f64 {
+    let sum: u64 = image
+        .pixels()
+        .map(|p| u64::from(p.0[0]) + u64::from(p.0[1]) + u64::from(p.0[2]))
+        .sum();
+    sum as f64 / (3 * image.width() * image.height()) as f64
+}
+
+#[test]
+fn shadows_and_ao_darken_the_image_only_where_on() {
+    let (doc, _) = common::window_grid(-0.6);
+    let all_on = RenderSettings::default();
+    let mut bench = Bench::new(&doc, &all_on);
+    let cam = OrbitCamera {
+        yaw_deg: -30.0,
+        pitch_deg: 15.0,
+        ..doc.camera().clone()
+    };
+    let light = doc.light().clone();
+    let mut level = |settings: &RenderSettings| {
+        bench.frame(&cam, &light, settings, false);
+        mean_level(&bench.renderer.read_output(bench.ctx).expect("image"))
+    };
+    let lit = level(&all_on);
+    let mut no_shadows = all_on.clone();
+    no_shadows.shadows.enabled = false;
+    let mut no_ao = all_on.clone();
+    no_ao.ssao.enabled = false;
+    let (without_shadows, without_ao) = (level(&no_shadows), level(&no_ao));
+    assert!(
+        without_shadows > lit + 0.05,
+        "shadows darken: {lit:.3} vs {without_shadows:.3} without"
+    );
+    assert!(
+        without_ao > lit + 0.05,
+        "AO darkens: {lit:.3} vs {without_ao:.3} without"
+    );
+}
+
+/// Mean of linear RGB per pixel of the last frame.
+fn linear_levels(bench: &Bench) -> Vec<f32> {
+    let lin = |c: u8| ((f32::from(c) / 255.0 + 0.055) / 1.055).powf(2.4);
+    let image = bench.renderer.read_output(bench.ctx).expect("image");
+    image
+        .pixels()
+        .map(|p| (lin(p.0[0]) + lin(p.0[1]) + lin(p.0[2])) / 3.0)
+        .collect()
+}
+
+/// Against the ray-traced reference on the single box seen with its ground shadow: shadows
+/// agree outside a band of two pixels around the reference's edges (bound 1 %; measured 0 % of
+/// 1120 receiving pixels, 14 of them in shadow, on lavapipe), and the SSAO error stays bounded
+/// (RMSE bound 0.25; measured 0.133 here and 0.13 to 0.2 on the demo scene: SSAO's estimate of
+/// the occluded hemisphere volume darkens more than cosine-weighted ray AO; see
+/// `examples/accuracy.rs`).
+#[test]
+fn shadows_and_ao_match_the_ray_traced_reference_within_bounds() {
+    use facade_render::reference::{
+        ReferenceScene, TraceOptions, ao_error, shadow_mismatch, trace,
+    };
+    let doc = common::single_box();
+    let settings = RenderSettings::default();
+    let mut bench = Bench::new(&doc, &settings);
+    let cam = OrbitCamera {
+        yaw_deg: 35.0,
+        pitch_deg: 20.0,
+        ..doc.camera().clone()
+    };
+    let mut light = doc.light().clone();
+    bench.frame(&cam, &light, &settings, true);
+    let layers = bench
+        .renderer
+        .read_layers(bench.ctx)
+        .expect("read")
+        .expect("layers");
+    let gpu_ao = bench
+        .renderer
+        .read_ao(bench.ctx)
+        .expect("read")
+        .expect("ao");
+    let view = *bench.renderer.last_view().expect("view");
+    let options = TraceOptions {
+        light_dir: light.direction().expect("light"),
+        radius_m: settings.ssao.radius_m,
+        strength: settings.ssao.strength,
+        ao_rays: 64,
+    };
+    let reference = trace(
+        &ReferenceScene::new(&Scene::from_facade_with(&doc, &settings)),
+        &view,
+        &layers,
+        &options,
+    );
+    let (rmse, _) = ao_error(&gpu_ao, &reference.ao);
+    assert!(rmse < 0.25, "AO RMSE {rmse:.3}");
+    light.ambient = 0.0;
+    let mut flat = settings.clone();
+    (flat.ssao.enabled, flat.reflections, flat.shadows.enabled) = (false, false, false);
+    bench.frame(&cam, &light, &flat, false);
+    let unshadowed = linear_levels(&bench);
+    flat.shadows.enabled = true;
+    bench.frame(&cam, &light, &flat, false);
+    let gpu: Vec<f32> = linear_levels(&bench)
+        .iter()
+        .zip(&unshadowed)
+        .map(|(a, b)| if *b > 0.02 { a / b } else { f32::NAN })
+        .collect();
+    let band = vec![2; gpu.len()];
+    let (mismatch, compared, dark) =
+        shadow_mismatch(&gpu, &reference.shadow, layers.width_px, &band);
+    assert!(
+        dark >= 5 && compared > 200,
+        "{dark} of {compared} pixels in shadow"
+    );
+    assert!(
+        mismatch <= 0.01,
+        "shadow mismatch {:.2} %",
+        mismatch * 100.0
+    );
+}
