@@ -150,11 +150,6 @@ pub fn render_settings(ui: &mut egui::Ui, current: &RenderSettings, cmds: &mut V
             }
         }
     });
-    ui.label(
-        egui::RichText::new("Shadows and ambient occlusion are saved with the document; the renderer does not draw them yet.")
-            .small()
-            .weak(),
-    );
     ui.checkbox(&mut r.shadows.enabled, "Shadows");
     ui.add_enabled_ui(r.shadows.enabled, |ui| {
         egui::ComboBox::from_label("Shadow map size")
