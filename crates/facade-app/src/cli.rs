@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use crate::cmd_bench::BenchCommand;
 use crate::cmd_demo::DemoArgs;
 use crate::cmd_doc::{CheckArgs, NewArgs};
 use crate::cmd_edit::EditArgs;
@@ -42,6 +43,11 @@ pub enum Command {
     Render(RenderArgs),
     /// Export a document as binary glTF.
     Export(ExportArgs),
+    /// Benchmarks: `facade bench accuracy DOC` (lighting error against cost).
+    Bench {
+        #[command(subcommand)]
+        cmd: BenchCommand,
+    },
 }
 
 /// An error caused by the user's input (a bad file, an impossible value): exit code 2.
@@ -66,6 +72,7 @@ pub fn main() -> ExitCode {
         Some(Command::Split(args)) => crate::cmd_split::run(args),
         Some(Command::Render(args)) => crate::cmd_render::run(args),
         Some(Command::Export(args)) => crate::cmd_export::run(args),
+        Some(Command::Bench { cmd }) => crate::cmd_bench::run(cmd),
         None => crate::cmd_edit::run(&EditArgs {
             file: None,
             exit_after_frames: cli.exit_after_frames,

@@ -1,6 +1,7 @@
 //! facade-app: the Facade editor and the `facade` command-line tool.
 
 pub mod cli;
+mod cmd_bench;
 mod cmd_demo;
 mod cmd_doc;
 mod cmd_edit;

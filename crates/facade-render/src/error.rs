@@ -48,6 +48,10 @@ pub enum RenderError {
     Encode { what: &'static str, detail: String },
     #[error("cannot write {}: {detail}", path.display())]
     Write { path: PathBuf, detail: String },
+    #[error(
+        "the frame made no {0} although its settings ask for it; this is a bug in facade-render, please report it"
+    )]
+    Missing(&'static str),
 }
 
 impl RenderError {

@@ -9,7 +9,10 @@
 //!   order) and returns [`FrameStats`]. [`render_offscreen`] does all of it in one call.
 //! * [`camera`] holds the orbit camera's matrices (reverse-Z, infinite far plane, fitted near).
 //! * [`export`] writes multilayer OpenEXR and binary glTF.
+//! * [`accuracy`] sweeps the lighting quality knobs against the CPU [`reference`] (error
+//!   against cost).
 
+pub mod accuracy;
 pub mod camera;
 mod context;
 mod error;

@@ -6,7 +6,9 @@
 //! * `lighting`: shadow-map reuse over frames, AO passes on and off, finite light projections
 //!   and frames at extreme lights, sizes and cameras (GPU; the plan tests on the first backend).
 //! * `export`: glTF read back with the gltf crate, EXR read back with the exr crate.
+//! * `accuracy`: the lighting accuracy sweep at a tiny size, its CSV and plot (GPU).
 
+mod accuracy;
 mod common;
 mod export;
 mod geometry;

@@ -1,0 +1,155 @@
+//! `facade bench accuracy DOC [--out DIR]`: sweeps the lighting quality knobs of the renderer
+//! against the CPU ray-traced reference and writes `accuracy.md`, `accuracy.csv` and
+//! `accuracy.png` (error against time per frame) into the output folder.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use facade_core::Facade;
+use facade_render::accuracy::{self, AccuracyOptions, AccuracyRow};
+use facade_render::{Backend, PhotoImage, RenderError};
+
+use crate::cli::BadInput;
+use crate::cmd_render::parse_size;
+
+/// The benchmarks of `facade bench`.
+#[derive(clap::Subcommand, Clone, Debug)]
+pub enum BenchCommand {
+    /// Error against cost of each lighting quality knob (SSAO samples, radius, blur, shadow map
+    /// size, PCF kernel), compared with a ray-traced reference.
+    Accuracy(AccuracyArgs),
+}
+
+/// Raw flags of `facade bench accuracy`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct AccuracyArgs {
+    /// The facade document to measure.
+    pub doc: PathBuf,
+    /// Folder for accuracy.md, accuracy.csv and accuracy.png (made if missing).
+    #[arg(long, value_name = "DIR", default_value = "facade-bench")]
+    pub out: PathBuf,
+    /// Frame size in pixels, WIDTHxHEIGHT. The reference's cost grows with the pixel count.
+    #[arg(long, default_value = "160x90", value_parser = parse_size, value_name = "WxH")]
+    pub size: (u32, u32),
+    /// Reference ambient-occlusion rays per pixel, 1..=4096.
+    #[arg(long, default_value_t = 128, value_name = "N")]
+    pub rays: u32,
+    /// Camera yaw in degrees instead of the document's (0 looks at the wall from the front).
+    #[arg(long, value_name = "DEG")]
+    pub yaw: Option<f64>,
+    /// Graphics backend: auto, vulkan, gl, metal or dx12 (auto honours WGPU_BACKEND).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+    /// Measure even if the photo's content hash differs from the document's.
+    #[arg(long)]
+    pub allow_changed_photo: bool,
+}
+
+/// Runs `facade bench`.
+pub fn run(cmd: &BenchCommand) -> anyhow::Result<()> {
+    match cmd {
+        BenchCommand::Accuracy(args) => run_accuracy(args),
+    }
+}
+
+/// The flags checked into the sweep's options.
+fn options(args: &AccuracyArgs) -> anyhow::Result<AccuracyOptions> {
+    if !(1..=4096).contains(&args.rays) {
+        return Err(BadInput(format!("--rays must be 1..=4096, got {}", args.rays)).into());
+    }
+    if args.size.0 == 0 || args.size.1 == 0 {
+        let (w, h) = args.size;
+        return Err(BadInput(format!("--size must be at least 1x1, got {w}x{h}")).into());
+    }
+    if args.yaw.is_some_and(|y| !y.is_finite()) {
+        return Err(BadInput("--yaw must be a finite number of degrees".into()).into());
+    }
+    let backend: Backend = args
+        .backend
+        .parse()
+        .map_err(|e: RenderError| BadInput(e.to_string()))?;
+    Ok(AccuracyOptions {
+        size: args.size,
+        rays: args.rays,
+        yaw_deg: args.yaw,
+        backend,
+    })
+}
+
+/// A renderer error as exit code 2 when it is the user's input that is wrong.
+fn classify(e: RenderError) -> anyhow::Error {
+    if e.is_bad_input() {
+        BadInput(e.to_string()).into()
+    } else {
+        e.into()
+    }
+}
+
+fn run_accuracy(args: &AccuracyArgs) -> anyhow::Result<()> {
+    let opts = options(args)?;
+    let doc = Facade::load(&args.doc)?;
+    let photo = PhotoImage::load(&doc, &args.doc, args.allow_changed_photo).map_err(classify)?;
+    for w in &photo.warnings {
+        eprintln!("warning: {w}");
+    }
+    let started = std::time::Instant::now();
+    let rows = sweep_with_bar(&doc, &photo, &opts)?;
+    let markdown = to_markdown_file(&rows, &opts, started.elapsed().as_secs_f64());
+    write_outputs(&args.out, &rows, &markdown)?;
+    let mut out = std::io::stdout().lock();
+    write!(out, "{}", accuracy::to_markdown(&rows))?;
+    Ok(())
+}
+
+/// Runs the sweep with a progress bar on stderr.
+fn sweep_with_bar(
+    doc: &Facade,
+    photo: &PhotoImage,
+    opts: &AccuracyOptions,
+) -> anyhow::Result<Vec<AccuracyRow>> {
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {elapsed} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_message("reference traces, then frames");
+    let rows = accuracy::sweep(doc, photo, opts, &mut |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    });
+    bar.finish_and_clear();
+    rows.map_err(classify)
+}
+
+/// The Markdown file: a line on how it was measured, the table and the plot's legend.
+fn to_markdown_file(rows: &[AccuracyRow], opts: &AccuracyOptions, seconds: f64) -> String {
+    format!(
+        "Lighting accuracy against cost, {}x{} px, {} reference AO rays per pixel ({seconds:.1} s).\n\n{}\n{}\n",
+        opts.size.0,
+        opts.size.1,
+        opts.rays,
+        accuracy::to_markdown(rows),
+        accuracy::plot_legend(rows)
+    )
+}
+
+fn write_outputs(dir: &Path, rows: &[AccuracyRow], markdown: &str) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut png = Vec::new();
+    accuracy::plot_png(rows)
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .context("cannot encode the plot as PNG")?;
+    let csv = accuracy::to_csv(rows);
+    let files: [(&str, &[u8]); 3] = [
+        ("accuracy.md", markdown.as_bytes()),
+        ("accuracy.csv", csv.as_bytes()),
+        ("accuracy.png", &png),
+    ];
+    for (name, bytes) in files {
+        let path = dir.join(name);
+        facade_core::write_atomic(&path, bytes)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,46 @@
+//! The accuracy sweep end to end at a tiny size: every knob has rows, errors and times are sane,
+//! and the CSV and the plot come out (GPU; the first of the test backends).
+
+use facade_render::accuracy::{AccuracyOptions, plot_png, sweep, to_csv};
+
+use crate::common;
+
+const KNOBS: [&str; 5] = [
+    "ssao_samples",
+    "ssao_radius_m",
+    "ssao_blur",
+    "shadow_map_px",
+    "pcf_kernel",
+];
+
+#[test]
+fn sweep_covers_every_knob_with_finite_errors_and_positive_times() {
+    let (doc, _) = common::window_grid(-0.4);
+    let backend = common::test_backends()[0];
+    common::context(backend); // fails with the driver hint when the backend is missing
+    let opts = AccuracyOptions {
+        size: (48, 27),
+        rays: 16,
+        yaw_deg: Some(-30.0),
+        backend,
+    };
+    let mut last = (0, 0);
+    let rows = sweep(&doc, &common::photo_image(), &opts, &mut |d, t| {
+        last = (d, t)
+    })
+    .expect("sweep");
+    assert!(last.0 > 0 && last.0 == last.1, "progress ended at {last:?}");
+    for knob in KNOBS {
+        assert!(rows.iter().any(|r| r.knob == knob), "no rows for {knob}");
+    }
+    for r in &rows {
+        assert!((0.0..=1.0).contains(&r.error), "{r:?}");
+        assert!(r.p95.is_none_or(|p| (0.0..=1.0).contains(&p)), "{r:?}");
+        assert!(r.ms.is_finite() && r.ms > 0.0, "{r:?}");
+    }
+    let csv = to_csv(&rows);
+    assert_eq!(csv.lines().count(), rows.len() + 1, "{csv}");
+    assert!(csv.starts_with("knob,setting,metric,error,p95,ms\n"));
+    let plot = plot_png(&rows);
+    assert!(plot.width() > 0 && plot.height() > 0);
+}
