@@ -135,3 +135,28 @@ fn bad_photos_and_usage_exit_2() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(facade(&["--help"], dir.path()).status.success());
 }
+
+#[test]
+fn render_refuses_impossible_sizes_with_exit_2() {
+    let (dir, _doc) = setup();
+    assert!(facade(&["new", "wall.png"], dir.path()).status.success());
+    for size in ["0x10", "40000x10"] {
+        let o = facade(
+            &["render", "wall.facade", "--out", "f.png", "--size", size],
+            dir.path(),
+        );
+        assert_eq!(o.status.code(), Some(2), "{size}: {}", stderr(&o));
+    }
+    let o = facade(
+        &[
+            "render",
+            "wall.facade",
+            "--out",
+            "f.png",
+            "--backend",
+            "nonsense",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

@@ -96,6 +96,8 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
             || c.is::<facade_core::EditError>()
             || c.downcast_ref::<facade_split::SplitError>()
                 .is_some_and(facade_split::SplitError::is_bad_input)
+            || c.downcast_ref::<facade_render::RenderError>()
+                .is_some_and(facade_render::RenderError::is_bad_input)
             || c.downcast_ref::<facade_core::DocumentError>()
                 .is_some_and(|d| !matches!(d, facade_core::DocumentError::Write { .. }))
             || c.downcast_ref::<crate::photo::PhotoReadError>()
