@@ -99,6 +99,10 @@ pub fn luma_of(image: DynamicImage) -> Luma {
         let [wr, wg, wb] = LUMA_WEIGHTS;
         (wr * r + wg * g + wb * b + 5000) / 10_000
     };
+    // 8-bit channels scaled to 16 bits (x257) before weighing, so 8- and 16-bit inputs agree.
+    let weigh8 = |r: u8, g: u8, b: u8| {
+        weigh(257 * u32::from(r), 257 * u32::from(g), 257 * u32::from(b)) as u16
+    };
     let samples16: Vec<u16> = match image {
         DynamicImage::ImageLuma8(img) => {
             return Luma::from_u8(w, h, img.into_raw()).expect("decoder sizes match");
@@ -106,28 +110,8 @@ pub fn luma_of(image: DynamicImage) -> Luma {
         DynamicImage::ImageLuma16(img) => img.into_raw(),
         DynamicImage::ImageLumaA8(img) => img.pixels().map(|p| u16::from(p.0[0]) * 257).collect(),
         DynamicImage::ImageLumaA16(img) => img.pixels().map(|p| p.0[0]).collect(),
-        DynamicImage::ImageRgb8(img) => img
-            .pixels()
-            .map(|p| {
-                weigh(
-                    257 * u32::from(p[0]),
-                    257 * u32::from(p[1]),
-                    257 * u32::from(p[2]),
-                )
-            })
-            .map(|v| v as u16)
-            .collect(),
-        DynamicImage::ImageRgba8(img) => img
-            .pixels()
-            .map(|p| {
-                weigh(
-                    257 * u32::from(p[0]),
-                    257 * u32::from(p[1]),
-                    257 * u32::from(p[2]),
-                )
-            })
-            .map(|v| v as u16)
-            .collect(),
+        DynamicImage::ImageRgb8(img) => img.pixels().map(|p| weigh8(p[0], p[1], p[2])).collect(),
+        DynamicImage::ImageRgba8(img) => img.pixels().map(|p| weigh8(p[0], p[1], p[2])).collect(),
         DynamicImage::ImageRgb16(img) => img
             .pixels()
             .map(|p| weigh(u32::from(p[0]), u32::from(p[1]), u32::from(p[2])) as u16)
