@@ -73,3 +73,20 @@ fn view_ray_world(pixel: vec2<f32>) -> vec3<f32> {
     let p = frame.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
     return normalize(p.xyz / p.w - frame.eye_m.xyz);
 }
+
+// Octahedral encoding of a unit vector into -1..1 squared (Cigolle et al., JCGT 2014): the
+// projection onto the octahedron |x| + |y| + |z| = 1, lower half folded over the diagonals.
+fn oct_encode(n: vec3<f32>) -> vec2<f32> {
+    let p = n.xy / max(abs(n.x) + abs(n.y) + abs(n.z), 1e-20);
+    let sign_not_zero = select(vec2<f32>(-1.0), vec2<f32>(1.0), p >= vec2<f32>(0.0));
+    return select((1.0 - abs(p.yx)) * sign_not_zero, p, n.z >= 0.0);
+}
+
+// Inverse of `oct_encode`, a unit vector.
+fn oct_decode(e: vec2<f32>) -> vec3<f32> {
+    var v = vec3<f32>(e, 1.0 - abs(e.x) - abs(e.y));
+    let t = max(-v.z, 0.0);
+    v.x += select(t, -t, v.x >= 0.0);
+    v.y += select(t, -t, v.y >= 0.0);
+    return normalize(v);
+}

@@ -7,10 +7,28 @@
 @group(2) @binding(1) var shadow_map: texture_depth_2d;
 @group(2) @binding(2) var shadow_sampler: sampler_comparison;
 
+// How the light clip depth of the receiver's plane (world normal `n`) changes per unit of light
+// clip x and y: the plane's two tangents taken to light clip space give a 2x2 system. Zero for a
+// plane seen edge-on by the light (it receives no direct light anyway).
+fn receiver_depth_slope(n: vec3<f32>) -> vec2<f32> {
+    let helper = select(vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(1.0, 0.0, 0.0), abs(n.x) < 0.9);
+    let t1 = normalize(cross(n, helper));
+    let t2 = cross(n, t1);
+    let c1 = (shadow.clip_from_world * vec4<f32>(t1, 0.0)).xyz;
+    let c2 = (shadow.clip_from_world * vec4<f32>(t2, 0.0)).xyz;
+    let det = c1.x * c2.y - c2.x * c1.y;
+    if abs(det) < 1e-20 {
+        return vec2<f32>(0.0);
+    }
+    return vec2<f32>(c2.y * c1.z - c1.y * c2.z, c1.x * c2.z - c2.x * c1.z) / det;
+}
+
 // Share of the light reaching `p_world` (normal `n`): PCF over a (2r+1)^2 texel square of the
 // shadow map. Receivers are offset one texel along the normal and biased by
-// `slope bias * texel * tan(angle to the light)` so lit faces show no acne. Points outside the
-// map are lit: every caster lies inside it.
+// `slope bias * texel * tan(angle to the light)` so lit faces show no acne; each tap's compare
+// depth also follows the receiver's plane (receiver-plane depth bias), so wide kernels on faces
+// slanted to the light do not shadow themselves. Points outside the map are lit: every caster
+// lies inside it.
 fn shadow_factor(p_world: vec3<f32>, n: vec3<f32>) -> f32 {
     if shadow.params.x < 0.5 {
         return 1.0;
@@ -26,11 +44,18 @@ fn shadow_factor(p_world: vec3<f32>, n: vec3<f32>) -> f32 {
     let bias_m = texel_m * (0.5 + shadow.bias.y * tan_l);
     let z = clamp(c.z - bias_m / shadow.bias.z, 0.0, 1.0);
     let r = i32(shadow.params.y);
+    // Per texel of offset in uv: clip x is 2 uv, clip y is -2 uv. Capped at the steepest slope
+    // the constant bias allows for (8 texels of depth per texel), like `tan_l`.
+    let slope_clip = receiver_depth_slope(n);
+    let per_texel = vec2<f32>(2.0, -2.0) * shadow.params.z * slope_clip;
+    let cap = 8.0 * texel_m / shadow.bias.z;
+    let step = clamp(per_texel, vec2<f32>(-cap), vec2<f32>(cap));
     var lit = 0.0;
     for (var y = -r; y <= r; y++) {
         for (var x = -r; x <= r; x++) {
-            let offset = vec2<f32>(f32(x), f32(y)) * shadow.params.z;
-            lit += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + offset, z);
+            let texels = vec2<f32>(f32(x), f32(y));
+            let tap_z = clamp(z + dot(texels, step), 0.0, 1.0);
+            lit += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + texels * shadow.params.z, tap_z);
         }
     }
     let taps = f32((2 * r + 1) * (2 * r + 1));

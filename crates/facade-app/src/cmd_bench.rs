@@ -1,13 +1,14 @@
 //! `facade bench accuracy DOC [--out DIR]`: sweeps the lighting quality knobs of the renderer
-//! against the CPU ray-traced reference and writes `accuracy.md`, `accuracy.csv` and
-//! `accuracy.png` (error against time per frame) into the output folder.
+//! against the CPU ray-traced reference and writes `accuracy.md`, `accuracy.csv`,
+//! `accuracy.png` (error against time per frame) and `accuracy_ao.png` (the default preset's AO
+//! beside the reference's) into the output folder.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use facade_core::Facade;
-use facade_render::accuracy::{self, AccuracyOptions, AccuracyRow};
+use facade_render::accuracy::{self, AccuracyOptions, AccuracyReport};
 use facade_render::{Backend, PhotoImage, RenderError};
 
 use crate::cli::BadInput;
@@ -26,15 +27,18 @@ pub enum BenchCommand {
 pub struct AccuracyArgs {
     /// The facade document to measure.
     pub doc: PathBuf,
-    /// Folder for accuracy.md, accuracy.csv and accuracy.png (made if missing).
+    /// Folder for accuracy.md, accuracy.csv, accuracy.png and accuracy_ao.png (made if missing).
     #[arg(long, value_name = "DIR", default_value = "facade-bench")]
     pub out: PathBuf,
     /// Frame size in pixels, WIDTHxHEIGHT. The reference's cost grows with the pixel count.
-    #[arg(long, default_value = "160x90", value_parser = parse_size, value_name = "WxH")]
+    #[arg(long, default_value = "320x180", value_parser = parse_size, value_name = "WxH")]
     pub size: (u32, u32),
     /// Reference ambient-occlusion rays per pixel, 1..=4096.
-    #[arg(long, default_value_t = 128, value_name = "N")]
+    #[arg(long, default_value_t = 256, value_name = "N")]
     pub rays: u32,
+    /// Timed frames per setting (after one warm-up frame), 1..=100; times are their median.
+    #[arg(long, default_value_t = 5, value_name = "N")]
+    pub frames: u32,
     /// Camera yaw in degrees instead of the document's (0 looks at the wall from the front).
     #[arg(long, value_name = "DEG")]
     pub yaw: Option<f64>,
@@ -58,6 +62,9 @@ fn options(args: &AccuracyArgs) -> anyhow::Result<AccuracyOptions> {
     if !(1..=4096).contains(&args.rays) {
         return Err(BadInput(format!("--rays must be 1..=4096, got {}", args.rays)).into());
     }
+    if !(1..=100).contains(&args.frames) {
+        return Err(BadInput(format!("--frames must be 1..=100, got {}", args.frames)).into());
+    }
     if args.size.0 == 0 || args.size.1 == 0 {
         let (w, h) = args.size;
         return Err(BadInput(format!("--size must be at least 1x1, got {w}x{h}")).into());
@@ -72,6 +79,7 @@ fn options(args: &AccuracyArgs) -> anyhow::Result<AccuracyOptions> {
     Ok(AccuracyOptions {
         size: args.size,
         rays: args.rays,
+        frames: args.frames,
         yaw_deg: args.yaw,
         backend,
     })
@@ -94,11 +102,16 @@ fn run_accuracy(args: &AccuracyArgs) -> anyhow::Result<()> {
         eprintln!("warning: {w}");
     }
     let started = std::time::Instant::now();
-    let rows = sweep_with_bar(&doc, &photo, &opts)?;
-    let markdown = to_markdown_file(&rows, &opts, started.elapsed().as_secs_f64());
-    write_outputs(&args.out, &rows, &markdown)?;
+    let report = sweep_with_bar(&doc, &photo, &opts)?;
+    let markdown = to_markdown_file(&report, &opts, started.elapsed().as_secs_f64());
+    write_outputs(&args.out, &report, &markdown)?;
     let mut out = std::io::stdout().lock();
-    write!(out, "{}", accuracy::to_markdown(&rows))?;
+    write!(out, "{}", accuracy::to_markdown(&report.rows))?;
+    writeln!(
+        out,
+        "\nreference AO noise {:.4} (RMSE of two independent traces / sqrt 2)",
+        report.reference_noise
+    )?;
     Ok(())
 }
 
@@ -107,44 +120,62 @@ fn sweep_with_bar(
     doc: &Facade,
     photo: &PhotoImage,
     opts: &AccuracyOptions,
-) -> anyhow::Result<Vec<AccuracyRow>> {
+) -> anyhow::Result<AccuracyReport> {
     let bar = indicatif::ProgressBar::new(0);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {elapsed} {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    bar.set_message("reference traces, then frames");
-    let rows = accuracy::sweep(doc, photo, opts, &mut |done, total| {
+    bar.set_message("reference rows traced, then frames rendered");
+    let report = accuracy::sweep(doc, photo, opts, &mut |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     });
     bar.finish_and_clear();
-    rows.map_err(classify)
+    report.map_err(classify)
 }
 
-/// The Markdown file: a line on how it was measured, the table and the plot's legend.
-fn to_markdown_file(rows: &[AccuracyRow], opts: &AccuracyOptions, seconds: f64) -> String {
+/// The Markdown file: how it was measured (including where), the table, the reference's own
+/// noise and the plot's legend.
+fn to_markdown_file(report: &AccuracyReport, opts: &AccuracyOptions, seconds: f64) -> String {
     format!(
-        "Lighting accuracy against cost, {}x{} px, {} reference AO rays per pixel ({seconds:.1} s).\n\n{}\n{}\n",
+        "Lighting accuracy against cost, {}x{} px, {} reference AO rays per pixel, times the median \
+         of {} frames ({seconds:.1} s in all).\n\nAdapter: {}. CPU threads: {}.\n\n{}\n\
+         Reference AO noise: {:.4} (RMSE between two independent traces, divided by the square root \
+         of 2); it is part of every AO error above.\n\n{}\n",
         opts.size.0,
         opts.size.1,
         opts.rays,
-        accuracy::to_markdown(rows),
-        accuracy::plot_legend(rows)
+        opts.frames,
+        report.adapter,
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        accuracy::to_markdown(&report.rows),
+        report.reference_noise,
+        accuracy::plot_legend(&report.rows)
     )
 }
 
-fn write_outputs(dir: &Path, rows: &[AccuracyRow], markdown: &str) -> anyhow::Result<()> {
+/// An image as PNG bytes.
+fn png(img: &image::RgbImage) -> anyhow::Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .context("cannot encode a PNG")?;
+    Ok(bytes)
+}
+
+fn write_outputs(dir: &Path, report: &AccuracyReport, markdown: &str) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let mut png = Vec::new();
-    accuracy::plot_png(rows)
-        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .context("cannot encode the plot as PNG")?;
-    let csv = accuracy::to_csv(rows);
-    let files: [(&str, &[u8]); 3] = [
+    let plot = png(&accuracy::plot_png(&report.rows))?;
+    let ao = png(&accuracy::ao_comparison_png(report))?;
+    let csv = accuracy::to_csv(&report.rows);
+    let files: [(&str, &[u8]); 4] = [
         ("accuracy.md", markdown.as_bytes()),
         ("accuracy.csv", csv.as_bytes()),
-        ("accuracy.png", &png),
+        ("accuracy.png", &plot),
+        ("accuracy_ao.png", &ao),
     ];
     for (name, bytes) in files {
         let path = dir.join(name);

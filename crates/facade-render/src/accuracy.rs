@@ -3,15 +3,25 @@
 //! with the ray-traced CPU reference of [`crate::reference`] at the same camera and resolution.
 //!
 //! * AO knobs (SSAO samples, radius, blur): RMSE and 95th percentile of the absolute AO error on
-//!   receiving pixels (`ao_rmse`); time of the SSAO and blur passes.
+//!   receiving pixels (`ao_rmse`); time of the SSAO and blur passes. The reference is traced
+//!   twice at the default radius with independent noise; [`AccuracyReport::reference_noise`] is
+//!   the RMSE between the two over the square root of two, the part of every AO error that is
+//!   the reference's own.
 //! * Shadow knobs (map size, PCF kernel): share of receiving pixels whose shadow disagrees with
 //!   the reference outside a band of two shadow-map texels around the reference's shadow edges
 //!   (`shadow_mismatch`); time of the shadow and G-buffer passes. The GPU's shadow factor is the
 //!   ratio of a frame with shadows to one without, both with no ambient light, AO or reflections.
 //!
+//! Times are the median over [`AccuracyOptions::frames`] frames after one warm-up frame (the
+//! first frame of a setting pays for pipeline and texture set-up); each timed shadow frame
+//! renders its shadow map afresh, since normal frames reuse it.
+//!
 //! [`to_markdown`], [`to_csv`] and [`plot_png`] turn the rows into a table, a CSV file and a plot
-//! of error against time per frame.
+//! of error against time per frame; [`ao_comparison_png`] shows the default preset's AO next to
+//! the reference's.
 
+mod font;
+mod images;
 mod plot;
 mod report;
 
@@ -19,12 +29,15 @@ use facade_core::{DirectionalLight, Facade, OrbitCamera, RenderSettings};
 use glam::DVec3;
 
 use crate::camera::ViewProjection;
-use crate::reference::{ReferenceImages, ReferenceScene, TraceOptions, shadow_mismatch, trace};
+use crate::reference::{
+    ReferenceImages, ReferenceScene, TraceOptions, ao_error, shadow_mismatch, trace_with_progress,
+};
 use crate::{
     Backend, ContextOptions, FrameInput, FrameStats, GpuScene, Layers, PassKind, PhotoImage,
     RenderContext, RenderError, RenderResult, Renderer, Scene, SkyCube,
 };
 
+pub use images::{ERROR_GAIN, ao_comparison_png};
 pub use plot::{PLOT_COLOURS, plot_legend, plot_png};
 pub use report::{to_csv, to_markdown};
 
@@ -32,10 +45,13 @@ pub use report::{to_csv, to_markdown};
 #[derive(Clone, Debug)]
 pub struct AccuracyOptions {
     /// Frame size in pixels, width and height, each 1..= the device's texture limit. Default
-    /// 160x90 (the reference costs `rays` rays per pixel per SSAO radius).
+    /// 320x180 (the reference costs `rays` rays per pixel per SSAO radius).
     pub size: (u32, u32),
-    /// Reference AO rays per pixel, 1..=4096. Default 128.
+    /// Reference AO rays per pixel, 1..=4096. Default 256.
     pub rays: u32,
+    /// Timed frames per setting, after one warm-up frame, 1..=100; the times are their median.
+    /// Default 5.
+    pub frames: u32,
     /// Camera yaw in degrees instead of the document's; `None` (the default) keeps the document's
     /// camera.
     pub yaw_deg: Option<f64>,
@@ -46,8 +62,9 @@ pub struct AccuracyOptions {
 impl Default for AccuracyOptions {
     fn default() -> Self {
         Self {
-            size: (160, 90),
-            rays: 128,
+            size: (320, 180),
+            rays: 256,
+            frames: 5,
             yaw_deg: None,
             backend: Backend::Auto,
         }
@@ -57,8 +74,8 @@ impl Default for AccuracyOptions {
 /// One setting of one knob and how far its frame is from the reference.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AccuracyRow {
-    /// The knob varied: `ssao_samples`, `ssao_radius_m`, `ssao_blur`, `shadow_map_px` or
-    /// `pcf_kernel`.
+    /// The knob varied: `ssao_samples`, `ssao_radius_m`, `ssao_blur`, `ssao_samples_unblurred`
+    /// (sample counts with the blur off), `shadow_map_px` or `pcf_kernel`.
     pub knob: String,
     /// Its value in this row (the other knobs keep their `MEDIUM` values).
     pub setting: String,
@@ -68,8 +85,29 @@ pub struct AccuracyRow {
     pub error: f64,
     /// 95th percentile of the absolute AO error (AO rows only), 0..=1.
     pub p95: Option<f64>,
-    /// Time of the passes the knob affects in this frame, milliseconds.
+    /// Mean absolute difference from the reference over every receiving pixel, shadow edges
+    /// included (for shadow rows, the soft PCF edge against the reference's hard one), 0..=1.
+    pub mean_abs: f64,
+    /// Median time of the passes the knob affects, milliseconds.
     pub ms: f64,
+}
+
+/// What [`sweep`] measured.
+#[derive(Clone, Debug)]
+pub struct AccuracyReport {
+    /// One row per knob setting: AO knobs, then shadow knobs.
+    pub rows: Vec<AccuracyRow>,
+    /// The reference's own AO noise: RMSE between two traces with independent random numbers,
+    /// divided by the square root of two, 0..=1.
+    pub reference_noise: f64,
+    /// Frame width and height in pixels.
+    pub size: (u32, u32),
+    /// The adapter the frames ran on, as [`RenderContext::describe`] gives it.
+    pub adapter: String,
+    /// The `MEDIUM` preset's AO on the GPU, row-major, 0..=1 (NaN where nothing was drawn).
+    pub ao_gpu: Vec<f32>,
+    /// The reference's AO at the `MEDIUM` radius, row-major, 0..=1 (NaN where nothing was drawn).
+    pub ao_reference: Vec<f32>,
 }
 
 /// AO radii the reference is traced at; the `MEDIUM` radius (0.5 m) is index 1.
@@ -113,7 +151,23 @@ fn ao_cases() -> Vec<Case> {
         .map(|(i, &r)| case("ssao_radius_m", r.to_string(), i, |s| s.ssao.radius_m = r));
     let blur =
         [true, false].map(|b| case("ssao_blur", on_off(b), MEDIUM_RADIUS, |s| s.ssao.blur = b));
-    samples.into_iter().chain(radii).chain(blur).collect()
+    // The blur stands in for samples: the same sample counts without it show what it buys.
+    let unblurred = [4, 16, 64].map(|n| {
+        case(
+            "ssao_samples_unblurred",
+            n.to_string(),
+            MEDIUM_RADIUS,
+            |s| {
+                (s.ssao.samples, s.ssao.blur) = (n, false);
+            },
+        )
+    });
+    samples
+        .into_iter()
+        .chain(radii)
+        .chain(blur)
+        .chain(unblurred)
+        .collect()
 }
 
 fn shadow_cases() -> Vec<Case> {
@@ -130,7 +184,7 @@ fn shadow_cases() -> Vec<Case> {
     sizes.into_iter().chain(kernels).collect()
 }
 
-/// Counts finished steps (reference traces and frames) for the caller's progress display.
+/// Counts finished work (reference rows and frames) for the caller's progress display.
 struct Steps<'p> {
     done: usize,
     total: usize,
@@ -141,6 +195,11 @@ impl Steps<'_> {
     fn step(&mut self) {
         self.done += 1;
         (self.progress)(self.done, self.total);
+    }
+
+    /// Reports `part` of a `whole` piece of work that starts at `self.done`.
+    fn partial(&mut self, part: usize) {
+        (self.progress)(self.done + part, self.total);
     }
 }
 
@@ -156,6 +215,18 @@ struct Gpu<'a> {
 
 impl Gpu<'_> {
     fn frame(&mut self, settings: &RenderSettings) -> RenderResult<FrameStats> {
+        self.frame_with(settings, false)
+    }
+
+    /// A frame; `fresh_shadow` renders the shadow map even if the last frame's would do.
+    fn frame_with(
+        &mut self,
+        settings: &RenderSettings,
+        fresh_shadow: bool,
+    ) -> RenderResult<FrameStats> {
+        if fresh_shadow {
+            self.renderer.invalidate_shadow_map();
+        }
         let input = FrameInput {
             camera: &self.camera,
             light: &self.light,
@@ -188,55 +259,118 @@ struct Truth {
 }
 
 impl Truth {
-    fn trace(&self, radius_m: f64) -> ReferenceImages {
+    /// Rows of one trace, the unit of its progress.
+    fn rows(&self) -> usize {
+        self.layers.height_px as usize
+    }
+
+    fn trace(&self, radius_m: f64, seed: u64, steps: &mut Steps<'_>) -> ReferenceImages {
         let options = TraceOptions {
             light_dir: self.light_dir,
             radius_m,
             strength: 1.0,
             ao_rays: self.rays,
+            seed,
         };
-        trace(&self.scene, &self.view, &self.layers, &options)
+        let images = trace_with_progress(
+            &self.scene,
+            &self.view,
+            &self.layers,
+            &options,
+            &mut |done, _| steps.partial(done),
+        );
+        steps.done += self.rows();
+        images
     }
 }
 
-/// Runs the sweep on `doc` with `photo`; `progress(done, total)` is called after each reference
-/// trace and each frame. Rows come in knob order: AO knobs, then shadow knobs.
+/// Runs the sweep on `doc` with `photo`; `progress(done, total)` is called as the work goes on
+/// (one unit per reference row traced and per frame rendered).
 pub fn sweep(
     doc: &Facade,
     photo: &PhotoImage,
     opts: &AccuracyOptions,
     progress: &mut dyn FnMut(usize, usize),
-) -> RenderResult<Vec<AccuracyRow>> {
+) -> RenderResult<AccuracyReport> {
     let ctx = RenderContext::new(&ContextOptions {
         backend: opts.backend,
         prefer_software: false,
     })?;
     let (ao, shadow) = (ao_cases(), shadow_cases());
+    let (mut gpu, truth) = prepare(&ctx, doc, photo, opts)?;
+    let frames_per_case = opts.frames.clamp(1, 100) as usize + 1;
     let mut steps = Steps {
         done: 0,
-        total: RADII_M.len() + ao.len() + shadow.len(),
+        total: (RADII_M.len() + 1) * truth.rows()
+            + (ao.len() + shadow.len() + 1) * frames_per_case
+            + 1,
         progress,
     };
     (steps.progress)(0, steps.total);
-    let (mut gpu, truth) = prepare(&ctx, doc, photo, opts)?;
     let references: Vec<ReferenceImages> = RADII_M
         .iter()
-        .map(|&r| {
-            let reference = truth.trace(r);
-            steps.step();
-            reference
-        })
+        .map(|&r| truth.trace(r, 1, &mut steps))
         .collect();
-    let mut rows = ao_rows(&mut gpu, &ao, &references, &mut steps)?;
+    let second = truth.trace(RADII_M[MEDIUM_RADIUS], 2, &mut steps);
+    let reference_noise = ao_error(&second.ao, &references[MEDIUM_RADIUS].ao).0 / 2f64.sqrt();
+    let mut medium = RenderSettings::MEDIUM;
+    medium.ssao.radius_m = RADII_M[MEDIUM_RADIUS];
+    gpu.timed(&medium, opts.frames, false, &[], &mut steps)?;
+    let ao_gpu = gpu
+        .renderer
+        .read_ao(gpu.ctx)?
+        .ok_or(RenderError::Missing("ambient occlusion"))?;
+    let mut rows = ao_rows(&mut gpu, &ao, &references, opts.frames, &mut steps)?;
     let shadow_reference = &references[MEDIUM_RADIUS].shadow;
     rows.extend(shadow_rows(
         &mut gpu,
         &truth,
         &shadow,
         shadow_reference,
+        opts.frames,
         &mut steps,
     )?);
-    Ok(rows)
+    let ao_reference = references
+        .into_iter()
+        .nth(MEDIUM_RADIUS)
+        .map(|r| r.ao)
+        .unwrap_or_default();
+    Ok(AccuracyReport {
+        rows,
+        reference_noise,
+        size: opts.size,
+        adapter: ctx.describe(),
+        ao_gpu,
+        ao_reference,
+    })
+}
+
+impl Gpu<'_> {
+    /// Renders `settings` once to warm up and then `frames` times; returns the median time of
+    /// `passes` over the timed frames. `fresh_shadow` renders the shadow map in every frame.
+    fn timed(
+        &mut self,
+        settings: &RenderSettings,
+        frames: u32,
+        fresh_shadow: bool,
+        passes: &[PassKind],
+        steps: &mut Steps<'_>,
+    ) -> RenderResult<f64> {
+        self.frame_with(settings, fresh_shadow)?;
+        steps.step();
+        let mut times = Vec::new();
+        for _ in 0..frames.clamp(1, 100) {
+            times.push(ms(&self.frame_with(settings, fresh_shadow)?, passes));
+            steps.step();
+        }
+        times.sort_by(f64::total_cmp);
+        let mid = times.len() / 2;
+        Ok(if times.len() % 2 == 1 {
+            times[mid]
+        } else {
+            (times[mid - 1] + times[mid]) / 2.0
+        })
+    }
 }
 
 /// Uploads the scene and renders a `MEDIUM` frame for the reference's view and data layers.
@@ -296,25 +430,32 @@ fn ao_rows(
     gpu: &mut Gpu<'_>,
     cases: &[Case],
     references: &[ReferenceImages],
+    frames: u32,
     steps: &mut Steps<'_>,
 ) -> RenderResult<Vec<AccuracyRow>> {
     let mut rows = Vec::with_capacity(cases.len());
     for case in cases {
-        let stats = gpu.frame(&case.settings)?;
+        let ms = gpu.timed(
+            &case.settings,
+            frames,
+            false,
+            &[PassKind::Ssao, PassKind::Blur],
+            steps,
+        )?;
         let ao = gpu
             .renderer
             .read_ao(gpu.ctx)?
             .ok_or(RenderError::Missing("ambient occlusion"))?;
-        let (rmse, p95) = crate::reference::ao_error(&ao, &references[case.radius].ao);
+        let (rmse, p95) = ao_error(&ao, &references[case.radius].ao);
         rows.push(AccuracyRow {
             knob: case.knob.to_owned(),
             setting: case.setting.clone(),
             metric: "ao_rmse",
             error: rmse,
             p95: Some(p95),
-            ms: ms(&stats, &[PassKind::Ssao, PassKind::Blur]),
+            mean_abs: mean_abs_error(&ao, &references[case.radius].ao),
+            ms,
         });
-        steps.step();
     }
     Ok(rows)
 }
@@ -324,6 +465,7 @@ fn shadow_rows(
     truth: &Truth,
     cases: &[Case],
     reference: &[f32],
+    frames: u32,
     steps: &mut Steps<'_>,
 ) -> RenderResult<Vec<AccuracyRow>> {
     let unlit = |s: &RenderSettings| {
@@ -335,10 +477,17 @@ fn shadow_rows(
     let mut flat = unlit(&RenderSettings::MEDIUM);
     flat.shadows.enabled = false;
     gpu.frame(&flat)?;
+    steps.step();
     let unshadowed = gpu.linear()?;
     let mut rows = Vec::with_capacity(cases.len());
     for case in cases {
-        let stats = gpu.frame(&unlit(&case.settings))?;
+        let ms = gpu.timed(
+            &unlit(&case.settings),
+            frames,
+            true,
+            &[PassKind::Shadow, PassKind::GBuffer],
+            steps,
+        )?;
         let shadowed = gpu.linear()?;
         let factor: Vec<f32> = shadowed
             .iter()
@@ -365,11 +514,24 @@ fn shadow_rows(
             metric: "shadow_mismatch",
             error: mismatch,
             p95: None,
-            ms: ms(&stats, &[PassKind::Shadow, PassKind::GBuffer]),
+            mean_abs: mean_abs_error(&factor, reference),
+            ms,
         });
-        steps.step();
     }
     Ok(rows)
+}
+
+/// Mean of |a - b| over the pixels where both are finite (0 when there are none); `a` is
+/// clamped to 0..=1 first (a shadow factor can exceed 1 by rounding).
+fn mean_abs_error(a: &[f32], b: &[f32]) -> f64 {
+    let (sum, n) = a
+        .iter()
+        .zip(b)
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .fold((0.0, 0usize), |(s, n), (a, b)| {
+            (s + f64::from((a.clamp(0.0, 1.0) - b).abs()), n + 1)
+        });
+    if n == 0 { 0.0 } else { sum / n as f64 }
 }
 
 /// Per pixel, the width in pixels of two shadow-map texels on that pixel's surface, 1..=16:

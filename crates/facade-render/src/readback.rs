@@ -85,9 +85,9 @@ impl crate::Renderer {
                 .collect()
         } else {
             let halves: Vec<u16> =
-                bytemuck::pod_collect_to_vec(&read_texture(ctx, &t.ao.texture, 4)?);
+                bytemuck::pod_collect_to_vec(&read_texture(ctx, &t.ao.texture, 8)?);
             halves
-                .chunks_exact(2)
+                .chunks_exact(4)
                 .map(|c| half::f16::from_bits(c[0]).to_f32())
                 .collect()
         }))

@@ -121,7 +121,12 @@ pub struct TraceOptions {
     pub light_dir: DVec3,
     pub radius_m: f64,
     pub strength: f64,
+    /// AO rays per pixel: the largest square number of them stratified (jittered on a grid over
+    /// the unit square before the cosine mapping), the rest plain random.
     pub ao_rays: u32,
+    /// Seed of the per-pixel random numbers; two traces with different seeds have independent
+    /// noise (their difference measures the reference's own error).
+    pub seed: u64,
 }
 
 /// World position and normal of each drawn pixel of `layers` seen through `view`.
@@ -164,28 +169,52 @@ pub fn trace(
     layers: &Layers,
     options: &TraceOptions,
 ) -> ReferenceImages {
+    trace_with_progress(scene, view, layers, options, &mut |_, _| {})
+}
+
+/// [`trace`], calling `progress(rows done, rows)` from the calling thread about ten times a
+/// second while the worker threads take rows one at a time.
+pub fn trace_with_progress(
+    scene: &ReferenceScene,
+    view: &ViewProjection,
+    layers: &Layers,
+    options: &TraceOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> ReferenceImages {
     let n = layers.normal_depth.len();
+    let w = (layers.width_px as usize).max(1);
     let mut shadow = vec![f32::NAN; n];
     let mut ao = vec![f32::NAN; n];
+    let rows_total = n.div_ceil(w);
     let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
-    let chunk = n.div_ceil(threads).max(1);
+    let rows = std::sync::Mutex::new(shadow.chunks_mut(w).zip(ao.chunks_mut(w)).enumerate());
+    let done = std::sync::atomic::AtomicUsize::new(0);
     std::thread::scope(|s| {
-        for (c, (sh, a)) in shadow
-            .chunks_mut(chunk)
-            .zip(ao.chunks_mut(chunk))
-            .enumerate()
-        {
-            s.spawn(move || {
-                for (i, (sh, a)) in sh.iter_mut().zip(a.iter_mut()).enumerate() {
-                    if let Some((lit, open)) =
-                        trace_pixel(scene, view, layers, options, c * chunk + i)
-                    {
-                        (*sh, *a) = (lit, open);
+        let workers: Vec<_> = (0..threads.min(rows_total))
+            .map(|_| {
+                s.spawn(|| {
+                    // The lock is held only while taking a row. A poisoned lock means another
+                    // worker panicked; the scope re-raises that panic.
+                    let next_row = || rows.lock().ok().and_then(|mut r| r.next());
+                    while let Some((y, (sh, a))) = next_row() {
+                        for (x, (sh, a)) in sh.iter_mut().zip(a.iter_mut()).enumerate() {
+                            if let Some((lit, open)) =
+                                trace_pixel(scene, view, layers, options, y * w + x)
+                            {
+                                (*sh, *a) = (lit, open);
+                            }
+                        }
+                        done.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                     }
-                }
-            });
+                })
+            })
+            .collect();
+        while !workers.iter().all(|t| t.is_finished()) {
+            progress(done.load(std::sync::atomic::Ordering::Relaxed), rows_total);
+            std::thread::sleep(std::time::Duration::from_millis(100));
         }
     });
+    progress(rows_total, rows_total);
     ReferenceImages { shadow, ao }
 }
 
@@ -201,7 +230,8 @@ fn trace_pixel(
     let start = p + n * eps;
     let to_light = -o.light_dir;
     let lit = n.dot(to_light) > 0.0 && !scene.blocked(start, to_light, f64::INFINITY, false);
-    let mut state = (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut state =
+        ((index as u64) ^ o.seed.rotate_left(32)).wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
     let mut next = || {
         state ^= state << 13;
         state ^= state >> 7;
@@ -209,10 +239,17 @@ fn trace_pixel(
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
     let rays = o.ao_rays.max(1);
+    let side = f64::from(rays).sqrt().floor() as u32;
     let open = (0..rays)
-        .filter(|_| {
-            let d = cosine_dir(n, next(), next());
-            !scene.blocked(start, d, o.radius_m, true)
+        .filter(|&i| {
+            let (u1, u2) = if i < side * side {
+                let (cell_x, cell_y) = (f64::from(i % side), f64::from(i / side));
+                let side = f64::from(side);
+                ((cell_x + next()) / side, (cell_y + next()) / side)
+            } else {
+                (next(), next())
+            };
+            !scene.blocked(start, cosine_dir(n, u1, u2), o.radius_m, true)
         })
         .count();
     let ao = (open as f64 / f64::from(rays)).powf(o.strength);

@@ -264,6 +264,12 @@ impl Renderer {
         }
     }
 
+    /// Makes the next frame render the shadow map again even if nothing it depends on changed
+    /// (for timing the shadow pass; frames otherwise reuse the map).
+    pub fn invalidate_shadow_map(&mut self) {
+        self.shadow.invalidate();
+    }
+
     /// Turns GPU timestamps off (each pass is then timed on the CPU, see
     /// [`TimingSource::CpuWait`]) or back on where the device supports them.
     pub fn set_gpu_timestamps(&mut self, ctx: &RenderContext, on: bool) {

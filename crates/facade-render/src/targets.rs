@@ -7,8 +7,9 @@ pub const NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// Reverse-Z depth.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// SSAO output: r the ambient occlusion, 0 (occluded) to 1 (open); g the view depth in metres
-/// (0 where nothing was drawn) for the blur.
-pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg16Float;
+/// (0 where nothing was drawn); b, a the view normal, octahedral-encoded (`oct_encode` in
+/// shaders/common.wgsl). The blur reads all it weighs from this one texture.
+pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// Blurred ambient occlusion.
 pub const BLURRED_AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
 /// The final image.

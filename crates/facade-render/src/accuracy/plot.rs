@@ -1,17 +1,26 @@
-//! A plot of the sweep without text: error (y) against milliseconds (x), one colour per knob,
-//! each knob's settings joined in sweep order. Both axes start at 0 and end at a round number
-//! (1, 2 or 5 times a power of ten) with ten tick marks; [`plot_legend`] names
-//! the colours and the axis ends.
+//! A plot of the sweep: one panel per metric, each with an error (y) against milliseconds of the
+//! passes its knobs affect (x), since the two families cost very different times. The AO panel
+//! (left) plots the RMSE; the shadow panel (right) plots the mean absolute error with the edges
+//! included, since outside the edge band the mismatch is usually zero at every setting and the
+//! difference between settings lies at the edges. One colour per knob, each knob's settings joined
+//! in sweep order and labelled with their value. Both axes of a panel start at 0 and end at a
+//! round number (1, 2 or 5 times a power of ten), with ten grid steps; the ends are labelled,
+//! and [`plot_legend`] says the same in words.
 
 use image::{Rgb, RgbImage};
 
 use super::AccuracyRow;
+use super::font;
 
-const WIDTH_PX: u32 = 640;
-const HEIGHT_PX: u32 = 400;
-/// Left, right, top, bottom margins around the plot area.
-const MARGIN_PX: (u32, u32, u32, u32) = (40, 16, 16, 32);
+const PANEL_WIDTH_PX: u32 = 520;
+const HEIGHT_PX: u32 = 500;
+/// Left, right, top, bottom margins around each panel's plot area (the title and the legend,
+/// up to four knobs, sit above it).
+const MARGIN_PX: (u32, u32, u32, u32) = (56, 24, 100, 44);
+/// Legend rows per column.
+const LEGEND_ROWS: usize = 4;
 const TICKS: u32 = 10;
+const TEXT: Rgb<u8> = Rgb([40, 40, 40]);
 
 /// Colours given to the knobs in the order they first appear in the rows (then repeating).
 pub const PLOT_COLOURS: [(&str, [u8; 3]); 8] = [
@@ -25,15 +34,26 @@ pub const PLOT_COLOURS: [(&str, [u8; 3]); 8] = [
     ("grey", [127, 127, 127]),
 ];
 
-/// The knobs in order of first appearance.
-fn knobs(rows: &[AccuracyRow]) -> Vec<&str> {
-    let mut knobs: Vec<&str> = Vec::new();
+/// Distinct values of `key` in order of first appearance.
+fn distinct(rows: &[AccuracyRow], key: fn(&AccuracyRow) -> &str) -> Vec<&str> {
+    let mut out: Vec<&str> = Vec::new();
     for r in rows {
-        if !knobs.contains(&r.knob.as_str()) {
-            knobs.push(&r.knob);
+        if !out.contains(&key(r)) {
+            out.push(key(r));
         }
     }
-    knobs
+    out
+}
+
+/// The knobs in order of first appearance.
+fn knobs(rows: &[AccuracyRow]) -> Vec<&str> {
+    distinct(rows, |r| &r.knob)
+}
+
+/// The colour of `knob`, by its place among all the rows' knobs.
+fn colour(rows: &[AccuracyRow], knob: &str) -> (&'static str, [u8; 3]) {
+    let i = knobs(rows).iter().position(|k| *k == knob).unwrap_or(0);
+    PLOT_COLOURS[i % PLOT_COLOURS.len()]
 }
 
 /// The smallest 1, 2 or 5 times a power of ten at or above `v` (1 for no positive value).
@@ -49,61 +69,164 @@ fn axis_max(v: f64) -> f64 {
         .unwrap_or(10.0 * decade)
 }
 
-/// The ends of both axes: (ms, error).
-fn ranges(rows: &[AccuracyRow]) -> (f64, f64) {
-    let max = |f: fn(&AccuracyRow) -> f64| {
-        rows.iter()
-            .map(f)
-            .filter(|v| v.is_finite())
-            .fold(0.0, f64::max)
-    };
-    (axis_max(max(|r| r.ms)), axis_max(max(|r| r.error)))
+/// A round axis end as text, with just the decimals it needs (0.05, 0.2, 100).
+fn axis_label(v: f64) -> String {
+    let decimals = (-v.log10().floor()).clamp(0.0, 12.0) as usize;
+    format!("{v:.decimals$}")
 }
 
-/// One line per knob, `knob: colour`, then the axis ends, for a caption.
+/// What one panel shows: the rows of one metric.
+struct Panel<'r> {
+    metric: &'r str,
+    rows: Vec<&'r AccuracyRow>,
+    /// Ends of the axes: (ms, error).
+    ends: (f64, f64),
+}
+
+/// The value a row's panel plots (see the module documentation).
+fn plotted(row: &AccuracyRow) -> f64 {
+    if row.metric == "shadow_mismatch" {
+        row.mean_abs
+    } else {
+        row.error
+    }
+}
+
+fn panels(rows: &[AccuracyRow]) -> Vec<Panel<'_>> {
+    distinct(rows, |r| r.metric)
+        .into_iter()
+        .map(|metric| {
+            let rows: Vec<&AccuracyRow> = rows.iter().filter(|r| r.metric == metric).collect();
+            let max = |f: fn(&AccuracyRow) -> f64| {
+                rows.iter()
+                    .map(|r| f(r))
+                    .filter(|v| v.is_finite())
+                    .fold(0.0, f64::max)
+            };
+            let ends = (axis_max(max(|r| r.ms)), axis_max(max(plotted)));
+            Panel { metric, rows, ends }
+        })
+        .collect()
+}
+
+/// A panel's title: the metric and the passes its time covers.
+fn title(metric: &str) -> String {
+    match metric {
+        "ao_rmse" => "AO RMSE against SSAO + blur ms".to_owned(),
+        "shadow_mismatch" => "shadow mean abs error against shadow + gbuffer ms".to_owned(),
+        other => format!("{other} against ms"),
+    }
+}
+
+/// One sentence per panel naming its axes' ends and the knobs' colours, for a caption.
 pub fn plot_legend(rows: &[AccuracyRow]) -> String {
-    let (ms_max, error_max) = ranges(rows);
-    let colours: Vec<String> = knobs(rows)
+    let sides = ["left", "right"];
+    let parts: Vec<String> = panels(rows)
         .iter()
         .enumerate()
-        .map(|(i, k)| format!("{k}: {}", PLOT_COLOURS[i % PLOT_COLOURS.len()].0))
+        .map(|(i, p)| {
+            let colours: Vec<String> = distinct(rows, |r| &r.knob)
+                .into_iter()
+                .filter(|k| p.rows.iter().any(|r| r.knob == *k))
+                .map(|k| format!("{k}: {}", colour(rows, k).0))
+                .collect();
+            format!(
+                "{} panel: {} (y, 0 to {}) against ms (x, 0 to {}); {}.",
+                sides.get(i).copied().unwrap_or("next"),
+                if p.metric == "shadow_mismatch" {
+                    "shadow mean_abs (edges included)"
+                } else {
+                    p.metric
+                },
+                axis_label(p.ends.1),
+                axis_label(p.ends.0),
+                colours.join(", ")
+            )
+        })
         .collect();
-    format!(
-        "Plot: error (y, 0 to {error_max}) against ms (x, 0 to {ms_max}), ten ticks per axis; {}.",
-        colours.join(", ")
-    )
+    format!("Plot: {}", parts.join(" "))
 }
 
-/// Draws the plot, 640x400 pixels on white.
+/// Draws the plot on white: one 520x500 panel per metric, side by side.
 pub fn plot_png(rows: &[AccuracyRow]) -> RgbImage {
-    let mut img = RgbImage::from_pixel(WIDTH_PX, HEIGHT_PX, Rgb([255, 255, 255]));
+    let panels = panels(rows);
+    let count = panels.len().max(1) as u32;
+    let mut img = RgbImage::from_pixel(PANEL_WIDTH_PX * count, HEIGHT_PX, Rgb([255, 255, 255]));
+    for (i, panel) in panels.iter().enumerate() {
+        draw_panel(&mut img, PANEL_WIDTH_PX * i as u32, panel, rows);
+    }
+    img
+}
+
+fn draw_panel(img: &mut RgbImage, left: u32, panel: &Panel<'_>, all: &[AccuracyRow]) {
     let (l, r, t, b) = MARGIN_PX;
-    let (x0, x1, y0, y1) = (l, WIDTH_PX - r, HEIGHT_PX - b, t);
-    draw_axes(&mut img, (x0, x1, y0, y1));
-    let (ms_max, error_max) = ranges(rows);
+    let (x0, x1, y0, y1) = (left + l, left + PANEL_WIDTH_PX - r, HEIGHT_PX - b, t);
+    draw_axes(img, (x0, x1, y0, y1));
+    let (ms_max, error_max) = panel.ends;
+    let text = |img: &mut RgbImage, x: u32, y: u32, s: &str| {
+        font::draw(img, i64::from(x), i64::from(y), s, TEXT);
+    };
+    text(img, x0, 12, &title(panel.metric));
+    let y_end = axis_label(error_max);
+    text(
+        img,
+        x0 - 10 - font::width_px(&y_end),
+        y1 - font::HEIGHT_PX / 2,
+        &y_end,
+    );
+    text(
+        img,
+        x0 - 10 - font::width_px("0"),
+        y0 - font::HEIGHT_PX / 2,
+        "0",
+    );
+    let x_end = axis_label(ms_max);
+    text(img, x1 - font::width_px(&x_end) / 2, y0 + 12, &x_end);
+    text(img, x0 - font::width_px("0") / 2, y0 + 12, "0");
+    text(img, (x0 + x1 - font::width_px("ms")) / 2, y0 + 26, "ms");
     let to_px = |row: &AccuracyRow| {
         let fx = (row.ms / ms_max).clamp(0.0, 1.0);
-        let fy = (row.error / error_max).clamp(0.0, 1.0);
+        let fy = (plotted(row) / error_max).clamp(0.0, 1.0);
         (
             f64::from(x0) + fx * f64::from(x1 - x0),
             f64::from(y0) - fy * f64::from(y0 - y1),
         )
     };
-    for (i, knob) in knobs(rows).into_iter().enumerate() {
-        let colour = Rgb(PLOT_COLOURS[i % PLOT_COLOURS.len()].1);
-        let points: Vec<(f64, f64)> = rows
+    let knobs = distinct(all, |r| &r.knob);
+    let knobs: Vec<&str> = knobs
+        .into_iter()
+        .filter(|k| panel.rows.iter().any(|r| r.knob == *k))
+        .collect();
+    for (i, knob) in knobs.iter().enumerate() {
+        let c = Rgb(colour(all, knob).1);
+        let rows: Vec<&&AccuracyRow> = panel
+            .rows
             .iter()
-            .filter(|row| row.knob == knob && row.ms.is_finite() && row.error.is_finite())
-            .map(to_px)
+            .filter(|row| row.knob == *knob && row.ms.is_finite() && plotted(row).is_finite())
             .collect();
+        let points: Vec<(f64, f64)> = rows.iter().map(|r| to_px(r)).collect();
         for pair in points.windows(2) {
-            line(&mut img, pair[0], pair[1], colour);
+            line(img, pair[0], pair[1], c);
         }
-        for &p in &points {
-            dot(&mut img, p, colour);
+        for (&p, row) in points.iter().zip(&rows) {
+            dot(img, p, c);
+            // Right of the dot, or left of it where the panel would cut the label off.
+            let width = i64::from(font::width_px(&row.setting));
+            let right_edge = i64::from(left + PANEL_WIDTH_PX);
+            let lx = if p.0 as i64 + 6 + width < right_edge {
+                p.0 as i64 + 6
+            } else {
+                p.0 as i64 - 6 - width
+            };
+            font::draw(img, lx, p.1 as i64 - 12, &row.setting, c);
         }
+        // Legend, between the title and the plot area.
+        let label = knob.replace('_', " ");
+        let (column, row) = ((i / LEGEND_ROWS) as u32, (i % LEGEND_ROWS) as u32);
+        let (lx, ly) = (x0 + 6 + column * 230, 32 + row * (font::HEIGHT_PX + 6));
+        dot(img, (f64::from(lx), f64::from(ly + font::HEIGHT_PX / 2)), c);
+        text(img, lx + 8, ly, &label);
     }
-    img
 }
 
 /// Light grid lines, the two axes and tick marks (longer at the half-way tick).

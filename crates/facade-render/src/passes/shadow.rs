@@ -190,6 +190,11 @@ impl ShadowPass {
         self.rendered.as_ref() != Some(&frame.key)
     }
 
+    /// Forgets what the map holds, so the next frame renders it again.
+    pub fn invalidate(&mut self) {
+        self.rendered = None;
+    }
+
     /// Records that the map now holds `key`.
     pub fn mark_rendered(&mut self, key: ShadowKey) {
         self.rendered = Some(key);

@@ -1,7 +1,10 @@
-//! SSAO pass (shaders/ssao.wgsl): ambient occlusion from the G-buffer depth and view normals
-//! into the AO target, with a hemisphere kernel of `samples` points (4..=64) scaled to
-//! `radius_m`, rotated per pixel by a tiled 4x4 random-rotation texture (the blur pass is 4x4 so
-//! the pattern averages out). Runs only when AO is on.
+//! SSAO pass (shaders/ssao.wgsl): bounded-radius ambient occlusion from the G-buffer depth and
+//! view normals into the AO target. `samples` cosine-weighted rays (4..=64) per pixel, each
+//! marched in 4 screen-space steps out to `radius_m`, rotated and jittered per pixel by a tiled
+//! 4x4 texture (the blur pass is 4x4 so the pattern averages out). It estimates what the CPU
+//! reference traces exactly (the share of rays that leave the radius unblocked), so its error
+//! against the reference is sampling and screen-space error, not a different definition.
+//! Runs only when AO is on.
 
 use facade_core::SsaoSettings;
 
@@ -41,22 +44,18 @@ impl Rng {
     }
 }
 
-/// `samples` points in the unit hemisphere around +z, denser near the centre (scale
-/// `0.1 + 0.9 (i/n)^2`), the rest zero.
-pub fn hemisphere_kernel(samples: u32) -> [[f32; 4]; MAX_SAMPLES] {
+/// `samples` unit directions in the hemisphere around +z, cosine-weighted and stratified: a
+/// Fibonacci spiral on the unit disk (equal-area rings, golden-angle turns) lifted onto the
+/// hemisphere (Malley's method), so each direction stands for an equal share of the cosine-
+/// weighted solid angle. The rest of the array is zero.
+pub fn cosine_kernel(samples: u32) -> [[f32; 4]; MAX_SAMPLES] {
     let n = (samples as usize).clamp(1, MAX_SAMPLES);
-    let mut rng = Rng(0x9E37_79B9);
+    let golden = std::f32::consts::PI * (3.0 - 5.0_f32.sqrt());
     let mut kernel = [[0.0; 4]; MAX_SAMPLES];
     for (i, k) in kernel.iter_mut().take(n).enumerate() {
-        let v = loop {
-            let v = glam::Vec3::new(rng.next() * 2.0 - 1.0, rng.next() * 2.0 - 1.0, rng.next());
-            if v.length_squared() <= 1.0 && v.length_squared() > 1e-4 && v.z > 0.05 {
-                break v.normalize();
-            }
-        };
-        let t = i as f32 / n as f32;
-        let scale = 0.1 + 0.9 * t * t;
-        *k = (v * rng.next().max(0.1) * scale).extend(0.0).to_array();
+        let r2 = (i as f32 + 0.5) / n as f32;
+        let (r, phi) = (r2.sqrt(), golden * i as f32);
+        *k = [r * phi.cos(), r * phi.sin(), (1.0 - r2).sqrt(), 0.0];
     }
     kernel
 }
@@ -65,7 +64,7 @@ impl SsaoUniforms {
     pub fn new(settings: &SsaoSettings, view: &ViewProjection) -> Self {
         let samples = settings.samples.clamp(4, MAX_SAMPLES as u32);
         Self {
-            kernel: hemisphere_kernel(samples),
+            kernel: cosine_kernel(samples),
             params: [
                 samples as f32,
                 settings.radius_m.clamp(0.01, 10.0) as f32,
@@ -167,15 +166,35 @@ impl SsaoPass {
     }
 }
 
-/// The 4x4 rotation texture: random unit vectors in the tangent plane, encoded `v * 0.5 + 0.5`.
+/// The 4x4 rotation texture, stratified so the 16 texels a blur tile averages cover every
+/// stratum once: rg, the rotation about the normal as a unit vector `(cos, sin) * 0.5 + 0.5`
+/// (angles `(k + 0.5) / 16` of a turn, shuffled); b, 0.5; a, the ray-march step offset, 0..1
+/// (`(m + 0.5) / 16`, shuffled independently).
 fn noise_view(device: &wgpu::Device, queue: &wgpu::Queue) -> wgpu::TextureView {
     use wgpu::util::DeviceExt;
+    let cells = (NOISE_SIDE * NOISE_SIDE) as usize;
     let mut rng = Rng(0x2545_F491);
-    let texels: Vec<u8> = (0..NOISE_SIDE * NOISE_SIDE)
-        .flat_map(|_| {
-            let a = rng.next() * std::f32::consts::TAU;
-            let enc = |v: f32| ((v * 0.5 + 0.5) * 255.0).round() as u8;
-            [enc(a.cos()), enc(a.sin()), enc(0.0), 255]
+    let mut shuffled = || {
+        let mut order: Vec<usize> = (0..cells).collect();
+        for i in (1..cells).rev() {
+            order.swap(i, ((rng.next() * (i + 1) as f32) as usize).min(i));
+        }
+        order
+    };
+    let (angles, offsets) = (shuffled(), shuffled());
+    let texels: Vec<u8> = angles
+        .iter()
+        .zip(&offsets)
+        .flat_map(|(&a, &m)| {
+            let a = (a as f32 + 0.5) / cells as f32 * std::f32::consts::TAU;
+            let unorm = |v: f32| (v * 255.0).round() as u8;
+            let enc = |v: f32| unorm(v * 0.5 + 0.5);
+            [
+                enc(a.cos()),
+                enc(a.sin()),
+                128,
+                unorm((m as f32 + 0.5) / cells as f32),
+            ]
         })
         .collect();
     device

@@ -1,14 +1,15 @@
 //! The accuracy sweep end to end at a tiny size: every knob has rows, errors and times are sane,
 //! and the CSV and the plot come out (GPU; the first of the test backends).
 
-use facade_render::accuracy::{AccuracyOptions, plot_png, sweep, to_csv};
+use facade_render::accuracy::{AccuracyOptions, ao_comparison_png, plot_png, sweep, to_csv};
 
 use crate::common;
 
-const KNOBS: [&str; 5] = [
+const KNOBS: [&str; 6] = [
     "ssao_samples",
     "ssao_radius_m",
     "ssao_blur",
+    "ssao_samples_unblurred",
     "shadow_map_px",
     "pcf_kernel",
 ];
@@ -21,26 +22,50 @@ fn sweep_covers_every_knob_with_finite_errors_and_positive_times() {
     let opts = AccuracyOptions {
         size: (48, 27),
         rays: 16,
+        frames: 2,
         yaw_deg: Some(-30.0),
         backend,
     };
     let mut last = (0, 0);
-    let rows = sweep(&doc, &common::photo_image(), &opts, &mut |d, t| {
+    let report = sweep(&doc, &common::photo_image(), &opts, &mut |d, t| {
         last = (d, t)
     })
     .expect("sweep");
+    let rows = &report.rows;
     assert!(last.0 > 0 && last.0 == last.1, "progress ended at {last:?}");
     for knob in KNOBS {
         assert!(rows.iter().any(|r| r.knob == knob), "no rows for {knob}");
     }
-    for r in &rows {
+    for r in rows {
         assert!((0.0..=1.0).contains(&r.error), "{r:?}");
         assert!(r.p95.is_none_or(|p| (0.0..=1.0).contains(&p)), "{r:?}");
+        assert!((0.0..=1.0).contains(&r.mean_abs), "{r:?}");
         assert!(r.ms.is_finite() && r.ms > 0.0, "{r:?}");
     }
-    let csv = to_csv(&rows);
+    let csv = to_csv(rows);
     assert_eq!(csv.lines().count(), rows.len() + 1, "{csv}");
-    assert!(csv.starts_with("knob,setting,metric,error,p95,ms\n"));
-    let plot = plot_png(&rows);
-    assert!(plot.width() > 0 && plot.height() > 0);
+    assert!(csv.starts_with("knob,setting,metric,error,p95,mean_abs,ms\n"));
+    let plot = plot_png(rows);
+    assert_eq!(plot.width(), 2 * 520, "one panel per metric");
+    // Every knob's colour appears in the plot.
+    for (i, _) in KNOBS.iter().enumerate() {
+        let colour = facade_render::accuracy::PLOT_COLOURS[i].1;
+        assert!(
+            plot.pixels().any(|p| p.0 == colour),
+            "knob {i} is not drawn"
+        );
+    }
+    let n = (opts.size.0 * opts.size.1) as usize;
+    assert_eq!((report.ao_gpu.len(), report.ao_reference.len()), (n, n));
+    assert!(
+        report.ao_gpu.iter().any(|v| v.is_finite() && *v < 0.9),
+        "no occlusion"
+    );
+    assert!(
+        (0.0..0.2).contains(&report.reference_noise),
+        "{}",
+        report.reference_noise
+    );
+    let ao = ao_comparison_png(&report);
+    assert!(ao.width() >= 3 * opts.size.0 && ao.height() > opts.size.1);
 }

@@ -323,10 +323,10 @@ fn linear_levels(bench: &Bench) -> Vec<f32> {
 
 /// Against the ray-traced reference on the single box seen with its ground shadow: shadows
 /// agree outside a band of two pixels around the reference's edges (bound 1 %; measured 0 % of
-/// 1120 receiving pixels, 14 of them in shadow, on lavapipe), and the SSAO error stays bounded
-/// (RMSE bound 0.25; measured 0.133 here and 0.13 to 0.2 on the demo scene: SSAO's estimate of
-/// the occluded hemisphere volume darkens more than cosine-weighted ray AO; see
-/// `examples/accuracy.rs`).
+/// 1120 receiving pixels, 14 of them in shadow, on lavapipe), and the SSAO error is within the
+/// project's target at the default preset (RMSE at most 0.06, mean bias at most 0.02; measured
+/// 0.024 and 0.001 on lavapipe against a 256-ray reference; the earlier hemisphere-volume SSAO
+/// measured an RMSE of 0.133 here).
 #[test]
 fn shadows_and_ao_match_the_ray_traced_reference_within_bounds() {
     use facade_render::reference::{
@@ -357,7 +357,8 @@ fn shadows_and_ao_match_the_ray_traced_reference_within_bounds() {
         light_dir: light.direction().expect("light"),
         radius_m: settings.ssao.radius_m,
         strength: settings.ssao.strength,
-        ao_rays: 64,
+        ao_rays: 256,
+        seed: 1,
     };
     let reference = trace(
         &ReferenceScene::new(&Scene::from_facade_with(&doc, &settings)),
@@ -366,7 +367,14 @@ fn shadows_and_ao_match_the_ray_traced_reference_within_bounds() {
         &options,
     );
     let (rmse, _) = ao_error(&gpu_ao, &reference.ao);
-    assert!(rmse < 0.25, "AO RMSE {rmse:.3}");
+    assert!(rmse <= 0.06, "AO RMSE {rmse:.3}");
+    let (sum, n) = gpu_ao
+        .iter()
+        .zip(&reference.ao)
+        .filter(|(g, r)| g.is_finite() && r.is_finite())
+        .fold((0.0, 0u32), |(s, n), (g, r)| (s + f64::from(g - r), n + 1));
+    let bias = sum / f64::from(n.max(1));
+    assert!(bias.abs() <= 0.02, "AO bias {bias:.3}");
     light.ambient = 0.0;
     let mut flat = settings.clone();
     (flat.ssao.enabled, flat.reflections, flat.shadows.enabled) = (false, false, false);
@@ -391,4 +399,25 @@ fn shadows_and_ao_match_the_ray_traced_reference_within_bounds() {
         "shadow mismatch {:.2} %",
         mismatch * 100.0
     );
+    // Wide PCF kernels must not shadow slanted lit faces (receiver-plane depth bias): the mean
+    // difference from the hard reference, soft edges included, stays small for every kernel
+    // (measured 0.0004 for 1x1 to 0.0011 for 9x9 on lavapipe; 9x9 gave 0.026 before each tap
+    // followed the receiver's plane).
+    for pcf_kernel in [1, 3, 5, 9] {
+        flat.shadows.pcf_kernel = pcf_kernel;
+        bench.frame(&cam, &light, &flat, false);
+        let (sum, n) = linear_levels(&bench)
+            .iter()
+            .zip(&unshadowed)
+            .zip(&reference.shadow)
+            .filter(|((_, b), r)| **b > 0.02 && r.is_finite())
+            .fold((0.0, 0u32), |(s, n), ((a, b), r)| {
+                (s + f64::from((a / b).min(1.0) - r).abs(), n + 1)
+            });
+        let mean_abs = sum / f64::from(n.max(1));
+        assert!(
+            mean_abs <= 0.005,
+            "PCF {pcf_kernel}: mean abs error {mean_abs:.4}"
+        );
+    }
 }
