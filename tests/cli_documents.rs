@@ -160,3 +160,50 @@ fn render_refuses_impossible_sizes_with_exit_2() {
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+#[test]
+fn bench_accuracy_writes_its_four_files_and_refuses_bad_flags() {
+    let (dir, _doc) = setup();
+    assert!(facade(&["new", "wall.png"], dir.path()).status.success());
+    let quick = [
+        "bench",
+        "accuracy",
+        "wall.facade",
+        "--size",
+        "32x18",
+        "--rays",
+        "4",
+        "--frames",
+        "1",
+        "--out",
+        "b",
+    ];
+    let o = facade(&quick, dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    for name in [
+        "accuracy.md",
+        "accuracy.csv",
+        "accuracy.png",
+        "accuracy_ao.png",
+    ] {
+        let path = dir.path().join("b").join(name);
+        assert!(path.metadata().is_ok_and(|m| m.len() > 0), "{name} missing");
+    }
+    let md = std::fs::read_to_string(dir.path().join("b/accuracy.md")).unwrap();
+    assert!(
+        md.contains("Adapter: ") && md.contains("| ssao_samples | 4 |"),
+        "{md}"
+    );
+    for (flag, value) in [("--frames", "0"), ("--rays", "0"), ("--size", "0x9")] {
+        let mut args = quick.to_vec();
+        let i = args.iter().position(|a| *a == flag).unwrap();
+        args[i + 1] = value;
+        let o = facade(&args, dir.path());
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains(flag.trim_start_matches('-')),
+            "{}",
+            stderr(&o)
+        );
+    }
+}
