@@ -112,7 +112,9 @@ impl Default for ShadowSettings {
 pub struct SsaoSettings {
     /// Whether SSAO runs. Default true.
     pub enabled: bool,
-    /// Hemisphere samples per pixel, 4..=64. Default 16.
+    /// Cosine-weighted rays per pixel, each marched in 4 screen-space steps, 4..=64. Default 8
+    /// (with the blur on, more rays barely lower the error on the demo scene; see the README's
+    /// accuracy table).
     pub samples: u32,
     /// Sampling radius in metres, 0.01..=10. Default 0.5.
     pub radius_m: f64,
@@ -126,7 +128,7 @@ impl Default for SsaoSettings {
     fn default() -> Self {
         Self {
             enabled: true,
-            samples: 16,
+            samples: 8,
             radius_m: 0.5,
             blur: true,
             strength: 1.0,
@@ -179,13 +181,13 @@ impl RenderSettings {
         }
     }
 
-    /// Fast: 1024 px shadows, a single hard PCF tap, 8 AO samples.
-    pub const LOW: Self = Self::preset(1024, 1, 8);
-    /// The default: 2048 px shadows, 3x3 PCF, 16 AO samples.
-    pub const MEDIUM: Self = Self::preset(2048, 3, 16);
-    /// 4096 px shadows, 5x5 PCF, 32 AO samples.
-    pub const HIGH: Self = Self::preset(4096, 5, 32);
-    /// The most the renderer does: 8192 px shadows, 9x9 PCF, 64 AO samples.
+    /// Fast: 1024 px shadows, a single hard PCF tap, 4 AO rays.
+    pub const LOW: Self = Self::preset(1024, 1, 4);
+    /// The default: 2048 px shadows, 3x3 PCF, 8 AO rays.
+    pub const MEDIUM: Self = Self::preset(2048, 3, 8);
+    /// 4096 px shadows, 5x5 PCF, 16 AO rays.
+    pub const HIGH: Self = Self::preset(4096, 5, 16);
+    /// The most the renderer does: 8192 px shadows, 9x9 PCF, 64 AO rays.
     pub const REFERENCE: Self = Self::preset(8192, 9, 64);
 
     /// The named presets, for menus.
