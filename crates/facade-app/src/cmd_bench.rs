@@ -142,7 +142,8 @@ fn to_markdown_file(report: &AccuracyReport, opts: &AccuracyOptions, seconds: f6
         "Lighting accuracy against cost, {}x{} px, {} reference AO rays per pixel, times the median \
          of {} frames ({seconds:.1} s in all).\n\nAdapter: {}. CPU threads: {}.\n\n{}\n\
          Reference AO noise: {:.4} (RMSE between two independent traces, divided by the square root \
-         of 2); it is part of every AO error above.\n\n{}\n",
+         of 2); it is part of every AO error above. Shadow rows compare {} receiving pixels outside \
+         the edge band at the medium map size, {} of them in shadow in the reference.\n\n{}\n",
         opts.size.0,
         opts.size.1,
         opts.rays,
@@ -151,6 +152,8 @@ fn to_markdown_file(report: &AccuracyReport, opts: &AccuracyOptions, seconds: f6
         std::thread::available_parallelism().map_or(1, |n| n.get()),
         accuracy::to_markdown(&report.rows),
         report.reference_noise,
+        report.shadow_pixels.0,
+        report.shadow_pixels.1,
         accuracy::plot_legend(&report.rows)
     )
 }

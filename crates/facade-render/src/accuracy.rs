@@ -100,6 +100,9 @@ pub struct AccuracyReport {
     /// The reference's own AO noise: RMSE between two traces with independent random numbers,
     /// divided by the square root of two, 0..=1.
     pub reference_noise: f64,
+    /// Receiving pixels the shadow rows compare (outside the edge band, at the `MEDIUM` map
+    /// size), and how many of them the reference has in shadow.
+    pub shadow_pixels: (usize, usize),
     /// Frame width and height in pixels.
     pub size: (u32, u32),
     /// The adapter the frames ran on, as [`RenderContext::describe`] gives it.
@@ -322,14 +325,15 @@ pub fn sweep(
         .ok_or(RenderError::Missing("ambient occlusion"))?;
     let mut rows = ao_rows(&mut gpu, &ao, &references, opts.frames, &mut steps)?;
     let shadow_reference = &references[MEDIUM_RADIUS].shadow;
-    rows.extend(shadow_rows(
+    let (shadow_rows, shadow_pixels) = shadow_rows(
         &mut gpu,
         &truth,
         &shadow,
         shadow_reference,
         opts.frames,
         &mut steps,
-    )?);
+    )?;
+    rows.extend(shadow_rows);
     let ao_reference = references
         .into_iter()
         .nth(MEDIUM_RADIUS)
@@ -338,6 +342,7 @@ pub fn sweep(
     Ok(AccuracyReport {
         rows,
         reference_noise,
+        shadow_pixels,
         size: opts.size,
         adapter: ctx.describe(),
         ao_gpu,
@@ -467,7 +472,7 @@ fn shadow_rows(
     reference: &[f32],
     frames: u32,
     steps: &mut Steps<'_>,
-) -> RenderResult<Vec<AccuracyRow>> {
+) -> RenderResult<(Vec<AccuracyRow>, (usize, usize))> {
     let unlit = |s: &RenderSettings| {
         let mut s = s.clone();
         (s.ssao.enabled, s.reflections) = (false, false);
@@ -480,6 +485,7 @@ fn shadow_rows(
     steps.step();
     let unshadowed = gpu.linear()?;
     let mut rows = Vec::with_capacity(cases.len());
+    let mut medium_pixels = (0, 0);
     for case in cases {
         let ms = gpu.timed(
             &unlit(&case.settings),
@@ -507,7 +513,10 @@ fn shadow_rows(
             .ok_or(RenderError::Missing("light projection"))?
             .texel_m(case.settings.shadows.map_size_px);
         let band = edge_band_px(truth, texel_m);
-        let (mismatch, _, _) = shadow_mismatch(&factor, reference, gpu.size.0, &band);
+        let (mismatch, compared, dark) = shadow_mismatch(&factor, reference, gpu.size.0, &band);
+        if case.settings.shadows == RenderSettings::MEDIUM.shadows {
+            medium_pixels = (compared, dark);
+        }
         rows.push(AccuracyRow {
             knob: case.knob.to_owned(),
             setting: case.setting.clone(),
@@ -518,7 +527,7 @@ fn shadow_rows(
             ms,
         });
     }
-    Ok(rows)
+    Ok((rows, medium_pixels))
 }
 
 /// Mean of |a - b| over the pixels where both are finite (0 when there are none); `a` is

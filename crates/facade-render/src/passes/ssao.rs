@@ -22,7 +22,7 @@ pub const NOISE_SIDE: u32 = 4;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct SsaoUniforms {
-    /// xyz: tangent-space sample (z along the normal, length <= 1); w: 0 (padding).
+    /// xyz: unit tangent-space ray direction (z along the normal); w: 0 (padding).
     pub kernel: [[f32; 4]; MAX_SAMPLES],
     /// x: sample count, y: radius in metres, z: strength (exponent), w: 0 (padding).
     pub params: [f32; 4],
