@@ -12,8 +12,11 @@
 //     grazing the view: the classic SSAO acne on the ground), and
 //   * hides at most `radius_m` of depth behind it (a foreground object far in front of the ray
 //     does not block it: no dark halo behind silhouettes).
-// Rays leaving the screen or passing behind the camera count as open. Writes the AO, the view depth
-// and the normal, so the blur reads one texture.
+// The ground plane is known exactly, so each ray is also tested against it analytically: it
+// occludes even where it is off screen or too close for the steps to find (a facade smaller than
+// the radius, the contact line at the facade's foot). Otherwise rays leaving the screen or
+// passing behind the camera count as open. Writes the AO, the view depth and the normal, so the
+// blur reads one texture.
 
 // Mirrors `SsaoUniforms` in crates/facade-render/src/passes/ssao.rs.
 struct Ssao {
@@ -23,6 +26,8 @@ struct Ssao {
     params: vec4<f32>,
     // x, y: the view-to-clip scale of x and y (clip_from_view[0][0], [1][1]); z, w: 0.
     projection: vec4<f32>,
+    // The ground plane in view space: height of p above it is dot(xyz, p) + w; zero: no ground.
+    ground: vec4<f32>,
 };
 
 @group(1) @binding(0) var depth: texture_2d<f32>;
@@ -82,14 +87,24 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
     let b = cross(n, t);
     let jitter = rnd.w;
     let radius_m = ssao.params.y;
-    // Float error of the reconstruction grows with depth; the rest is a small share of the radius.
-    let bias_m = 0.01 * radius_m + 2e-5 * depth_m;
+    // Float error of the reconstruction, growing with depth, and a small share of the radius.
+    // No more is needed: the tangent-plane test, not the bias, keeps flat surfaces from
+    // occluding themselves, and a larger share of the radius hides occluders in scenes smaller
+    // than the radius.
+    let bias_m = 2e-5 * depth_m + 1e-3 * radius_m;
     let size = vec2<i32>(frame.viewport_px.xy);
     let count = min(u32(ssao.params.x), 64u);
+    let has_ground = any(ssao.ground != vec4<f32>(0.0));
+    let height_m = dot(ssao.ground.xyz, p) + ssao.ground.w;
     var blocked = 0.0;
     for (var i = 0u; i < count; i++) {
         let k = ssao.kernel[i].xyz;
         let dir = t * k.x + b * k.y + n * k.z;
+        let descent = dot(ssao.ground.xyz, dir);
+        if has_ground && height_m > bias_m && descent < 0.0 && height_m < -descent * radius_m {
+            blocked += 1.0;
+            continue;
+        }
         for (var j = 0u; j < STEPS; j++) {
             let s = p + dir * (radius_m * (f32(j) + jitter) / f32(STEPS));
             let s_depth_m = -s.z;

@@ -152,7 +152,7 @@ impl Renderer {
         if plan.contains(PassKind::Ssao) {
             self.ssao.prepare(
                 &ctx.queue,
-                &ssao::SsaoUniforms::new(&input.settings.ssao, &view),
+                &ssao::SsaoUniforms::new(&input.settings.ssao, &view, scene.ground),
             );
         }
         let start = Instant::now();

@@ -28,8 +28,11 @@ pub struct SsaoUniforms {
     pub params: [f32; 4],
     /// x, y: `clip_from_view[0][0]`, `[1][1]`; z, w: 0 (padding).
     pub projection: [f32; 4],
+    /// The ground plane y = 0 in view space: height above it of a view-space point `p` is
+    /// `dot(xyz, p) + w` (the world-from-view matrix's y row); all zero when there is no ground.
+    pub ground: [f32; 4],
 }
-const _: () = assert!(size_of::<SsaoUniforms>() == 1056);
+const _: () = assert!(size_of::<SsaoUniforms>() == 1072);
 
 /// A small deterministic generator (xorshift), so kernels and noise are the same every run.
 struct Rng(u32);
@@ -61,7 +64,10 @@ pub fn cosine_kernel(samples: u32) -> [[f32; 4]; MAX_SAMPLES] {
 }
 
 impl SsaoUniforms {
-    pub fn new(settings: &SsaoSettings, view: &ViewProjection) -> Self {
+    /// The uniforms of a frame seen through `view`; `ground` when the scene has the ground plane.
+    pub fn new(settings: &SsaoSettings, view: &ViewProjection, ground: bool) -> Self {
+        let m = &view.world_from_view;
+        let height_row = [m.x_axis.y, m.y_axis.y, m.z_axis.y, m.w_axis.y];
         let samples = settings.samples.clamp(4, MAX_SAMPLES as u32);
         Self {
             kernel: cosine_kernel(samples),
@@ -77,6 +83,11 @@ impl SsaoUniforms {
                 0.0,
                 0.0,
             ],
+            ground: if ground {
+                height_row.map(|v| v as f32)
+            } else {
+                [0.0; 4]
+            },
         }
     }
 }

@@ -321,27 +321,21 @@ fn linear_levels(bench: &Bench) -> Vec<f32> {
         .collect()
 }
 
-/// Against the ray-traced reference on the single box seen with its ground shadow: shadows
-/// agree outside a band of two pixels around the reference's edges (bound 1 %; measured 0 % of
-/// 1120 receiving pixels, 14 of them in shadow, on lavapipe), and the SSAO error is within the
-/// project's target at the default preset (RMSE at most 0.06, mean bias at most 0.02; measured
-/// 0.024 and 0.001 on lavapipe against a 256-ray reference; the earlier hemisphere-volume SSAO
-/// measured an RMSE of 0.133 here).
-#[test]
-fn shadows_and_ao_match_the_ray_traced_reference_within_bounds() {
-    use facade_render::reference::{
-        ReferenceScene, TraceOptions, ao_error, shadow_mismatch, trace,
-    };
-    let doc = common::single_box();
-    let settings = RenderSettings::default();
-    let mut bench = Bench::new(&doc, &settings);
-    let cam = OrbitCamera {
-        yaw_deg: 35.0,
-        pitch_deg: 20.0,
-        ..doc.camera().clone()
-    };
-    let mut light = doc.light().clone();
-    bench.frame(&cam, &light, &settings, true);
+/// A frame of `bench` at `cam` under `light` with its data layers, the GPU's AO, and the
+/// ray-traced reference of the same view (256 AO rays per pixel).
+fn frame_and_reference(
+    bench: &mut Bench,
+    doc: &Facade,
+    cam: &OrbitCamera,
+    light: &DirectionalLight,
+    settings: &RenderSettings,
+) -> (
+    facade_render::Layers,
+    Vec<f32>,
+    facade_render::reference::ReferenceImages,
+) {
+    use facade_render::reference::{ReferenceScene, TraceOptions, trace};
+    bench.frame(cam, light, settings, true);
     let layers = bench
         .renderer
         .read_layers(bench.ctx)
@@ -361,19 +355,47 @@ fn shadows_and_ao_match_the_ray_traced_reference_within_bounds() {
         seed: 1,
     };
     let reference = trace(
-        &ReferenceScene::new(&Scene::from_facade_with(&doc, &settings)),
+        &ReferenceScene::new(&Scene::from_facade_with(doc, settings)),
         &view,
         &layers,
         &options,
     );
-    let (rmse, _) = ao_error(&gpu_ao, &reference.ao);
-    assert!(rmse <= 0.06, "AO RMSE {rmse:.3}");
-    let (sum, n) = gpu_ao
+    (layers, gpu_ao, reference)
+}
+
+/// Mean of `gpu - reference` where both have a value.
+fn mean_bias(gpu: &[f32], reference: &[f32]) -> f64 {
+    let (sum, n) = gpu
         .iter()
-        .zip(&reference.ao)
+        .zip(reference)
         .filter(|(g, r)| g.is_finite() && r.is_finite())
         .fold((0.0, 0u32), |(s, n), (g, r)| (s + f64::from(g - r), n + 1));
-    let bias = sum / f64::from(n.max(1));
+    sum / f64::from(n.max(1))
+}
+
+/// Against the ray-traced reference on the single box seen with its ground shadow: shadows
+/// agree outside a band of two pixels around the reference's edges (bound 1 %; measured 0 % of
+/// 1120 receiving pixels, 14 of them in shadow, on lavapipe), and the SSAO error is within the
+/// project's target at the default preset (RMSE at most 0.06, mean bias at most 0.02; measured
+/// 0.024 and 0.001 on lavapipe against a 256-ray reference; the earlier hemisphere-volume SSAO
+/// measured an RMSE of 0.133 here).
+#[test]
+fn shadows_and_ao_match_the_ray_traced_reference_within_bounds() {
+    use facade_render::reference::{ao_error, shadow_mismatch};
+    let doc = common::single_box();
+    let settings = RenderSettings::default();
+    let mut bench = Bench::new(&doc, &settings);
+    let cam = OrbitCamera {
+        yaw_deg: 35.0,
+        pitch_deg: 20.0,
+        ..doc.camera().clone()
+    };
+    let mut light = doc.light().clone();
+    let (layers, gpu_ao, reference) =
+        frame_and_reference(&mut bench, &doc, &cam, &light, &settings);
+    let (rmse, _) = ao_error(&gpu_ao, &reference.ao);
+    assert!(rmse <= 0.06, "AO RMSE {rmse:.3}");
+    let bias = mean_bias(&gpu_ao, &reference.ao);
     assert!(bias.abs() <= 0.02, "AO bias {bias:.3}");
     light.ambient = 0.0;
     let mut flat = settings.clone();
@@ -418,6 +440,55 @@ fn shadows_and_ao_match_the_ray_traced_reference_within_bounds() {
         assert!(
             mean_abs <= 0.005,
             "PCF {pcf_kernel}: mean abs error {mean_abs:.4}"
+        );
+    }
+}
+
+/// The extreme scenes of `extreme_lights_sizes_and_cameras_give_finite_frames`, framed from the
+/// front-left under an ordinary light, against the reference at the default 0.5 m AO radius: AO
+/// in 0..=1 everywhere, and an error bounded per scene (bounds, then measured RMSE / mean bias on
+/// lavapipe):
+/// * flat facade and 10 km facade: RMSE 0.06, bias 0.02 (0.024 / 0.000 and 0.000 / 0.000);
+/// * 1 cm facade and 1 mm leaf: RMSE 0.3, bias 0.2 (0.120 / 0.061 and 0.248 / 0.162). The
+///   radius is 50 to 500 times the scene, so the screen-space steps (radius / 4 apart) leave the
+///   screen before they meet the facade: its occlusion of the ground around it is missed (the
+///   ground's own occlusion is exact, tested analytically). A radius in proportion to the scene
+///   is the cure; the documented settings range starts at 1 cm.
+#[test]
+fn extreme_scenes_keep_a_bounded_ao_error_against_the_reference() {
+    use facade_render::reference::ao_error;
+    let docs = [
+        ("flat facade", common::flat_doc(), 0.06, 0.02),
+        ("1 cm facade", tiny_photo_doc(0.01 / 64.0, 0.002), 0.3, 0.2),
+        (
+            "10 km facade",
+            tiny_photo_doc(10_000.0 / 64.0, 50.0),
+            0.06,
+            0.02,
+        ),
+        ("1 mm leaf", tiny_photo_doc(1e-3 / 64.0, 1e-3), 0.3, 0.2),
+    ];
+    let settings = RenderSettings::default();
+    for (name, doc, max_rmse, max_bias) in &docs {
+        let mut bench = Bench::new(doc, &settings);
+        let (lo, hi) = doc.bounds_m();
+        let mut cam = OrbitCamera {
+            yaw_deg: -30.0,
+            pitch_deg: 15.0,
+            ..doc.camera().clone()
+        };
+        facade_render::camera::focus(&mut cam, &[(lo, hi)], 1.5, 0.05);
+        let light = light_along(DVec3::new(0.4, -0.8, -0.5), (lo + hi) / 2.0);
+        let (_, gpu_ao, reference) = frame_and_reference(&mut bench, doc, &cam, &light, &settings);
+        assert!(
+            gpu_ao.iter().all(|v| (0.0..=1.0).contains(v)),
+            "{name}: AO outside 0..=1"
+        );
+        let (rmse, _) = ao_error(&gpu_ao, &reference.ao);
+        let bias = mean_bias(&gpu_ao, &reference.ao);
+        assert!(
+            rmse <= *max_rmse && bias.abs() <= *max_bias,
+            "{name}: AO RMSE {rmse:.3}, bias {bias:.3}"
         );
     }
 }
