@@ -75,6 +75,8 @@ pub struct Targets {
     pub output: Target,
     /// SSAO output.
     pub ao: Target,
+    /// SSAO blurred along x (the blur's first pass), in [`AO_FORMAT`].
+    pub ao_half: Target,
     /// Blurred SSAO.
     pub ao_blurred: Target,
     /// Created on the first frame that asks for data layers.
@@ -127,6 +129,14 @@ impl Targets {
                 height,
                 AO_FORMAT,
                 sampled | U::COPY_SRC,
+            ),
+            ao_half: Target::new(
+                device,
+                "ao blurred along x",
+                width,
+                height,
+                AO_FORMAT,
+                sampled,
             ),
             ao_blurred: Target::new(
                 device,

@@ -1,32 +1,33 @@
-//! Blur pass (shaders/blur.wgsl): depth-aware bilateral 4x4 blur of the SSAO output (AO and view
-//! depth in one texture, so each tap is one load) into the blurred AO target; neighbours across a depth discontinuity get (almost) no weight, so the AO
-//! does not bleed from a window reveal onto the wall in front or from the facade onto the
-//! ground behind it. Runs only when AO and its blur are on.
+//! Blur pass (shaders/blur.wgsl): depth- and normal-aware bilateral blur of the SSAO output (AO,
+//! view depth and normal in one texture, so each tap is one load) into the blurred AO target,
+//! as two passes of five taps (along x into an intermediate target, then along y) instead of
+//! one of 25. Neighbours across a depth discontinuity or a crease get (almost) no weight, so the
+//! AO does not bleed from a window reveal onto the wall in front or from the facade onto the
+//! ground behind it. Runs only when AO and its blur are on; its time covers both passes.
 
-use super::{PassInputs, clear_attachment, fullscreen_pipeline};
-use crate::targets::BLURRED_AO_FORMAT;
+use super::{PassInputs, clear_attachment, fullscreen_pipeline_at};
+use crate::targets::{AO_FORMAT, BLURRED_AO_FORMAT};
 
 pub struct BlurPass {
-    pipeline: wgpu::RenderPipeline,
+    along_x: wgpu::RenderPipeline,
+    along_y: wgpu::RenderPipeline,
 }
 
 impl BlurPass {
     pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
         let module = crate::shaders::module(device, "blur");
         let layout = layouts.pipeline(device, "blur layout", &[&layouts.color]);
+        let pipeline = |label, entry, format| {
+            fullscreen_pipeline_at(device, label, &layout, &module, entry, format, None, None)
+        };
         Self {
-            pipeline: fullscreen_pipeline(
-                device,
-                "blur",
-                &layout,
-                &module,
-                BLURRED_AO_FORMAT,
-                None,
-                None,
-            ),
+            along_x: pipeline("blur along x", "fs_along_x", AO_FORMAT),
+            along_y: pipeline("blur along y", "fs_along_y", BLURRED_AO_FORMAT),
         }
     }
 
+    /// Records both passes; `timestamps` brackets the pair (the first pass writes the beginning,
+    /// the second the end).
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -34,25 +35,56 @@ impl BlurPass {
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let t = inputs.targets;
-        let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("blur inputs"),
-            layout: &inputs.layouts.color,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::TextureView(&t.ao.view),
-            }],
-        });
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("blur"),
-            color_attachments: &[clear_attachment(&t.ao_blurred.view, wgpu::Color::WHITE)],
-            depth_stencil_attachment: None,
-            timestamp_writes: timestamps,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, inputs.frame_bind, &[]);
-        pass.set_bind_group(1, &bind, &[]);
-        pass.draw(0..3, 0..1);
+        let (first, second) = match timestamps {
+            Some(ts) => (
+                Some(wgpu::RenderPassTimestampWrites {
+                    end_of_pass_write_index: None,
+                    ..ts.clone()
+                }),
+                Some(wgpu::RenderPassTimestampWrites {
+                    beginning_of_pass_write_index: None,
+                    ..ts
+                }),
+            ),
+            None => (None, None),
+        };
+        let steps = [
+            (
+                &self.along_x,
+                &t.ao.view,
+                &t.ao_half.view,
+                first,
+                "blur along x",
+            ),
+            (
+                &self.along_y,
+                &t.ao_half.view,
+                &t.ao_blurred.view,
+                second,
+                "blur along y",
+            ),
+        ];
+        for (pipeline, source, target, timestamps, label) in steps {
+            let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(label),
+                layout: &inputs.layouts.color,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(source),
+                }],
+            });
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some(label),
+                color_attachments: &[clear_attachment(target, wgpu::Color::WHITE)],
+                depth_stencil_attachment: None,
+                timestamp_writes: timestamps,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, inputs.frame_bind, &[]);
+            pass.set_bind_group(1, &bind, &[]);
+            pass.draw(0..3, 0..1);
+        }
     }
 }
