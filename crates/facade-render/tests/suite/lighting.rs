@@ -492,3 +492,107 @@ fn extreme_scenes_keep_a_bounded_ao_error_against_the_reference() {
         );
     }
 }
+
+/// The blur does not bleed across depth discontinuities or creases: next to a silhouette or a
+/// recess, every blurred AO value lies within the range of the unblurred values of its 5x5
+/// neighbours on the same surface (off the centre's tangent plane by under 0.5 % of the depth,
+/// normals within 15 degrees), up to 0.02 for
+/// the 8-bit target. A plain 5x5 box blur of the same AO, computed here, breaks that bound (so
+/// the scenes do hold discontinuities the test can see).
+#[test]
+fn the_blur_keeps_ao_from_bleeding_across_depth_edges() {
+    let cases = [
+        ("single box", common::single_box()),
+        ("window grid", common::window_grid(-0.6).0),
+    ];
+    let mut naive_breaks = 0;
+    for (name, doc) in &cases {
+        let mut on = RenderSettings::default();
+        on.ssao.blur = true;
+        let mut off = on.clone();
+        off.ssao.blur = false;
+        let mut bench = Bench::new(doc, &on);
+        let cam = OrbitCamera {
+            yaw_deg: 35.0,
+            pitch_deg: 20.0,
+            ..doc.camera().clone()
+        };
+        let light = doc.light().clone();
+        let read_ao = |bench: &mut Bench, settings: &RenderSettings| {
+            bench.frame(&cam, &light, settings, true);
+            bench
+                .renderer
+                .read_ao(bench.ctx)
+                .expect("read")
+                .expect("ao")
+        };
+        let raw = read_ao(&mut bench, &off);
+        let blurred = read_ao(&mut bench, &on);
+        let layers = bench
+            .renderer
+            .read_layers(bench.ctx)
+            .expect("read")
+            .expect("layers");
+        let (w, h) = (layers.width_px as i64, layers.height_px as i64);
+        let at = |x: i64, y: i64| (y * w + x) as usize;
+        let view = *bench.renderer.last_view().expect("view");
+        // View-space position of a pixel's surface.
+        let position = |x: i64, y: i64| {
+            let d = f64::from(layers.normal_depth[at(x, y)][3]);
+            let ndc_x = (x as f64 + 0.5) / w as f64 * 2.0 - 1.0;
+            let ndc_y = 1.0 - (y as f64 + 0.5) / h as f64 * 2.0;
+            DVec3::new(
+                ndc_x * d / view.clip_from_view.x_axis.x,
+                ndc_y * d / view.clip_from_view.y_axis.y,
+                -d,
+            )
+        };
+        let mut edge_pixels = 0;
+        for y in 0..h {
+            for x in 0..w {
+                let c = layers.normal_depth[at(x, y)];
+                if c[3] <= 0.0 {
+                    continue;
+                }
+                let (mut lo, mut hi, mut other, mut sum, mut n) = (1f32, 0f32, false, 0.0, 0.0);
+                for (dx, dy) in (-2..=2).flat_map(|dy| (-2..=2).map(move |dx| (dx, dy))) {
+                    let (qx, qy) = (x + dx, y + dy);
+                    if qx < 0 || qy < 0 || qx >= w || qy >= h {
+                        continue;
+                    }
+                    let q = layers.normal_depth[at(qx, qy)];
+                    let v = raw[at(qx, qy)];
+                    sum += v;
+                    n += 1.0;
+                    let facing = c[0] * q[0] + c[1] * q[1] + c[2] * q[2];
+                    // Distance of the neighbour from the centre's tangent plane, relative to
+                    // the centre's depth.
+                    let normal = DVec3::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2]));
+                    let off_plane =
+                        (position(qx, qy) - position(x, y)).dot(normal).abs() / f64::from(c[3]);
+                    if q[3] > 0.0 && off_plane < 0.005 && facing > 0.966 {
+                        (lo, hi) = (lo.min(v), hi.max(v));
+                    } else if q[3] <= 0.0 || off_plane > 0.05 || facing < 0.5 {
+                        other = true;
+                    }
+                }
+                if !other {
+                    continue;
+                }
+                edge_pixels += 1;
+                let b = blurred[at(x, y)];
+                assert!(
+                    b >= lo - 0.02 && b <= hi + 0.02,
+                    "{name} at ({x}, {y}): blurred {b:.3} outside {lo:.3}..={hi:.3}"
+                );
+                let box_blur = sum / n;
+                naive_breaks += usize::from(box_blur < lo - 0.02 || box_blur > hi + 0.02);
+            }
+        }
+        assert!(edge_pixels > 20, "{name}: only {edge_pixels} edge pixels");
+    }
+    assert!(
+        naive_breaks > 0,
+        "no edge where a plain box blur would bleed"
+    );
+}
