@@ -5,7 +5,7 @@
 //! AO does not bleed from a window reveal onto the wall in front or from the facade onto the
 //! ground behind it. Runs only when AO and its blur are on; its time covers both passes.
 
-use super::{PassInputs, clear_attachment, fullscreen_pipeline_at};
+use super::{FullscreenDraw, PassInputs, fullscreen_pipeline_at};
 use crate::targets::{AO_FORMAT, BLURRED_AO_FORMAT};
 
 pub struct BlurPass {
@@ -73,18 +73,14 @@ impl BlurPass {
                     resource: wgpu::BindingResource::TextureView(source),
                 }],
             });
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some(label),
-                color_attachments: &[clear_attachment(target, wgpu::Color::WHITE)],
-                depth_stencil_attachment: None,
-                timestamp_writes: timestamps,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, inputs.frame_bind, &[]);
-            pass.set_bind_group(1, &bind, &[]);
-            pass.draw(0..3, 0..1);
+            FullscreenDraw {
+                label,
+                pipeline,
+                target,
+                clear: wgpu::Color::WHITE,
+                groups: &[&bind],
+            }
+            .record(encoder, inputs.frame_bind, timestamps);
         }
     }
 }

@@ -3,7 +3,7 @@
 //! AO (blurred when the blur ran); when AO is off the colour is used alone, with no AO texture
 //! bound.
 
-use super::{PassInputs, clear_attachment, fullscreen_pipeline_at};
+use super::{FullscreenDraw, PassInputs, fullscreen_pipeline_at};
 use crate::targets::OUTPUT_FORMAT;
 
 pub struct ComposePass {
@@ -69,17 +69,13 @@ impl ComposePass {
                 }),
             ),
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("compose"),
-            color_attachments: &[clear_attachment(&t.output.view, wgpu::Color::BLACK)],
-            depth_stencil_attachment: None,
-            timestamp_writes: timestamps,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, inputs.frame_bind, &[]);
-        pass.set_bind_group(1, &bind, &[]);
-        pass.draw(0..3, 0..1);
+        FullscreenDraw {
+            label: "compose",
+            pipeline,
+            target: &t.output.view,
+            clear: wgpu::Color::BLACK,
+            groups: &[&bind],
+        }
+        .record(encoder, inputs.frame_bind, timestamps);
     }
 }

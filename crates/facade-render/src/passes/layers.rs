@@ -1,7 +1,7 @@
 //! Layers pass (shaders/layers.wgsl): resolves the G-buffer depth (reverse-Z) to metres and the
 //! normals to unit vectors in one RGBA32F texture for export. Runs only when a caller asks.
 
-use super::{PassInputs, clear_attachment, fullscreen_pipeline};
+use super::{FullscreenDraw, PassInputs, fullscreen_pipeline};
 use crate::targets::Target;
 
 pub struct LayersPass {
@@ -50,17 +50,13 @@ impl LayersPass {
                 },
             ],
         });
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("layers"),
-            color_attachments: &[clear_attachment(&out.view, wgpu::Color::TRANSPARENT)],
-            depth_stencil_attachment: None,
-            timestamp_writes: timestamps,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, inputs.frame_bind, &[]);
-        pass.set_bind_group(1, &bind, &[]);
-        pass.draw(0..3, 0..1);
+        FullscreenDraw {
+            label: "layers",
+            pipeline: &self.pipeline,
+            target: &out.view,
+            clear: wgpu::Color::TRANSPARENT,
+            groups: &[&bind],
+        }
+        .record(encoder, inputs.frame_bind, timestamps);
     }
 }

@@ -55,6 +55,41 @@ pub fn depth_state(write: bool, compare: wgpu::CompareFunction) -> wgpu::DepthSt
     }
 }
 
+/// One full-screen triangle drawn into a single cleared target, with no depth: the SSAO, blur,
+/// compose and layers passes.
+pub struct FullscreenDraw<'a> {
+    pub label: &'a str,
+    pub pipeline: &'a wgpu::RenderPipeline,
+    pub target: &'a wgpu::TextureView,
+    pub clear: wgpu::Color,
+    /// Bind groups 1, 2, ...; group 0 is always the frame's uniforms.
+    pub groups: &'a [&'a wgpu::BindGroup],
+}
+
+impl FullscreenDraw<'_> {
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        frame_bind: &wgpu::BindGroup,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(self.label),
+            color_attachments: &[clear_attachment(self.target, self.clear)],
+            depth_stencil_attachment: None,
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(self.pipeline);
+        pass.set_bind_group(0, frame_bind, &[]);
+        for (i, group) in self.groups.iter().enumerate() {
+            pass.set_bind_group(i as u32 + 1, *group, &[]);
+        }
+        pass.draw(0..3, 0..1);
+    }
+}
+
 /// A pipeline drawing one full-screen triangle into a single target, optionally depth-tested.
 pub fn fullscreen_pipeline(
     device: &wgpu::Device,

@@ -8,7 +8,7 @@
 
 use facade_core::SsaoSettings;
 
-use super::{PassInputs, clear_attachment, fullscreen_pipeline};
+use super::{FullscreenDraw, PassInputs, fullscreen_pipeline};
 use crate::camera::ViewProjection;
 use crate::layouts::Layouts;
 use crate::targets::AO_FORMAT;
@@ -161,19 +161,14 @@ impl SsaoPass {
                 },
             ],
         });
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("ssao"),
-            color_attachments: &[clear_attachment(&t.ao.view, wgpu::Color::WHITE)],
-            depth_stencil_attachment: None,
-            timestamp_writes: timestamps,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, inputs.frame_bind, &[]);
-        pass.set_bind_group(1, &bind, &[]);
-        pass.set_bind_group(2, &self.bind, &[]);
-        pass.draw(0..3, 0..1);
+        FullscreenDraw {
+            label: "ssao",
+            pipeline: &self.pipeline,
+            target: &t.ao.view,
+            clear: wgpu::Color::WHITE,
+            groups: &[&bind, &self.bind],
+        }
+        .record(encoder, inputs.frame_bind, timestamps);
     }
 }
 
