@@ -5,7 +5,8 @@
 //! included.
 
 use super::{
-    PREMULTIPLIED_OVER, PassInputs, clear_attachment, depth_state, geometry_vertex_layout,
+    PREMULTIPLIED_OVER, PassInputs, PipelineSpec, clear_attachment, colour_target, depth_state,
+    geometry_vertex_layout,
 };
 use crate::targets::{COLOR_FORMAT, NORMAL_FORMAT};
 
@@ -23,37 +24,25 @@ impl GBufferPass {
             &[&layouts.photo, &layouts.shadow_sample],
         );
         let pipeline = |label: &str, blend: Option<wgpu::BlendState>, write_depth: bool| {
-            let target = |format| {
-                Some(wgpu::ColorTargetState {
-                    format,
-                    blend,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })
-            };
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(geometry_vertex_layout())],
-                },
+            PipelineSpec {
+                label,
+                layout: &layout,
+                module: &module,
+                vertices: Some(geometry_vertex_layout()),
                 primitive: wgpu::PrimitiveState {
                     cull_mode: Some(wgpu::Face::Back),
                     ..Default::default()
                 },
-                depth_stencil: Some(depth_state(write_depth, wgpu::CompareFunction::Greater)),
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &[target(COLOR_FORMAT), target(NORMAL_FORMAT)],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
+                depth: Some(depth_state(write_depth, wgpu::CompareFunction::Greater)),
+                fragment: Some((
+                    "fs_main",
+                    &[
+                        colour_target(COLOR_FORMAT, blend),
+                        colour_target(NORMAL_FORMAT, blend),
+                    ],
+                )),
+            }
+            .build(device)
         };
         Self {
             opaque: pipeline("gbuffer opaque", None, true),

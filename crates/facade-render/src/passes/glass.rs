@@ -3,7 +3,9 @@
 //! when the scene has glass and reflections are on, so a scene without glass never samples the
 //! cubemap for its surfaces.
 
-use super::{PassInputs, depth_state, geometry_vertex_layout, load_attachment};
+use super::{
+    PassInputs, PipelineSpec, colour_target, depth_state, geometry_vertex_layout, load_attachment,
+};
 use crate::targets::COLOR_FORMAT;
 
 pub struct GlassPass {
@@ -28,34 +30,22 @@ impl GlassPass {
     pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
         let module = crate::shaders::module(device, "glass");
         let layout = layouts.pipeline(device, "glass layout", &[&layouts.sky]);
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("glass"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(geometry_vertex_layout())],
-            },
+        let pipeline = PipelineSpec {
+            label: "glass",
+            layout: &layout,
+            module: &module,
+            vertices: Some(geometry_vertex_layout()),
             primitive: wgpu::PrimitiveState {
                 cull_mode: Some(wgpu::Face::Back),
                 ..Default::default()
             },
-            depth_stencil: Some(depth_state(false, wgpu::CompareFunction::GreaterEqual)),
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: COLOR_FORMAT,
-                    blend: Some(REFLECTION_BLEND),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+            depth: Some(depth_state(false, wgpu::CompareFunction::GreaterEqual)),
+            fragment: Some((
+                "fs_main",
+                &[colour_target(COLOR_FORMAT, Some(REFLECTION_BLEND))],
+            )),
+        }
+        .build(device);
         Self { pipeline }
     }
 

@@ -90,6 +90,64 @@ impl FullscreenDraw<'_> {
     }
 }
 
+/// What varies between the passes' pipelines; [`PipelineSpec::build`] fills in the rest (no
+/// multisampling, no cache, `vs_main` as the vertex entry point).
+pub struct PipelineSpec<'a> {
+    pub label: &'a str,
+    pub layout: &'a wgpu::PipelineLayout,
+    pub module: &'a wgpu::ShaderModule,
+    /// The vertex buffer; none for a full-screen triangle made in the vertex shader.
+    pub vertices: Option<wgpu::VertexBufferLayout<'a>>,
+    pub primitive: wgpu::PrimitiveState,
+    pub depth: Option<wgpu::DepthStencilState>,
+    /// The fragment entry point and the colour targets; none for a depth-only pipeline.
+    pub fragment: Option<(&'a str, &'a [Option<wgpu::ColorTargetState>])>,
+}
+
+impl PipelineSpec<'_> {
+    pub fn build(&self, device: &wgpu::Device) -> wgpu::RenderPipeline {
+        let vertices = [self.vertices.clone()];
+        let buffers: &[Option<wgpu::VertexBufferLayout<'_>>] = if self.vertices.is_some() {
+            &vertices
+        } else {
+            &[]
+        };
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(self.label),
+            layout: Some(self.layout),
+            vertex: wgpu::VertexState {
+                module: self.module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers,
+            },
+            primitive: self.primitive,
+            depth_stencil: self.depth.clone(),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: self.fragment.map(|(entry, targets)| wgpu::FragmentState {
+                module: self.module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    }
+}
+
+/// A colour target of `format` written whole, with `blend`.
+pub fn colour_target(
+    format: wgpu::TextureFormat,
+    blend: Option<wgpu::BlendState>,
+) -> Option<wgpu::ColorTargetState> {
+    Some(wgpu::ColorTargetState {
+        format,
+        blend,
+        write_mask: wgpu::ColorWrites::ALL,
+    })
+}
+
 /// A pipeline drawing one full-screen triangle into a single target, optionally depth-tested.
 pub fn fullscreen_pipeline(
     device: &wgpu::Device,
@@ -120,31 +178,16 @@ pub fn fullscreen_pipeline_at(
     blend: Option<wgpu::BlendState>,
     depth: Option<wgpu::DepthStencilState>,
 ) -> wgpu::RenderPipeline {
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(label),
-        layout: Some(layout),
-        vertex: wgpu::VertexState {
-            module,
-            entry_point: Some("vs_main"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
+    PipelineSpec {
+        label,
+        layout,
+        module,
+        vertices: None,
         primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: depth,
-        multisample: wgpu::MultisampleState::default(),
-        fragment: Some(wgpu::FragmentState {
-            module,
-            entry_point: Some(fragment_entry),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::ColorTargetState {
-                format,
-                blend,
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
-    })
+        depth,
+        fragment: Some((fragment_entry, &[colour_target(format, blend)])),
+    }
+    .build(device)
 }
 
 /// A colour attachment that keeps what the target holds.

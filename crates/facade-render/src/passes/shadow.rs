@@ -10,7 +10,7 @@
 use facade_core::{DirectionalLight, ShadowSettings};
 use glam::DVec3;
 
-use super::{PassInputs, geometry_vertex_layout};
+use super::{PassInputs, PipelineSpec, geometry_vertex_layout};
 use crate::gpu_scene::GpuScene;
 use crate::layouts::Layouts;
 use crate::light_view::LightProjection;
@@ -100,33 +100,28 @@ impl ShadowPass {
     pub fn new(device: &wgpu::Device, layouts: &Layouts) -> Self {
         let module = crate::shaders::module(device, "shadow");
         let layout = layouts.pipeline(device, "shadow layout", &[&layouts.shadow_uniform]);
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("shadow"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(geometry_vertex_layout())],
-            },
+        let pipeline = PipelineSpec {
+            label: "shadow",
+            layout: &layout,
+            module: &module,
+            vertices: Some(geometry_vertex_layout()),
             // No culling: a leaf of depth 0 is a single front quad, which must cast whichever
             // side the light comes from. The receivers' slope-scaled bias removes acne.
             primitive: wgpu::PrimitiveState {
                 cull_mode: None,
                 ..Default::default()
             },
-            depth_stencil: Some(wgpu::DepthStencilState {
+            depth: Some(wgpu::DepthStencilState {
                 format: SHADOW_FORMAT,
                 depth_write_enabled: Some(true),
                 depth_compare: Some(wgpu::CompareFunction::Less),
                 stencil: wgpu::StencilState::default(),
                 bias: wgpu::DepthBiasState::default(),
             }),
-            multisample: wgpu::MultisampleState::default(),
+            // Depth only: no fragment stage.
             fragment: None,
-            multiview_mask: None,
-            cache: None,
-        });
+        }
+        .build(device);
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shadow uniforms"),
             size: size_of::<ShadowUniforms>() as u64,

@@ -1,7 +1,7 @@
 //! Wireframe pass (shaders/wireframe.wgsl): the real edges of the shapes (box outlines, not
 //! triangle edges) as lines over the output, hidden where the G-buffer depth is nearer.
 
-use super::{PassInputs, depth_state, load_attachment};
+use super::{PassInputs, PipelineSpec, colour_target, depth_state, load_attachment};
 use crate::targets::OUTPUT_FORMAT;
 
 pub struct WireframePass {
@@ -14,38 +14,23 @@ impl WireframePass {
     pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
         let module = crate::shaders::module(device, "wireframe");
         let layout = layouts.pipeline(device, "wireframe layout", &[]);
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("wireframe"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: 12,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &LINE_ATTRIBUTES,
-                })],
-            },
+        let pipeline = PipelineSpec {
+            label: "wireframe",
+            layout: &layout,
+            module: &module,
+            vertices: Some(wgpu::VertexBufferLayout {
+                array_stride: 12,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &LINE_ATTRIBUTES,
+            }),
             primitive: wgpu::PrimitiveState {
                 topology: wgpu::PrimitiveTopology::LineList,
                 ..Default::default()
             },
-            depth_stencil: Some(depth_state(false, wgpu::CompareFunction::GreaterEqual)),
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: OUTPUT_FORMAT,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+            depth: Some(depth_state(false, wgpu::CompareFunction::GreaterEqual)),
+            fragment: Some(("fs_main", &[colour_target(OUTPUT_FORMAT, None)])),
+        }
+        .build(device);
         Self { pipeline }
     }
 
