@@ -11,6 +11,7 @@ use crate::layouts::Layouts;
 use crate::photo::{PhotoImage, mip_chain};
 use crate::scene::{Quad, Scene, Vertex};
 use crate::sky_image::SkyCube;
+use crate::t_junctions::{self, WallPoints};
 
 /// Scene buffers and textures on the GPU.
 pub struct GpuScene {
@@ -37,10 +38,20 @@ pub struct GpuScene {
 /// The generation of the next upload.
 static NEXT_GENERATION: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
-fn push_quad(q: &Quad, vertices: &mut Vec<Vertex>, indices: &mut Vec<u32>) -> [u32; 6] {
+/// Appends `q`'s vertices and triangles, with the wall's T-junction points on its edges (see
+/// [`crate::t_junctions`]); returns the triangles' indices.
+fn push_quad(
+    q: &Quad,
+    wall: &WallPoints,
+    vertices: &mut Vec<Vertex>,
+    indices: &mut Vec<u32>,
+) -> Vec<u32> {
     let base = vertices.len() as u32;
-    vertices.extend_from_slice(&q.corners);
-    let tri = Quad::TRIANGLES.map(|i| base + i as u32);
+    let outline = wall.outline(q);
+    let (centre, triangles) = t_junctions::triangulate(q, &outline);
+    vertices.extend_from_slice(&outline);
+    vertices.extend(centre);
+    let tri: Vec<u32> = triangles.into_iter().map(|i| base + i).collect();
     indices.extend_from_slice(&tri);
     tri
 }
@@ -56,8 +67,9 @@ impl GpuScene {
         let device = &ctx.device;
         let (mut vertices, mut opaque, mut translucent, mut glass) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let wall = WallPoints::new(scene.leaves.iter().flat_map(|l| &l.quads));
         if let Some(g) = &scene.ground {
-            push_quad(g, &mut vertices, &mut opaque);
+            push_quad(g, &WallPoints::default(), &mut vertices, &mut opaque);
         }
         let mut translucent_leaves = Vec::new();
         for leaf in &scene.leaves {
@@ -66,6 +78,7 @@ impl GpuScene {
             for q in &leaf.quads {
                 let tri = push_quad(
                     q,
+                    &wall,
                     &mut vertices,
                     if see_through { &mut own } else { &mut opaque },
                 );

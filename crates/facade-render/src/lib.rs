@@ -32,6 +32,7 @@ mod scene_faces;
 pub mod shaders;
 mod sky_image;
 mod stats;
+mod t_junctions;
 mod targets;
 mod timing;
 mod uniforms;

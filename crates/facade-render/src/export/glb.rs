@@ -8,6 +8,7 @@ use std::path::Path;
 use serde_json::{Value, json};
 
 use crate::scene::{Quad, Scene};
+use crate::t_junctions::{self, WallPoints};
 use crate::{RenderError, RenderResult};
 
 /// An image to embed, as encoded bytes with their MIME type.
@@ -134,18 +135,21 @@ fn material_json(key: MaterialKey) -> Value {
     m
 }
 
-/// One primitive's data from a set of quads.
-fn primitive(bin: &mut Bin, quads: &[&Quad], material: usize) -> Value {
+/// One primitive's data from a set of quads, with the wall's T-junction points on their edges
+/// so the model is watertight in other viewers too (see [`crate::t_junctions`]).
+fn primitive(bin: &mut Bin, quads: &[&Quad], wall: &WallPoints, material: usize) -> Value {
     let (mut pos, mut nrm, mut uv, mut idx) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::<u32>::new());
     for q in quads {
         let base = pos.len() as u32;
-        for v in &q.corners {
+        let outline = wall.outline(q);
+        let (centre, triangles) = t_junctions::triangulate(q, &outline);
+        for v in outline.iter().chain(&centre) {
             pos.push(v.position_m);
             nrm.push(v.normal);
             uv.push(v.uv);
         }
-        idx.extend(Quad::TRIANGLES.iter().map(|&i| base + i as u32));
+        idx.extend(triangles.into_iter().map(|i| base + i));
     }
     let p = bin.vec_accessor(&pos, "VEC3", true);
     let n = bin.vec_accessor(&nrm, "VEC3", false);
@@ -160,6 +164,7 @@ pub fn glb_bytes(scene: &Scene, photo: &EmbeddedImage) -> Vec<u8> {
     let mut materials: BTreeMap<MaterialKey, usize> = BTreeMap::new();
     let mut material_list = Vec::new();
     let (mut nodes, mut meshes) = (Vec::new(), Vec::new());
+    let wall = WallPoints::new(scene.leaves.iter().flat_map(|l| &l.quads));
     for leaf in &scene.leaves {
         let milli = (leaf.leaf.opacity.clamp(0.0, 1.0) * 1000.0).round() as u32;
         let mut primitives = Vec::new();
@@ -173,7 +178,7 @@ pub fn glb_bytes(scene: &Scene, photo: &EmbeddedImage) -> Vec<u8> {
                 material_list.push(material_json(key));
                 material_list.len() - 1
             });
-            primitives.push(primitive(&mut bin, &quads, m));
+            primitives.push(primitive(&mut bin, &quads, &wall, m));
         }
         let name = leaf.shape.to_string();
         meshes.push(json!({ "name": name, "primitives": primitives }));

@@ -22,11 +22,39 @@ fn glb_reads_back_with_counts_bounds_names_and_texture() {
     for (node, leaf) in gltf.nodes().zip(&scene.leaves) {
         assert_eq!(node.name(), Some(leaf.shape.to_string().as_str()));
         let mesh = node.mesh().expect("mesh");
-        let quads: usize = mesh
-            .primitives()
-            .map(|p| p.indices().expect("indices").count() / 6)
+        // The triangles cover the leaf's quads exactly: their areas add up to the quads' areas
+        // (faces with T-junction points on their edges are fans, the others two triangles).
+        let quad_area: f32 = leaf
+            .quads
+            .iter()
+            .map(|q| {
+                let c = q.corners.map(|v| glam::Vec3::from(v.position_m));
+                (c[1] - c[0]).cross(c[3] - c[0]).length()
+            })
             .sum();
-        assert_eq!(quads, leaf.quads.len());
+        let triangle_area: f32 = mesh
+            .primitives()
+            .map(|p| {
+                let reader = p.reader(|buf| Some(&buffers[buf.index()]));
+                let pos: Vec<glam::Vec3> = reader
+                    .read_positions()
+                    .expect("positions")
+                    .map(glam::Vec3::from)
+                    .collect();
+                let idx: Vec<u32> = reader.read_indices().expect("indices").into_u32().collect();
+                idx.chunks(3)
+                    .map(|t| {
+                        let [a, b, c] = [0, 1, 2].map(|k| pos[t[k] as usize]);
+                        (b - a).cross(c - a).length() / 2.0
+                    })
+                    .sum::<f32>()
+            })
+            .sum();
+        assert!(
+            (triangle_area - quad_area).abs() <= 1e-4 * quad_area.max(1.0),
+            "{}: triangles {triangle_area} against quads {quad_area}",
+            leaf.shape
+        );
         for p in mesh.primitives() {
             let b = p.bounding_box();
             let (lo, hi) = (leaf.leaf.min_m.as_vec3(), leaf.leaf.max_m.as_vec3());

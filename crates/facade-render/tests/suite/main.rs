@@ -7,9 +7,11 @@
 //!   and frames at extreme lights, sizes and cameras (GPU; the plan tests on the first backend).
 //! * `export`: glTF read back with the gltf crate, EXR read back with the exr crate.
 //! * `accuracy`: the lighting accuracy sweep at a tiny size, its CSV and plot (GPU).
+//! * `cracks`: no background shows through T-junctions of the wall (GPU).
 
 mod accuracy;
 mod common;
+mod cracks;
 mod export;
 mod geometry;
 mod images;
