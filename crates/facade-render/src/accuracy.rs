@@ -304,9 +304,7 @@ pub fn sweep(
     let frames_per_case = opts.frames.clamp(1, 100) as usize + 1;
     let mut steps = Steps {
         done: 0,
-        total: (RADII_M.len() + 1) * truth.rows()
-            + (ao.len() + shadow.len() + 1) * frames_per_case
-            + 1,
+        total: (RADII_M.len() + 1) * truth.rows() + (ao.len() + shadow.len()) * frames_per_case + 1,
         progress,
     };
     (steps.progress)(0, steps.total);
@@ -316,14 +314,10 @@ pub fn sweep(
         .collect();
     let second = truth.trace(RADII_M[MEDIUM_RADIUS], 2, &mut steps);
     let reference_noise = ao_error(&second.ao, &references[MEDIUM_RADIUS].ao).0 / 2f64.sqrt();
-    let mut medium = RenderSettings::MEDIUM;
-    medium.ssao.radius_m = RADII_M[MEDIUM_RADIUS];
-    gpu.timed(&medium, opts.frames, false, &[], &mut steps)?;
-    let ao_gpu = gpu
-        .renderer
-        .read_ao(gpu.ctx)?
-        .ok_or(RenderError::Missing("ambient occlusion"))?;
-    let mut rows = ao_rows(&mut gpu, &ao, &references, opts.frames, &mut steps)?;
+    let (mut rows, ao_gpu) = ao_rows(&mut gpu, &ao, &references, opts.frames, &mut steps)?;
+    let ao_gpu = ao_gpu.ok_or(RenderError::Missing(
+        "ambient occlusion of the medium preset",
+    ))?;
     let shadow_reference = &references[MEDIUM_RADIUS].shadow;
     let (shadow_rows, shadow_pixels) = shadow_rows(
         &mut gpu,
@@ -431,14 +425,16 @@ fn ms(stats: &FrameStats, passes: &[PassKind]) -> f64 {
         .sum()
 }
 
+/// The AO rows, and the AO of the frame at the `MEDIUM` preset (one of the cases).
 fn ao_rows(
     gpu: &mut Gpu<'_>,
     cases: &[Case],
     references: &[ReferenceImages],
     frames: u32,
     steps: &mut Steps<'_>,
-) -> RenderResult<Vec<AccuracyRow>> {
+) -> RenderResult<(Vec<AccuracyRow>, Option<Vec<f32>>)> {
     let mut rows = Vec::with_capacity(cases.len());
+    let mut medium_ao = None;
     for case in cases {
         let ms = gpu.timed(
             &case.settings,
@@ -461,8 +457,11 @@ fn ao_rows(
             mean_abs: mean_abs_error(&ao, &references[case.radius].ao),
             ms,
         });
+        if medium_ao.is_none() && case.settings == RenderSettings::MEDIUM {
+            medium_ao = Some(ao);
+        }
     }
-    Ok(rows)
+    Ok((rows, medium_ao))
 }
 
 fn shadow_rows(
