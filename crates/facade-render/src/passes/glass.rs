@@ -4,7 +4,7 @@
 //! cubemap for its surfaces.
 
 use super::{
-    PassInputs, PipelineSpec, colour_target, depth_state, geometry_vertex_layout, load_attachment,
+    PassInputs, PipelineSpec, begin_over, colour_target, depth_state, geometry_vertex_layout,
 };
 use crate::targets::COLOR_FORMAT;
 
@@ -56,18 +56,7 @@ impl GlassPass {
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let t = inputs.targets;
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("glass"),
-            color_attachments: &[load_attachment(&t.color.view)],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &t.depth.view,
-                depth_ops: None,
-                stencil_ops: None,
-            }),
-            timestamp_writes: timestamps,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = begin_over(encoder, "glass", &t.color.view, &t.depth.view, timestamps);
         let scene = inputs.scene;
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, inputs.frame_bind, &[]);

@@ -5,7 +5,7 @@
 //! only pixels where no opaque face was drawn run the fragment shader (see-through faces do not
 //! write depth and so still get the sky behind them).
 
-use super::{PassInputs, depth_state, fullscreen_pipeline, load_attachment};
+use super::{PassInputs, begin_over, depth_state, fullscreen_pipeline};
 use crate::targets::COLOR_FORMAT;
 
 pub struct SkyPass {
@@ -45,18 +45,8 @@ impl SkyPass {
         inputs: &PassInputs<'_>,
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("sky"),
-            color_attachments: &[load_attachment(&inputs.targets.color.view)],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &inputs.targets.depth.view,
-                depth_ops: None,
-                stencil_ops: None,
-            }),
-            timestamp_writes: timestamps,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let t = inputs.targets;
+        let mut pass = begin_over(encoder, "sky", &t.color.view, &t.depth.view, timestamps);
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, inputs.frame_bind, &[]);
         pass.set_bind_group(1, &inputs.scene.sky_bind, &[]);

@@ -1,7 +1,7 @@
 //! Wireframe pass (shaders/wireframe.wgsl): the real edges of the shapes (box outlines, not
 //! triangle edges) as lines over the output, hidden where the G-buffer depth is nearer.
 
-use super::{PassInputs, PipelineSpec, colour_target, depth_state, load_attachment};
+use super::{PassInputs, PipelineSpec, begin_over, colour_target, depth_state};
 use crate::targets::OUTPUT_FORMAT;
 
 pub struct WireframePass {
@@ -41,18 +41,13 @@ impl WireframePass {
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let t = inputs.targets;
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("wireframe"),
-            color_attachments: &[load_attachment(&t.output.view)],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &t.depth.view,
-                depth_ops: None,
-                stencil_ops: None,
-            }),
-            timestamp_writes: timestamps,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = begin_over(
+            encoder,
+            "wireframe",
+            &t.output.view,
+            &t.depth.view,
+            timestamps,
+        );
         if inputs.scene.line_vertices > 0 {
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, inputs.frame_bind, &[]);
