@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use crate::cmd_bench::BenchCommand;
+use crate::cmd_build::BuildArgs;
 use crate::cmd_demo::DemoArgs;
 use crate::cmd_doc::{CheckArgs, NewArgs};
 use crate::cmd_edit::EditArgs;
@@ -37,6 +38,8 @@ pub enum Command {
     New(NewArgs),
     /// Validate a document and its photo, and print a summary.
     Check(CheckArgs),
+    /// Build modeled facades from photos: split lines, windows and doors, depths and glass.
+    Build(BuildArgs),
     /// Detect split lines in photos (JSON lines), or split a photo into a document.
     Split(SplitArgs),
     /// Render a document to PNG (and a multilayer EXR).
@@ -69,6 +72,7 @@ pub fn main() -> ExitCode {
         Some(Command::New(args)) => crate::cmd_doc::new(args),
         Some(Command::Check(args)) => crate::cmd_doc::check(args),
         Some(Command::Edit(args)) => crate::cmd_edit::run(args),
+        Some(Command::Build(args)) => crate::cmd_build::run(args),
         Some(Command::Split(args)) => crate::cmd_split::run(args),
         Some(Command::Render(args)) => crate::cmd_render::run(args),
         Some(Command::Export(args)) => crate::cmd_export::run(args),
@@ -94,6 +98,8 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
         c.is::<BadInput>()
             || c.is::<facade_core::PhotoError>()
             || c.is::<facade_core::EditError>()
+            || c.is::<facade_core::OutputError>()
+            || c.is::<facade_core::InputError>()
             || c.downcast_ref::<facade_split::SplitError>()
                 .is_some_and(facade_split::SplitError::is_bad_input)
             || c.downcast_ref::<facade_render::RenderError>()

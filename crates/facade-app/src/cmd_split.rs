@@ -103,11 +103,7 @@ pub fn run(args: &SplitArgs) -> anyhow::Result<()> {
     if files.len() == 1 {
         return run_one(&files[0], args, &params);
     }
-    let bar = indicatif::ProgressBar::new(files.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {eta} {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = progress_bar(files.len());
     let mut failed = 0;
     for file in &files {
         bar.set_message(file_name(file));
@@ -128,7 +124,17 @@ pub fn run(args: &SplitArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn file_name(path: &Path) -> String {
+/// A progress bar on stderr (drawn only on a terminal).
+pub(crate) fn progress_bar(len: usize) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {eta} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+pub(crate) fn file_name(path: &Path) -> String {
     path.file_name().map_or_else(
         || path.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
@@ -136,7 +142,7 @@ fn file_name(path: &Path) -> String {
 }
 
 /// Files named directly, and the PNG/JPEG files of named folders (sorted).
-fn expand_inputs(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
+pub(crate) fn expand_inputs(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
     let mut files = Vec::new();
     for input in inputs {
         if !input.is_dir() {

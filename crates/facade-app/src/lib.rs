@@ -2,6 +2,7 @@
 
 pub mod cli;
 mod cmd_bench;
+mod cmd_build;
 mod cmd_demo;
 mod cmd_doc;
 mod cmd_edit;
@@ -12,3 +13,4 @@ pub mod editor;
 pub mod logging;
 pub mod photo;
 pub mod sample;
+pub mod service;

@@ -252,13 +252,46 @@ fn content_hash_finish(hasher: Sha256) -> String {
     s
 }
 
+/// Removes `.NAME.PID.N.tmp` files in `dir` left by saves of `NAME` whose process is gone (a
+/// crash or a kill mid-save). Only where running processes can be listed (`/proc`).
+fn remove_stale_temporaries(dir: &Path, name: &str) {
+    let proc = Path::new("/proc/self");
+    if !proc.exists() {
+        return;
+    }
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    let prefix = format!(".{name}.");
+    for entry in entries.flatten() {
+        let file_name = entry.file_name();
+        let Some(rest) = file_name
+            .to_str()
+            .and_then(|f| f.strip_prefix(&prefix))
+            .and_then(|f| f.strip_suffix(".tmp"))
+        else {
+            continue;
+        };
+        let Some((pid, n)) = rest.split_once('.') else {
+            continue;
+        };
+        let (Ok(pid), true) = (pid.parse::<u32>(), n.chars().all(|c| c.is_ascii_digit())) else {
+            continue;
+        };
+        if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+            let _ = fs::remove_file(entry.path());
+        }
+    }
+}
+
 /// Writes `bytes` to `path` atomically (temporary file in the same folder, flush, rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     write_atomic_with(path, |f| f.write_all(bytes))
 }
 
 /// Like [`write_atomic`], with the content written by `write`. If `write` fails, the temporary
-/// file is removed and `path` is untouched.
+/// file is removed and `path` is untouched. A replaced file's permissions are kept, and
+/// temporaries that an earlier, killed save of the same name left behind are removed.
 pub fn write_atomic_with(
     path: &Path,
     write: impl FnOnce(&mut File) -> io::Result<()>,
@@ -277,8 +310,16 @@ pub fn write_atomic_with(
         name.to_string_lossy(),
         std::process::id()
     ));
+    remove_stale_temporaries(&dir, &name.to_string_lossy());
+    let kept_permissions = fs::metadata(path)
+        .ok()
+        .filter(fs::Metadata::is_file)
+        .map(|m| m.permissions());
     let result = (|| {
         let mut file = OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+        if let Some(permissions) = kept_permissions {
+            file.set_permissions(permissions)?;
+        }
         write(&mut file)?;
         file.sync_all()?;
         drop(file);

@@ -9,6 +9,7 @@
 mod document;
 mod edit;
 mod error;
+mod files;
 mod geometry;
 mod history;
 mod ids;
@@ -23,6 +24,7 @@ pub mod validate;
 pub use document::{FORMAT_VERSION, Facade, Group, PhotoRef};
 pub use edit::{Edit, EditSession};
 pub use error::{EditError, EditResult};
+pub use files::{InputError, OutputError, OutputState, check_output, check_outputs, open_input};
 pub use geometry::{LeafBox, PickHit, Ray, ray_box};
 pub use history::{CoalesceKey, History};
 pub use ids::{GroupId, MaterialId, ShapeId};

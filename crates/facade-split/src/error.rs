@@ -51,6 +51,11 @@ pub enum SplitError {
         width_px: u32,
         height_px: u32,
     },
+    /// The image is too small to hold a facade.
+    #[error(
+        "a {width_px} x {height_px} px image is too small to build a facade from; it needs at least 2 px on each side"
+    )]
+    TooSmall { width_px: u32, height_px: u32 },
     /// Building the facade document failed (a split the core refused).
     #[error("cannot build the facade document: {0}")]
     Edit(#[from] facade_core::EditError),

@@ -34,7 +34,9 @@
 //! [`detect_region`], [`top_level_splits`], [`subdivide`] (floors, then tiles, optionally
 //! [`groups`]), and [`synth`], a procedural facade generator with exact ground truth.
 
+pub mod build;
 mod detect;
+pub mod elements;
 mod error;
 mod evidence;
 pub mod groups;
@@ -49,7 +51,9 @@ pub mod synth;
 mod synth_paint;
 mod work;
 
+pub use build::{BuildOptions, BuildTimings, Built, Scale, ScaleSource, build};
 pub use detect::{AxisSplits, Profile, RegionSplits, Split, detect_axis, detect_region};
+pub use elements::{Element, ElementKind, ElementParams, Elements, detect_elements};
 pub use error::SplitError;
 pub use load::{LoadLimits, decode_luma, load_luma, luma_of};
 pub use luma::{Luma, LumaRef, Region, Samples, SamplesRef};

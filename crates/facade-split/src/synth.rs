@@ -89,6 +89,10 @@ pub struct SynthFacade {
     pub truth_x: Vec<f64>,
     /// Ground-truth horizontal lines (window tops and bottoms), sorted, in pixels.
     pub truth_y: Vec<f64>,
+    /// Ground-truth window boxes `[left, top, right, bottom]` in pixels, row by row.
+    pub windows_px: Vec<[f64; 4]>,
+    /// Ground-truth door box, reaching the bottom of the image.
+    pub door_px: [f64; 4],
 }
 
 impl SynthFacade {
@@ -183,9 +187,12 @@ pub fn generate(spec: &SynthSpec) -> SynthFacade {
     px.light(spec.lighting);
     px.blur(spec.blur_px);
     px.noise(spec.noise_levels, &mut rng);
+    let as_px = |b: &Box2| [b.x0 as f64, b.y0 as f64, b.x1 as f64, b.y1 as f64];
     SynthFacade {
         rgb: px.into_rgb(),
         truth_x,
         truth_y,
+        windows_px: windows.iter().map(as_px).collect(),
+        door_px: as_px(&door),
     }
 }

@@ -1,0 +1,226 @@
+//! `facade build`: photos become modeled facade documents (windows recessed and glazed, doors
+//! recessed), one photo or thousands, resumable and shardable.
+//!
+//! `--json` prints one line per built photo: `{"image", "width", "height", "splits_x",
+//! "splits_y", "windows", "doors", "build_ms", "document"}` in photo pixels. A photo whose
+//! document exists is skipped unless `--force`; a summary line on stderr counts built, skipped
+//! and failed photos; any failure exits 2. `--shard K/N` takes photos K, K+N, K+2N, ... of the
+//! sorted list (K from 0), so N workers together build each photo exactly once.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use facade_split::{BuildOptions, Scale, ScaleSource};
+
+use crate::cli::BadInput;
+use crate::service::{self, PhotoJob};
+
+/// Arguments of `facade build`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct BuildArgs {
+    /// Photos (PNG or JPEG, rectified) or folders of photos.
+    #[arg(required = true, value_name = "PHOTO")]
+    pub inputs: Vec<PathBuf>,
+    /// The document to write (one photo only) [default: beside the photo, PHOTO.facade].
+    #[arg(long, value_name = "DOC", conflicts_with = "out_dir")]
+    pub out: Option<PathBuf>,
+    /// Write each document into this folder as STEM.facade (created when missing).
+    #[arg(long, value_name = "DIR")]
+    pub out_dir: Option<PathBuf>,
+    /// Print one JSON line per built photo on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Take every N-th photo starting at K (0 <= K < N): `--shard 0/4` .. `--shard 3/4`.
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    pub shard: Option<(usize, usize)>,
+    /// Rebuild photos whose document exists (replacing it).
+    #[arg(long)]
+    pub force: bool,
+    /// Scale: the photo is this wide in metres [default: median storey pitch = --storey-m].
+    #[arg(
+        long,
+        value_name = "M",
+        conflicts_with = "storey_m",
+        allow_negative_numbers = true
+    )]
+    pub width_m: Option<f64>,
+    /// Scale: the median floor pitch of the window rows is this many metres.
+    #[arg(long, value_name = "M", allow_negative_numbers = true, default_value_t = BuildOptions::DEFAULT_STOREY_M)]
+    pub storey_m: f64,
+    /// How far windows sit back from the wall, metres (0..=5).
+    #[arg(long, value_name = "M", allow_negative_numbers = true, default_value_t = BuildOptions::DEFAULT_WINDOW_RECESS_M)]
+    pub window_recess_m: f64,
+    /// How far doors sit back from the wall, metres (0..=5).
+    #[arg(long, value_name = "M", allow_negative_numbers = true, default_value_t = BuildOptions::DEFAULT_DOOR_RECESS_M)]
+    pub door_recess_m: f64,
+    /// Add a protruding sill ledge under each window.
+    #[arg(long)]
+    pub sills: bool,
+}
+
+/// Parses `K/N` with `0 <= K < N`.
+pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (k, n) = s
+        .split_once('/')
+        .ok_or_else(|| format!("expected K/N such as 0/4, got {s:?}"))?;
+    let k: usize = k
+        .trim()
+        .parse()
+        .map_err(|_| format!("K in {s:?} is not a whole number"))?;
+    let n: usize = n
+        .trim()
+        .parse()
+        .map_err(|_| format!("N in {s:?} is not a whole number"))?;
+    if n == 0 || k >= n {
+        return Err(format!("need 0 <= K < N, got {k}/{n}"));
+    }
+    Ok((k, n))
+}
+
+impl BuildArgs {
+    /// Validates the numeric flags into build options.
+    fn options(&self) -> Result<BuildOptions, BadInput> {
+        let range = |name: &str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(v)
+            } else {
+                Err(BadInput(format!(
+                    "--{name} must be between {lo} and {hi}, got {v}"
+                )))
+            }
+        };
+        let scale = match self.width_m {
+            Some(w) => Scale::WidthM(range("width-m", w, 0.01, 10_000.0)?),
+            None => Scale::StoreyM(range("storey-m", self.storey_m, 0.5, 20.0)?),
+        };
+        Ok(BuildOptions {
+            window_recess_m: range("window-recess-m", self.window_recess_m, 0.0, 5.0)?,
+            door_recess_m: range("door-recess-m", self.door_recess_m, 0.0, 5.0)?,
+            sills: self.sills,
+            scale,
+            ..BuildOptions::default()
+        })
+    }
+
+    /// Where the document of `photo` goes.
+    fn output_for(&self, photo: &Path) -> PathBuf {
+        let name = Path::new(photo.file_stem().unwrap_or(photo.as_os_str()))
+            .with_extension(facade_core::DOCUMENT_EXTENSION);
+        match (&self.out, &self.out_dir) {
+            (Some(out), _) => out.clone(),
+            (None, Some(dir)) => dir.join(name),
+            (None, None) => photo.with_extension(facade_core::DOCUMENT_EXTENSION),
+        }
+    }
+}
+
+/// Runs `facade build`.
+pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
+    let options = args.options()?;
+    let mut photos = crate::cmd_split::expand_inputs(&args.inputs)?;
+    if let Some((k, n)) = args.shard {
+        photos = photos.into_iter().skip(k).step_by(n).collect();
+    }
+    if args.out.is_some() && photos.len() != 1 {
+        return Err(BadInput(format!(
+            "--out takes exactly one photo, got {}; use --out-dir",
+            photos.len()
+        ))
+        .into());
+    }
+    if let Some(dir) = &args.out_dir {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the folder {}", dir.display()))?;
+    }
+    let jobs = plan_jobs(args, &photos)?;
+    let bar = crate::cmd_split::progress_bar(jobs.len());
+    let (mut built, mut skipped, mut failed) = (0usize, 0usize, 0usize);
+    for job in &jobs {
+        bar.set_message(crate::cmd_split::file_name(&job.photo));
+        if job.skip {
+            skipped += 1;
+        } else {
+            match build_one(job, &options, args.json) {
+                Ok(()) => built += 1,
+                Err(e) => {
+                    failed += 1;
+                    bar.suspend(|| eprintln!("error: {e:#}"));
+                }
+            }
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    eprintln!(
+        "build: {built} built, {skipped} skipped (document exists; --force rebuilds), {failed} failed"
+    );
+    if failed > 0 {
+        return Err(BadInput(format!(
+            "{failed} of {} photos failed (see above)",
+            jobs.len()
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+/// Checks every output path before any work: refused paths fail the command, existing
+/// documents are skipped unless --force.
+fn plan_jobs(args: &BuildArgs, photos: &[PathBuf]) -> anyhow::Result<Vec<PhotoJob>> {
+    let mut jobs: Vec<PhotoJob> = Vec::with_capacity(photos.len());
+    let mut seen = std::collections::HashSet::new();
+    for photo in photos {
+        service::require_utf8(photo)?;
+        let out = args.output_for(photo);
+        let key = std::path::absolute(&out).unwrap_or_else(|_| out.clone());
+        if !seen.insert(key) {
+            return Err(facade_core::OutputError::Duplicate { path: out }.into());
+        }
+        let skip = match facade_core::check_output(&out, &[photo.as_path()], args.force) {
+            Ok(_) => false,
+            Err(facade_core::OutputError::Exists { .. }) => true,
+            Err(e) => return Err(e.into()),
+        };
+        jobs.push(PhotoJob {
+            photo: photo.clone(),
+            document: out,
+            skip,
+        });
+    }
+    Ok(jobs)
+}
+
+fn build_one(job: &PhotoJob, options: &BuildOptions, json: bool) -> anyhow::Result<()> {
+    let done = service::build_photo(job, options)?;
+    let b = &done.built;
+    match b.scale {
+        ScaleSource::StoreyPitch { pitch_px, storey_m } => tracing::info!(
+            "{}: scale {:.4} m/px from the median storey pitch {pitch_px:.1} px = {storey_m} m",
+            job.photo.display(),
+            b.doc.metres_per_px()
+        ),
+        ScaleSource::Default => tracing::info!(
+            "{}: fewer than two window rows; default scale {} m/px",
+            job.photo.display(),
+            b.doc.metres_per_px()
+        ),
+        ScaleSource::Given => {}
+    }
+    if json {
+        let round = |v: f64| (v * 100.0).round() / 100.0;
+        let boxes = |v: &[[f64; 4]]| -> Vec<[f64; 4]> { v.iter().map(|b| b.map(round)).collect() };
+        let line = serde_json::json!({
+            "image": crate::cmd_split::file_name(&job.photo),
+            "width": b.doc.photo().width_px,
+            "height": b.doc.photo().height_px,
+            "splits_x": b.splits_x().into_iter().map(round).collect::<Vec<_>>(),
+            "splits_y": b.splits_y().into_iter().map(round).collect::<Vec<_>>(),
+            "windows": boxes(&b.windows),
+            "doors": boxes(&b.doors),
+            "build_ms": (done.build_ms * 1000.0).round() / 1000.0,
+            "document": job.document.display().to_string(),
+        });
+        crate::cmd_doc::write_stdout_line(&line.to_string())?;
+    }
+    Ok(())
+}

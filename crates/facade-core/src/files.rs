@@ -1,0 +1,177 @@
+//! One policy for the files a command reads and writes.
+//!
+//! Outputs: a path that is one of the command's inputs is refused; so is anything that exists
+//! but is not a regular file (a folder, a FIFO, a device, a socket) and a symbolic link (it is
+//! never followed: name its target instead); an existing regular file is replaced only with
+//! `force`; the folder must exist. Every output of a command is checked before any work starts,
+//! and two outputs of one command may not be the same file. Writes are atomic (see
+//! [`crate::write_atomic`]) and keep the replaced file's permissions.
+//!
+//! Inputs: opened only when they are regular files (a FIFO or `/dev/zero` would block or never
+//! end), and only up to a stated size.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+/// Why an output path is refused. Every variant is the user's to fix (exit code 2).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum OutputError {
+    #[error("refusing to write {}: it is the input {}; choose another output path", path.display(), input.display())]
+    IsInput { path: PathBuf, input: PathBuf },
+    #[error("refusing to write {}: it is {kind}, not a regular file", path.display())]
+    NotRegular { path: PathBuf, kind: &'static str },
+    #[error("refusing to write {}: it is a symbolic link; name the file it points to", path.display())]
+    Symlink { path: PathBuf },
+    #[error("{} exists; pass --force to replace it", path.display())]
+    Exists { path: PathBuf },
+    #[error("cannot write {}: the folder {} does not exist", path.display(), folder.display())]
+    NoFolder { path: PathBuf, folder: PathBuf },
+    #[error("{} is named as two outputs of one command; give each output its own path", path.display())]
+    Duplicate { path: PathBuf },
+}
+
+/// Why an input file is refused before it is read.
+#[derive(Debug, thiserror::Error)]
+pub enum InputError {
+    #[error("cannot read {}", path.display())]
+    Open {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{} is {kind}, not a regular file; only regular files are read", path.display())]
+    NotRegular { path: PathBuf, kind: &'static str },
+    #[error("{} is {size} bytes; files over {max} bytes are refused", path.display())]
+    TooLarge { path: PathBuf, size: u64, max: u64 },
+}
+
+/// What an accepted output path holds now.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputState {
+    /// Nothing: the file will be created.
+    New,
+    /// A regular file that will be replaced (only with `force`).
+    Replaced,
+}
+
+/// The kind of a non-regular file, in words.
+fn kind_of(meta: &fs::Metadata) -> &'static str {
+    let t = meta.file_type();
+    if t.is_dir() {
+        return "a folder";
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt as _;
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return "a device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    "not a regular file"
+}
+
+/// True when `a` and `b` name the same existing file.
+fn same_file(a: &fs::Metadata, b: &Path) -> bool {
+    let Ok(mb) = fs::metadata(b) else {
+        return false;
+    };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt as _;
+        a.dev() == mb.dev() && a.ino() == mb.ino()
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (a, mb);
+        false
+    }
+}
+
+/// Checks one output path against the policy (see the module docs).
+pub fn check_output(
+    path: &Path,
+    inputs: &[&Path],
+    force: bool,
+) -> Result<OutputState, OutputError> {
+    let owned = || path.to_owned();
+    match fs::symlink_metadata(path) {
+        Ok(meta) if meta.file_type().is_symlink() => Err(OutputError::Symlink { path: owned() }),
+        Ok(meta) if !meta.is_file() => Err(OutputError::NotRegular {
+            path: owned(),
+            kind: kind_of(&meta),
+        }),
+        Ok(meta) => {
+            if let Some(input) = inputs.iter().find(|i| same_file(&meta, i)) {
+                return Err(OutputError::IsInput {
+                    path: owned(),
+                    input: input.to_path_buf(),
+                });
+            }
+            if force {
+                Ok(OutputState::Replaced)
+            } else {
+                Err(OutputError::Exists { path: owned() })
+            }
+        }
+        Err(_) => {
+            let folder = match path.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
+                _ => PathBuf::from("."),
+            };
+            if folder.is_dir() {
+                Ok(OutputState::New)
+            } else {
+                Err(OutputError::NoFolder {
+                    path: owned(),
+                    folder,
+                })
+            }
+        }
+    }
+}
+
+/// Checks every output of a command before any work: each against the policy, and no two the
+/// same path.
+pub fn check_outputs(outputs: &[&Path], inputs: &[&Path], force: bool) -> Result<(), OutputError> {
+    for (i, a) in outputs.iter().enumerate() {
+        let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_owned());
+        if outputs[..i].iter().any(|b| abs(a) == abs(b)) {
+            return Err(OutputError::Duplicate {
+                path: a.to_path_buf(),
+            });
+        }
+        check_output(a, inputs, force)?;
+    }
+    Ok(())
+}
+
+/// Opens `path` for reading only if it is a regular file of at most `max_bytes`; returns the
+/// file and its size. Special files are refused before anything blocks on them.
+pub fn open_input(path: &Path, max_bytes: u64) -> Result<(fs::File, u64), InputError> {
+    let open_err = |source| InputError::Open {
+        path: path.to_owned(),
+        source,
+    };
+    let meta = fs::metadata(path).map_err(open_err)?;
+    if !meta.is_file() {
+        return Err(InputError::NotRegular {
+            path: path.to_owned(),
+            kind: kind_of(&meta),
+        });
+    }
+    if meta.len() > max_bytes {
+        return Err(InputError::TooLarge {
+            path: path.to_owned(),
+            size: meta.len(),
+            max: max_bytes,
+        });
+    }
+    let file = fs::File::open(path).map_err(open_err)?;
+    Ok((file, meta.len()))
+}

@@ -1,0 +1,392 @@
+//! `build`: a photo becomes a modeled facade document. Split lines give floors and tiles,
+//! element detection finds the windows and doors, and each element becomes its own leaf:
+//! windows recessed with the glass material, doors recessed and plain, optional sills
+//! protruding under the windows. Same-size windows are grouped so one edit applies to all.
+
+use std::time::Instant;
+
+use facade_core::{Axis, Facade, Material, PhotoRef, ShapeId};
+
+use crate::elements::{Element, ElementKind, ElementParams, Elements, detect_elements};
+use crate::subdivide::split_leaf;
+use crate::{LumaRef, SplitError};
+
+/// How the document's metres per pixel are chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Scale {
+    /// From the median storey pitch of the detected window rows, taken as this many metres
+    /// (the default, 3.2 m); [`Facade::DEFAULT_METRES_PER_PX`] when fewer than two rows.
+    StoreyM(f64),
+    /// The photo's width is this many metres.
+    WidthM(f64),
+    /// A given metres per photo pixel.
+    MetresPerPx(f64),
+}
+
+/// Where the scale came from, for the log.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ScaleSource {
+    /// The median storey pitch (in photo pixels) taken as the given metres.
+    StoreyPitch { pitch_px: f64, storey_m: f64 },
+    /// Fewer than two window rows: the default scale.
+    Default,
+    /// The user's width or metres per pixel.
+    Given,
+}
+
+/// Settings of [`build`]. Every default is a named constant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BuildOptions {
+    pub elements: ElementParams,
+    /// How far windows sit back from the wall, metres (default 0.25, range 0..=5).
+    pub window_recess_m: f64,
+    /// How far doors sit back from the wall, metres (default 0.15, range 0..=5).
+    pub door_recess_m: f64,
+    /// Add a sill ledge under each window (default false).
+    pub sills: bool,
+    /// How far sills protrude, metres (default 0.08, range 0..=2).
+    pub sill_depth_m: f64,
+    /// Sill height as a share of its window's height (default 0.08, range 0..=0.5).
+    pub sill_height_frac: f64,
+    pub scale: Scale,
+}
+
+impl BuildOptions {
+    pub const DEFAULT_WINDOW_RECESS_M: f64 = 0.25;
+    pub const DEFAULT_DOOR_RECESS_M: f64 = 0.15;
+    pub const DEFAULT_SILL_DEPTH_M: f64 = 0.08;
+    pub const DEFAULT_SILL_HEIGHT_FRAC: f64 = 0.08;
+    pub const DEFAULT_STOREY_M: f64 = 3.2;
+}
+
+impl Default for BuildOptions {
+    fn default() -> Self {
+        Self {
+            elements: ElementParams::default(),
+            window_recess_m: Self::DEFAULT_WINDOW_RECESS_M,
+            door_recess_m: Self::DEFAULT_DOOR_RECESS_M,
+            sills: false,
+            sill_depth_m: Self::DEFAULT_SILL_DEPTH_M,
+            sill_height_frac: Self::DEFAULT_SILL_HEIGHT_FRAC,
+            scale: Scale::StoreyM(Self::DEFAULT_STOREY_M),
+        }
+    }
+}
+
+/// Milliseconds spent in each stage of [`build`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BuildTimings {
+    /// Element detection: working image, contrast, split lines and tiles, consensus.
+    pub detect_ms: f64,
+    /// Building the shape tree, depths, materials and groups.
+    pub model_ms: f64,
+}
+
+/// What [`build`] made.
+#[derive(Clone, Debug)]
+pub struct Built {
+    pub doc: Facade,
+    /// The elements as modeled (boxes in photo pixels, as the leaves hold them).
+    pub windows: Vec<[f64; 4]>,
+    pub doors: Vec<[f64; 4]>,
+    pub elements: Elements,
+    pub scale: ScaleSource,
+    pub timings: BuildTimings,
+}
+
+impl Built {
+    /// The root's horizontal split lines (photo y).
+    pub fn splits_y(&self) -> Vec<f64> {
+        let root = self.doc.tree().root();
+        self.doc.tree().split_lines(root).unwrap_or_default()
+    }
+
+    /// The vertical lines of the window grid (photo x): the x split lines of the floors,
+    /// clustered, that at least two floors share (single-floor facades: all of them).
+    pub fn splits_x(&self) -> Vec<f64> {
+        let tree = self.doc.tree();
+        let root = tree.root();
+        let floors: Vec<ShapeId> = tree
+            .get(root)
+            .map(|s| s.children().to_vec())
+            .unwrap_or_default();
+        let mut lines: Vec<f64> = Vec::new();
+        let mut with_lines = 0;
+        for f in floors {
+            if tree.get(f).and_then(|s| s.split_axis()) == Some(Axis::X) {
+                let l = tree.split_lines(f).unwrap_or_default();
+                with_lines += usize::from(!l.is_empty());
+                lines.extend(l);
+            }
+        }
+        let support = if with_lines >= 2 { 2 } else { 1 };
+        let tolerance = (0.01 * f64::from(self.doc.photo().width_px)).max(3.0);
+        cluster(&mut lines, tolerance, support)
+    }
+}
+
+/// Greedy 1-D clustering: centres of runs of sorted values closer than `tolerance` with at
+/// least `support` members.
+fn cluster(values: &mut [f64], tolerance: f64, support: usize) -> Vec<f64> {
+    values.sort_by(f64::total_cmp);
+    let mut out = Vec::new();
+    let mut group: Vec<f64> = Vec::new();
+    for &v in values.iter() {
+        if group.last().is_some_and(|&l| v - l > tolerance) {
+            if group.len() >= support {
+                out.push(group.iter().sum::<f64>() / group.len() as f64);
+            }
+            group.clear();
+        }
+        group.push(v);
+    }
+    if group.len() >= support {
+        out.push(group.iter().sum::<f64>() / group.len() as f64);
+    }
+    out
+}
+
+/// Builds a modeled document over `photo`, whose pixels `image` holds.
+pub fn build(
+    image: LumaRef<'_>,
+    photo: PhotoRef,
+    options: &BuildOptions,
+) -> Result<Built, SplitError> {
+    if image.width_px() < 2 || image.height_px() < 2 {
+        return Err(SplitError::TooSmall {
+            width_px: image.width_px(),
+            height_px: image.height_px(),
+        });
+    }
+    let start = Instant::now();
+    let elements = detect_elements(image, &options.elements)?;
+    let detect_ms = start.elapsed().as_secs_f64() * 1e3;
+    let start = Instant::now();
+    let (metres_per_px, scale) = choose_scale(&elements, f64::from(photo.width_px), options.scale);
+    let mut doc = Facade::new(photo, metres_per_px)?;
+    let (windows, doors) = model(&mut doc, &elements, options)?;
+    let model_ms = start.elapsed().as_secs_f64() * 1e3;
+    Ok(Built {
+        doc,
+        windows,
+        doors,
+        elements,
+        scale,
+        timings: BuildTimings {
+            detect_ms,
+            model_ms,
+        },
+    })
+}
+
+fn choose_scale(elements: &Elements, width_px: f64, scale: Scale) -> (f64, ScaleSource) {
+    let bounded = |m: f64| m.clamp(1e-6, 1e3);
+    match scale {
+        Scale::WidthM(w) => (bounded(w / width_px.max(1.0)), ScaleSource::Given),
+        Scale::MetresPerPx(m) => (bounded(m), ScaleSource::Given),
+        Scale::StoreyM(storey_m) => match elements.floor_pitch_px {
+            Some(pitch_px) if pitch_px >= 1.0 => (
+                bounded(storey_m / pitch_px),
+                ScaleSource::StoreyPitch { pitch_px, storey_m },
+            ),
+            _ => (Facade::DEFAULT_METRES_PER_PX, ScaleSource::Default),
+        },
+    }
+}
+
+/// One floor band of the model: its extent and the elements in it (sorted by left edge,
+/// not overlapping).
+struct Band {
+    y0: f64,
+    y1: f64,
+    elements: Vec<Element>,
+}
+
+/// Bands from the elements' rows: a row's extent is its elements' union; overlapping rows merge;
+/// an element overlapping an earlier one of its band is dropped.
+fn bands(elements: &Elements) -> Vec<Band> {
+    let mut rows: Vec<Band> = Vec::new();
+    let mut sorted = elements.elements.clone();
+    sorted.sort_by(|a, b| a.rect_px[1].total_cmp(&b.rect_px[1]));
+    for e in sorted {
+        let [_, top, _, bottom] = e.rect_px;
+        match rows.last_mut() {
+            Some(b) if top < b.y1 => {
+                b.y1 = b.y1.max(bottom);
+                b.elements.push(e);
+            }
+            _ => rows.push(Band {
+                y0: top,
+                y1: bottom,
+                elements: vec![e],
+            }),
+        }
+    }
+    for band in &mut rows {
+        band.elements
+            .sort_by(|a, b| a.rect_px[0].total_cmp(&b.rect_px[0]));
+        let mut kept: Vec<Element> = Vec::new();
+        for e in band.elements.drain(..) {
+            if kept.last().is_none_or(|k| e.rect_px[0] >= k.rect_px[2]) {
+                kept.push(e);
+            }
+        }
+        band.elements = kept;
+    }
+    rows
+}
+
+/// Splits the document into bands, tiles and element leaves and sets their attributes;
+/// returns the modeled window and door boxes.
+fn model(
+    doc: &mut Facade,
+    elements: &Elements,
+    options: &BuildOptions,
+) -> Result<(Vec<[f64; 4]>, Vec<[f64; 4]>), SplitError> {
+    let bands = bands(elements);
+    let root = doc.tree().root();
+    let ys: Vec<f64> = bands.iter().flat_map(|b| [b.y0, b.y1]).collect();
+    let floors = split_leaf(doc, root, Axis::Y, &ys)?;
+    let mut windows = (Vec::new(), Vec::new());
+    let mut doors = (Vec::new(), Vec::new());
+    let mut window_sizes: Vec<(ShapeId, f64, f64)> = Vec::new();
+    for band in &bands {
+        let Some(&floor) = floors.iter().find(|&&f| {
+            doc.tree().get(f).is_some_and(|s| {
+                (s.rect.y0 - band.y0).abs() < 0.5 && (s.rect.y1 - band.y1).abs() < 0.5
+            })
+        }) else {
+            continue;
+        };
+        let xs: Vec<f64> = band
+            .elements
+            .iter()
+            .flat_map(|e| [e.rect_px[0], e.rect_px[2]])
+            .collect();
+        let tiles = split_leaf(doc, floor, Axis::X, &xs)?;
+        for e in &band.elements {
+            let [l, t, r, b] = e.rect_px;
+            let Some(&tile) = tiles.iter().find(|&&id| {
+                doc.tree()
+                    .get(id)
+                    .is_some_and(|s| (s.rect.x0 - l).abs() < 0.5 && (s.rect.x1 - r).abs() < 0.5)
+            }) else {
+                continue;
+            };
+            let parts = split_leaf(doc, tile, Axis::Y, &[t, b])?;
+            let find = |doc: &Facade, y0: f64, y1: f64| {
+                parts.iter().copied().find(|&id| {
+                    doc.tree().get(id).is_some_and(|s| {
+                        (s.rect.y0 - y0).abs() < 0.5 && (s.rect.y1 - y1).abs() < 0.5
+                    })
+                })
+            };
+            let Some(leaf) = find(doc, t, b) else {
+                continue;
+            };
+            let rect = doc.tree().get(leaf).map(|s| s.rect);
+            let Some(rect) = rect else { continue };
+            let modeled = [rect.x0, rect.y0, rect.x1, rect.y1];
+            match e.kind {
+                ElementKind::Window => {
+                    windows.0.push(leaf);
+                    windows.1.push(modeled);
+                    window_sizes.push((leaf, rect.width(), rect.height()));
+                }
+                ElementKind::Door => {
+                    doors.0.push(leaf);
+                    doors.1.push(modeled);
+                }
+            }
+        }
+    }
+    if !windows.0.is_empty() {
+        doc.set_depth(&windows.0, -options.window_recess_m)?;
+        doc.set_material(&windows.0, Material::GLASS)?;
+    }
+    if !doors.0.is_empty() {
+        doc.set_depth(&doors.0, -options.door_recess_m)?;
+    }
+    let sills = if options.sills {
+        add_sills(doc, &windows.1, options.sill_height_frac)?
+    } else {
+        Vec::new()
+    };
+    if !sills.is_empty() {
+        doc.set_depth(&sills, options.sill_depth_m)?;
+    }
+    for (i, members) in same_size_groups(&window_sizes).iter().enumerate() {
+        doc.create_group(members, &format!("windows {}", i + 1))?;
+    }
+    Ok((windows.1, doors.1))
+}
+
+/// A sill leaf under each window, cut from the wall leaf just below it: as wide as the window
+/// plus a quarter of the sill height each side, `height_frac` of the window high.
+fn add_sills(
+    doc: &mut Facade,
+    windows: &[[f64; 4]],
+    height_frac: f64,
+) -> Result<Vec<ShapeId>, SplitError> {
+    let mut sills = Vec::new();
+    for &[l, t, r, b] in windows {
+        let h = height_frac * (b - t);
+        let Some(below) = doc.tree().leaf_at((l + r) / 2.0, b + 0.5) else {
+            continue;
+        };
+        let min = doc.min_shape_px();
+        let Some(rect) = doc.tree().get(below).map(|s| s.rect) else {
+            continue;
+        };
+        if h < min || rect.y0 < b - 0.5 || rect.y0 + h > rect.y1 - min.min(rect.y1 - rect.y0 - h) {
+            continue;
+        }
+        let ext = h / 4.0;
+        let parts = split_leaf(
+            doc,
+            below,
+            Axis::X,
+            &[(l - ext).max(rect.x0), (r + ext).min(rect.x1)],
+        )?;
+        let Some(&middle) = parts.iter().find(|&&id| {
+            doc.tree()
+                .get(id)
+                .is_some_and(|s| s.rect.x0 <= (l + r) / 2.0 && s.rect.x1 >= (l + r) / 2.0)
+        }) else {
+            continue;
+        };
+        let y0 = doc.tree().get(middle).map_or(b, |s| s.rect.y0);
+        let parts = split_leaf(doc, middle, Axis::Y, &[y0 + h])?;
+        if let Some(&sill) = parts.first()
+            && parts.len() == 2
+        {
+            sills.push(sill);
+        }
+    }
+    Ok(sills)
+}
+
+/// Groups (two or more members) of windows whose widths and heights agree within 5 %.
+fn same_size_groups(sizes: &[(ShapeId, f64, f64)]) -> Vec<Vec<ShapeId>> {
+    let close = |a: f64, b: f64| (a - b).abs() <= 0.05 * a.max(b);
+    let mut used = vec![false; sizes.len()];
+    let mut groups = Vec::new();
+    for i in 0..sizes.len() {
+        if used[i] {
+            continue;
+        }
+        let mut members = vec![sizes[i].0];
+        used[i] = true;
+        for j in i + 1..sizes.len() {
+            if !used[j] && close(sizes[i].1, sizes[j].1) && close(sizes[i].2, sizes[j].2) {
+                used[j] = true;
+                members.push(sizes[j].0);
+            }
+        }
+        if members.len() >= 2 {
+            members.sort();
+            groups.push(members);
+        }
+    }
+    groups
+}

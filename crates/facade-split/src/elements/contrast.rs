@@ -1,0 +1,168 @@
+//! Contrast against the wall: how much darker than the wall around it each working pixel is.
+
+use super::work::WorkImage;
+
+/// Histogram bins of the row wall level.
+const BINS: usize = 128;
+/// Rows around a row that estimate its wall level, as a fraction of the image height.
+const WALL_WINDOW_FRAC: f64 = 0.04;
+/// Contrast is relative to the photo's median luminance, never taken darker than this (0..=1),
+/// so it stays bounded.
+const MIN_WALL_LEVEL: f32 = 0.05;
+
+/// Median luminance of the photo's own pixels.
+fn median_luma(work: &WorkImage) -> f32 {
+    let mut hist = [0u64; 256];
+    let mut n = 0u64;
+    for (l, v) in work.luma.iter().zip(&work.valid) {
+        if *v {
+            hist[((l * 255.0) as usize).min(255)] += 1;
+            n += 1;
+        }
+    }
+    let mut seen = 0;
+    for (b, c) in hist.iter().enumerate() {
+        seen += c;
+        if seen * 2 >= n {
+            return b as f32 / 255.0;
+        }
+    }
+    0.5
+}
+
+pub(crate) struct Contrast {
+    /// Row-major: the pixel is darker than the wall by at least the threshold.
+    pub on: Vec<bool>,
+    pub threshold: f64,
+}
+
+impl Contrast {
+    pub fn new(work: &WorkImage, min_contrast: f64) -> Self {
+        let (w, h) = (work.width, work.height);
+        let wall = wall_levels(work);
+        let mut value = vec![0.0f32; w * h];
+        let scale = median_luma(work).max(MIN_WALL_LEVEL);
+        for y in 0..h {
+            let level = wall[y];
+            for x in 0..w {
+                let i = y * w + x;
+                if work.valid[i] {
+                    value[i] = (level - work.luma[i]).abs() / scale;
+                }
+            }
+        }
+        let samples = value
+            .iter()
+            .zip(&work.valid)
+            .filter(|(_, v)| **v)
+            .map(|(c, _)| f64::from(*c));
+        let threshold = otsu(samples).max(min_contrast);
+        let on = value
+            .iter()
+            .zip(&work.valid)
+            .map(|(&c, &v)| v && f64::from(c) > threshold)
+            .collect();
+        Self { on, threshold }
+    }
+
+    /// Share of element pixels in `[x0, x1) x [y0, y1)` (working pixels), 0 when empty.
+    pub fn share(&self, w: usize, x0: usize, x1: usize, y0: usize, y1: usize) -> f64 {
+        let mut n = 0usize;
+        let mut on = 0usize;
+        for y in y0..y1 {
+            for x in x0..x1 {
+                n += 1;
+                on += usize::from(self.on[y * w + x]);
+            }
+        }
+        if n == 0 { 0.0 } else { on as f64 / n as f64 }
+    }
+}
+
+/// Per row, the median valid luminance of the rows within [`WALL_WINDOW_FRAC`] of it.
+fn wall_levels(work: &WorkImage) -> Vec<f32> {
+    let (w, h) = (work.width, work.height);
+    let mut hist = vec![[0u32; BINS]; h];
+    for (y, row_hist) in hist.iter_mut().enumerate() {
+        for x in 0..w {
+            let i = y * w + x;
+            if work.valid[i] {
+                let b = ((work.luma[i] * BINS as f32) as usize).min(BINS - 1);
+                row_hist[b] += 1;
+            }
+        }
+    }
+    let radius = ((WALL_WINDOW_FRAC * h as f64).round() as usize).max(2);
+    let mut levels = vec![0.5f32; h];
+    let mut acc = [0u64; BINS];
+    let add = |acc: &mut [u64; BINS], row: &[u32; BINS], sign: i64| {
+        for (a, &c) in acc.iter_mut().zip(row) {
+            *a = (*a as i64 + sign * i64::from(c)) as u64;
+        }
+    };
+    for row in hist.iter().take(radius.min(h)) {
+        add(&mut acc, row, 1);
+    }
+    for (y, level) in levels.iter_mut().enumerate() {
+        if y + radius < h {
+            add(&mut acc, &hist[y + radius], 1);
+        }
+        if y > radius {
+            add(&mut acc, &hist[y - radius - 1], -1);
+        }
+        let total: u64 = acc.iter().sum();
+        if total == 0 {
+            continue;
+        }
+        // The wall is the median level of the band: over this many rows, wall bands and the
+        // piers between windows outnumber the openings, and a lighting gradient across the
+        // facade widens the wall's histogram without moving its median much.
+        let target = total.div_ceil(2);
+        let mut seen = 0u64;
+        for (b, &c) in acc.iter().enumerate() {
+            seen += c;
+            if seen >= target {
+                *level = (b as f32 + 0.5) / BINS as f32;
+                break;
+            }
+        }
+    }
+    levels
+}
+
+/// Otsu's threshold of values clipped to 0..=1 (128 bins); 1 when there is nothing to split.
+pub(crate) fn otsu(values: impl Iterator<Item = f64>) -> f64 {
+    const N: usize = 128;
+    let mut hist = [0u64; N];
+    for v in values {
+        let b = ((v.clamp(0.0, 1.0) * (N - 1) as f64).round()) as usize;
+        hist[b] += 1;
+    }
+    let total: u64 = hist.iter().sum();
+    if total == 0 {
+        return 1.0;
+    }
+    let centre = |b: usize| b as f64 / (N - 1) as f64;
+    let sum_all: f64 = hist
+        .iter()
+        .enumerate()
+        .map(|(b, &c)| centre(b) * c as f64)
+        .sum();
+    let (mut w0, mut sum0) = (0.0, 0.0);
+    let (mut best, mut best_t) = (-1.0, 1.0);
+    for (b, &c) in hist.iter().enumerate().take(N - 1) {
+        w0 += c as f64;
+        sum0 += centre(b) * c as f64;
+        let w1 = total as f64 - w0;
+        if w0 == 0.0 || w1 == 0.0 {
+            continue;
+        }
+        let (m0, m1) = (sum0 / w0, (sum_all - sum0) / w1);
+        let between = w0 * w1 * (m0 - m1) * (m0 - m1);
+        if between > best {
+            best = between;
+            best_t = (centre(b) + centre(b + 1)) / 2.0;
+        }
+    }
+    best_t
+}

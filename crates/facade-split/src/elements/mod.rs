@@ -1,0 +1,122 @@
+//! Element detection: the windows and doors of a rectified facade photo.
+//!
+//! # Method
+//!
+//! 1. **Working image** (`work.rs`): the photo box-downsampled so its longer side is at most
+//!    [`ElementParams::max_work_px`]; black borders left by an earlier rectification (dark runs
+//!    touching the image edge) are masked out.
+//! 2. **Contrast against the wall** (`contrast.rs`): the wall level of each row is a high
+//!    percentile of the rows around it (walls are the bright, dominant part of a row band);
+//!    a pixel's contrast is how much darker than that level it is, relative to it. Glass,
+//!    reveals and doors are darker than the wall around them. The contrast threshold is Otsu's
+//!    between-class split of the photo's own contrast histogram, never under
+//!    [`ElementParams::min_contrast`], so it adapts to the photo's exposure and materials.
+//! 3. **Rows, then columns** (`segment.rs`): the share of element pixels per row gives the
+//!    window rows (runs above a threshold relative to the strongest rows); inside each row run,
+//!    the share per column gives the elements, with gaps narrower than a mullion merged.
+//! 4. **Consensus** (`consensus.rs`): facades repeat. Boxes are clustered into columns across
+//!    rows (horizontal overlap) and sizes within a row; a box that agrees in size with its
+//!    column takes the column's median left and right, and the row's median top and bottom. A
+//!    box that spans several columns (a tree, a sign, a shadow joining windows) is cut into the
+//!    column boxes it covers, and a column's window missing in one row (an occluder that made it
+//!    bright, a reflection) is restored when the cell still shows some evidence.
+//! 5. **Doors**: a tall element whose bottom reaches the bottom of the facade.
+//!
+//! Every constant is a fraction of the image, of a profile's own statistics, or of the
+//! neighbouring elements' sizes; nothing depends on the pixel count.
+
+mod consensus;
+mod contrast;
+mod segment;
+mod work;
+
+use crate::{LumaRef, SplitError};
+
+/// What an element is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ElementKind {
+    Window,
+    Door,
+}
+
+/// A box in photo pixels, `[left, top, right, bottom]` with `left < right`, `top < bottom`.
+pub type BoxPx = [f64; 4];
+
+/// One detected element.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Element {
+    pub kind: ElementKind,
+    pub rect_px: BoxPx,
+    /// Index of the window row (0 at the top) the element belongs to.
+    pub row: usize,
+    /// Index of the column cluster the element belongs to (shared across rows).
+    pub column: usize,
+}
+
+/// Everything the detector found in a photo.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Elements {
+    /// Elements sorted by row, then by left edge.
+    pub elements: Vec<Element>,
+    /// The window rows as `(top, bottom)` in photo pixels, top to bottom.
+    pub rows_px: Vec<(f64, f64)>,
+    /// Median distance between the tops of consecutive window rows, in photo pixels (the
+    /// storey pitch), when there are at least two rows.
+    pub floor_pitch_px: Option<f64>,
+    /// The contrast threshold Otsu chose (dimensionless, relative darkness).
+    pub contrast_threshold: f64,
+}
+
+impl Elements {
+    /// The boxes of one kind.
+    pub fn boxes(&self, kind: ElementKind) -> Vec<BoxPx> {
+        self.elements
+            .iter()
+            .filter(|e| e.kind == kind)
+            .map(|e| e.rect_px)
+            .collect()
+    }
+}
+
+/// Detector settings; all fractions are of the photo's size unless stated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ElementParams {
+    /// Longer side of the working image in pixels (default 384, range 32..=4096).
+    pub max_work_px: u32,
+    /// Smallest contrast against the wall (difference from the row band's wall level, in units
+    /// of the photo's median luminance) that counts as an element pixel (default 0.08, range
+    /// 0..1), a floor under the photo's own Otsu threshold.
+    pub min_contrast: f64,
+    /// A tile holds an element when at least this share of its pixels differ from the wall by
+    /// the contrast threshold (default 0.5, range 0..=1).
+    pub tile_share: f64,
+    /// Use the repetition of the facade (default true): see the module docs.
+    pub consensus: bool,
+}
+
+impl Default for ElementParams {
+    fn default() -> Self {
+        Self {
+            max_work_px: 384,
+            min_contrast: 0.08,
+            tile_share: 0.5,
+            consensus: true,
+        }
+    }
+}
+
+/// Detects the windows and doors of a rectified facade photo.
+pub fn detect_elements(image: LumaRef<'_>, params: &ElementParams) -> Result<Elements, SplitError> {
+    let work_px = segment::stretched_work_px(
+        params.max_work_px.clamp(32, 4096),
+        image.width_px(),
+        image.height_px(),
+    );
+    let work = work::WorkImage::new(image, work_px);
+    let contrast = contrast::Contrast::new(&work, params.min_contrast);
+    let mut found = segment::segment_tiles(image, &work, &contrast, params);
+    if params.consensus {
+        consensus::apply(&mut found, &contrast, &work);
+    }
+    Ok(found.into_elements(&work))
+}

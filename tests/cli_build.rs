@@ -1,0 +1,275 @@
+//! End-to-end: `facade build` on generated facades, its batch behaviour (resume, shards) and
+//! the output and input policy it applies (never replace an input or a special file, refuse
+//! special and oversized inputs before reading them).
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use facade_split::synth::{SynthSpec, generate};
+
+fn facade(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_facade"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run facade")
+}
+
+/// Runs facade with a deadline; a command that would hang fails the test instead.
+fn facade_within(args: &[&str], cwd: &Path, limit: Duration) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_facade"))
+        .args(args)
+        .current_dir(cwd)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn facade");
+    let start = Instant::now();
+    while child.try_wait().expect("wait").is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            panic!("facade {args:?} still running after {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().expect("output")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn write_facade_photo(path: &Path, seed: u64) {
+    let spec = SynthSpec {
+        width_px: 480,
+        height_px: 360,
+        seed,
+        ..SynthSpec::default()
+    };
+    generate(&spec).rgb.save(path).unwrap();
+}
+
+#[test]
+fn build_writes_a_modeled_document_that_checks_and_exports() {
+    let dir = tempfile::tempdir().unwrap();
+    write_facade_photo(&dir.path().join("front.png"), 1);
+    let o = facade(&["build", "front.png", "--json"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let line: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON line");
+    for key in [
+        "image", "width", "height", "splits_x", "splits_y", "windows", "doors", "build_ms",
+    ] {
+        assert!(line.get(key).is_some(), "missing {key} in {line}");
+    }
+    assert_eq!(line["image"], "front.png");
+    let windows = line["windows"].as_array().expect("windows");
+    assert!(windows.len() >= 10, "{} windows", windows.len());
+    assert!(stderr(&o).contains("1 built, 0 skipped"), "{}", stderr(&o));
+    let o = facade(&["check", "front.facade"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = facade(
+        &["export", "front.facade", "--gltf", "front.glb"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("front.glb").metadata().unwrap().len() > 1000);
+    // Resumable: the document exists, so the photo is skipped; --force rebuilds it.
+    let o = facade(&["build", "front.png", "--json"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(o.stdout.is_empty());
+    assert!(stderr(&o).contains("0 built, 1 skipped"), "{}", stderr(&o));
+    let o = facade(&["build", "front.png", "--force"], dir.path());
+    assert!(
+        o.status.success() && stderr(&o).contains("1 built"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn three_shards_give_exactly_the_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let photos = dir.path().join("photos");
+    std::fs::create_dir(&photos).unwrap();
+    for seed in 1..=5 {
+        write_facade_photo(&photos.join(format!("f{seed}.png")), seed);
+    }
+    let photos_abs = photos.display().to_string();
+    let o = facade(&["build", &photos_abs, "--out-dir", "single"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut counts = Vec::new();
+    for k in 0..3 {
+        let shard = format!("{k}/3");
+        let o = facade(
+            &[
+                "build",
+                &photos_abs,
+                "--out-dir",
+                "sharded",
+                "--shard",
+                &shard,
+            ],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        counts.push(stderr(&o));
+    }
+    let list = |d: &str| {
+        let mut v: Vec<String> = std::fs::read_dir(dir.path().join(d))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(list("single").len(), 5);
+    assert_eq!(list("single"), list("sharded"), "shard outputs: {counts:?}");
+    for name in list("single") {
+        let a = std::fs::read(dir.path().join("single").join(&name)).unwrap();
+        let b = std::fs::read(dir.path().join("sharded").join(&name)).unwrap();
+        assert!(
+            a == b,
+            "{name} differs between the single run and the shards"
+        );
+    }
+    let o = facade(&["build", &photos_abs, "--shard", "3/3"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+#[test]
+fn outputs_never_replace_an_input_or_a_special_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let photo = dir.path().join("front.png");
+    write_facade_photo(&photo, 2);
+    let before = std::fs::read(&photo).unwrap();
+    let o = facade(
+        &["build", "front.png", "--out", "front.png", "--force"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("front.png"), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(&photo).unwrap(),
+        before,
+        "the photo was replaced"
+    );
+
+    let fifo = dir.path().join("pipe.facade");
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    let o = facade_within(
+        &["build", "front.png", "--out", "pipe.facade", "--force"],
+        dir.path(),
+        Duration::from_secs(20),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("FIFO"), "{}", stderr(&o));
+    assert!(fifo.symlink_metadata().unwrap().file_type().is_fifo_like());
+
+    std::os::unix::fs::symlink("elsewhere.facade", dir.path().join("link.facade")).unwrap();
+    let o = facade(
+        &["build", "front.png", "--out", "link.facade", "--force"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("symbolic link"), "{}", stderr(&o));
+    assert!(!dir.path().join("elsewhere.facade").exists());
+
+    let o = facade(
+        &["build", "front.png", "--out", "no/such/folder/x.facade"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+trait FifoLike {
+    fn is_fifo_like(&self) -> bool;
+}
+
+impl FifoLike for std::fs::FileType {
+    fn is_fifo_like(&self) -> bool {
+        use std::os::unix::fs::FileTypeExt as _;
+        self.is_fifo()
+    }
+}
+
+/// A PNG claiming `w` x `h` px, with valid CRCs and an empty image data chunk.
+fn png_header(w: u32, h: u32) -> Vec<u8> {
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut c = 0xffff_ffffu32;
+        for &b in bytes {
+            c ^= u32::from(b);
+            for _ in 0..8 {
+                c = if c & 1 != 0 {
+                    0xedb8_8320 ^ (c >> 1)
+                } else {
+                    c >> 1
+                };
+            }
+        }
+        !c
+    }
+    let mut ihdr = b"IHDR".to_vec();
+    ihdr.extend_from_slice(&w.to_be_bytes());
+    ihdr.extend_from_slice(&h.to_be_bytes());
+    ihdr.extend_from_slice(&[8, 2, 0, 0, 0]);
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    png.extend_from_slice(&13u32.to_be_bytes());
+    png.extend_from_slice(&ihdr);
+    png.extend_from_slice(&crc32(&ihdr).to_be_bytes());
+    for chunk in [&b"IDAT"[..], &b"IEND"[..]] {
+        png.extend_from_slice(&0u32.to_be_bytes());
+        png.extend_from_slice(chunk);
+        png.extend_from_slice(&crc32(chunk).to_be_bytes());
+    }
+    png
+}
+
+#[test]
+fn bad_inputs_are_refused_with_exit_2_and_never_hang() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("huge.png"), png_header(20_000, 20_000)).unwrap();
+    let o = facade_within(&["build", "huge.png"], dir.path(), Duration::from_secs(20));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("huge.png") && stderr(&o).contains("too large"),
+        "{}",
+        stderr(&o)
+    );
+
+    write_facade_photo(&dir.path().join("cut.png"), 3);
+    let bytes = std::fs::read(dir.path().join("cut.png")).unwrap();
+    std::fs::write(dir.path().join("cut.png"), &bytes[..bytes.len() / 2]).unwrap();
+    let o = facade(&["build", "cut.png"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cut.png"), "{}", stderr(&o));
+    assert!(!dir.path().join("cut.facade").exists());
+
+    let fifo = dir.path().join("pipe.png");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let o = facade_within(
+        &["build", "pipe.png", "--out", "p.facade"],
+        dir.path(),
+        Duration::from_secs(20),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+
+    for bad in [
+        ["--storey-m", "nan"],
+        ["--window-recess-m", "-1"],
+        ["--width-m", "0"],
+    ] {
+        write_facade_photo(&dir.path().join("ok.png"), 4);
+        let o = facade(&["build", "ok.png", bad[0], bad[1]], dir.path());
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(&bad[0][2..]), "{bad:?}: {}", stderr(&o));
+    }
+}
