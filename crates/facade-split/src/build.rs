@@ -164,7 +164,7 @@ pub fn build(
     let start = Instant::now();
     let (metres_per_px, scale) = choose_scale(&elements, f64::from(photo.width_px), options.scale);
     let mut doc = Facade::new(photo, metres_per_px)?;
-    let (windows, doors) = model(&mut doc, &elements, options)?;
+    let Modeled { windows, doors } = model(&mut doc, &elements, options)?;
     let model_ms = start.elapsed().as_secs_f64() * 1e3;
     Ok(Built {
         doc,
@@ -242,7 +242,7 @@ fn model(
     doc: &mut Facade,
     elements: &Elements,
     options: &BuildOptions,
-) -> Result<(Vec<[f64; 4]>, Vec<[f64; 4]>), SplitError> {
+) -> Result<Modeled, SplitError> {
     let bands = bands(elements);
     let root = doc.tree().root();
     let ys: Vec<f64> = bands.iter().flat_map(|b| [b.y0, b.y1]).collect();
@@ -318,7 +318,16 @@ fn model(
     for (i, members) in same_size_groups(&window_sizes).iter().enumerate() {
         doc.create_group(members, &format!("windows {}", i + 1))?;
     }
-    Ok((windows.1, doors.1))
+    Ok(Modeled {
+        windows: windows.1,
+        doors: doors.1,
+    })
+}
+
+/// The window and door boxes as modeled, in photo pixels.
+struct Modeled {
+    windows: Vec<[f64; 4]>,
+    doors: Vec<[f64; 4]>,
 }
 
 /// A sill leaf under each window, cut from the wall leaf just below it: as wide as the window

@@ -53,7 +53,9 @@ mod work;
 
 pub use build::{BuildOptions, BuildTimings, Built, Scale, ScaleSource, build};
 pub use detect::{AxisSplits, Profile, RegionSplits, Split, detect_axis, detect_region};
-pub use elements::{Element, ElementKind, ElementParams, Elements, detect_elements};
+pub use elements::{
+    Element, ElementKind, ElementParams, ElementTimings, Elements, detect_elements,
+};
 pub use error::SplitError;
 pub use load::{LoadLimits, decode_luma, load_luma, luma_of};
 pub use luma::{Luma, LumaRef, Region, Samples, SamplesRef};

@@ -124,7 +124,7 @@ fn an_occluder_over_a_third_of_one_column_is_corrected_by_its_twins() {
     let mut f = generate(&s);
     // A sign in the wall's colour over the lower part of column 1's windows on two floors.
     let col = [f.truth_x[2], f.truth_x[3]];
-    let wall = *f.rgb.get_pixel(2, (s.height_px / 2) as u32);
+    let wall = *f.rgb.get_pixel(2, s.height_px / 2);
     let rows: Vec<[f64; 4]> = f
         .windows_px
         .iter()

@@ -42,8 +42,7 @@ impl Contrast {
         let wall = wall_levels(work);
         let mut value = vec![0.0f32; w * h];
         let scale = median_luma(work).max(MIN_WALL_LEVEL);
-        for y in 0..h {
-            let level = wall[y];
+        for (y, &level) in wall.iter().enumerate() {
             for x in 0..w {
                 let i = y * w + x;
                 if work.valid[i] {

@@ -30,6 +30,8 @@ mod contrast;
 mod segment;
 mod work;
 
+use std::time::Instant;
+
 use crate::{LumaRef, SplitError};
 
 /// What an element is.
@@ -65,6 +67,21 @@ pub struct Elements {
     pub floor_pitch_px: Option<f64>,
     /// The contrast threshold Otsu chose (dimensionless, relative darkness).
     pub contrast_threshold: f64,
+    /// Time spent in each stage.
+    pub timings: ElementTimings,
+}
+
+/// Milliseconds per stage of [`detect_elements`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ElementTimings {
+    /// Downsampling to the working image and masking borders.
+    pub work_ms: f64,
+    /// Wall levels, contrast and its threshold.
+    pub contrast_ms: f64,
+    /// Split lines (floors, then each floor's tiles) and the tiles that hold elements.
+    pub tiles_ms: f64,
+    /// Consensus over rows and columns, and doors.
+    pub consensus_ms: f64,
 }
 
 impl Elements {
@@ -112,11 +129,26 @@ pub fn detect_elements(image: LumaRef<'_>, params: &ElementParams) -> Result<Ele
         image.width_px(),
         image.height_px(),
     );
+    let ms = |t: Instant| t.elapsed().as_secs_f64() * 1e3;
+    let t = Instant::now();
     let work = work::WorkImage::new(image, work_px);
+    let work_ms = ms(t);
+    let t = Instant::now();
     let contrast = contrast::Contrast::new(&work, params.min_contrast);
+    let contrast_ms = ms(t);
+    let t = Instant::now();
     let mut found = segment::segment_tiles(image, &work, &contrast, params);
+    let tiles_ms = ms(t);
+    let t = Instant::now();
     if params.consensus {
         consensus::apply(&mut found, &contrast, &work);
     }
-    Ok(found.into_elements(&work))
+    let mut elements = found.into_elements(&work);
+    elements.timings = ElementTimings {
+        work_ms,
+        contrast_ms,
+        tiles_ms,
+        consensus_ms: ms(t),
+    };
+    Ok(elements)
 }

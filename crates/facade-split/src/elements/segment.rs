@@ -121,6 +121,7 @@ impl Found {
             rows_px,
             floor_pitch_px,
             contrast_threshold: self.threshold,
+            timings: super::ElementTimings::default(),
         }
     }
 }

@@ -1,0 +1,94 @@
+//! Cost of `facade build` per stage against `split` alone, in ms per megapixel (one core).
+//!
+//! `cargo run --release -p facade-split --example build_bench -- [DATASET_DIR]`
+//!
+//! On a generated 4000 x 3000 facade (12 MP, 9 runs, medians) and, with a CMP-style folder, on
+//! every photo in it (totals over the folder). Stages: the working image (streaming box
+//! downsampling), contrast against the wall, split lines and element tiles, consensus, and
+//! modeling the document. `split` is `top_level_splits` on the same photo.
+
+#![expect(
+    clippy::print_stdout,
+    reason = "a benchmark whose output is its Markdown table"
+)]
+
+use std::time::Instant;
+
+use facade_core::PhotoRef;
+use facade_split::synth::{SynthSpec, generate};
+use facade_split::{BuildOptions, Luma, Params, build, top_level_splits};
+
+/// Per-stage milliseconds of one photo: work, contrast, tiles, consensus, model, split alone.
+fn measure(luma: &Luma) -> [f64; 6] {
+    let photo = PhotoRef {
+        path: "bench.png".into(),
+        width_px: luma.width_px(),
+        height_px: luma.height_px(),
+        content_hash: facade_core::content_hash_of(b"bench"),
+    };
+    let built = build(luma.view(), photo, &BuildOptions::default()).expect("builds");
+    let t = built.elements.timings;
+    let start = Instant::now();
+    let _ = top_level_splits(luma.view(), &Params::default()).expect("splits");
+    let split_ms = start.elapsed().as_secs_f64() * 1e3;
+    [
+        t.work_ms,
+        t.contrast_ms,
+        t.tiles_ms,
+        t.consensus_ms,
+        built.timings.model_ms,
+        split_ms,
+    ]
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn table(name: &str, mp: f64, per_stage: [f64; 6]) {
+    let [work, contrast, tiles, consensus, model, split] = per_stage.map(|ms| ms / mp);
+    let total = work + contrast + tiles + consensus + model;
+    println!(
+        "| {name} | {mp:.1} | {work:.2} | {contrast:.2} | {tiles:.2} | {consensus:.3} | {model:.3} | **{total:.2}** | {split:.2} |"
+    );
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    println!("ms per megapixel, one core (build stages, then `split` alone on the same photo)");
+    println!();
+    println!(
+        "| photos | MP | working image | contrast | lines + tiles | consensus | model | build total | split alone |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let spec = SynthSpec {
+        width_px: 4000,
+        height_px: 3000,
+        floors: 6,
+        columns: 10,
+        ..SynthSpec::default()
+    };
+    let luma = generate(&spec).luma();
+    let runs: Vec<[f64; 6]> = (0..9).map(|_| measure(&luma)).collect();
+    let med = std::array::from_fn(|i| median(runs.iter().map(|r| r[i]).collect()));
+    table("generated 4000 x 3000 (median of 9)", 12.0, med);
+    if let Some(dir) = std::env::args().nth(1) {
+        let mut files: Vec<_> = std::fs::read_dir(&dir)?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|e| e == "jpg" || e == "png"))
+            .collect();
+        files.sort();
+        let mut sum = [0.0; 6];
+        let mut mp = 0.0;
+        for f in &files {
+            let luma = facade_split::load_luma(f, facade_split::LoadLimits::default())?;
+            mp += f64::from(luma.width_px()) * f64::from(luma.height_px()) / 1e6;
+            let m = measure(&luma);
+            for (s, v) in sum.iter_mut().zip(m) {
+                *s += v;
+            }
+        }
+        table(&format!("{} photos of {dir} (total)", files.len()), mp, sum);
+    }
+    Ok(())
+}
