@@ -2,13 +2,17 @@
 //! automatically, recesses and glazes the windows, renders it, and writes the photo, the
 //! document, a PNG frame, a multilayer EXR and a binary glTF into a folder it prints.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context as _;
 
 #[derive(Debug, clap::Args)]
 pub struct DemoArgs {
+    /// Your own rectified facade photo: built (`facade build`), rendered and exported instead
+    /// of the built-in sample.
+    #[arg(value_name = "PHOTO")]
+    pub photo: Option<PathBuf>,
     /// Output folder.
     #[arg(long, short, default_value = "facade-demo")]
     pub out: PathBuf,
@@ -23,15 +27,10 @@ pub struct DemoArgs {
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let dir = &args.out;
-    let (mut doc, photo) = crate::sample::build(dir)?;
-    let mut photo_ref = doc.photo().clone();
-    photo_ref.path = photo
-        .file_name()
-        .context("the sample photo has no file name")?
-        .into();
-    doc.set_photo(photo_ref)?;
-    let doc_path = dir.join(format!("sample.{}", facade_core::DOCUMENT_EXTENSION));
-    doc.save(&doc_path)?;
+    let (doc, photo, doc_path) = match &args.photo {
+        Some(photo) => user_document(photo, dir)?,
+        None => sample_document(dir)?,
+    };
     let glass = doc
         .tree()
         .leaves()
@@ -41,7 +40,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         })
         .count();
     eprintln!(
-        "sample facade: {} x {} px, {} leaves ({glass} glazed windows), {} groups",
+        "facade: {} x {} px, {} leaves ({glass} glazed windows), {} groups",
         doc.photo().width_px,
         doc.photo().height_px,
         doc.tree().leaves().count(),
@@ -79,4 +78,40 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     }
     eprintln!("done in {:.2} s", start.elapsed().as_secs_f64());
     crate::cmd_doc::write_stdout_line(&std::path::absolute(dir)?.display().to_string())
+}
+
+/// The built-in sample: its photo and document written into `dir`.
+fn sample_document(dir: &Path) -> anyhow::Result<(facade_core::Facade, PathBuf, PathBuf)> {
+    let (mut doc, photo) = crate::sample::build(dir)?;
+    let mut photo_ref = doc.photo().clone();
+    photo_ref.path = photo
+        .file_name()
+        .context("the sample photo has no file name")?
+        .into();
+    doc.set_photo(photo_ref)?;
+    let doc_path = dir.join(format!("sample.{}", facade_core::DOCUMENT_EXTENSION));
+    doc.save(&doc_path)?;
+    Ok((doc, photo, doc_path))
+}
+
+/// The user's photo built into `dir/STEM.facade` (replacing an earlier demo's document).
+fn user_document(photo: &Path, dir: &Path) -> anyhow::Result<(facade_core::Facade, PathBuf, PathBuf)> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let stem = photo.file_stem().context("the photo path has no file name")?;
+    let doc_path = dir.join(Path::new(stem).with_extension(facade_core::DOCUMENT_EXTENSION));
+    let outputs = [
+        doc_path.clone(),
+        dir.join("frame.png"),
+        dir.join("frame.exr"),
+        doc_path.with_extension("glb"),
+    ];
+    let outputs: Vec<&Path> = outputs.iter().map(PathBuf::as_path).collect();
+    facade_core::check_outputs(&outputs, &[photo], true)?;
+    let job = crate::service::PhotoJob {
+        photo: photo.to_owned(),
+        document: doc_path.clone(),
+        skip: false,
+    };
+    let done = crate::service::build_photo(&job, &facade_split::BuildOptions::default())?;
+    Ok((done.built.doc, photo.to_owned(), doc_path))
 }
