@@ -57,7 +57,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let (png, exr, glb) = (
         dir.join("frame.png"),
         dir.join("frame.exr"),
-        dir.join("sample.glb"),
+        doc_path.with_extension("glb"),
     );
     let job = crate::cmd_render::RenderJob {
         doc: &doc,
@@ -95,9 +95,14 @@ fn sample_document(dir: &Path) -> anyhow::Result<(facade_core::Facade, PathBuf, 
 }
 
 /// The user's photo built into `dir/STEM.facade` (replacing an earlier demo's document).
-fn user_document(photo: &Path, dir: &Path) -> anyhow::Result<(facade_core::Facade, PathBuf, PathBuf)> {
+fn user_document(
+    photo: &Path,
+    dir: &Path,
+) -> anyhow::Result<(facade_core::Facade, PathBuf, PathBuf)> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let stem = photo.file_stem().context("the photo path has no file name")?;
+    let stem = photo
+        .file_stem()
+        .context("the photo path has no file name")?;
     let doc_path = dir.join(Path::new(stem).with_extension(facade_core::DOCUMENT_EXTENSION));
     let outputs = [
         doc_path.clone(),

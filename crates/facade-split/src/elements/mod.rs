@@ -3,24 +3,29 @@
 //! # Method
 //!
 //! 1. **Working image** (`work.rs`): the photo box-downsampled so its longer side is at most
-//!    [`ElementParams::max_work_px`]; black borders left by an earlier rectification (dark runs
-//!    touching the image edge) are masked out.
-//! 2. **Contrast against the wall** (`contrast.rs`): the wall level of each row is a high
-//!    percentile of the rows around it (walls are the bright, dominant part of a row band);
-//!    a pixel's contrast is how much darker than that level it is, relative to it. Glass,
-//!    reveals and doors are darker than the wall around them. The contrast threshold is Otsu's
-//!    between-class split of the photo's own contrast histogram, never under
-//!    [`ElementParams::min_contrast`], so it adapts to the photo's exposure and materials.
-//! 3. **Rows, then columns** (`segment.rs`): the share of element pixels per row gives the
-//!    window rows (runs above a threshold relative to the strongest rows); inside each row run,
-//!    the share per column gives the elements, with gaps narrower than a mullion merged.
-//! 4. **Consensus** (`consensus.rs`): facades repeat. Boxes are clustered into columns across
-//!    rows (horizontal overlap) and sizes within a row; a box that agrees in size with its
-//!    column takes the column's median left and right, and the row's median top and bottom. A
-//!    box that spans several columns (a tree, a sign, a shadow joining windows) is cut into the
-//!    column boxes it covers, and a column's window missing in one row (an occluder that made it
-//!    bright, a reflection) is restored when the cell still shows some evidence.
-//! 5. **Doors**: a tall element whose bottom reaches the bottom of the facade.
+//!    [`ElementParams::max_work_px`] (more for elongated photos); black borders left by an
+//!    earlier rectification (dark runs touching the image edge) are masked out.
+//! 2. **Contrast against the wall** (`contrast.rs`): the wall level of each row is the median
+//!    of the rows around it (4 % of the height either side: wall bands and piers outnumber the
+//!    openings); a pixel's contrast is its difference from that level in units of the photo's
+//!    median luminance, so dark glass on light plaster and bright windows in dark brick both
+//!    count. The threshold is Otsu's split of the photo's own contrast histogram, never under
+//!    [`ElementParams::min_contrast`].
+//! 3. **Tiles** (`segment.rs`): the split lines give floors (the whole photo's horizontal
+//!    lines) and tiles (each floor's own vertical lines); a tile holds an element when at least
+//!    [`ElementParams::tile_share`] of it is contrast, and its shape is an element's. Tiles of
+//!    consecutive floors that stack into one element (a transom line) and touching halves of
+//!    one element (a mullion line) are merged; slivers far lower than the typical element
+//!    (ledge shadows) are dropped.
+//! 4. **Consensus** (`consensus.rs`): facades repeat. A box needs a twin of its size in its row
+//!    or its column; boxes are clustered into columns across rows; a box spanning several
+//!    columns (a tree, a sign, a shadow joining windows) is cut into the column boxes it covers;
+//!    a well-supported column's window missing in one row is restored when its cell still shows
+//!    some contrast; a box that agrees in size with its column takes the column's median left
+//!    and right, and the row's median top and bottom.
+//! 5. **Doors**: a box of the lowest row whose column stays contrast down to the facade's
+//!    bottom is extended there (unless most of the row would be: that is a plinth); tall ones
+//!    are doors.
 //!
 //! Every constant is a fraction of the image, of a profile's own statistics, or of the
 //! neighbouring elements' sizes; nothing depends on the pixel count.
