@@ -56,6 +56,14 @@ pub struct BuildArgs {
     /// Add a protruding sill ledge under each window.
     #[arg(long)]
     pub sills: bool,
+    /// Element threshold: a candidate's score (0..=1) needed to become a window or door; lower
+    /// finds more elements and more false ones.
+    #[arg(long, value_name = "S", allow_negative_numbers = true, default_value_t = facade_split::ElementParams::default().min_score)]
+    pub min_score: f64,
+    /// Write every element candidate with its features as JSON lines (one photo only; for
+    /// scripts/train_elements.py).
+    #[arg(long, value_name = "FILE", hide = true)]
+    pub dump_candidates: Option<PathBuf>,
 }
 
 /// Parses `K/N` with `0 <= K < N`.
@@ -93,7 +101,13 @@ impl BuildArgs {
             Some(w) => Scale::WidthM(range("width-m", w, 0.01, 10_000.0)?),
             None => Scale::StoreyM(range("storey-m", self.storey_m, 0.5, 20.0)?),
         };
+        let elements = facade_split::ElementParams {
+            min_score: range("min-score", self.min_score, 0.0, 1.0)?,
+            dump_candidates: self.dump_candidates.clone(),
+            ..facade_split::ElementParams::default()
+        };
         Ok(BuildOptions {
+            elements,
             window_recess_m: range("window-recess-m", self.window_recess_m, 0.0, 5.0)?,
             door_recess_m: range("door-recess-m", self.door_recess_m, 0.0, 5.0)?,
             sills: self.sills,
@@ -127,6 +141,16 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
             photos.len()
         ))
         .into());
+    }
+    if let Some(dump) = &args.dump_candidates {
+        if photos.len() != 1 {
+            return Err(BadInput(format!(
+                "--dump-candidates takes exactly one photo, got {}",
+                photos.len()
+            ))
+            .into());
+        }
+        facade_core::check_output(dump, &[photos[0].as_path()], true)?;
     }
     if let Some(dir) = &args.out_dir {
         std::fs::create_dir_all(dir)

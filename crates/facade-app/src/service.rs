@@ -49,13 +49,16 @@ pub fn require_utf8(path: &Path) -> Result<(), BadInput> {
 
 /// A photo read as a regular file (special files refused), decoded with limits, with the
 /// content hash of exactly the bytes decoded.
-pub fn read_photo(path: &Path, limits: LoadLimits) -> anyhow::Result<(Luma, String)> {
+pub fn read_photo(
+    path: &Path,
+    limits: LoadLimits,
+) -> anyhow::Result<(Luma, Option<Vec<u8>>, String)> {
     let (file, size) = facade_core::open_input(path, MAX_PHOTO_BYTES)?;
     let mut bytes = Vec::with_capacity(size as usize);
     file.take(MAX_PHOTO_BYTES + 1)
         .read_to_end(&mut bytes)
         .with_context(|| format!("cannot read {}", path.display()))?;
-    let luma = facade_split::decode_luma(&bytes, path, limits)?;
+    let (luma, rgb) = facade_split::decode_photo(&bytes, path, limits)?;
     if luma.width_px() < 2 || luma.height_px() < 2 {
         return Err(BadInput(format!(
             "{} is {} x {} px; a facade photo needs at least 2 px on each side",
@@ -65,7 +68,7 @@ pub fn read_photo(path: &Path, limits: LoadLimits) -> anyhow::Result<(Luma, Stri
         ))
         .into());
     }
-    Ok((luma, facade_core::content_hash_of(&bytes)))
+    Ok((luma, rgb, facade_core::content_hash_of(&bytes)))
 }
 
 /// The photo path as a document at `document` stores it: relative to the document's folder
@@ -90,7 +93,7 @@ pub fn stored_photo_path(photo: &Path, document: &Path) -> anyhow::Result<PathBu
 pub fn build_photo(job: &PhotoJob, options: &BuildOptions) -> anyhow::Result<BuiltPhoto> {
     require_utf8(&job.photo)?;
     require_utf8(&job.document)?;
-    let (luma, content_hash) = read_photo(&job.photo, BUILD_LIMITS)?;
+    let (luma, rgb, content_hash) = read_photo(&job.photo, BUILD_LIMITS)?;
     let photo = PhotoRef {
         path: stored_photo_path(&job.photo, &job.document)?,
         width_px: luma.width_px(),
@@ -98,7 +101,7 @@ pub fn build_photo(job: &PhotoJob, options: &BuildOptions) -> anyhow::Result<Bui
         content_hash,
     };
     let start = Instant::now();
-    let built = facade_split::build(luma.view(), photo, options)
+    let built = facade_split::build_rgb(luma.view(), rgb.as_deref(), photo, options)
         .with_context(|| format!("cannot build {}", job.photo.display()))?;
     let build_ms = start.elapsed().as_secs_f64() * 1e3;
     built.doc.save(&job.document)?;

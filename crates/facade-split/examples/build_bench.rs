@@ -4,7 +4,8 @@
 //!
 //! On a generated 4000 x 3000 facade (12 MP, 9 runs, medians) and, with a CMP-style folder, on
 //! every photo in it (totals over the folder). Stages: the working image (streaming box
-//! downsampling), contrast against the wall, split lines and element tiles, consensus, and
+//! downsampling), contrast against the wall, candidates (split lines, tiles, blobs) and their
+//! scoring, consensus, and
 //! modeling the document. `split` is `top_level_splits` on the same photo.
 
 #![expect(
@@ -34,7 +35,7 @@ fn measure(luma: &Luma) -> [f64; 6] {
     [
         t.work_ms,
         t.contrast_ms,
-        t.tiles_ms,
+        t.candidates_ms,
         t.consensus_ms,
         built.timings.model_ms,
         split_ms,
@@ -47,10 +48,10 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn table(name: &str, mp: f64, per_stage: [f64; 6]) {
-    let [work, contrast, tiles, consensus, model, split] = per_stage.map(|ms| ms / mp);
-    let total = work + contrast + tiles + consensus + model;
+    let [work, contrast, cands, consensus, model, split] = per_stage.map(|ms| ms / mp);
+    let total = work + contrast + cands + consensus + model;
     println!(
-        "| {name} | {mp:.1} | {work:.2} | {contrast:.2} | {tiles:.2} | {consensus:.3} | {model:.3} | **{total:.2}** | {split:.2} |"
+        "| {name} | {mp:.1} | {work:.2} | {contrast:.2} | {cands:.2} | {consensus:.3} | {model:.3} | **{total:.2}** | {split:.2} |"
     );
 }
 
@@ -58,7 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("ms per megapixel, one core (build stages, then `split` alone on the same photo)");
     println!();
     println!(
-        "| photos | MP | working image | contrast | lines + tiles | consensus | model | build total | split alone |"
+        "| photos | MP | working image | contrast | candidates + scoring | consensus | model | build total | split alone |"
     );
     println!("|---|---|---|---|---|---|---|---|---|");
     let spec = SynthSpec {

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use facade_core::{Axis, Facade, Material, PhotoRef, ShapeId};
 
-use crate::elements::{Element, ElementKind, ElementParams, Elements, detect_elements};
+use crate::elements::{Element, ElementKind, ElementParams, Elements, detect_elements_rgb};
 use crate::subdivide::split_leaf;
 use crate::{LumaRef, SplitError};
 
@@ -152,6 +152,17 @@ pub fn build(
     photo: PhotoRef,
     options: &BuildOptions,
 ) -> Result<Built, SplitError> {
+    build_rgb(image, None, photo, options)
+}
+
+/// [`build`] with the photo's 8-bit RGB samples for the colour features (see
+/// [`crate::detect_elements_rgb`]).
+pub fn build_rgb(
+    image: LumaRef<'_>,
+    rgb: Option<&[u8]>,
+    photo: PhotoRef,
+    options: &BuildOptions,
+) -> Result<Built, SplitError> {
     if image.width_px() < 2 || image.height_px() < 2 {
         return Err(SplitError::TooSmall {
             width_px: image.width_px(),
@@ -159,7 +170,7 @@ pub fn build(
         });
     }
     let start = Instant::now();
-    let elements = detect_elements(image, &options.elements)?;
+    let elements = detect_elements_rgb(image, rgb, &options.elements)?;
     let detect_ms = start.elapsed().as_secs_f64() * 1e3;
     let start = Instant::now();
     let (metres_per_px, scale) = choose_scale(&elements, f64::from(photo.width_px), options.scale);

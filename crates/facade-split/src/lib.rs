@@ -51,13 +51,14 @@ pub mod synth;
 mod synth_paint;
 mod work;
 
-pub use build::{BuildOptions, BuildTimings, Built, Scale, ScaleSource, build};
+pub use build::{BuildOptions, BuildTimings, Built, Scale, ScaleSource, build, build_rgb};
 pub use detect::{AxisSplits, Profile, RegionSplits, Split, detect_axis, detect_region};
 pub use elements::{
     Element, ElementKind, ElementParams, ElementTimings, Elements, detect_elements,
+    detect_elements_rgb,
 };
 pub use error::SplitError;
-pub use load::{LoadLimits, decode_luma, load_luma, luma_of};
+pub use load::{LoadLimits, decode_luma, decode_photo, load_luma, luma_of};
 pub use luma::{Luma, LumaRef, Region, Samples, SamplesRef};
 pub use params::Params;
 pub use subdivide::{SubdivideOptions, subdivide};

@@ -47,11 +47,34 @@ pub fn decode_luma(bytes: &[u8], name: &Path, limits: LoadLimits) -> Result<Luma
     decode_with(|| Ok(Cursor::new(bytes)), name, limits)
 }
 
+/// Decodes image bytes in memory into luminance and, for a colour image, its 8-bit RGB samples
+/// (row-major, `3 * width * height`); `name` only labels errors.
+pub fn decode_photo(
+    bytes: &[u8],
+    name: &Path,
+    limits: LoadLimits,
+) -> Result<(Luma, Option<Vec<u8>>), SplitError> {
+    let image = decode_image(|| Ok(Cursor::new(bytes)), name, limits)?;
+    let rgb = image
+        .color()
+        .has_color()
+        .then(|| image.to_rgb8().into_raw());
+    Ok((luma_of(image), rgb))
+}
+
 fn decode_with<R: BufRead + Seek>(
     open: impl Fn() -> Result<R, SplitError>,
     path: &Path,
     limits: LoadLimits,
 ) -> Result<Luma, SplitError> {
+    decode_image(open, path, limits).map(luma_of)
+}
+
+fn decode_image<R: BufRead + Seek>(
+    open: impl Fn() -> Result<R, SplitError>,
+    path: &Path,
+    limits: LoadLimits,
+) -> Result<DynamicImage, SplitError> {
     let decode_err = |e: &dyn std::fmt::Display| SplitError::Decode {
         path: path.to_owned(),
         message: e.to_string().trim().to_owned(),
@@ -80,11 +103,10 @@ fn decode_with<R: BufRead + Seek>(
     image_limits.max_alloc = Some(limits.max_alloc_bytes);
     let mut r = reader(open()?)?;
     r.limits(image_limits);
-    let image = r.decode().map_err(|e| match e {
+    r.decode().map_err(|e| match e {
         ImageError::Limits(_) => too_large(),
         other => decode_err(&other),
-    })?;
-    Ok(luma_of(image))
+    })
 }
 
 /// Rec. 709 luma weights in 1/10,000.

@@ -10,8 +10,6 @@ const SAME_COLUMN_OVERLAP: f64 = 0.5;
 const SIZE_AGREEMENT: f64 = 0.25;
 /// A column needs this many boxes before it corrects or restores others.
 const MIN_COLUMN_SUPPORT: usize = 3;
-/// A restored window's cell must hold at least this share of element pixels.
-const RESTORE_MIN_SHARE: f64 = 0.2;
 
 #[derive(Clone, Copy, Debug)]
 struct Column {
@@ -20,51 +18,14 @@ struct Column {
     count: usize,
 }
 
-/// Aligns, cuts and restores boxes using the column and row structure; fills `Row::columns`.
+/// Consensus over the selected boxes: sizes aligned to columns and rows, doors extended, and
+/// every box labelled with its column.
 pub(crate) fn apply(found: &mut Found, c: &Contrast, work: &WorkImage) {
-    drop_loners(found, work);
-    let columns = cluster_columns(found);
-    cut_wide_boxes(found, &columns);
-    let columns = cluster_columns(found);
-    restore_missing(found, &columns, c, work);
     let columns = cluster_columns(found);
     align(found, &columns);
     extend_doors(found, c, work);
     label(found, &cluster_columns(found));
 }
-
-/// A box of the lowest row whose column stays element-like down to the facade's bottom is a
-/// door (or a shop front): it is extended to the bottom.
-fn extend_doors(found: &mut Found, c: &Contrast, work: &WorkImage) {
-    let bottom = super::segment::valid_bottom(work);
-    let Some(row) = found.rows.last_mut() else {
-        return;
-    };
-    let doors: Vec<usize> = (0..row.boxes.len())
-        .filter(|&i| {
-            let b = &row.boxes[i];
-            b.y1 < bottom - 0.5
-                && c.share(
-                    work.width,
-                    b.x0 as usize,
-                    (b.x1 as usize).min(work.width),
-                    b.y1 as usize,
-                    (bottom as usize).min(work.height),
-                ) >= DOOR_MIN_SHARE
-        })
-        .collect();
-    // Doors are the exception in a row; a whole row reaching down is a plinth, not doors.
-    if doors.len() * 2 > row.boxes.len() {
-        return;
-    }
-    for i in doors {
-        row.boxes[i].y1 = bottom;
-    }
-}
-
-/// The part of a column under a lowest-row box must hold this share of element pixels for the
-/// box to become a door.
-const DOOR_MIN_SHARE: f64 = 0.5;
 
 /// Columns of boxes (union of horizontally overlapping boxes of different rows), left to right.
 fn cluster_columns(found: &Found) -> Vec<Column> {
@@ -108,77 +69,6 @@ fn cluster_columns(found: &Found) -> Vec<Column> {
 
 fn agree(a: f64, b: f64, tolerance: f64) -> bool {
     (a - b).abs() <= tolerance * a.max(b)
-}
-
-/// A box that covers two or more well-supported columns is cut into those columns' boxes.
-fn cut_wide_boxes(found: &mut Found, columns: &[Column]) {
-    let strong: Vec<&Column> = columns
-        .iter()
-        .filter(|c| c.count >= MIN_COLUMN_SUPPORT)
-        .collect();
-    for row in &mut found.rows {
-        let mut out = Vec::with_capacity(row.boxes.len());
-        for b in &row.boxes {
-            let covered: Vec<&&Column> = strong
-                .iter()
-                .filter(|c| {
-                    let inter = (b.x1.min(c.x1) - b.x0.max(c.x0)).max(0.0);
-                    inter >= 0.8 * (c.x1 - c.x0)
-                })
-                .collect();
-            if covered.len() >= 2 {
-                out.extend(covered.iter().map(|c| WorkBox {
-                    x0: c.x0,
-                    x1: c.x1,
-                    ..*b
-                }));
-            } else {
-                out.push(*b);
-            }
-        }
-        out.sort_by(|a, b| a.x0.total_cmp(&b.x0));
-        row.boxes = out;
-    }
-}
-
-/// A row with at least two windows gets back a window of a well-supported column it lacks
-/// when the cell still shows element pixels.
-fn restore_missing(found: &mut Found, columns: &[Column], c: &Contrast, work: &WorkImage) {
-    let n_rows = found.rows.len();
-    let support = MIN_COLUMN_SUPPORT.max(n_rows.div_ceil(2));
-    for row in &mut found.rows {
-        if row.boxes.len() < 2 {
-            continue;
-        }
-        let heights: Vec<f64> = row.boxes.iter().map(WorkBox::height).collect();
-        let h = median(&heights);
-        let y0 = median(&row.boxes.iter().map(|b| b.y0).collect::<Vec<_>>());
-        let (y0, y1) = (y0, y0 + h);
-        let mut added = Vec::new();
-        for col in columns.iter().filter(|c| c.count >= support) {
-            let cell = WorkBox {
-                x0: col.x0,
-                x1: col.x1,
-                y0,
-                y1,
-            };
-            if row.boxes.iter().any(|b| b.x_overlap(&cell) > 0.0) {
-                continue;
-            }
-            let share = c.share(
-                work.width,
-                cell.x0 as usize,
-                cell.x1 as usize,
-                cell.y0 as usize,
-                (cell.y1 as usize).min(work.height),
-            );
-            if share >= RESTORE_MIN_SHARE {
-                added.push(cell);
-            }
-        }
-        row.boxes.extend(added);
-        row.boxes.sort_by(|a, b| a.x0.total_cmp(&b.x0));
-    }
 }
 
 /// Boxes that agree in width with their column take its median left and right; boxes that
@@ -245,35 +135,35 @@ fn label(found: &mut Found, columns: &[Column]) {
     }
 }
 
-/// Facades repeat: a box with no twin of its size in its row or its column is clutter.
-/// Boxes that reach the facade's bottom and are taller than wide (doors) need no twin.
-fn drop_loners(found: &mut Found, work: &WorkImage) {
-    let bottom = super::segment::valid_bottom(work) - 0.04 * work.height as f64;
-    let all: Vec<(usize, WorkBox)> = found
-        .rows
-        .iter()
-        .enumerate()
-        .flat_map(|(r, row)| row.boxes.iter().map(move |b| (r, *b)))
-        .collect();
-    let twin = |r: usize, b: &WorkBox| {
-        all.iter().any(|(r2, o)| {
-            let same_size =
-                agree(o.width(), b.width(), TWIN_SIZE) && agree(o.height(), b.height(), TWIN_SIZE);
-            let same_place = if *r2 == r {
-                o.x0 != b.x0 || o.x1 != b.x1
-            } else {
-                o.x_overlap(b) >= SAME_COLUMN_OVERLAP
-            };
-            same_size && same_place
-        })
+/// A box of the lowest row whose column stays element-like down to the facade's bottom is a
+/// door (or a shop front): it is extended to the bottom, unless most of the row would be (a
+/// plinth darker than the wall, not doors).
+fn extend_doors(found: &mut Found, c: &Contrast, work: &WorkImage) {
+    let bottom = super::segment::valid_bottom(work);
+    let Some(row) = found.rows.last_mut() else {
+        return;
     };
-    for (r, row) in found.rows.iter_mut().enumerate() {
-        row.boxes
-            .retain(|b| twin(r, b) || (b.y1 >= bottom && b.height() > b.width()));
-        row.columns = vec![usize::MAX; row.boxes.len()];
+    let doors: Vec<usize> = (0..row.boxes.len())
+        .filter(|&i| {
+            let b = &row.boxes[i];
+            b.y1 < bottom - 0.5
+                && c.share(
+                    work.width,
+                    b.x0 as usize,
+                    (b.x1 as usize).min(work.width),
+                    b.y1 as usize,
+                    (bottom as usize).min(work.height),
+                ) >= DOOR_MIN_SHARE
+        })
+        .collect();
+    if doors.len() * 2 > row.boxes.len() {
+        return;
     }
-    found.rows.retain(|r| !r.boxes.is_empty());
+    for i in doors {
+        row.boxes[i].y1 = bottom;
+    }
 }
 
-/// Twins agree in width and height within this share.
-const TWIN_SIZE: f64 = 0.2;
+/// The part of a column under a lowest-row box must hold this share of element pixels for the
+/// box to become a door.
+const DOOR_MIN_SHARE: f64 = 0.5;

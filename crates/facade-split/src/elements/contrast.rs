@@ -31,7 +31,10 @@ fn median_luma(work: &WorkImage) -> f32 {
 }
 
 pub(crate) struct Contrast {
-    /// Row-major: the pixel is darker than the wall by at least the threshold.
+    /// Row-major signed contrast `(wall - luma) / median luma`: positive where darker than the
+    /// row band's wall level; 0 outside the photo.
+    pub signed: Vec<f32>,
+    /// Row-major: the pixel differs from the wall (either way) by at least the threshold.
     pub on: Vec<bool>,
     pub threshold: f64,
 }
@@ -39,29 +42,33 @@ pub(crate) struct Contrast {
 impl Contrast {
     pub fn new(work: &WorkImage, min_contrast: f64) -> Self {
         let (w, h) = (work.width, work.height);
+        let mut signed = vec![0.0f32; w * h];
         let wall = wall_levels(work);
-        let mut value = vec![0.0f32; w * h];
         let scale = median_luma(work).max(MIN_WALL_LEVEL);
         for (y, &level) in wall.iter().enumerate() {
             for x in 0..w {
                 let i = y * w + x;
                 if work.valid[i] {
-                    value[i] = (level - work.luma[i]).abs() / scale;
+                    signed[i] = (level - work.luma[i]) / scale;
                 }
             }
         }
-        let samples = value
+        let samples = signed
             .iter()
             .zip(&work.valid)
             .filter(|(_, v)| **v)
-            .map(|(c, _)| f64::from(*c));
+            .map(|(c, _)| f64::from(c.abs()));
         let threshold = otsu(samples).max(min_contrast);
-        let on = value
+        let on = signed
             .iter()
             .zip(&work.valid)
-            .map(|(&c, &v)| v && f64::from(c) > threshold)
+            .map(|(&c, &v)| v && f64::from(c.abs()) > threshold)
             .collect();
-        Self { on, threshold }
+        Self {
+            signed,
+            on,
+            threshold,
+        }
     }
 
     /// Share of element pixels in `[x0, x1) x [y0, y1)` (working pixels), 0 when empty.

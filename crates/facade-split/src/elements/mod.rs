@@ -3,35 +3,46 @@
 //! # Method
 //!
 //! 1. **Working image** (`work.rs`): the photo box-downsampled so its longer side is at most
-//!    [`ElementParams::max_work_px`] (more for elongated photos); black borders left by an
-//!    earlier rectification (dark runs touching the image edge) are masked out.
+//!    [`ElementParams::max_work_px`] (more for elongated photos), with its colour (blue minus
+//!    red, saturation) when the photo has colour; black borders left by an earlier
+//!    rectification (dark runs touching the image edge) are masked out.
 //! 2. **Contrast against the wall** (`contrast.rs`): the wall level of each row is the median
-//!    of the rows around it (4 % of the height either side: wall bands and piers outnumber the
-//!    openings); a pixel's contrast is its difference from that level in units of the photo's
-//!    median luminance, so dark glass on light plaster and bright windows in dark brick both
-//!    count. The threshold is Otsu's split of the photo's own contrast histogram, never under
+//!    of the rows around it (4 % of the height either side); a pixel's contrast is its
+//!    difference from that level in units of the photo's median luminance. The threshold is
+//!    Otsu's split of the photo's own contrast histogram, never under
 //!    [`ElementParams::min_contrast`].
-//! 3. **Tiles** (`segment.rs`): the split lines give floors (the whole photo's horizontal
-//!    lines) and tiles (each floor's own vertical lines); a tile holds an element when at least
-//!    [`ElementParams::tile_share`] of it is contrast, and its shape is an element's. Tiles of
-//!    consecutive floors that stack into one element (a transom line) and touching halves of
-//!    one element (a mullion line) are merged; slivers far lower than the typical element
-//!    (ledge shadows) are dropped.
-//! 4. **Consensus** (`consensus.rs`): facades repeat. A box needs a twin of its size in its row
-//!    or its column; boxes are clustered into columns across rows; a box spanning several
-//!    columns (a tree, a sign, a shadow joining windows) is cut into the column boxes it covers;
-//!    a well-supported column's window missing in one row is restored when its cell still shows
-//!    some contrast; a box that agrees in size with its column takes the column's median left
-//!    and right, and the row's median top and bottom.
-//! 5. **Doors**: a box of the lowest row whose column stays contrast down to the facade's
+//! 3. **Candidates** (`candidates.rs`, `blobs.rs`): the tiles of the split-line subdivision
+//!    (floors from the whole photo's horizontal lines, tiles from each floor's own vertical
+//!    lines), each also trimmed to its contrast; unions of up to three tiles that one element
+//!    spans (stacked across a transom line, side by side across a mullion line); and the blobs
+//!    of four contrast masks (either way at the threshold, darker at 0.7, 1 and 1.4 times it),
+//!    closed across mullions, opened against wires, kept when they fill an element-shaped box,
+//!    each also grown by its frame.
+//! 4. **Scoring** (`score.rs`): fourteen features of a box against the ring of wall around it
+//!    (contrast share, darkness, colour and saturation difference, edge strength on its four
+//!    sides, texture, shape, size, twins among the candidates), every one relative to the
+//!    photo's own statistics, combined by a logistic model; then a second stage that scores the
+//!    agreement with the facade's repetition as the confident boxes show it (twins, distance to
+//!    the nearest row's top and bottom and column's left and right, size against the median).
+//!    Greedy non-maximum suppression keeps the best boxes, whose edges move to the strongest
+//!    edge within a working pixel. The weights were fitted on cmp_b0001-0060 only.
+//! 5. **Consensus** (`score.rs`, `consensus.rs`): facades repeat. Each empty cell of the grid
+//!    the kept boxes form (rows and columns of two or more) is scored as a candidate of its own,
+//!    so a window that a tree, a sign or a reflection spoiled is restored by its twins; boxes
+//!    that agree in size with their column take its median left and right, and their row's
+//!    median top and bottom.
+//! 6. **Doors**: a box of the lowest row whose column stays contrast down to the facade's
 //!    bottom is extended there (unless most of the row would be: that is a plinth); tall ones
 //!    are doors.
 //!
 //! Every constant is a fraction of the image, of a profile's own statistics, or of the
 //! neighbouring elements' sizes; nothing depends on the pixel count.
 
+mod blobs;
+mod candidates;
 mod consensus;
 mod contrast;
+mod score;
 mod segment;
 mod work;
 
@@ -83,8 +94,8 @@ pub struct ElementTimings {
     pub work_ms: f64,
     /// Wall levels, contrast and its threshold.
     pub contrast_ms: f64,
-    /// Split lines (floors, then each floor's tiles) and the tiles that hold elements.
-    pub tiles_ms: f64,
+    /// Candidates (split lines, tiles, blobs) and their scoring.
+    pub candidates_ms: f64,
     /// Consensus over rows and columns, and doors.
     pub consensus_ms: f64,
 }
@@ -109,11 +120,15 @@ pub struct ElementParams {
     /// of the photo's median luminance) that counts as an element pixel (default 0.08, range
     /// 0..1), a floor under the photo's own Otsu threshold.
     pub min_contrast: f64,
-    /// A tile holds an element when at least this share of its pixels differ from the wall by
-    /// the contrast threshold (default 0.5, range 0..=1).
-    pub tile_share: f64,
+    /// A candidate is an element when its second-stage score reaches this (default 0.3, tuned
+    /// on cmp_b0001-0060 for window F1; range 0..=1): lower finds more windows and more false
+    /// ones.
+    pub min_score: f64,
     /// Use the repetition of the facade (default true): see the module docs.
     pub consensus: bool,
+    /// Write every candidate's box and features to this file as JSON lines (for
+    /// `scripts/train_elements.py`; default none).
+    pub dump_candidates: Option<std::path::PathBuf>,
 }
 
 impl Default for ElementParams {
@@ -121,14 +136,26 @@ impl Default for ElementParams {
         Self {
             max_work_px: 384,
             min_contrast: 0.08,
-            tile_share: 0.5,
+            min_score: 0.3,
             consensus: true,
+            dump_candidates: None,
         }
     }
 }
 
 /// Detects the windows and doors of a rectified facade photo.
 pub fn detect_elements(image: LumaRef<'_>, params: &ElementParams) -> Result<Elements, SplitError> {
+    detect_elements_rgb(image, None, params)
+}
+
+/// [`detect_elements`] with the photo's colour: `rgb` holds its 8-bit RGB samples (row-major,
+/// `3 * width * height`), which add the colour features (glass is bluer and greyer than most
+/// walls). A buffer of the wrong size is ignored.
+pub fn detect_elements_rgb(
+    image: LumaRef<'_>,
+    rgb: Option<&[u8]>,
+    params: &ElementParams,
+) -> Result<Elements, SplitError> {
     let work_px = segment::stretched_work_px(
         params.max_work_px.clamp(32, 4096),
         image.width_px(),
@@ -136,14 +163,22 @@ pub fn detect_elements(image: LumaRef<'_>, params: &ElementParams) -> Result<Ele
     );
     let ms = |t: Instant| t.elapsed().as_secs_f64() * 1e3;
     let t = Instant::now();
-    let work = work::WorkImage::new(image, work_px);
+    let work = work::WorkImage::new(image, rgb, work_px);
     let work_ms = ms(t);
     let t = Instant::now();
     let contrast = contrast::Contrast::new(&work, params.min_contrast);
     let contrast_ms = ms(t);
     let t = Instant::now();
-    let mut found = segment::segment_tiles(image, &work, &contrast, params);
-    let tiles_ms = ms(t);
+    let cands = candidates::candidates(image, &work, &contrast);
+    let (kept, all) = score::select(&work, &contrast, &cands, params.min_score);
+    if let Some(path) = &params.dump_candidates {
+        dump(path, &work, &all);
+    }
+    let mut found = segment::Found {
+        rows: blobs::rows_of(kept),
+        threshold: contrast.threshold,
+    };
+    let candidates_ms = ms(t);
     let t = Instant::now();
     if params.consensus {
         consensus::apply(&mut found, &contrast, &work);
@@ -152,8 +187,27 @@ pub fn detect_elements(image: LumaRef<'_>, params: &ElementParams) -> Result<Ele
     elements.timings = ElementTimings {
         work_ms,
         contrast_ms,
-        tiles_ms,
+        candidates_ms,
         consensus_ms: ms(t),
     };
     Ok(elements)
+}
+
+fn dump(path: &std::path::Path, work: &work::WorkImage, all: &[score::Dumped]) {
+    use std::io::Write as _;
+    let Ok(mut f) = std::fs::File::create(path) else {
+        return;
+    };
+    for (b, feats, feats2) in all {
+        let line = format!(
+            "{{\"box\": [{}, {}, {}, {}], \"f\": {:?}, \"f2\": {:?}}}",
+            work.px_x(b.x0),
+            work.px_y(b.y0),
+            work.px_x(b.x1),
+            work.px_y(b.y1),
+            feats,
+            feats2
+        );
+        let _ = writeln!(f, "{line}");
+    }
 }

@@ -1,0 +1,170 @@
+//! Element candidates: the tiles of the split-line subdivision, the unions of tiles that one
+//! element spans (stacked across a transom line, side by side across a mullion line), and the
+//! contrast blobs. Scoring (`score.rs`) decides which are elements.
+
+use super::blobs::segment_blobs;
+use super::contrast::Contrast;
+use super::segment::{MAX_ASPECT, MIN_ASPECT, WorkBox, stretched_work_px};
+use super::work::WorkImage;
+use crate::{LumaRef, Params, Region, detect_axis, detect_region};
+use facade_core::Axis;
+
+/// Where a candidate came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Source {
+    Tile,
+    Union,
+    Blob,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Candidate {
+    pub b: WorkBox,
+    pub source: Source,
+}
+
+/// The subdivision's tiles in working pixels, strip by strip (top to bottom), each strip's
+/// tiles left to right.
+fn tile_grid(image: LumaRef<'_>, work: &WorkImage) -> Vec<Vec<WorkBox>> {
+    let base = Params::default();
+    let split = Params {
+        max_work_px: stretched_work_px(base.max_work_px, image.width_px(), image.height_px()),
+        ..base
+    };
+    let full = Region::new(0, 0, image.width_px(), image.height_px());
+    let mut ys = vec![0.0];
+    if let Ok(top) = detect_region(image, full, &split) {
+        ys.extend(top.y.positions_px());
+    }
+    ys.push(f64::from(image.height_px()));
+    let mut strips = Vec::new();
+    for pair in ys.windows(2) {
+        let (y0, y1) = (pair[0].round() as u32, pair[1].round() as u32);
+        if y1 <= y0 + 1 {
+            continue;
+        }
+        let strip = Region::new(0, y0, image.width_px(), y1);
+        let mut xs = vec![0.0];
+        if let Ok(a) = detect_axis(image, strip, Axis::X, &split) {
+            xs.extend(a.positions_px());
+        }
+        xs.push(f64::from(image.width_px()));
+        let tiles = xs
+            .windows(2)
+            .map(|xp| WorkBox {
+                x0: xp[0] / work.factor,
+                x1: xp[1] / work.factor,
+                y0: pair[0] / work.factor,
+                y1: pair[1] / work.factor,
+            })
+            .collect();
+        strips.push(tiles);
+    }
+    strips
+}
+
+fn plausible(b: &WorkBox, work: &WorkImage) -> bool {
+    let aspect = b.width() / b.height().max(1e-9);
+    (MIN_ASPECT..=MAX_ASPECT).contains(&aspect)
+        && b.width() >= (MIN_SIDE_FRAC * work.width as f64).max(2.0)
+        && b.height() >= (MIN_SIDE_FRAC * work.height as f64).max(2.0)
+        && b.width() <= MAX_SIDE_FRAC * work.width as f64
+        && b.height() <= MAX_SIDE_FRAC * work.height as f64
+}
+
+/// Smallest and largest candidate side as a fraction of the image side along it.
+const MIN_SIDE_FRAC: f64 = 0.012;
+const MAX_SIDE_FRAC: f64 = 0.7;
+/// A blob grown by this share of its size on each side is a candidate too (the frame).
+const FRAME_FRAC: f64 = 0.1;
+/// Up to this many consecutive tiles (of one column, or of one strip) form a union.
+const MAX_UNION: usize = 3;
+
+/// All candidates of a photo.
+pub(crate) fn candidates(image: LumaRef<'_>, work: &WorkImage, c: &Contrast) -> Vec<Candidate> {
+    let strips = tile_grid(image, work);
+    let mut out: Vec<Candidate> = Vec::new();
+    let push = |b: WorkBox, source: Source, out: &mut Vec<Candidate>| {
+        if plausible(&b, work) && !out.iter().any(|o| same_box(&o.b, &b)) {
+            out.push(Candidate { b, source });
+        }
+    };
+    for (si, strip) in strips.iter().enumerate() {
+        for (ti, t) in strip.iter().enumerate() {
+            push(*t, Source::Tile, &mut out);
+            if let Some(trimmed) = trim(c, work, t) {
+                push(trimmed, Source::Tile, &mut out);
+            }
+            // Side by side: tiles ti..ti+n of this strip.
+            let mut u = *t;
+            for next in strip.iter().skip(ti + 1).take(MAX_UNION - 1) {
+                u.x1 = next.x1;
+                push(u, Source::Union, &mut out);
+            }
+            // Stacked: the tile and the matching tiles of the next strips.
+            let mut u = *t;
+            for below in strips.iter().skip(si + 1).take(MAX_UNION - 1) {
+                let Some(m) = below.iter().find(|b| {
+                    (b.x0 - u.x0).abs() <= 0.15 * u.width()
+                        && (b.x1 - u.x1).abs() <= 0.15 * u.width()
+                }) else {
+                    break;
+                };
+                u.y1 = m.y1;
+                push(u, Source::Union, &mut out);
+            }
+        }
+    }
+    for b in segment_blobs(work, c) {
+        push(b, Source::Blob, &mut out);
+        // Blobs hug the glass; the element includes its frame.
+        let (gx, gy) = (FRAME_FRAC * b.width(), FRAME_FRAC * b.height());
+        let grown = WorkBox {
+            x0: (b.x0 - gx).max(0.0),
+            y0: (b.y0 - gy).max(0.0),
+            x1: (b.x1 + gx).min(work.width as f64),
+            y1: (b.y1 + gy).min(work.height as f64),
+        };
+        push(grown, Source::Blob, &mut out);
+    }
+    out
+}
+
+fn same_box(a: &WorkBox, b: &WorkBox) -> bool {
+    (a.x0 - b.x0).abs() < 0.5
+        && (a.x1 - b.x1).abs() < 0.5
+        && (a.y0 - b.y0).abs() < 0.5
+        && (a.y1 - b.y1).abs() < 0.5
+}
+
+/// The box with its outer rows and columns that hold little contrast (under a third of its
+/// best row or column) removed: a tile shrunk to the element inside it.
+fn trim(c: &Contrast, work: &WorkImage, b: &WorkBox) -> Option<WorkBox> {
+    let w = work.width;
+    let (x0, x1) = (
+        b.x0.round().max(0.0) as usize,
+        (b.x1.round() as usize).min(w),
+    );
+    let (y0, y1) = (
+        b.y0.round().max(0.0) as usize,
+        (b.y1.round() as usize).min(work.height),
+    );
+    if x1 <= x0 + 1 || y1 <= y0 + 1 {
+        return None;
+    }
+    let rows: Vec<f64> = (y0..y1).map(|y| c.share(w, x0, x1, y, y + 1)).collect();
+    let cols: Vec<f64> = (x0..x1).map(|x| c.share(w, x, x + 1, y0, y1)).collect();
+    let span = |v: &[f64]| {
+        let best = v.iter().copied().fold(0.0, f64::max);
+        let keep = |s: &f64| *s >= best / 3.0 && best > 0.0;
+        Some((v.iter().position(keep)?, v.iter().rposition(keep)? + 1))
+    };
+    let (r0, r1) = span(&rows)?;
+    let (c0, c1) = span(&cols)?;
+    Some(WorkBox {
+        x0: (x0 + c0) as f64,
+        x1: (x0 + c1) as f64,
+        y0: (y0 + r0) as f64,
+        y1: (y0 + r1) as f64,
+    })
+}

@@ -1,0 +1,467 @@
+//! Scoring candidates: a handful of per-photo normalised features of a box against the ring of
+//! wall around it, combined by a logistic model, then greedy non-maximum suppression.
+//!
+//! The weights were fitted on the first half of the CMP development set (cmp_b0001-0060) by
+//! `scripts/train_elements.py` from the candidates `FACADE_CANDIDATES=FILE facade build`
+//! dumps; every feature is relative to the photo's own statistics, so they carry over to
+//! other photos (the second half is the held-out report, see the README).
+
+use super::candidates::{Candidate, Source};
+use super::contrast::Contrast;
+use super::segment::{WorkBox, median};
+use super::work::WorkImage;
+
+/// Number of features.
+pub(crate) const N_FEATURES: usize = 14;
+
+/// Logistic weights (features in the order of [`features`]), then the bias.
+const WEIGHTS: [f64; N_FEATURES + 1] = [
+    0.845, 0.7007, 1.488, -0.0399, 0.5362, 0.7159, 0.9258, -1.425, -0.05564, 1.034, -1.463,
+    -0.3627, 0.875, -0.06117, -7.224,
+];
+
+/// Number of second-stage (repetition) features.
+pub(crate) const N_FEATURES2: usize = 5;
+
+/// Second-stage logistic weights (features in the order of [`repetition_features`]), then the
+/// bias; fitted like [`WEIGHTS`] with those weights fixed.
+const WEIGHTS2: [f64; N_FEATURES2 + 1] = [0.7176, 0.1403, -0.6611, -1.586, -1.483, 1.421];
+
+/// First-stage score of the seeds: confident elements the repetition features refer to.
+const SEED_SCORE: f64 = 0.5;
+
+/// An empty grid cell scoring at least this in the second stage is restored.
+const GRID_MIN_SCORE: f64 = 0.5;
+/// Edges of kept boxes move to the strongest edge within this many working pixels.
+const SNAP_RADIUS: usize = 1;
+/// A candidate overlapping an accepted one by more than this share of the smaller box is
+/// suppressed.
+const MAX_OVERLAP: f64 = 0.3;
+
+/// Summed-area table of a row-major `w` x `h` image: `(w + 1) x (h + 1)` sums.
+struct Sat {
+    w: usize,
+    s: Vec<f64>,
+}
+
+impl Sat {
+    fn new(v: &[f32], w: usize, h: usize) -> Self {
+        let mut s = vec![0.0f64; (w + 1) * (h + 1)];
+        for y in 0..h {
+            let mut row = 0.0;
+            for x in 0..w {
+                row += f64::from(v[y * w + x]);
+                s[(y + 1) * (w + 1) + x + 1] = s[y * (w + 1) + x + 1] + row;
+            }
+        }
+        Self { w, s }
+    }
+
+    /// Sum over `[x0, x1) x [y0, y1)` (clamped, integer pixels).
+    fn sum(&self, x0: usize, y0: usize, x1: usize, y1: usize) -> f64 {
+        let w = self.w + 1;
+        self.s[y1 * w + x1] - self.s[y0 * w + x1] - self.s[y1 * w + x0] + self.s[y0 * w + x0]
+    }
+}
+
+/// Per-photo tables and statistics the features read.
+pub(crate) struct Tables {
+    w: usize,
+    h: usize,
+    luma: Sat,
+    luma2: Sat,
+    on: Sat,
+    blue_red: Sat,
+    saturation: Sat,
+    grad_x: Sat,
+    grad_y: Sat,
+    valid: Sat,
+    stats: [f64; 6],
+}
+
+impl Tables {
+    pub fn new(work: &WorkImage, c: &Contrast) -> Self {
+        let (w, h) = (work.width, work.height);
+        let on: Vec<f32> = c.on.iter().map(|&b| f32::from(u8::from(b))).collect();
+        let valid: Vec<f32> = work.valid.iter().map(|&b| f32::from(u8::from(b))).collect();
+        let l2: Vec<f32> = work.luma.iter().map(|v| v * v).collect();
+        let mut gx = vec![0.0f32; w * h];
+        let mut gy = vec![0.0f32; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let i = y * w + x;
+                if x + 1 < w {
+                    gx[i] = (work.luma[i + 1] - work.luma[i]).abs();
+                }
+                if y + 1 < h {
+                    gy[i] = (work.luma[i + w] - work.luma[i]).abs();
+                }
+            }
+        }
+        let stat = |v: &[f32]| {
+            let (mut n, mut s, mut s2) = (0.0, 0.0, 0.0);
+            for (x, ok) in v.iter().zip(&work.valid) {
+                if *ok {
+                    n += 1.0;
+                    s += f64::from(*x);
+                    s2 += f64::from(*x) * f64::from(*x);
+                }
+            }
+            let mean = s / f64::max(n, 1.0);
+            let var = (s2 / f64::max(n, 1.0) - mean * mean).max(0.0);
+            (mean, var.sqrt())
+        };
+        let (lm, ls) = stat(&work.luma);
+        let (_, brs) = stat(&work.blue_red);
+        let (_, sats) = stat(&work.saturation);
+        let (gm, _) = stat(&gx);
+        let (gym, _) = stat(&gy);
+        Self {
+            w,
+            h,
+            luma: Sat::new(&work.luma, w, h),
+            luma2: Sat::new(&l2, w, h),
+            on: Sat::new(&on, w, h),
+            blue_red: Sat::new(&work.blue_red, w, h),
+            saturation: Sat::new(&work.saturation, w, h),
+            grad_x: Sat::new(&gx, w, h),
+            grad_y: Sat::new(&gy, w, h),
+            valid: Sat::new(&valid, w, h),
+            stats: [
+                lm,
+                ls.max(1e-3),
+                brs.max(1e-3),
+                sats.max(1e-3),
+                gm.max(1e-4),
+                gym.max(1e-4),
+            ],
+        }
+    }
+
+    fn clamp_box(&self, b: &WorkBox) -> (usize, usize, usize, usize) {
+        let cx = |v: f64| (v.round().max(0.0) as usize).min(self.w);
+        let cy = |v: f64| (v.round().max(0.0) as usize).min(self.h);
+        (cx(b.x0), cy(b.y0), cx(b.x1), cy(b.y1))
+    }
+
+    /// Mean of `t` over the box, and the pixel count.
+    fn mean(&self, t: &Sat, b: (usize, usize, usize, usize)) -> (f64, f64) {
+        let n = (b.2.saturating_sub(b.0) * b.3.saturating_sub(b.1)) as f64;
+        if n == 0.0 {
+            return (0.0, 0.0);
+        }
+        (t.sum(b.0, b.1, b.2, b.3) / n, n)
+    }
+
+    /// Mean of `t` over the ring between the box and the box grown by `m` pixels.
+    fn ring_mean(&self, t: &Sat, inner: (usize, usize, usize, usize), m: usize) -> f64 {
+        let outer = (
+            inner.0.saturating_sub(m),
+            inner.1.saturating_sub(m),
+            (inner.2 + m).min(self.w),
+            (inner.3 + m).min(self.h),
+        );
+        let (so, no) = (
+            t.sum(outer.0, outer.1, outer.2, outer.3),
+            ((outer.2 - outer.0) * (outer.3 - outer.1)) as f64,
+        );
+        let (si, ni) = (
+            t.sum(inner.0, inner.1, inner.2, inner.3),
+            ((inner.2 - inner.0) * (inner.3 - inner.1)) as f64,
+        );
+        if no - ni <= 0.0 {
+            0.0
+        } else {
+            (so - si) / (no - ni)
+        }
+    }
+}
+
+/// The features of candidate `b` among `all` (for the twin count): see the order in the code.
+pub(crate) fn features(
+    t: &Tables,
+    b: &WorkBox,
+    source: Source,
+    all: &[Candidate],
+    typical_area: f64,
+) -> [f64; N_FEATURES] {
+    let ib = t.clamp_box(b);
+    if ib.2 <= ib.0 || ib.3 <= ib.1 {
+        return [0.0; N_FEATURES];
+    }
+    let [lm, ls, brs, sats, gxm, gym] = t.stats;
+    let m = ((b.width().min(b.height()) * 0.3).round() as usize).max(1);
+    let (l_in, _) = t.mean(&t.luma, ib);
+    let (l2_in, _) = t.mean(&t.luma2, ib);
+    let (on_in, _) = t.mean(&t.on, ib);
+    let (br_in, _) = t.mean(&t.blue_red, ib);
+    let (sat_in, _) = t.mean(&t.saturation, ib);
+    let (valid_in, _) = t.mean(&t.valid, ib);
+    let l_ring = t.ring_mean(&t.luma, ib, m);
+    let on_ring = t.ring_mean(&t.on, ib, m);
+    let br_ring = t.ring_mean(&t.blue_red, ib, m);
+    let sat_ring = t.ring_mean(&t.saturation, ib, m);
+    let std_in = (l2_in - l_in * l_in).max(0.0).sqrt();
+    // Edge strength across each side: |dy| in a 2-px band at the top and bottom edges,
+    // |dx| at the left and right, relative to the photo's mean.
+    let band = |y: usize| (y.saturating_sub(1), (y + 1).min(t.h));
+    let bandx = |x: usize| (x.saturating_sub(1), (x + 1).min(t.w));
+    let (ty0, ty1) = band(ib.1);
+    let (by0, by1) = band(ib.3);
+    let (lx0, lx1) = bandx(ib.0);
+    let (rx0, rx1) = bandx(ib.2);
+    let top = t.mean(&t.grad_y, (ib.0, ty0, ib.2, ty1)).0 / gym;
+    let bottom = t.mean(&t.grad_y, (ib.0, by0, ib.2, by1)).0 / gym;
+    let left = t.mean(&t.grad_x, (lx0, ib.1, lx1, ib.3)).0 / gxm;
+    let right = t.mean(&t.grad_x, (rx0, ib.1, rx1, ib.3)).0 / gxm;
+    let edges = [top, bottom, left, right];
+    let edge_mean = edges.iter().sum::<f64>() / 4.0;
+    let edge_min = edges.iter().copied().fold(f64::INFINITY, f64::min);
+    let typical = typical_area.max(1e-9);
+    let twins = all
+        .iter()
+        .filter(|o| {
+            let close = |p: f64, q: f64| (p - q).abs() <= 0.15 * p.max(q);
+            close(o.b.width(), b.width())
+                && close(o.b.height(), b.height())
+                && ((o.b.y0 - b.y0).abs() <= 0.15 * b.height()
+                    || (o.b.x0 - b.x0).abs() <= 0.15 * b.width())
+                && (o.b.x0 - b.x0).abs() + (o.b.y0 - b.y0).abs() > 0.5
+        })
+        .count() as f64;
+    let f = [
+        on_in,
+        (l_ring - l_in) / ls,
+        (br_in - br_ring) / brs,
+        (sat_in - sat_ring) / sats,
+        edge_mean.ln_1p(),
+        edge_min.ln_1p(),
+        std_in / ls,
+        (b.width() / b.height()).ln(),
+        (b.width() * b.height() / typical).ln(),
+        twins.ln_1p(),
+        on_ring,
+        (l_in - lm) / ls,
+        f64::from(u8::from(source == Source::Blob)),
+        1.0 - valid_in,
+    ];
+    f.map(|v| {
+        if v.is_finite() {
+            v.clamp(-20.0, 20.0)
+        } else {
+            0.0
+        }
+    })
+}
+
+/// The logistic score of a feature vector, 0..=1.
+pub(crate) fn score(f: &[f64; N_FEATURES]) -> f64 {
+    let z: f64 = f.iter().zip(&WEIGHTS).map(|(a, b)| a * b).sum::<f64>() + WEIGHTS[N_FEATURES];
+    1.0 / (1.0 + (-z).exp())
+}
+
+/// The second-stage score of repetition features, 0..=1.
+fn score2(f: &[f64; N_FEATURES2]) -> f64 {
+    let z: f64 = f.iter().zip(&WEIGHTS2).map(|(a, b)| a * b).sum::<f64>() + WEIGHTS2[N_FEATURES2];
+    1.0 / (1.0 + (-z).exp())
+}
+
+fn overlap(a: &WorkBox, b: &WorkBox) -> f64 {
+    let ix = (a.x1.min(b.x1) - a.x0.max(b.x0)).max(0.0);
+    let iy = (a.y1.min(b.y1) - a.y0.max(b.y0)).max(0.0);
+    ix * iy
+        / (a.width() * a.height())
+            .min(b.width() * b.height())
+            .max(1e-9)
+}
+
+/// Greedy non-maximum suppression: indices of the best non-overlapping candidates scoring at
+/// least `min_score`, best first.
+fn suppress(boxes: &[WorkBox], scores: &[f64], min_score: f64) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..boxes.len()).collect();
+    order.sort_by(|&i, &j| scores[j].total_cmp(&scores[i]));
+    let mut kept: Vec<usize> = Vec::new();
+    for i in order {
+        if scores[i] < min_score {
+            break;
+        }
+        if kept
+            .iter()
+            .all(|&k| overlap(&boxes[k], &boxes[i]) <= MAX_OVERLAP)
+        {
+            kept.push(i);
+        }
+    }
+    kept
+}
+
+/// How `b` agrees with the facade's repetition as the seeds show it: its first-stage logit,
+/// the seeds of its size in its row or column, how far its top and bottom are from the
+/// nearest seed row's, its left and right from the nearest seed column's (in its own height
+/// and width, at most 1), and how far its area is from the seeds' median (log ratio).
+pub(crate) fn repetition_features(b: &WorkBox, s1: f64, seeds: &[WorkBox]) -> [f64; N_FEATURES2] {
+    let logit = (s1.clamp(1e-6, 1.0 - 1e-6) / (1.0 - s1.clamp(1e-6, 1.0 - 1e-6))).ln();
+    let close = |p: f64, q: f64| (p - q).abs() <= 0.15 * p.max(q);
+    let twins = seeds
+        .iter()
+        .filter(|o| {
+            close(o.width(), b.width())
+                && close(o.height(), b.height())
+                && ((o.y0 - b.y0).abs() <= 0.15 * b.height()
+                    || (o.x0 - b.x0).abs() <= 0.15 * b.width())
+                && (o.x0 - b.x0).abs() + (o.y0 - b.y0).abs() > 0.5
+        })
+        .count() as f64;
+    let row = seeds
+        .iter()
+        .map(|o| ((o.y0 - b.y0).abs() + (o.y1 - b.y1).abs()) / b.height().max(1e-9))
+        .fold(1.0, f64::min);
+    let col = seeds
+        .iter()
+        .map(|o| ((o.x0 - b.x0).abs() + (o.x1 - b.x1).abs()) / b.width().max(1e-9))
+        .fold(1.0, f64::min);
+    let areas: Vec<f64> = seeds.iter().map(|o| o.width() * o.height()).collect();
+    let size = if seeds.is_empty() {
+        1.0
+    } else {
+        (b.width() * b.height() / median(&areas).max(1e-9))
+            .ln()
+            .abs()
+            .min(3.0)
+    };
+    [logit.clamp(-20.0, 20.0), twins.ln_1p(), row, col, size]
+}
+
+/// Features of every candidate, for the training dump.
+pub(crate) type Dumped = (WorkBox, [f64; N_FEATURES], [f64; N_FEATURES2]);
+
+/// Scores every candidate in two stages (appearance, then agreement with the confident ones'
+/// repetition) and keeps the best non-overlapping ones scoring at least `min_score`.
+pub(crate) fn select(
+    work: &WorkImage,
+    c: &Contrast,
+    cands: &[Candidate],
+    min_score: f64,
+) -> (Vec<WorkBox>, Vec<Dumped>) {
+    let t = Tables::new(work, c);
+    let areas: Vec<f64> = cands.iter().map(|c| c.b.width() * c.b.height()).collect();
+    let typical = median(&areas);
+    let boxes: Vec<WorkBox> = cands.iter().map(|c| c.b).collect();
+    let f1: Vec<[f64; N_FEATURES]> = cands
+        .iter()
+        .map(|cand| features(&t, &cand.b, cand.source, cands, typical))
+        .collect();
+    let s1: Vec<f64> = f1.iter().map(score).collect();
+    let seeds: Vec<WorkBox> = suppress(&boxes, &s1, SEED_SCORE)
+        .into_iter()
+        .map(|i| boxes[i])
+        .collect();
+    let f2: Vec<[f64; N_FEATURES2]> = boxes
+        .iter()
+        .zip(&s1)
+        .map(|(b, &s)| repetition_features(b, s, &seeds))
+        .collect();
+    let s2: Vec<f64> = f2.iter().map(score2).collect();
+    let mut kept: Vec<WorkBox> = suppress(&boxes, &s2, min_score)
+        .into_iter()
+        .map(|i| snap_edges(&t, &boxes[i], SNAP_RADIUS))
+        .collect();
+    // Consensus over the grid: an empty cell of the kept rows and columns (a window an
+    // occluder or a reflection spoiled) is scored as a candidate of its own.
+    for cell in grid_cells(&kept) {
+        let f = features(&t, &cell, Source::Union, cands, typical);
+        let s = score2(&repetition_features(&cell, score(&f), &kept));
+        if s >= GRID_MIN_SCORE && kept.iter().all(|k| overlap(k, &cell) <= MAX_OVERLAP) {
+            kept.push(cell);
+        }
+    }
+    let dumped = boxes
+        .into_iter()
+        .zip(f1)
+        .zip(f2)
+        .map(|((b, a), c)| (b, a, c))
+        .collect();
+    (kept, dumped)
+}
+
+/// Moves each edge of `b` to the strongest edge within `radius` working pixels: the row (for
+/// the top and bottom) or column (left, right) with the largest mean gradient across it along
+/// the box's extent.
+fn snap_edges(t: &Tables, b: &WorkBox, radius: usize) -> WorkBox {
+    let ib = t.clamp_box(b);
+    let best = |pos: usize, limit: usize, strength: &dyn Fn(usize) -> f64| {
+        let lo = pos.saturating_sub(radius);
+        let hi = (pos + radius).min(limit);
+        (lo..=hi)
+            .max_by(|&a, &c| {
+                strength(a)
+                    .total_cmp(&strength(c))
+                    .then(c.abs_diff(pos).cmp(&a.abs_diff(pos)))
+            })
+            .unwrap_or(pos)
+    };
+    let row = |y: usize| {
+        if y == 0 || y >= t.h {
+            return 0.0;
+        }
+        t.mean(&t.grad_y, (ib.0, y - 1, ib.2, y)).0
+    };
+    let col = |x: usize| {
+        if x == 0 || x >= t.w {
+            return 0.0;
+        }
+        t.mean(&t.grad_x, (x - 1, ib.1, x, ib.3)).0
+    };
+    let (y0, y1) = (best(ib.1, t.h, &row), best(ib.3, t.h, &row));
+    let (x0, x1) = (best(ib.0, t.w, &col), best(ib.2, t.w, &col));
+    if x1 <= x0 + 1 || y1 <= y0 + 1 {
+        return *b;
+    }
+    WorkBox {
+        x0: x0 as f64,
+        y0: y0 as f64,
+        x1: x1 as f64,
+        y1: y1 as f64,
+    }
+}
+
+/// The empty cells of the grid the kept boxes form: rows are boxes of one top and bottom
+/// (within 15 % of their height), columns of one left and right (15 % of their width), both
+/// with at least two boxes; a cell is a row's median top and bottom by a column's median left
+/// and right where no kept box is.
+fn grid_cells(kept: &[WorkBox]) -> Vec<WorkBox> {
+    let cluster = |key: &dyn Fn(&WorkBox) -> (f64, f64, f64)| -> Vec<(f64, f64)> {
+        let mut groups: Vec<Vec<WorkBox>> = Vec::new();
+        for b in kept {
+            let (a, z, size) = key(b);
+            match groups.iter_mut().find(|g| {
+                let (ga, gz, _) = key(&g[0]);
+                (ga - a).abs() <= 0.15 * size && (gz - z).abs() <= 0.15 * size
+            }) {
+                Some(g) => g.push(*b),
+                None => groups.push(vec![*b]),
+            }
+        }
+        groups
+            .into_iter()
+            .filter(|g| g.len() >= 2)
+            .map(|g| {
+                let a: Vec<f64> = g.iter().map(|b| key(b).0).collect();
+                let z: Vec<f64> = g.iter().map(|b| key(b).1).collect();
+                (median(&a), median(&z))
+            })
+            .collect()
+    };
+    let rows = cluster(&|b: &WorkBox| (b.y0, b.y1, b.height()));
+    let cols = cluster(&|b: &WorkBox| (b.x0, b.x1, b.width()));
+    let mut cells = Vec::new();
+    for &(y0, y1) in &rows {
+        for &(x0, x1) in &cols {
+            let cell = WorkBox { x0, y0, x1, y1 };
+            if x1 > x0 && y1 > y0 && kept.iter().all(|k| overlap(k, &cell) <= MAX_OVERLAP) {
+                cells.push(cell);
+            }
+        }
+    }
+    cells
+}
