@@ -42,6 +42,7 @@ mod evidence;
 pub mod groups;
 mod load;
 mod luma;
+mod model;
 mod params;
 mod peaks;
 mod profile;

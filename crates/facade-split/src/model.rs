@@ -1,0 +1,280 @@
+//! Modeling: detected elements become leaves of the shape tree. The photo is cut recursively,
+//! guillotine style: a region whose elements fall into groups separated by horizontal gaps is
+//! split along y at each group's top and bottom (floors and the wall bands between them), one
+//! whose groups are separated by vertical gaps along x (the elements of a floor and the piers
+//! between them), until a region holds one element, which is cut out of its wall. Windows are
+//! recessed with the glass material, doors recessed and plain, sills protrude under windows,
+//! and same-size windows are grouped.
+
+use facade_core::{Axis, Facade, Material, ShapeId};
+
+use crate::elements::{ElementKind, Elements};
+use crate::subdivide::split_leaf;
+use crate::{BuildOptions, SplitError};
+
+type BoxPx = [f64; 4];
+
+/// The window and door boxes as modeled, in photo pixels.
+pub(crate) struct Modeled {
+    pub windows: Vec<BoxPx>,
+    pub doors: Vec<BoxPx>,
+}
+
+/// Leaves made for elements: (leaf, kind, modeled box).
+type Made = Vec<(ShapeId, ElementKind, BoxPx)>;
+
+/// Splits the document around the elements and sets their attributes.
+pub(crate) fn model(
+    doc: &mut Facade,
+    elements: &Elements,
+    options: &BuildOptions,
+) -> Result<Modeled, SplitError> {
+    let mut boxes: Vec<(BoxPx, ElementKind)> = Vec::new();
+    for e in &elements.elements {
+        if boxes.iter().all(|(b, _)| !intersects(b, &e.rect_px)) {
+            boxes.push((e.rect_px, e.kind));
+        }
+    }
+    let root = doc.tree().root();
+    let mut made: Made = Vec::new();
+    partition(doc, root, boxes, &mut made)?;
+    let leaves = |kind: ElementKind| -> Vec<ShapeId> {
+        made.iter().filter(|m| m.1 == kind).map(|m| m.0).collect()
+    };
+    let (windows, doors) = (leaves(ElementKind::Window), leaves(ElementKind::Door));
+    if !windows.is_empty() {
+        doc.set_depth(&windows, -options.window_recess_m)?;
+        doc.set_material(&windows, Material::GLASS)?;
+    }
+    if !doors.is_empty() {
+        doc.set_depth(&doors, -options.door_recess_m)?;
+    }
+    let window_boxes: Vec<BoxPx> = made
+        .iter()
+        .filter(|m| m.1 == ElementKind::Window)
+        .map(|m| m.2)
+        .collect();
+    if options.sills {
+        let sills = add_sills(doc, &window_boxes, options.sill_height_frac)?;
+        if !sills.is_empty() {
+            doc.set_depth(&sills, options.sill_depth_m)?;
+        }
+    }
+    let sizes: Vec<(ShapeId, f64, f64)> = made
+        .iter()
+        .filter(|m| m.1 == ElementKind::Window)
+        .map(|m| (m.0, m.2[2] - m.2[0], m.2[3] - m.2[1]))
+        .collect();
+    for (i, members) in same_size_groups(&sizes).iter().enumerate() {
+        doc.create_group(members, &format!("windows {}", i + 1))?;
+    }
+    Ok(Modeled {
+        windows: window_boxes,
+        doors: made
+            .iter()
+            .filter(|m| m.1 == ElementKind::Door)
+            .map(|m| m.2)
+            .collect(),
+    })
+}
+
+fn intersects(a: &BoxPx, b: &BoxPx) -> bool {
+    a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3]
+}
+
+/// The extent of a box along an axis.
+fn range(b: &BoxPx, axis: Axis) -> (f64, f64) {
+    match axis {
+        Axis::X => (b[0], b[2]),
+        Axis::Y => (b[1], b[3]),
+    }
+}
+
+/// Groups of boxes separated along `axis` by gaps (no box spans a gap), in order.
+fn separated(boxes: &[(BoxPx, ElementKind)], axis: Axis) -> Vec<Vec<(BoxPx, ElementKind)>> {
+    let mut sorted = boxes.to_vec();
+    sorted.sort_by(|a, b| range(&a.0, axis).0.total_cmp(&range(&b.0, axis).0));
+    let mut groups: Vec<Vec<(BoxPx, ElementKind)>> = Vec::new();
+    let mut end = f64::NEG_INFINITY;
+    for b in sorted {
+        let (lo, hi) = range(&b.0, axis);
+        match groups.last_mut() {
+            Some(g) if lo < end => g.push(b),
+            _ => groups.push(vec![b]),
+        }
+        end = end.max(hi);
+    }
+    groups
+}
+
+/// Cuts leaf `id` so each box in it becomes a leaf of its own (see the module docs).
+fn partition(
+    doc: &mut Facade,
+    id: ShapeId,
+    boxes: Vec<(BoxPx, ElementKind)>,
+    made: &mut Made,
+) -> Result<(), SplitError> {
+    if boxes.is_empty() || !doc.tree().get(id).is_some_and(|s| s.is_leaf()) {
+        return Ok(());
+    }
+    if boxes.len() == 1 {
+        return cut_out(doc, id, boxes[0], made);
+    }
+    for axis in [Axis::Y, Axis::X] {
+        let groups = separated(&boxes, axis);
+        if groups.len() < 2 {
+            continue;
+        }
+        let extent = |g: &[(BoxPx, ElementKind)]| {
+            g.iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), b| {
+                    let (a, z) = range(&b.0, axis);
+                    (lo.min(a), hi.max(z))
+                })
+        };
+        let cuts: Vec<f64> = groups
+            .iter()
+            .flat_map(|g| {
+                let (lo, hi) = extent(g);
+                [lo, hi]
+            })
+            .collect();
+        let children = split_leaf(doc, id, axis, &cuts)?;
+        if children.len() < 2 {
+            continue;
+        }
+        // Each child takes the boxes whose centre it holds.
+        for child in children {
+            let Some((a, z)) = doc.tree().get(child).map(|s| s.rect.range(axis)) else {
+                continue;
+            };
+            let inside: Vec<(BoxPx, ElementKind)> = boxes
+                .iter()
+                .copied()
+                .filter(|b| {
+                    let (lo, hi) = range(&b.0, axis);
+                    let mid = (lo + hi) / 2.0;
+                    a <= mid && mid < z
+                })
+                .collect();
+            partition(doc, child, inside, made)?;
+        }
+        return Ok(());
+    }
+    // No guillotine cut separates these boxes (a pinwheel): keep the largest.
+    match boxes
+        .iter()
+        .copied()
+        .max_by(|a, b| area(&a.0).total_cmp(&area(&b.0)))
+    {
+        Some(largest) => cut_out(doc, id, largest, made),
+        None => Ok(()),
+    }
+}
+
+fn area(b: &BoxPx) -> f64 {
+    (b[2] - b[0]) * (b[3] - b[1])
+}
+
+/// Cuts box `b` out of leaf `id` (along y, then x) and records its leaf.
+fn cut_out(
+    doc: &mut Facade,
+    id: ShapeId,
+    (b, kind): (BoxPx, ElementKind),
+    made: &mut Made,
+) -> Result<(), SplitError> {
+    if !doc.tree().get(id).is_some_and(|s| s.is_leaf()) {
+        return Ok(());
+    }
+    let rows = split_leaf(doc, id, Axis::Y, &[b[1], b[3]])?;
+    let cy = (b[1] + b[3]) / 2.0;
+    let cx = (b[0] + b[2]) / 2.0;
+    let holds = |doc: &Facade, c: ShapeId, axis: Axis, v: f64| {
+        doc.tree().get(c).is_some_and(|s| {
+            let (a, z) = s.rect.range(axis);
+            a <= v && v < z
+        })
+    };
+    let Some(&row) = rows.iter().find(|&&c| holds(doc, c, Axis::Y, cy)) else {
+        return Ok(());
+    };
+    let cells = split_leaf(doc, row, Axis::X, &[b[0], b[2]])?;
+    let Some(&leaf) = cells.iter().find(|&&c| holds(doc, c, Axis::X, cx)) else {
+        return Ok(());
+    };
+    if let Some(s) = doc.tree().get(leaf) {
+        let r = s.rect;
+        made.push((leaf, kind, [r.x0, r.y0, r.x1, r.y1]));
+    }
+    Ok(())
+}
+
+/// A sill leaf under each window, cut from the wall leaf just below it: as wide as the window
+/// plus a quarter of the sill height each side, `height_frac` of the window high.
+fn add_sills(
+    doc: &mut Facade,
+    windows: &[[f64; 4]],
+    height_frac: f64,
+) -> Result<Vec<ShapeId>, SplitError> {
+    let mut sills = Vec::new();
+    for &[l, t, r, b] in windows {
+        let h = height_frac * (b - t);
+        let Some(below) = doc.tree().leaf_at((l + r) / 2.0, b + 0.5) else {
+            continue;
+        };
+        let min = doc.min_shape_px();
+        let Some(rect) = doc.tree().get(below).map(|s| s.rect) else {
+            continue;
+        };
+        if h < min || rect.y0 < b - 0.5 || rect.y0 + h > rect.y1 - min.min(rect.y1 - rect.y0 - h) {
+            continue;
+        }
+        let ext = h / 4.0;
+        let parts = split_leaf(
+            doc,
+            below,
+            Axis::X,
+            &[(l - ext).max(rect.x0), (r + ext).min(rect.x1)],
+        )?;
+        let Some(&middle) = parts.iter().find(|&&id| {
+            doc.tree()
+                .get(id)
+                .is_some_and(|s| s.rect.x0 <= (l + r) / 2.0 && s.rect.x1 >= (l + r) / 2.0)
+        }) else {
+            continue;
+        };
+        let y0 = doc.tree().get(middle).map_or(b, |s| s.rect.y0);
+        let parts = split_leaf(doc, middle, Axis::Y, &[y0 + h])?;
+        if let Some(&sill) = parts.first()
+            && parts.len() == 2
+        {
+            sills.push(sill);
+        }
+    }
+    Ok(sills)
+}
+
+/// Groups (two or more members) of windows whose widths and heights agree within 5 %.
+fn same_size_groups(sizes: &[(ShapeId, f64, f64)]) -> Vec<Vec<ShapeId>> {
+    let close = |a: f64, b: f64| (a - b).abs() <= 0.05 * a.max(b);
+    let mut used = vec![false; sizes.len()];
+    let mut groups = Vec::new();
+    for i in 0..sizes.len() {
+        if used[i] {
+            continue;
+        }
+        let mut members = vec![sizes[i].0];
+        used[i] = true;
+        for j in i + 1..sizes.len() {
+            if !used[j] && close(sizes[i].1, sizes[j].1) && close(sizes[i].2, sizes[j].2) {
+                used[j] = true;
+                members.push(sizes[j].0);
+            }
+        }
+        if members.len() >= 2 {
+            members.sort();
+            groups.push(members);
+        }
+    }
+    groups
+}
