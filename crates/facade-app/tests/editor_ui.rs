@@ -277,3 +277,103 @@ fn open_the_sample_and_auto_subdivide_in_the_background() {
         "two undo steps restore the old tree"
     );
 }
+
+/// Steps the harness until the background job finishes (at most a minute).
+fn wait_for_job(h: &mut Harness<'_, EditorApp>) {
+    let start = std::time::Instant::now();
+    h.step();
+    while h.state().splitter.job.is_some() && start.elapsed() < std::time::Duration::from_secs(60) {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        h.step();
+    }
+    h.run();
+    assert!(h.state().splitter.job.is_none(), "the job finished");
+}
+
+fn glazed(doc: &Facade) -> Vec<facade_core::ShapeId> {
+    doc.tree()
+        .leaves()
+        .filter(|l| {
+            l.leaf()
+                .is_some_and(|a| a.material == facade_core::Material::GLASS)
+        })
+        .map(|l| l.id)
+        .collect()
+}
+
+#[test]
+fn auto_model_models_only_the_selection_as_one_undo_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    // An edit outside the selection that auto model must keep.
+    let edited = leaf_at(&h, 200.0, 120.0);
+    click_photo(&mut h, 200.0, 120.0, Modifiers::NONE);
+    h.get_by_label("Depth").set_value_accesskit(0.4);
+    h.run();
+    let tile = leaf_at(&h, 40.0, 40.0);
+    click_photo(&mut h, 40.0, 40.0, Modifiers::NONE);
+    let before = h.state().session.doc.clone();
+    h.get_by_label("Auto model").click();
+    wait_for_job(&mut h);
+    let doc = h.state().session.doc.clone();
+    let glass = glazed(&doc);
+    assert_eq!(
+        glass.len(),
+        1,
+        "one window in the selected tile: {}",
+        h.state().status
+    );
+    assert!(
+        doc.tree().is_ancestor_or_self(tile, glass[0]),
+        "the window is inside the selected tile"
+    );
+    let w = doc.tree().get(glass[0]).unwrap();
+    assert!(
+        w.rect.x0 > 15.0 && w.rect.x1 < 65.0 && w.rect.y0 > 15.0 && w.rect.y1 < 65.0,
+        "{:?}",
+        w.rect
+    );
+    assert!(w.leaf().unwrap().depth_m < 0.0, "the window is recessed");
+    let depth = doc.tree().get(edited).unwrap().leaf().unwrap().depth_m;
+    assert_eq!(depth, 0.4, "the edit outside the selection is kept");
+    assert_eq!(
+        doc.tree().leaves().count(),
+        before.tree().leaves().count() + 4,
+        "only the tile was cut"
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(
+        h.state().session.doc,
+        before,
+        "one Ctrl+Z undoes the whole auto model"
+    );
+}
+
+#[test]
+fn auto_model_with_nothing_selected_models_the_whole_facade() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut doc, photo) = facade_app::sample::build(dir.path()).unwrap();
+    let root = doc.tree().root();
+    let lines = doc.tree().split_lines(root).unwrap().len();
+    for _ in 0..lines {
+        doc.remove_split(root, 0).unwrap();
+    }
+    let mut app = EditorApp::new(doc, None, photo);
+    app.state_dir = dir.path().join("state");
+    let mut h = Harness::builder()
+        .with_size(SIZE)
+        .wgpu()
+        .build_eframe(|_cc| app);
+    h.run();
+    h.get_by_label("Auto model").click();
+    wait_for_job(&mut h);
+    let n = glazed(&h.state().session.doc).len();
+    assert!(n >= 18, "{n} windows modeled: {}", h.state().status);
+    assert!(
+        h.state().status.contains("1 door(s)"),
+        "{}",
+        h.state().status
+    );
+    assert!(h.state().status.contains("window"), "{}", h.state().status);
+}

@@ -43,6 +43,7 @@ pub mod groups;
 mod load;
 mod luma;
 mod model;
+pub use model::{LeafModel, model_leaves};
 mod params;
 mod peaks;
 mod profile;

@@ -29,15 +29,90 @@ pub(crate) fn model(
     elements: &Elements,
     options: &BuildOptions,
 ) -> Result<Modeled, SplitError> {
-    let mut boxes: Vec<(BoxPx, ElementKind)> = Vec::new();
-    for e in &elements.elements {
-        if boxes.iter().all(|(b, _)| !intersects(b, &e.rect_px)) {
-            boxes.push((e.rect_px, e.kind));
-        }
-    }
     let root = doc.tree().root();
     let mut made: Made = Vec::new();
-    partition(doc, root, boxes, &mut made)?;
+    partition(doc, root, non_overlapping(elements, None), &mut made)?;
+    finish(doc, &made, options)
+}
+
+/// What [`model_leaves`] did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LeafModel {
+    pub doc: Facade,
+    pub windows: usize,
+    pub doors: usize,
+    /// Leaves that were left alone because they were already edited (a depth, a material
+    /// other than plain, or a group).
+    pub skipped_edited: usize,
+}
+
+/// Models the given leaves of `doc` with `elements` detected on the whole photo (so the
+/// facade's repetition informs every leaf): each untouched leaf (depth 0, plain, in no group)
+/// is cut around the elements whose centre it holds; every other shape, group, material and
+/// setting is kept. Returns the new document; `doc` is unchanged.
+pub fn model_leaves(
+    doc: &Facade,
+    elements: &Elements,
+    leaves: &[ShapeId],
+    options: &BuildOptions,
+) -> Result<LeafModel, SplitError> {
+    let mut new = doc.clone();
+    let mut made: Made = Vec::new();
+    let mut skipped_edited = 0;
+    for &leaf in leaves {
+        let Some(shape) = new.tree().get(leaf) else {
+            continue;
+        };
+        let Some(attrs) = shape.leaf() else {
+            continue;
+        };
+        let untouched = attrs.depth_m == 0.0
+            && attrs.material == Material::PLAIN
+            && new.group_of(leaf).is_none();
+        if !untouched {
+            skipped_edited += 1;
+            continue;
+        }
+        let r = shape.rect;
+        let boxes = non_overlapping(elements, Some([r.x0, r.y0, r.x1, r.y1]));
+        partition(&mut new, leaf, boxes, &mut made)?;
+    }
+    let modeled = finish(&mut new, &made, options)?;
+    Ok(LeafModel {
+        doc: new,
+        windows: modeled.windows.len(),
+        doors: modeled.doors.len(),
+        skipped_edited,
+    })
+}
+
+/// The elements (those whose centre lies in `within`, clipped to it) with any that
+/// intersects an earlier one dropped.
+fn non_overlapping(elements: &Elements, within: Option<BoxPx>) -> Vec<(BoxPx, ElementKind)> {
+    let mut boxes: Vec<(BoxPx, ElementKind)> = Vec::new();
+    for e in &elements.elements {
+        let mut b = e.rect_px;
+        if let Some(w) = within {
+            let (cx, cy) = ((b[0] + b[2]) / 2.0, (b[1] + b[3]) / 2.0);
+            if !(w[0] <= cx && cx < w[2] && w[1] <= cy && cy < w[3]) {
+                continue;
+            }
+            b = [
+                b[0].max(w[0]),
+                b[1].max(w[1]),
+                b[2].min(w[2]),
+                b[3].min(w[3]),
+            ];
+        }
+        if boxes.iter().all(|(o, _)| !intersects(o, &b)) {
+            boxes.push((b, e.kind));
+        }
+    }
+    boxes
+}
+
+/// Depths, materials, sills and same-size groups of the element leaves made.
+fn finish(doc: &mut Facade, made: &Made, options: &BuildOptions) -> Result<Modeled, SplitError> {
     let leaves = |kind: ElementKind| -> Vec<ShapeId> {
         made.iter().filter(|m| m.1 == kind).map(|m| m.0).collect()
     };
@@ -65,8 +140,9 @@ pub(crate) fn model(
         .filter(|m| m.1 == ElementKind::Window)
         .map(|m| (m.0, m.2[2] - m.2[0], m.2[3] - m.2[1]))
         .collect();
+    let first_group = doc.groups().len();
     for (i, members) in same_size_groups(&sizes).iter().enumerate() {
-        doc.create_group(members, &format!("windows {}", i + 1))?;
+        doc.create_group(members, &format!("windows {}", first_group + i + 1))?;
     }
     Ok(Modeled {
         windows: window_boxes,

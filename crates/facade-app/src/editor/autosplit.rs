@@ -19,6 +19,9 @@ pub enum AutoSplitKind {
     Subdivide,
     /// Propose groups of similar leaves for the user to accept (the document is not changed).
     SuggestGroups,
+    /// Detect the windows and doors on the whole photo and model these leaves (all leaves when
+    /// empty) around them: recessed glass windows, recessed doors. Edited leaves are kept.
+    Model(Vec<ShapeId>),
 }
 
 /// What a finished job produced.
@@ -67,10 +70,19 @@ impl AutoSplitter {
             AutoSplitKind::Leaves(axis, l) => format!("auto-split {axis} of {} shape(s)", l.len()),
             AutoSplitKind::Subdivide => "auto-subdivide".to_owned(),
             AutoSplitKind::SuggestGroups => "suggest groups".to_owned(),
+            AutoSplitKind::Model(l) if l.is_empty() => "auto model".to_owned(),
+            AutoSplitKind::Model(l) => format!("auto model of {} shape(s)", l.len()),
         };
         std::thread::Builder::new()
             .name("auto-split".into())
             .spawn(move || {
+                if let AutoSplitKind::Model(leaves) = &kind {
+                    let _ = tx.send(match auto_model(&doc, &photo, leaves) {
+                        Ok(r) => Outcome::Done(Box::new(r)),
+                        Err(e) => Outcome::Failed(e),
+                    });
+                    return;
+                }
                 let luma = match luma {
                     Some(l) => l,
                     None => match facade_split::load_luma(&photo, LoadLimits::default()) {
@@ -115,6 +127,46 @@ impl AutoSplitter {
         }
         result
     }
+}
+
+/// Auto model: the photo decoded in colour, elements detected on all of it, the leaves
+/// modeled (see `facade_split::model_leaves`).
+fn auto_model(
+    doc: &Facade,
+    photo: &std::path::Path,
+    leaves: &[ShapeId],
+) -> Result<JobResult, String> {
+    let (luma, rgb, _) = crate::service::read_photo(photo, crate::service::BUILD_LIMITS)
+        .map_err(|e| format!("{e:#}"))?;
+    if (luma.width_px(), luma.height_px()) != (doc.photo().width_px, doc.photo().height_px) {
+        return Err("the photo's size differs from the document's".into());
+    }
+    let options = facade_split::BuildOptions::default();
+    let elements =
+        facade_split::detect_elements_rgb(luma.view(), rgb.as_deref(), &options.elements)
+            .map_err(|e| e.to_string())?;
+    let targets: Vec<ShapeId> = if leaves.is_empty() {
+        doc.tree().leaves().map(|l| l.id).collect()
+    } else {
+        leaves
+            .iter()
+            .flat_map(|&s| doc.tree().leaves_under(s))
+            .collect()
+    };
+    let m = facade_split::model_leaves(doc, &elements, &targets, &options)
+        .map_err(|e| e.to_string())?;
+    let mut message = format!("{} window(s) and {} door(s) modeled", m.windows, m.doors);
+    if m.skipped_edited > 0 {
+        message.push_str(&format!(
+            "; {} edited shape(s) kept as they were",
+            m.skipped_edited
+        ));
+    }
+    Ok(JobResult {
+        doc: Some(m.doc),
+        suggestions: Vec::new(),
+        message,
+    })
 }
 
 fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<JobResult, String> {
@@ -175,6 +227,7 @@ fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<JobResult, Str
                 message: format!("{lines} split line(s) found"),
             })
         }
+        AutoSplitKind::Model(_) => Err("auto model runs on its own path".into()),
         AutoSplitKind::SuggestGroups => {
             let suggestions: Vec<Vec<ShapeId>> = facade_split::groups::propose_groups(image, doc)
                 .into_iter()

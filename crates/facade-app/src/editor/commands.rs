@@ -49,6 +49,9 @@ pub enum UiCommand {
     /// Split the selected leaves along an axis at detected lines; `None`: auto-subdivide the
     /// whole photo into floors and tiles.
     AutoSplit(Option<facade_core::Axis>),
+    /// Detect windows and doors and model the selected shapes (the whole facade when nothing is
+    /// selected) around them, as one undo step; edited leaves are kept.
+    AutoModel,
     /// Focus the 3D view on the selection (F).
     Focus,
     /// Leave focus (Esc).
@@ -123,6 +126,10 @@ impl EditorApp {
                     None => super::autosplit::AutoSplitKind::Subdivide,
                 };
                 self.start_job(kind);
+            }
+            UiCommand::AutoModel => {
+                let selected = s.selection.selected.iter().copied().collect();
+                self.start_job(super::autosplit::AutoSplitKind::Model(selected));
             }
             UiCommand::Focus => {
                 let sel = s.selection.selected.clone();

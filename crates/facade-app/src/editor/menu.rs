@@ -141,6 +141,15 @@ pub fn menu_bar(ui: &mut egui::Ui, app: &EditorApp, cmds: &mut Vec<UiCommand>) {
             if item(ui, "Group selection", None, two) {
                 cmds.push(UiCommand::GroupSelection);
             }
+            ui.separator();
+            let label = if app.session.selection.selected.is_empty() {
+                "Auto model facade"
+            } else {
+                "Auto model selection"
+            };
+            if item(ui, label, None, true) {
+                cmds.push(UiCommand::AutoModel);
+            }
         });
     });
 }

@@ -16,6 +16,16 @@ pub fn properties(ui: &mut egui::Ui, session: &EditSession, cmds: &mut Vec<UiCom
     let doc = &session.doc;
     let selected: Vec<ShapeId> = session.selection.selected.iter().copied().collect();
     ui.horizontal(|ui| {
+        let target = if selected.is_empty() { "the whole facade" } else { "the selected shapes" };
+        if ui
+            .button("Auto model")
+            .on_hover_text(format!(
+                "find windows and doors and model {target}: recessed glass windows, recessed doors; edited shapes are kept"
+            ))
+            .clicked()
+        {
+            cmds.push(UiCommand::AutoModel);
+        }
         if ui
             .button("Auto-subdivide")
             .on_hover_text("split the whole photo into floors and tiles")
