@@ -386,13 +386,20 @@ fn draw_shapes(
         // Modeled elements stay visible: recessed leaves are outlined, glass in cyan, other
         // recesses (doors) in magenta.
         if let Some(a) = leaf.leaf().filter(|a| a.depth_m < 0.0) {
-            let glass = doc.material(a.material).is_some_and(facade_core::Material::is_glass);
+            let glass = doc
+                .material(a.material)
+                .is_some_and(facade_core::Material::is_glass);
             let color = if glass {
                 Color32::from_rgb(60, 220, 255)
             } else {
                 Color32::from_rgb(240, 80, 200)
             };
-            painter.rect_stroke(r.shrink(1.0), 0.0, Stroke::new(1.5, color), egui::StrokeKind::Inside);
+            painter.rect_stroke(
+                r.shrink(1.0),
+                0.0,
+                Stroke::new(1.5, color),
+                egui::StrokeKind::Inside,
+            );
         }
     }
     for s in doc.tree().shapes() {

@@ -14,33 +14,50 @@ const MIN_FILL: f64 = 0.55;
 const MIN_SIDE_FRAC: f64 = 0.012;
 
 /// Binary morphology on a row-major mask: dilation (`grow`) or erosion with a square of
-/// radius `r`, separably.
+/// radius `r`, separably: prefix counts along rows, running column counts down the image
+/// (constant time per pixel, row-major access only).
 fn morph(mask: &[bool], w: usize, h: usize, r: usize, grow: bool) -> Vec<bool> {
-    let pass = |src: &[bool], horizontal: bool| -> Vec<bool> {
-        let mut out = vec![false; w * h];
-        for y in 0..h {
-            for x in 0..w {
-                let (pos, len) = if horizontal { (x, w) } else { (y, h) };
-                let lo = pos.saturating_sub(r);
-                let hi = (pos + r).min(len - 1);
-                let at = |k: usize| {
-                    if horizontal {
-                        src[y * w + k]
-                    } else {
-                        src[k * w + x]
-                    }
-                };
-                out[y * w + x] = if grow {
-                    (lo..=hi).any(at)
-                } else {
-                    (lo..=hi).all(at)
-                };
-            }
+    let decide = |count: u32, len: usize| {
+        if grow {
+            count > 0
+        } else {
+            count as usize == len
         }
-        out
     };
-    let first = pass(mask, true);
-    pass(&first, false)
+    let mut rows = vec![false; w * h];
+    let mut prefix = vec![0u32; w + 1];
+    for y in 0..h {
+        let src = &mask[y * w..(y + 1) * w];
+        for (i, &v) in src.iter().enumerate() {
+            prefix[i + 1] = prefix[i] + u32::from(v);
+        }
+        for (i, out) in rows[y * w..(y + 1) * w].iter_mut().enumerate() {
+            let (lo, hi) = (i.saturating_sub(r), (i + r).min(w - 1));
+            *out = decide(prefix[hi + 1] - prefix[lo], hi + 1 - lo);
+        }
+    }
+    let mut out = vec![false; w * h];
+    let mut counts = vec![0u32; w];
+    let (mut lo, mut hi) = (0usize, 0usize); // rows lo..hi are in `counts`
+    for y in 0..h {
+        let (want_lo, want_hi) = (y.saturating_sub(r), (y + r + 1).min(h));
+        while hi < want_hi {
+            for (c, &v) in counts.iter_mut().zip(&rows[hi * w..(hi + 1) * w]) {
+                *c += u32::from(v);
+            }
+            hi += 1;
+        }
+        while lo < want_lo {
+            for (c, &v) in counts.iter_mut().zip(&rows[lo * w..(lo + 1) * w]) {
+                *c -= u32::from(v);
+            }
+            lo += 1;
+        }
+        for (o, &c) in out[y * w..(y + 1) * w].iter_mut().zip(&counts) {
+            *o = decide(c, hi - lo);
+        }
+    }
+    out
 }
 
 /// Bounding boxes and pixel counts of the 4-connected components of `mask`.
@@ -168,4 +185,36 @@ pub(crate) fn rows_of(boxes: Vec<WorkBox>) -> Vec<Row> {
         r.columns = vec![usize::MAX; r.boxes.len()];
     }
     rows
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn naive(mask: &[bool], w: usize, h: usize, r: usize, grow: bool) -> Vec<bool> {
+        (0..w * h)
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                let xs = x.saturating_sub(r)..=(x + r).min(w - 1);
+                let ys = y.saturating_sub(r)..=(y + r).min(h - 1);
+                let mut it = ys.flat_map(|yy| xs.clone().map(move |xx| mask[yy * w + xx]));
+                if grow { it.any(|v| v) } else { it.all(|v| v) }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn morphology_matches_the_naive_square() {
+        let (w, h) = (23, 17);
+        let mask: Vec<bool> = (0..w * h).map(|i| (i * 7919 % 13) < 5).collect();
+        for r in [0, 1, 2, 4, 30] {
+            for grow in [true, false] {
+                assert_eq!(
+                    morph(&mask, w, h, r, grow),
+                    naive(&mask, w, h, r, grow),
+                    "r {r} grow {grow}"
+                );
+            }
+        }
+    }
 }
