@@ -218,32 +218,11 @@ fn save_and_reopen_and_toggle_ao() {
 #[test]
 fn open_the_sample_and_auto_subdivide_in_the_background() {
     let dir = tempfile::tempdir().unwrap();
-    let (mut doc, photo) = facade_app::sample::build(dir.path()).unwrap();
-    // Start from the bare photo: one leaf, as a user who just opened it.
-    let root = doc.tree().root();
-    let lines = doc.tree().split_lines(root).unwrap().len();
-    for _ in 0..lines {
-        doc.remove_split(root, 0).unwrap();
-    }
-    assert_eq!(doc.tree().len(), 1);
-    let mut app = EditorApp::new(doc, None, photo);
-    app.state_dir = dir.path().join("state");
-    let mut h = Harness::builder()
-        .with_size(SIZE)
-        .wgpu()
-        .build_eframe(|_cc| app);
-    h.run();
+    let mut h = bare_sample(dir.path());
     let before = h.state().session.doc.clone();
     h.get_by_label("Auto-subdivide").click();
-    let start = std::time::Instant::now();
-    h.step();
-    while h.state().splitter.job.is_some() && start.elapsed() < std::time::Duration::from_secs(60) {
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        h.step();
-    }
-    h.run();
+    wait_for_job(&mut h);
     let doc = &h.state().session.doc;
-    assert!(h.state().splitter.job.is_none(), "the job finished");
     assert!(
         doc.tree().leaves().count() >= 20,
         "floors and tiles were found: {}",
@@ -276,6 +255,25 @@ fn open_the_sample_and_auto_subdivide_in_the_background() {
         before,
         "two undo steps restore the old tree"
     );
+}
+
+/// The editor on the built-in sample's bare photo: one leaf, as a user who just opened it.
+fn bare_sample(dir: &Path) -> Harness<'static, EditorApp> {
+    let (mut doc, photo) = facade_app::sample::build(dir).unwrap();
+    let root = doc.tree().root();
+    let lines = doc.tree().split_lines(root).unwrap().len();
+    for _ in 0..lines {
+        doc.remove_split(root, 0).unwrap();
+    }
+    assert_eq!(doc.tree().len(), 1);
+    let mut app = EditorApp::new(doc, None, photo);
+    app.state_dir = dir.join("state");
+    let mut h = Harness::builder()
+        .with_size(SIZE)
+        .wgpu()
+        .build_eframe(|_cc| app);
+    h.run();
+    h
 }
 
 /// Steps the harness until the background job finishes (at most a minute).
@@ -353,19 +351,7 @@ fn auto_model_models_only_the_selection_as_one_undo_step() {
 #[test]
 fn auto_model_with_nothing_selected_models_the_whole_facade() {
     let dir = tempfile::tempdir().unwrap();
-    let (mut doc, photo) = facade_app::sample::build(dir.path()).unwrap();
-    let root = doc.tree().root();
-    let lines = doc.tree().split_lines(root).unwrap().len();
-    for _ in 0..lines {
-        doc.remove_split(root, 0).unwrap();
-    }
-    let mut app = EditorApp::new(doc, None, photo);
-    app.state_dir = dir.path().join("state");
-    let mut h = Harness::builder()
-        .with_size(SIZE)
-        .wgpu()
-        .build_eframe(|_cc| app);
-    h.run();
+    let mut h = bare_sample(dir.path());
     h.get_by_label("Auto model").click();
     wait_for_job(&mut h);
     let n = glazed(&h.state().session.doc).len();
