@@ -273,3 +273,123 @@ fn bad_inputs_are_refused_with_exit_2_and_never_hang() {
         assert!(stderr(&o).contains(&bad[0][2..]), "{bad:?}: {}", stderr(&o));
     }
 }
+
+/// The same output policy in `new`, `split --out`, `render` and `export`: inputs and special
+/// files are never replaced, the extension names the format, every output is checked before
+/// any work.
+#[test]
+fn every_command_that_writes_follows_the_output_policy() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_facade_photo(&d.join("wall.png"), 5);
+    let photo = std::fs::read(d.join("wall.png")).unwrap();
+    let ok = facade(&["new", "wall.png"], d);
+    assert!(ok.status.success(), "{}", stderr(&ok));
+    let doc = std::fs::read(d.join("wall.facade")).unwrap();
+    let refused = |args: &[&str], what: &str| {
+        let o = facade_within(args, d, Duration::from_secs(60));
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(what), "{args:?}: {}", stderr(&o));
+    };
+    refused(
+        &["split", "wall.png", "--out", "wall.png", "--force"],
+        "it is the input",
+    );
+    refused(
+        &["new", "wall.png", "--out", "wall.png", "--force"],
+        "it is the input",
+    );
+    refused(&["split", "wall.png", "--groups"], "--groups needs --out");
+    // A document under another extension, named as its own output.
+    std::fs::copy(d.join("wall.facade"), d.join("scene.glb")).unwrap();
+    refused(
+        &["export", "scene.glb", "--gltf", "scene.glb", "--force"],
+        "it is the input",
+    );
+    std::fs::copy(d.join("wall.facade"), d.join("doc.png")).unwrap();
+    refused(
+        &["render", "doc.png", "--out", "doc.png", "--force"],
+        "it is the input",
+    );
+    refused(
+        &["render", "wall.facade", "--out", "wall.jpg"],
+        "must end in .png",
+    );
+    refused(
+        &["render", "wall.facade", "--out", "a.png", "--exr", "a.png"],
+        "must end in .exr",
+    );
+    refused(
+        &["export", "wall.facade", "--gltf", "model.gltf"],
+        "must end in .glb",
+    );
+    // Checked before the work: nothing is written when one output is refused.
+    refused(
+        &[
+            "render",
+            "wall.facade",
+            "--out",
+            "ok.png",
+            "--exr",
+            "nope/x.exr",
+        ],
+        "does not exist",
+    );
+    assert!(
+        !d.join("ok.png").exists(),
+        "render wrote ok.png before refusing nope/x.exr"
+    );
+    assert!(
+        Command::new("mkfifo")
+            .arg(d.join("pipe.png"))
+            .status()
+            .unwrap()
+            .success()
+    );
+    refused(
+        &["render", "wall.facade", "--out", "pipe.png", "--force"],
+        "FIFO",
+    );
+    assert_eq!(
+        std::fs::read(d.join("wall.png")).unwrap(),
+        photo,
+        "the photo changed"
+    );
+    assert_eq!(
+        std::fs::read(d.join("wall.facade")).unwrap(),
+        doc,
+        "the document changed"
+    );
+    // An existing output needs --force, the same rule everywhere.
+    std::fs::write(d.join("frame.png"), b"keep").unwrap();
+    refused(
+        &[
+            "render",
+            "wall.facade",
+            "--out",
+            "frame.png",
+            "--size",
+            "64x36",
+        ],
+        "--force",
+    );
+    assert_eq!(std::fs::read(d.join("frame.png")).unwrap(), b"keep");
+    let o = facade(
+        &[
+            "render",
+            "wall.facade",
+            "--out",
+            "frame.png",
+            "--size",
+            "64x36",
+            "--force",
+        ],
+        d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        std::fs::read(d.join("frame.png"))
+            .unwrap()
+            .starts_with(b"\x89PNG")
+    );
+}

@@ -5,8 +5,6 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use facade_core::{Facade, PhotoRef};
 
-use crate::cli::BadInput;
-
 #[derive(Debug, clap::Args)]
 pub struct NewArgs {
     /// The rectified facade photo (PNG or JPEG).
@@ -64,13 +62,7 @@ pub fn new(args: &NewArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| args.photo.with_extension(facade_core::DOCUMENT_EXTENSION));
-    if out.exists() && !args.force {
-        return Err(BadInput(format!(
-            "{} exists; pass --force to overwrite it",
-            out.display()
-        ))
-        .into());
-    }
+    facade_core::check_output(&out, &[args.photo.as_path()], args.force)?;
     let photo = photo_ref(&args.photo, &out)?;
     let doc = Facade::new(photo, args.metres_per_px).context("invalid --metres-per-px")?;
     doc.save(&out)?;

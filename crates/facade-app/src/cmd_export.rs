@@ -18,6 +18,9 @@ pub struct ExportArgs {
     /// Export even if the photo's content hash differs from the document's.
     #[arg(long)]
     pub allow_changed_photo: bool,
+    /// Replace an existing output file (never an input, a folder or a special file).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Writes the GLB of `doc`, whose photo (already checked) is `photo`, found at `photo_path`.
@@ -43,6 +46,13 @@ pub fn export_glb(
 /// Runs `facade export`.
 pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
     let doc = Facade::load(&args.doc)?;
+    let photo_path = doc.photo_path(&args.doc);
+    crate::service::check_outputs_with_extensions(
+        &[(Some(args.gltf.as_path()), "glb")],
+        &[args.gltf.as_path()],
+        &[args.doc.as_path(), photo_path.as_path()],
+        args.force,
+    )?;
     let photo = PhotoImage::load(&doc, &args.doc, args.allow_changed_photo)?;
     for w in &photo.warnings {
         eprintln!("warning: {w}");

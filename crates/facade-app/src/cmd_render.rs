@@ -57,6 +57,9 @@ pub struct RenderArgs {
     /// Sky panorama (equirectangular PNG, JPEG, HDR or EXR) instead of the procedural sky.
     #[arg(long, value_name = "PATH")]
     pub sky: Option<PathBuf>,
+    /// Replace existing output files (never an input, a folder or a special file).
+    #[arg(long)]
+    pub force: bool,
     /// Print the frame's passes and their times as one line of JSON.
     #[arg(long)]
     pub stats: bool,
@@ -170,6 +173,21 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     }
     let backend: Backend = args.backend.parse()?;
     let doc = Facade::load(&args.doc)?;
+    let photo_path = doc.photo_path(&args.doc);
+    let mut inputs = vec![args.doc.as_path(), photo_path.as_path()];
+    inputs.extend(args.sky.as_deref());
+    let outputs: Vec<&Path> = args
+        .out
+        .iter()
+        .chain(&args.exr)
+        .map(PathBuf::as_path)
+        .collect();
+    crate::service::check_outputs_with_extensions(
+        &[(args.out.as_deref(), "png"), (args.exr.as_deref(), "exr")],
+        &outputs,
+        &inputs,
+        args.force,
+    )?;
     let photo = PhotoImage::load(&doc, &args.doc, args.allow_changed_photo)?;
     let cam = camera(args, &doc);
     let mut settings = doc.render_settings().clone();

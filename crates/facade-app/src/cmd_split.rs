@@ -29,6 +29,9 @@ pub struct SplitArgs {
     /// Write a facade document (`.facade`) with the photo split into floors and tiles.
     #[arg(long, value_name = "DOC")]
     pub out: Option<PathBuf>,
+    /// With --out: replace an existing document (never an input or a special file).
+    #[arg(long)]
+    pub force: bool,
     /// With --out: also propose groups of similar tiles.
     #[arg(long)]
     pub groups: bool,
@@ -99,6 +102,11 @@ pub fn run(args: &SplitArgs) -> anyhow::Result<()> {
             files.len()
         ))
         .into());
+    }
+    if let Some(out) = &args.out {
+        facade_core::check_output(out, &[files[0].as_path()], args.force)?;
+    } else if args.groups {
+        return Err(BadInput("--groups needs --out DOC: groups live in a document".into()).into());
     }
     if files.len() == 1 {
         return run_one(&files[0], args, &params);

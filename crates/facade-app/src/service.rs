@@ -107,3 +107,30 @@ pub fn build_photo(job: &PhotoJob, options: &BuildOptions) -> anyhow::Result<Bui
     built.doc.save(&job.document)?;
     Ok(BuiltPhoto { built, build_ms })
 }
+
+/// The output policy for a command's outputs (see `facade_core::check_outputs`), plus: each
+/// named output must carry the extension of the format written (case-insensitive), so a PNG is
+/// never written under `.jpg` nor an EXR under `.png`.
+pub fn check_outputs_with_extensions(
+    named: &[(Option<&Path>, &str)],
+    outputs: &[&Path],
+    inputs: &[&Path],
+    force: bool,
+) -> anyhow::Result<()> {
+    for (path, ext) in named {
+        let Some(path) = path else { continue };
+        let found = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        if found.as_deref() != Some(*ext) {
+            return Err(BadInput(format!(
+                "{} must end in .{ext}: that is the format written",
+                path.display()
+            ))
+            .into());
+        }
+    }
+    facade_core::check_outputs(outputs, inputs, force)?;
+    Ok(())
+}
