@@ -393,3 +393,29 @@ fn every_command_that_writes_follows_the_output_policy() {
             .starts_with(b"\x89PNG")
     );
 }
+
+/// Documents store paths as text: a photo path that is not UTF-8 is refused with a message
+/// (exit 2), never a panic, in every command that writes a document.
+#[test]
+fn non_utf8_photo_paths_are_refused_not_a_panic() {
+    use std::os::unix::ffi::OsStrExt as _;
+    let dir = tempfile::tempdir().unwrap();
+    let name = std::ffi::OsStr::from_bytes(b"bad\xff.png");
+    write_facade_photo(&dir.path().join(name), 6);
+    for cmd in [&["new"][..], &["split"][..], &["build"][..]] {
+        let o = Command::new(env!("CARGO_BIN_EXE_facade"))
+            .args(cmd)
+            .arg(name)
+            .args(["--out", "x.facade"])
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{cmd:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("not valid UTF-8"),
+            "{cmd:?}: {}",
+            stderr(&o)
+        );
+    }
+    assert!(!dir.path().join("x.facade").exists());
+}

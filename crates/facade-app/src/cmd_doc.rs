@@ -62,6 +62,8 @@ pub fn new(args: &NewArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| args.photo.with_extension(facade_core::DOCUMENT_EXTENSION));
+    crate::service::require_utf8(&args.photo)?;
+    crate::service::require_utf8(&out)?;
     facade_core::check_output(&out, &[args.photo.as_path()], args.force)?;
     let photo = photo_ref(&args.photo, &out)?;
     let doc = Facade::new(photo, args.metres_per_px).context("invalid --metres-per-px")?;

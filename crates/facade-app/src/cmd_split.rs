@@ -104,6 +104,8 @@ pub fn run(args: &SplitArgs) -> anyhow::Result<()> {
         .into());
     }
     if let Some(out) = &args.out {
+        crate::service::require_utf8(&files[0])?;
+        crate::service::require_utf8(out)?;
         facade_core::check_output(out, &[files[0].as_path()], args.force)?;
     } else if args.groups {
         return Err(BadInput("--groups needs --out DOC: groups live in a document".into()).into());
