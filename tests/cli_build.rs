@@ -419,3 +419,48 @@ fn non_utf8_photo_paths_are_refused_not_a_panic() {
     }
     assert!(!dir.path().join("x.facade").exists());
 }
+
+/// Special files never hang a read: a FIFO document, and documents whose photo is a FIFO or
+/// `/dev/zero`; `check` decodes the photo, so a cut photo fails there.
+#[test]
+fn special_files_never_hang_and_check_decodes_the_photo() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_facade_photo(&d.join("wall.png"), 7);
+    assert!(facade(&["new", "wall.png"], d).status.success());
+    let text = std::fs::read_to_string(d.join("wall.facade")).unwrap();
+    assert!(
+        Command::new("mkfifo")
+            .arg(d.join("fifo.facade"))
+            .status()
+            .unwrap()
+            .success()
+    );
+    assert!(
+        Command::new("mkfifo")
+            .arg(d.join("fifo.png"))
+            .status()
+            .unwrap()
+            .success()
+    );
+    let o = facade_within(&["check", "fifo.facade"], d, Duration::from_secs(20));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+    for photo in ["fifo.png", "/dev/zero"] {
+        let bad = text.replace("\"wall.png\"", &format!("{photo:?}"));
+        std::fs::write(d.join("special.facade"), bad).unwrap();
+        for cmd in [
+            &["check", "special.facade"][..],
+            &["export", "special.facade", "--gltf", "s.glb"][..],
+        ] {
+            let o = facade_within(cmd, d, Duration::from_secs(20));
+            assert_eq!(o.status.code(), Some(2), "{photo} {cmd:?}: {}", stderr(&o));
+        }
+    }
+    // A photo cut after the document was made: check fails (allowing the changed hash).
+    let bytes = std::fs::read(d.join("wall.png")).unwrap();
+    std::fs::write(d.join("wall.png"), &bytes[..bytes.len() / 2]).unwrap();
+    let o = facade(&["check", "wall.facade", "--allow-changed-photo"], d);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("wall.png"), "{}", stderr(&o));
+}

@@ -81,6 +81,28 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
         }
         Err(e) => return Err(e.into()),
     }
+    // The photo must decode, at the recorded size: a cut or corrupt file fails here, not later
+    // in render.
+    let photo_path = doc.photo_path(&args.document);
+    let (luma, _, _) = crate::service::read_photo(&photo_path, facade_split::LoadLimits::default())
+        .with_context(|| format!("the photo of {} cannot be used", args.document.display()))?;
+    if (luma.width_px(), luma.height_px()) != (doc.photo().width_px, doc.photo().height_px) {
+        let message = format!(
+            "the photo {} is {} x {} px, but {} records {} x {} px",
+            photo_path.display(),
+            luma.width_px(),
+            luma.height_px(),
+            args.document.display(),
+            doc.photo().width_px,
+            doc.photo().height_px
+        );
+        // A changed photo the user allowed may have another size; it is stretched over the
+        // facade, so say so rather than fail.
+        if !args.allow_changed_photo {
+            return Err(crate::cli::BadInput(message).into());
+        }
+        eprintln!("warning: {message}");
+    }
     let (w, h) = doc.size_m();
     let summary = serde_json::json!({
         "document": args.document.display().to_string(),

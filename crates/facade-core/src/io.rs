@@ -61,6 +61,14 @@ impl Facade {
             path: path.to_owned(),
             source,
         };
+        let meta = fs::metadata(path).map_err(read_err)?;
+        if !meta.is_file() {
+            // A FIFO would block and a device never end: refuse before opening.
+            return Err(read_err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                "not a regular file; only regular files are read",
+            )));
+        }
         let file = File::open(path).map_err(read_err)?;
         let size = file.metadata().map_err(read_err)?.len();
         if size > MAX_DOCUMENT_BYTES {
@@ -222,8 +230,15 @@ impl ParseError {
     }
 }
 
-/// `sha256:` and the hex digest of a file's bytes, read in chunks.
+/// `sha256:` and the hex digest of a file's bytes, read in chunks. Only regular files are read
+/// (a FIFO or `/dev/zero` as a photo would block or never end).
 pub fn content_hash(path: &Path) -> io::Result<String> {
+    if !fs::metadata(path)?.is_file() {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "not a regular file; only regular files are read",
+        ));
+    }
     let mut file = File::open(path)?;
     let mut hasher = Sha256::new();
     let mut buf = vec![0u8; 1 << 16];
