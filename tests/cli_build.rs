@@ -464,3 +464,48 @@ fn special_files_never_hang_and_check_decodes_the_photo() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("wall.png"), "{}", stderr(&o));
 }
+
+/// Camera flags are checked against the document's camera ranges; tiny photos never become
+/// documents that `check` would then reject.
+#[test]
+fn camera_flags_and_tiny_photos_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_facade_photo(&d.join("wall.png"), 8);
+    assert!(facade(&["new", "wall.png"], d).status.success());
+    let cases: [&[&str]; 9] = [
+        &["--fov", "0"],
+        &["--fov", "nan"],
+        &["--fov", "inf"],
+        &["--pitch", "91"],
+        &["--yaw", "nan"],
+        &["--distance", "0"],
+        &["--distance", "-5"],
+        &["--distance", "1e30"],
+        &["--target", "1e30,0,0"],
+    ];
+    for flags in cases {
+        let mut args = vec!["render", "wall.facade", "--out", "f.png", "--size", "32x18"];
+        args.extend_from_slice(flags);
+        let o = facade(&args, d);
+        assert_eq!(o.status.code(), Some(2), "{flags:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("camera"), "{flags:?}: {}", stderr(&o));
+        assert!(!d.join("f.png").exists(), "{flags:?} wrote an image");
+    }
+    for (w, h) in [(1, 1), (1, 500), (500, 1)] {
+        let name = format!("tiny{w}x{h}.png");
+        image::GrayImage::from_pixel(w, h, image::Luma([128]))
+            .save(d.join(&name))
+            .unwrap();
+        for cmd in ["new", "split"] {
+            let o = facade(&[cmd, &name, "--out", "t.facade"], d);
+            assert_eq!(o.status.code(), Some(2), "{cmd} {name}: {}", stderr(&o));
+            assert!(
+                stderr(&o).contains("at least 2 px"),
+                "{cmd} {name}: {}",
+                stderr(&o)
+            );
+        }
+    }
+    assert!(!d.join("t.facade").exists());
+}

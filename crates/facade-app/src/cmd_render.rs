@@ -34,19 +34,19 @@ pub struct RenderArgs {
     #[arg(long)]
     pub allow_changed_photo: bool,
     /// Camera yaw in degrees (0 looks at the wall from the front).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub yaw: Option<f64>,
     /// Camera pitch in degrees, -90..=90 (90 looks straight down).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub pitch: Option<f64>,
     /// Camera distance from the orbit centre, metres.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub distance: Option<f64>,
     /// Vertical field of view in degrees, 1..=170.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub fov: Option<f64>,
     /// Orbit centre X,Y,Z in world metres.
-    #[arg(long, value_parser = parse_vec3, value_name = "X,Y,Z")]
+    #[arg(long, value_parser = parse_vec3, value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub target: Option<DVec3>,
     /// Fit the whole facade on screen (after the overrides above), keeping yaw and pitch.
     #[arg(long)]
@@ -90,29 +90,37 @@ fn parse_vec3(s: &str) -> Result<DVec3, String> {
 }
 
 /// The document's camera with the overrides applied.
-fn camera(args: &RenderArgs, doc: &Facade) -> OrbitCamera {
+/// The document's camera with the flags' overrides, validated by the same ranges as a
+/// document's camera (`facade_core::validate::camera`): a flag out of range is bad input.
+fn camera(args: &RenderArgs, doc: &Facade) -> anyhow::Result<OrbitCamera> {
     let mut cam = doc.camera().clone();
     if let Some(v) = args.yaw {
         cam.yaw_deg = v;
     }
     if let Some(v) = args.pitch {
-        cam.pitch_deg = v.clamp(-90.0, 90.0);
+        cam.pitch_deg = v;
     }
     if let Some(v) = args.distance {
-        cam.distance_m = v.clamp(1e-4, 1e7);
+        cam.distance_m = v;
     }
     if let Some(v) = args.fov {
-        cam.fov_y_deg = v.clamp(1.0, 170.0);
+        cam.fov_y_deg = v;
     }
     if let Some(t) = args.target {
         cam.target_m = t;
+    }
+    if let Err(e) = facade_core::validate::camera(&cam) {
+        return Err(crate::cli::BadInput(format!(
+            "camera flags (--yaw, --pitch, --distance, --fov, --target): {e}"
+        ))
+        .into());
     }
     if args.fit {
         let boxes = Scene::from_facade(doc).leaf_boxes_m();
         let aspect = f64::from(args.size.0.max(1)) / f64::from(args.size.1.max(1));
         facade_render::camera::focus(&mut cam, &boxes, aspect, 0.05);
     }
-    cam
+    Ok(cam)
 }
 
 /// Where and how to render, for [`render_to_files`] (also used by `facade demo`).
@@ -188,8 +196,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         &inputs,
         args.force,
     )?;
+    let cam = camera(args, &doc)?;
     let photo = PhotoImage::load(&doc, &args.doc, args.allow_changed_photo)?;
-    let cam = camera(args, &doc);
     let mut settings = doc.render_settings().clone();
     settings.wireframe |= args.wireframe;
     let sky = args

@@ -286,6 +286,9 @@ pub fn light(l: &DirectionalLight) -> EditResult<()> {
 /// Checks a camera's ranges.
 pub fn camera(c: &OrbitCamera) -> EditResult<()> {
     vec_finite("camera target in metres", c.target_m)?;
+    for v in c.target_m.to_array() {
+        in_range("camera target coordinate in metres", v, -1e7, 1e7)?;
+    }
     in_range("camera yaw in degrees", c.yaw_deg, -1e6, 1e6)?;
     in_range("camera pitch in degrees", c.pitch_deg, -90.0, 90.0)?;
     in_range("camera distance in metres", c.distance_m, 1e-4, 1e7)?;
