@@ -509,3 +509,36 @@ fn camera_flags_and_tiny_photos_are_refused() {
     }
     assert!(!d.join("t.facade").exists());
 }
+
+/// Truncated JPEGs are refused, not silently filled in by the decoder.
+#[test]
+fn truncated_jpegs_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let rgb = generate(&SynthSpec {
+        width_px: 320,
+        height_px: 240,
+        seed: 9,
+        ..SynthSpec::default()
+    })
+    .rgb;
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 90)
+        .encode_image(&rgb)
+        .unwrap();
+    std::fs::write(d.join("whole.jpg"), &jpeg).unwrap();
+    let o = facade(&["split", "whole.jpg", "--json"], d);
+    assert!(o.status.success(), "a whole JPEG splits: {}", stderr(&o));
+    for (name, len) in [("half.jpg", jpeg.len() / 2), ("prefix.jpg", 700)] {
+        std::fs::write(d.join(name), &jpeg[..len]).unwrap();
+        for cmd in [
+            &["split", name, "--json"][..],
+            &["build", name][..],
+            &["new", name][..],
+        ] {
+            let o = facade(cmd, d);
+            assert_eq!(o.status.code(), Some(2), "{cmd:?}: {}", stderr(&o));
+            assert!(stderr(&o).contains(name), "{cmd:?}: {}", stderr(&o));
+        }
+    }
+}

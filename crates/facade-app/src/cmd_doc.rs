@@ -72,6 +72,9 @@ pub fn new(args: &NewArgs) -> anyhow::Result<()> {
     crate::service::require_utf8(&args.photo)?;
     crate::service::require_utf8(&out)?;
     facade_core::check_output(&out, &[args.photo.as_path()], args.force)?;
+    // Decoded in full (a regular file, within the limits): a cut or corrupt photo is refused
+    // here, not when the document is rendered.
+    crate::service::read_photo(&args.photo, facade_split::LoadLimits::default())?;
     let photo = photo_ref(&args.photo, &out)?;
     let doc = Facade::new(photo, args.metres_per_px).context("invalid --metres-per-px")?;
     doc.save(&out)?;

@@ -79,6 +79,11 @@ fn decode_image<R: BufRead + Seek>(
         path: path.to_owned(),
         message: e.to_string().trim().to_owned(),
     };
+    if jpeg_is_truncated(open()?) {
+        return Err(decode_err(
+            &"the JPEG data ends before its end-of-image marker: the file is truncated",
+        ));
+    }
     let reader = |r: R| {
         ImageReader::new(r)
             .with_guessed_format()
@@ -145,4 +150,31 @@ pub fn luma_of(image: DynamicImage) -> Luma {
         other => other.into_luma16().into_raw(),
     };
     Luma::from_u16(w, h, samples16).expect("decoder sizes match")
+}
+
+/// How far from the end of a JPEG file its end-of-image marker is looked for (trailers after
+/// it, such as multi-picture data, are common).
+const JPEG_TAIL_BYTES: u64 = 1 << 16;
+
+/// True for a JPEG (it starts with SOI, `FF D8`) whose last [`JPEG_TAIL_BYTES`] hold no EOI
+/// marker (`FF D9`): the decoder would fill the missing part silently. Entropy-coded data
+/// never holds `FF D9` (every `FF` there is stuffed), so a cut file has none near its end.
+fn jpeg_is_truncated<R: std::io::Read + Seek>(mut r: R) -> bool {
+    use std::io::SeekFrom;
+    let mut head = [0u8; 2];
+    if r.read_exact(&mut head).is_err() || head != [0xFF, 0xD8] {
+        return false;
+    }
+    let Ok(len) = r.seek(SeekFrom::End(0)) else {
+        return false;
+    };
+    let start = len.saturating_sub(JPEG_TAIL_BYTES).max(2);
+    if r.seek(SeekFrom::Start(start)).is_err() {
+        return false;
+    }
+    let mut tail = Vec::with_capacity((len - start) as usize);
+    if r.read_to_end(&mut tail).is_err() {
+        return false;
+    }
+    !tail.windows(2).any(|w| w == [0xFF, 0xD9])
 }
