@@ -362,30 +362,17 @@ fn every_command_that_writes_follows_the_output_policy() {
     );
     // An existing output needs --force, the same rule everywhere.
     std::fs::write(d.join("frame.png"), b"keep").unwrap();
-    refused(
-        &[
-            "render",
-            "wall.facade",
-            "--out",
-            "frame.png",
-            "--size",
-            "64x36",
-        ],
-        "--force",
-    );
+    let render = [
+        "render",
+        "wall.facade",
+        "--out",
+        "frame.png",
+        "--size",
+        "64x36",
+    ];
+    refused(&render, "--force");
     assert_eq!(std::fs::read(d.join("frame.png")).unwrap(), b"keep");
-    let o = facade(
-        &[
-            "render",
-            "wall.facade",
-            "--out",
-            "frame.png",
-            "--size",
-            "64x36",
-            "--force",
-        ],
-        d,
-    );
+    let o = facade(&[&render[..], &["--force"]].concat(), d);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         std::fs::read(d.join("frame.png"))

@@ -33,13 +33,7 @@ pub struct CheckArgs {
 /// photo lies in or below it.
 pub fn photo_ref(photo: &Path, document: &Path) -> anyhow::Result<PhotoRef> {
     let (width_px, height_px) = crate::photo::dimensions(photo)?;
-    if width_px < 2 || height_px < 2 {
-        return Err(crate::cli::BadInput(format!(
-            "{} is {width_px} x {height_px} px; a facade photo needs at least 2 px on each side",
-            photo.display()
-        ))
-        .into());
-    }
+    crate::service::require_two_px(photo, width_px, height_px)?;
     let content_hash = facade_core::content_hash(photo)
         .with_context(|| format!("cannot read the photo {}", photo.display()))?;
     let doc_dir = absolute(document.parent().unwrap_or(Path::new("")))?;

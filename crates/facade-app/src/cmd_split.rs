@@ -218,15 +218,7 @@ fn run_one(path: &Path, args: &SplitArgs, params: &Params) -> anyhow::Result<()>
         )?;
     }
     if let Some(doc_path) = &args.out {
-        if luma.width_px() < 2 || luma.height_px() < 2 {
-            return Err(BadInput(format!(
-                "{} is {} x {} px; a document needs at least 2 px on each side",
-                path.display(),
-                luma.width_px(),
-                luma.height_px()
-            ))
-            .into());
-        }
+        crate::service::require_two_px(path, luma.width_px(), luma.height_px())?;
         write_document(path, doc_path, &luma, args, params)?;
     }
     Ok(())

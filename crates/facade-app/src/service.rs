@@ -59,16 +59,19 @@ pub fn read_photo(
         .read_to_end(&mut bytes)
         .with_context(|| format!("cannot read {}", path.display()))?;
     let (luma, rgb) = facade_split::decode_photo(&bytes, path, limits)?;
-    if luma.width_px() < 2 || luma.height_px() < 2 {
-        return Err(BadInput(format!(
-            "{} is {} x {} px; a facade photo needs at least 2 px on each side",
-            path.display(),
-            luma.width_px(),
-            luma.height_px()
-        ))
-        .into());
-    }
+    require_two_px(path, luma.width_px(), luma.height_px())?;
     Ok((luma, rgb, facade_core::content_hash_of(&bytes)))
+}
+
+/// A facade photo needs at least 2 px on each side (the document's smallest shape).
+pub fn require_two_px(path: &Path, width_px: u32, height_px: u32) -> Result<(), BadInput> {
+    if width_px >= 2 && height_px >= 2 {
+        return Ok(());
+    }
+    Err(BadInput(format!(
+        "{} is {width_px} x {height_px} px; a facade photo needs at least 2 px on each side",
+        path.display()
+    )))
 }
 
 /// The photo path as a document at `document` stores it: relative to the document's folder
