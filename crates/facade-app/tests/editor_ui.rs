@@ -363,3 +363,42 @@ fn auto_model_with_nothing_selected_models_the_whole_facade() {
     );
     assert!(h.state().status.contains("window"), "{}", h.state().status);
 }
+
+#[test]
+fn auto_subdivide_with_a_selection_splits_only_the_selection() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let tile = leaf_at(&h, 120.0, 120.0);
+    click_photo(&mut h, 120.0, 120.0, Modifiers::NONE);
+    let before = h.state().session.doc.clone();
+    h.get_by_label("Auto-subdivide").click();
+    wait_for_job(&mut h);
+    let doc = h.state().session.doc.clone();
+    let new_leaves: Vec<_> = doc
+        .tree()
+        .leaves()
+        .filter(|l| before.tree().get(l.id).is_none())
+        .collect();
+    assert!(
+        new_leaves.len() >= 2,
+        "the tile was split: {}",
+        h.state().status
+    );
+    for l in &new_leaves {
+        assert!(
+            doc.tree().is_ancestor_or_self(tile, l.id),
+            "{} is outside the tile",
+            l.id
+        );
+    }
+    for l in before.tree().leaves().filter(|l| l.id != tile) {
+        assert!(
+            doc.tree().get(l.id).is_some_and(|s| s.is_leaf()),
+            "{} changed",
+            l.id
+        );
+    }
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(h.state().session.doc, before, "one Ctrl+Z undoes it");
+}

@@ -17,6 +17,9 @@ pub enum AutoSplitKind {
     Leaves(Axis, Vec<ShapeId>),
     /// Split the whole photo into floors and tiles, with groups of similar tiles.
     Subdivide,
+    /// Split each of these leaves into floors and tiles (detected in the leaf alone); the rest
+    /// of the document is kept.
+    SubdivideLeaves(Vec<ShapeId>),
     /// Propose groups of similar leaves for the user to accept (the document is not changed).
     SuggestGroups,
     /// Detect the windows and doors on the whole photo and model these leaves (all leaves when
@@ -69,6 +72,7 @@ impl AutoSplitter {
         let label = match &kind {
             AutoSplitKind::Leaves(axis, l) => format!("auto-split {axis} of {} shape(s)", l.len()),
             AutoSplitKind::Subdivide => "auto-subdivide".to_owned(),
+            AutoSplitKind::SubdivideLeaves(l) => format!("auto-subdivide {} shape(s)", l.len()),
             AutoSplitKind::SuggestGroups => "suggest groups".to_owned(),
             AutoSplitKind::Model(l) if l.is_empty() => "auto model".to_owned(),
             AutoSplitKind::Model(l) => format!("auto model of {} shape(s)", l.len()),
@@ -201,6 +205,47 @@ fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<JobResult, Str
                 doc: Some(new),
                 suggestions,
                 message: msg,
+            })
+        }
+        AutoSplitKind::SubdivideLeaves(leaves) => {
+            let mut new = doc.clone();
+            let mut made = 0;
+            for &leaf in leaves {
+                if !new.tree().get(leaf).is_some_and(|s| s.is_leaf()) {
+                    continue;
+                }
+                let region = facade_split::subdivide::shape_region(&new, leaf, image);
+                let ys = facade_split::detect_axis(image, region, Axis::Y, &params)
+                    .map_err(|e| e.to_string())?;
+                let floors = facade_split::subdivide::split_leaf(
+                    &mut new,
+                    leaf,
+                    Axis::Y,
+                    &ys.positions_px(),
+                )
+                .map_err(|e| e.to_string())?;
+                for floor in floors {
+                    let region = facade_split::subdivide::shape_region(&new, floor, image);
+                    if region.width_px() < 2 || region.height_px() < 2 {
+                        continue;
+                    }
+                    let xs = facade_split::detect_axis(image, region, Axis::X, &params)
+                        .map_err(|e| e.to_string())?;
+                    facade_split::subdivide::split_leaf(
+                        &mut new,
+                        floor,
+                        Axis::X,
+                        &xs.positions_px(),
+                    )
+                    .map_err(|e| e.to_string())?;
+                }
+                made += 1;
+            }
+            let leaves_now = new.tree().leaves().count();
+            Ok(JobResult {
+                doc: Some(new),
+                suggestions: Vec::new(),
+                message: format!("{made} shape(s) subdivided; {leaves_now} leaves"),
             })
         }
         AutoSplitKind::Leaves(axis, leaves) => {

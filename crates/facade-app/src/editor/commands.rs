@@ -123,6 +123,17 @@ impl EditorApp {
                         a,
                         s.selection.selected.iter().copied().collect(),
                     ),
+                    // The same selection rule as Auto model: the selected shapes, or the whole
+                    // facade when nothing is selected.
+                    None if !s.selection.selected.is_empty() => {
+                        super::autosplit::AutoSplitKind::SubdivideLeaves(
+                            s.selection
+                                .selected
+                                .iter()
+                                .flat_map(|&id| s.doc.tree().leaves_under(id))
+                                .collect(),
+                        )
+                    }
                     None => super::autosplit::AutoSplitKind::Subdivide,
                 };
                 self.start_job(kind);

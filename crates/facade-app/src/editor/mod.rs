@@ -301,6 +301,10 @@ impl EditorApp {
                 let label = self.splitter_label.take().unwrap_or_default();
                 if let Some(doc) = result.doc {
                     self.session.replace_document(doc, &label);
+                    // Suggestions name shapes of the old tree: drop those that are gone.
+                    let tree = self.session.doc.tree();
+                    self.suggested_groups
+                        .retain(|g| g.iter().all(|s| tree.get(*s).is_some_and(|x| x.is_leaf())));
                 }
                 if !result.suggestions.is_empty() {
                     self.suggested_groups = result.suggestions;

@@ -28,7 +28,7 @@ pub fn properties(ui: &mut egui::Ui, session: &EditSession, cmds: &mut Vec<UiCom
         }
         if ui
             .button("Auto-subdivide")
-            .on_hover_text("split the whole photo into floors and tiles")
+            .on_hover_text(format!("split {target} into floors and tiles"))
             .clicked()
         {
             cmds.push(UiCommand::AutoSplit(None));
