@@ -2,8 +2,8 @@
 //! wall around it, combined by a logistic model, then greedy non-maximum suppression.
 //!
 //! The weights were fitted on the first half of the CMP development set (cmp_b0001-0060) by
-//! `scripts/train_elements.py` from the candidates `FACADE_CANDIDATES=FILE facade build`
-//! dumps; every feature is relative to the photo's own statistics, so they carry over to
+//! `scripts/train_elements.py` from the candidates `facade build PHOTO --dump-candidates FILE`
+//! writes; every feature is relative to the photo's own statistics, so they carry over to
 //! other photos (the second half is the held-out report, see the README).
 
 use super::candidates::{Candidate, Source};
@@ -144,13 +144,13 @@ impl Tables {
         (cx(b.x0), cy(b.y0), cx(b.x1), cy(b.y1))
     }
 
-    /// Mean of `t` over the box, and the pixel count.
-    fn mean(&self, t: &Sat, b: (usize, usize, usize, usize)) -> (f64, f64) {
+    /// Mean of `t` over the box, 0 when it is empty.
+    fn mean(&self, t: &Sat, b: (usize, usize, usize, usize)) -> f64 {
         let n = (b.2.saturating_sub(b.0) * b.3.saturating_sub(b.1)) as f64;
         if n == 0.0 {
-            return (0.0, 0.0);
+            return 0.0;
         }
-        (t.sum(b.0, b.1, b.2, b.3) / n, n)
+        t.sum(b.0, b.1, b.2, b.3) / n
     }
 
     /// Mean of `t` over the ring between the box and the box grown by `m` pixels.
@@ -191,12 +191,12 @@ pub(crate) fn features(
     }
     let [lm, ls, brs, sats, gxm, gym] = t.stats;
     let m = ((b.width().min(b.height()) * 0.3).round() as usize).max(1);
-    let (l_in, _) = t.mean(&t.luma, ib);
-    let (l2_in, _) = t.mean(&t.luma2, ib);
-    let (on_in, _) = t.mean(&t.on, ib);
-    let (br_in, _) = t.mean(&t.blue_red, ib);
-    let (sat_in, _) = t.mean(&t.saturation, ib);
-    let (valid_in, _) = t.mean(&t.valid, ib);
+    let l_in = t.mean(&t.luma, ib);
+    let l2_in = t.mean(&t.luma2, ib);
+    let on_in = t.mean(&t.on, ib);
+    let br_in = t.mean(&t.blue_red, ib);
+    let sat_in = t.mean(&t.saturation, ib);
+    let valid_in = t.mean(&t.valid, ib);
     let l_ring = t.ring_mean(&t.luma, ib, m);
     let on_ring = t.ring_mean(&t.on, ib, m);
     let br_ring = t.ring_mean(&t.blue_red, ib, m);
@@ -210,25 +210,15 @@ pub(crate) fn features(
     let (by0, by1) = band(ib.3);
     let (lx0, lx1) = bandx(ib.0);
     let (rx0, rx1) = bandx(ib.2);
-    let top = t.mean(&t.grad_y, (ib.0, ty0, ib.2, ty1)).0 / gym;
-    let bottom = t.mean(&t.grad_y, (ib.0, by0, ib.2, by1)).0 / gym;
-    let left = t.mean(&t.grad_x, (lx0, ib.1, lx1, ib.3)).0 / gxm;
-    let right = t.mean(&t.grad_x, (rx0, ib.1, rx1, ib.3)).0 / gxm;
+    let top = t.mean(&t.grad_y, (ib.0, ty0, ib.2, ty1)) / gym;
+    let bottom = t.mean(&t.grad_y, (ib.0, by0, ib.2, by1)) / gym;
+    let left = t.mean(&t.grad_x, (lx0, ib.1, lx1, ib.3)) / gxm;
+    let right = t.mean(&t.grad_x, (rx0, ib.1, rx1, ib.3)) / gxm;
     let edges = [top, bottom, left, right];
     let edge_mean = edges.iter().sum::<f64>() / 4.0;
     let edge_min = edges.iter().copied().fold(f64::INFINITY, f64::min);
     let typical = typical_area.max(1e-9);
-    let twins = all
-        .iter()
-        .filter(|o| {
-            let close = |p: f64, q: f64| (p - q).abs() <= 0.15 * p.max(q);
-            close(o.b.width(), b.width())
-                && close(o.b.height(), b.height())
-                && ((o.b.y0 - b.y0).abs() <= 0.15 * b.height()
-                    || (o.b.x0 - b.x0).abs() <= 0.15 * b.width())
-                && (o.b.x0 - b.x0).abs() + (o.b.y0 - b.y0).abs() > 0.5
-        })
-        .count() as f64;
+    let twins = all.iter().filter(|o| is_twin(&o.b, b)).count() as f64;
     let f = [
         on_in,
         (l_ring - l_in) / ls,
@@ -254,16 +244,30 @@ pub(crate) fn features(
     })
 }
 
-/// The logistic score of a feature vector, 0..=1.
-pub(crate) fn score(f: &[f64; N_FEATURES]) -> f64 {
-    let z: f64 = f.iter().zip(&WEIGHTS).map(|(a, b)| a * b).sum::<f64>() + WEIGHTS[N_FEATURES];
+/// The logistic model: `weights` holds one weight per feature, then the bias; 0..=1.
+fn logistic(f: &[f64], weights: &[f64]) -> f64 {
+    let z: f64 = f.iter().zip(weights).map(|(a, b)| a * b).sum::<f64>() + weights[f.len()];
     1.0 / (1.0 + (-z).exp())
+}
+
+/// The first-stage (appearance) score of a feature vector, 0..=1.
+pub(crate) fn score(f: &[f64; N_FEATURES]) -> f64 {
+    logistic(f, &WEIGHTS)
 }
 
 /// The second-stage score of repetition features, 0..=1.
 fn score2(f: &[f64; N_FEATURES2]) -> f64 {
-    let z: f64 = f.iter().zip(&WEIGHTS2).map(|(a, b)| a * b).sum::<f64>() + WEIGHTS2[N_FEATURES2];
-    1.0 / (1.0 + (-z).exp())
+    logistic(f, &WEIGHTS2)
+}
+
+/// `o` is a twin of `b`: another box of its size (widths and heights within 15 %) in its row or
+/// its column (top or left within 15 % of `b`'s size).
+fn is_twin(o: &WorkBox, b: &WorkBox) -> bool {
+    let close = |p: f64, q: f64| (p - q).abs() <= 0.15 * p.max(q);
+    close(o.width(), b.width())
+        && close(o.height(), b.height())
+        && ((o.y0 - b.y0).abs() <= 0.15 * b.height() || (o.x0 - b.x0).abs() <= 0.15 * b.width())
+        && (o.x0 - b.x0).abs() + (o.y0 - b.y0).abs() > 0.5
 }
 
 fn overlap(a: &WorkBox, b: &WorkBox) -> f64 {
@@ -301,17 +305,7 @@ fn suppress(boxes: &[WorkBox], scores: &[f64], min_score: f64) -> Vec<usize> {
 /// and width, at most 1), and how far its area is from the seeds' median (log ratio).
 pub(crate) fn repetition_features(b: &WorkBox, s1: f64, seeds: &[WorkBox]) -> [f64; N_FEATURES2] {
     let logit = (s1.clamp(1e-6, 1.0 - 1e-6) / (1.0 - s1.clamp(1e-6, 1.0 - 1e-6))).ln();
-    let close = |p: f64, q: f64| (p - q).abs() <= 0.15 * p.max(q);
-    let twins = seeds
-        .iter()
-        .filter(|o| {
-            close(o.width(), b.width())
-                && close(o.height(), b.height())
-                && ((o.y0 - b.y0).abs() <= 0.15 * b.height()
-                    || (o.x0 - b.x0).abs() <= 0.15 * b.width())
-                && (o.x0 - b.x0).abs() + (o.y0 - b.y0).abs() > 0.5
-        })
-        .count() as f64;
+    let twins = seeds.iter().filter(|o| is_twin(o, b)).count() as f64;
     let row = seeds
         .iter()
         .map(|o| ((o.y0 - b.y0).abs() + (o.y1 - b.y1).abs()) / b.height().max(1e-9))
@@ -404,13 +398,13 @@ fn snap_edges(t: &Tables, b: &WorkBox, radius: usize) -> WorkBox {
         if y == 0 || y >= t.h {
             return 0.0;
         }
-        t.mean(&t.grad_y, (ib.0, y - 1, ib.2, y)).0
+        t.mean(&t.grad_y, (ib.0, y - 1, ib.2, y))
     };
     let col = |x: usize| {
         if x == 0 || x >= t.w {
             return 0.0;
         }
-        t.mean(&t.grad_x, (x - 1, ib.1, x, ib.3)).0
+        t.mean(&t.grad_x, (x - 1, ib.1, x, ib.3))
     };
     let (y0, y1) = (best(ib.1, t.h, &row), best(ib.3, t.h, &row));
     let (x0, x1) = (best(ib.0, t.w, &col), best(ib.2, t.w, &col));
