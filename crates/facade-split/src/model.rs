@@ -113,31 +113,24 @@ fn non_overlapping(elements: &Elements, within: Option<BoxPx>) -> Vec<(BoxPx, El
 
 /// Depths, materials, sills and same-size groups of the element leaves made.
 fn finish(doc: &mut Facade, made: &Made, options: &BuildOptions) -> Result<Modeled, SplitError> {
-    let leaves = |kind: ElementKind| -> Vec<ShapeId> {
-        made.iter().filter(|m| m.1 == kind).map(|m| m.0).collect()
-    };
-    let (windows, doors) = (leaves(ElementKind::Window), leaves(ElementKind::Door));
+    let (windows, doors): (Made, Made) = made.iter().partition(|m| m.1 == ElementKind::Window);
+    let ids = |v: &Made| -> Vec<ShapeId> { v.iter().map(|m| m.0).collect() };
+    let boxes = |v: &Made| -> Vec<BoxPx> { v.iter().map(|m| m.2).collect() };
     if !windows.is_empty() {
-        doc.set_depth(&windows, -options.window_recess_m)?;
-        doc.set_material(&windows, Material::GLASS)?;
+        doc.set_depth(&ids(&windows), -options.window_recess_m)?;
+        doc.set_material(&ids(&windows), Material::GLASS)?;
     }
     if !doors.is_empty() {
-        doc.set_depth(&doors, -options.door_recess_m)?;
+        doc.set_depth(&ids(&doors), -options.door_recess_m)?;
     }
-    let window_boxes: Vec<BoxPx> = made
-        .iter()
-        .filter(|m| m.1 == ElementKind::Window)
-        .map(|m| m.2)
-        .collect();
     if options.sills {
-        let sills = add_sills(doc, &window_boxes, options.sill_height_frac)?;
+        let sills = add_sills(doc, &boxes(&windows), options.sill_height_frac)?;
         if !sills.is_empty() {
             doc.set_depth(&sills, options.sill_depth_m)?;
         }
     }
-    let sizes: Vec<(ShapeId, f64, f64)> = made
+    let sizes: Vec<(ShapeId, f64, f64)> = windows
         .iter()
-        .filter(|m| m.1 == ElementKind::Window)
         .map(|m| (m.0, m.2[2] - m.2[0], m.2[3] - m.2[1]))
         .collect();
     let first_group = doc.groups().len();
@@ -145,12 +138,8 @@ fn finish(doc: &mut Facade, made: &Made, options: &BuildOptions) -> Result<Model
         doc.create_group(members, &format!("windows {}", first_group + i + 1))?;
     }
     Ok(Modeled {
-        windows: window_boxes,
-        doors: made
-            .iter()
-            .filter(|m| m.1 == ElementKind::Door)
-            .map(|m| m.2)
-            .collect(),
+        windows: boxes(&windows),
+        doors: boxes(&doors),
     })
 }
 
@@ -221,16 +210,12 @@ fn partition(
         }
         // Each child takes the boxes whose centre it holds.
         for child in children {
-            let Some((a, z)) = doc.tree().get(child).map(|s| s.rect.range(axis)) else {
-                continue;
-            };
             let inside: Vec<(BoxPx, ElementKind)> = boxes
                 .iter()
                 .copied()
                 .filter(|b| {
                     let (lo, hi) = range(&b.0, axis);
-                    let mid = (lo + hi) / 2.0;
-                    a <= mid && mid < z
+                    holds(doc, child, axis, (lo + hi) / 2.0)
                 })
                 .collect();
             partition(doc, child, inside, made)?;
@@ -252,6 +237,19 @@ fn area(b: &BoxPx) -> f64 {
     (b[2] - b[0]) * (b[3] - b[1])
 }
 
+/// Shape `id`'s extent along `axis` holds `v` (start inclusive, end exclusive).
+fn holds(doc: &Facade, id: ShapeId, axis: Axis, v: f64) -> bool {
+    doc.tree().get(id).is_some_and(|s| {
+        let (a, z) = s.rect.range(axis);
+        a <= v && v < z
+    })
+}
+
+/// The one of `children` whose extent along `axis` holds `v`.
+fn child_holding(doc: &Facade, children: &[ShapeId], axis: Axis, v: f64) -> Option<ShapeId> {
+    children.iter().copied().find(|&c| holds(doc, c, axis, v))
+}
+
 /// Cuts box `b` out of leaf `id` (along y, then x) and records its leaf.
 fn cut_out(
     doc: &mut Facade,
@@ -263,19 +261,11 @@ fn cut_out(
         return Ok(());
     }
     let rows = split_leaf(doc, id, Axis::Y, &[b[1], b[3]])?;
-    let cy = (b[1] + b[3]) / 2.0;
-    let cx = (b[0] + b[2]) / 2.0;
-    let holds = |doc: &Facade, c: ShapeId, axis: Axis, v: f64| {
-        doc.tree().get(c).is_some_and(|s| {
-            let (a, z) = s.rect.range(axis);
-            a <= v && v < z
-        })
-    };
-    let Some(&row) = rows.iter().find(|&&c| holds(doc, c, Axis::Y, cy)) else {
+    let Some(row) = child_holding(doc, &rows, Axis::Y, (b[1] + b[3]) / 2.0) else {
         return Ok(());
     };
     let cells = split_leaf(doc, row, Axis::X, &[b[0], b[2]])?;
-    let Some(&leaf) = cells.iter().find(|&&c| holds(doc, c, Axis::X, cx)) else {
+    let Some(leaf) = child_holding(doc, &cells, Axis::X, (b[0] + b[2]) / 2.0) else {
         return Ok(());
     };
     if let Some(s) = doc.tree().get(leaf) {
@@ -302,7 +292,9 @@ fn add_sills(
         let Some(rect) = doc.tree().get(below).map(|s| s.rect) else {
             continue;
         };
-        if h < min || rect.y0 < b - 0.5 || rect.y0 + h > rect.y1 - min.min(rect.y1 - rect.y0 - h) {
+        // Only a leaf that starts at the window's bottom; a sill that leaves too little of it
+        // is dropped by the split itself (`parts.len() == 2` below).
+        if h < min || rect.y0 < b - 0.5 {
             continue;
         }
         let ext = h / 4.0;
@@ -312,11 +304,7 @@ fn add_sills(
             Axis::X,
             &[(l - ext).max(rect.x0), (r + ext).min(rect.x1)],
         )?;
-        let Some(&middle) = parts.iter().find(|&&id| {
-            doc.tree()
-                .get(id)
-                .is_some_and(|s| s.rect.x0 <= (l + r) / 2.0 && s.rect.x1 >= (l + r) / 2.0)
-        }) else {
+        let Some(middle) = child_holding(doc, &parts, Axis::X, (l + r) / 2.0) else {
             continue;
         };
         let y0 = doc.tree().get(middle).map_or(b, |s| s.rect.y0);
