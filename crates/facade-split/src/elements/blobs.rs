@@ -175,14 +175,12 @@ pub(crate) fn rows_of(boxes: Vec<WorkBox>) -> Vec<Row> {
                 y0: b.y0,
                 y1: b.y1,
                 boxes: vec![b],
-                columns: Vec::new(),
             }),
         }
     }
     rows.sort_by(|a, b| a.y0.total_cmp(&b.y0));
     for r in &mut rows {
         r.boxes.sort_by(|a, b| a.x0.total_cmp(&b.x0));
-        r.columns = vec![usize::MAX; r.boxes.len()];
     }
     rows
 }

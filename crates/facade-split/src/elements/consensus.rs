@@ -18,13 +18,11 @@ struct Column {
     count: usize,
 }
 
-/// Consensus over the selected boxes: sizes aligned to columns and rows, doors extended, and
-/// every box labelled with its column.
+/// Consensus over the selected boxes: sizes aligned to columns and rows, doors extended.
 pub(crate) fn apply(found: &mut Found, c: &Contrast, work: &WorkImage) {
     let columns = cluster_columns(found);
     align(found, &columns);
     extend_doors(found, c, work);
-    label(found, &cluster_columns(found));
 }
 
 /// Columns of boxes (union of horizontally overlapping boxes of different rows), left to right.
@@ -111,27 +109,6 @@ fn align(found: &mut Found, columns: &[Column]) {
                 }
             }
         }
-    }
-}
-
-/// Column index of every box: the column whose median interval overlaps it most.
-fn label(found: &mut Found, columns: &[Column]) {
-    for row in &mut found.rows {
-        row.columns = row
-            .boxes
-            .iter()
-            .map(|b| {
-                (0..columns.len())
-                    .max_by(|&i, &j| {
-                        let ov = |k: usize| {
-                            let c = &columns[k];
-                            (b.x1.min(c.x1) - b.x0.max(c.x0)).max(0.0)
-                        };
-                        ov(i).total_cmp(&ov(j))
-                    })
-                    .unwrap_or(0)
-            })
-            .collect();
     }
 }
 

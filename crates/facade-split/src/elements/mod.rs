@@ -67,8 +67,6 @@ pub struct Element {
     pub rect_px: BoxPx,
     /// Index of the window row (0 at the top) the element belongs to.
     pub row: usize,
-    /// Index of the column cluster the element belongs to (shared across rows).
-    pub column: usize,
 }
 
 /// Everything the detector found in a photo.

@@ -32,8 +32,6 @@ pub(crate) struct Row {
     pub y0: f64,
     pub y1: f64,
     pub boxes: Vec<WorkBox>,
-    /// Column cluster of each box (filled by consensus; `usize::MAX` before).
-    pub columns: Vec<usize>,
 }
 
 pub(crate) struct Found {
@@ -59,7 +57,7 @@ pub(crate) fn median(values: &[f64]) -> f64 {
 
 impl Found {
     /// Photo-pixel elements: doors are tall boxes of the lowest row reaching the facade's
-    /// bottom; rows and columns keep their indices.
+    /// bottom; each element keeps its row's index.
     pub fn into_elements(self, work: &WorkImage) -> Elements {
         let heights: Vec<f64> = self
             .rows
@@ -73,7 +71,7 @@ impl Found {
         let n_rows = self.rows.len();
         for (ri, row) in self.rows.iter().enumerate() {
             rows_px.push((work.px_y(row.y0), work.px_y(row.y1)));
-            for (b, &col) in row.boxes.iter().zip(&row.columns) {
+            for b in &row.boxes {
                 let reaches_bottom = b.y1 >= bottom - 0.04 * work.height as f64;
                 let tall = b.height() >= 1.3 * typical_h && b.height() > b.width();
                 let kind = if ri + 1 == n_rows && reaches_bottom && tall && n_rows > 1 {
@@ -90,7 +88,6 @@ impl Found {
                         work.px_y(b.y1),
                     ],
                     row: ri,
-                    column: if col == usize::MAX { 0 } else { col },
                 });
             }
         }
