@@ -191,15 +191,11 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
 /// Checks every output path before any work: refused paths fail the command, existing
 /// documents are skipped unless --force.
 fn plan_jobs(args: &BuildArgs, photos: &[PathBuf]) -> anyhow::Result<Vec<PhotoJob>> {
+    let outputs: Vec<PathBuf> = photos.iter().map(|p| args.output_for(p)).collect();
+    facade_core::check_distinct(&outputs.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
     let mut jobs: Vec<PhotoJob> = Vec::with_capacity(photos.len());
-    let mut seen = std::collections::HashSet::new();
-    for photo in photos {
+    for (photo, out) in photos.iter().zip(outputs) {
         service::require_utf8(photo)?;
-        let out = args.output_for(photo);
-        let key = std::path::absolute(&out).unwrap_or_else(|_| out.clone());
-        if !seen.insert(key) {
-            return Err(facade_core::OutputError::Duplicate { path: out }.into());
-        }
         let skip = match facade_core::check_output(&out, &[photo.as_path()], args.force) {
             Ok(_) => false,
             Err(facade_core::OutputError::Exists { .. }) => true,

@@ -136,17 +136,26 @@ pub fn check_output(
     }
 }
 
-/// Checks every output of a command before any work: each against the policy, and no two the
-/// same path.
-pub fn check_outputs(outputs: &[&Path], inputs: &[&Path], force: bool) -> Result<(), OutputError> {
-    for (i, a) in outputs.iter().enumerate() {
-        let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_owned());
-        if outputs[..i].iter().any(|b| abs(a) == abs(b)) {
+/// Checks that no two outputs of one command are the same path (compared as absolute paths).
+pub fn check_distinct(outputs: &[&Path]) -> Result<(), OutputError> {
+    let mut seen = std::collections::HashSet::with_capacity(outputs.len());
+    for p in outputs {
+        let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+        if !seen.insert(abs) {
             return Err(OutputError::Duplicate {
-                path: a.to_path_buf(),
+                path: p.to_path_buf(),
             });
         }
-        check_output(a, inputs, force)?;
+    }
+    Ok(())
+}
+
+/// Checks every output of a command before any work: no two the same path
+/// ([`check_distinct`]), and each against the policy ([`check_output`]).
+pub fn check_outputs(outputs: &[&Path], inputs: &[&Path], force: bool) -> Result<(), OutputError> {
+    check_distinct(outputs)?;
+    for p in outputs {
+        check_output(p, inputs, force)?;
     }
     Ok(())
 }

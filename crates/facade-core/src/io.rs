@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use sha2::{Digest, Sha256};
 
 use crate::validate::{self, Problem};
-use crate::{FORMAT_VERSION, Facade};
+use crate::{FORMAT_VERSION, Facade, InputError};
 
 /// The usual file extension of a facade document.
 pub const DOCUMENT_EXTENSION: &str = "facade";
@@ -61,22 +61,19 @@ impl Facade {
             path: path.to_owned(),
             source,
         };
-        let meta = fs::metadata(path).map_err(read_err)?;
-        if !meta.is_file() {
-            // A FIFO would block and a device never end: refuse before opening.
-            return Err(read_err(io::Error::new(
-                io::ErrorKind::InvalidInput,
-                "not a regular file; only regular files are read",
-            )));
-        }
-        let file = File::open(path).map_err(read_err)?;
-        let size = file.metadata().map_err(read_err)?.len();
-        if size > MAX_DOCUMENT_BYTES {
-            return Err(DocumentError::TooLarge {
-                path: path.to_owned(),
-                size,
-            });
-        }
+        // Only a regular file within the size limit is opened: a FIFO would block and a device
+        // never end.
+        let (file, size) =
+            crate::files::open_input(path, MAX_DOCUMENT_BYTES).map_err(|e| match e {
+                InputError::Open { source, .. } => read_err(source),
+                InputError::NotRegular { .. } => {
+                    read_err(io::Error::new(io::ErrorKind::InvalidInput, e.to_string()))
+                }
+                InputError::TooLarge { size, .. } => DocumentError::TooLarge {
+                    path: path.to_owned(),
+                    size,
+                },
+            })?;
         let mut bytes = Vec::with_capacity(size as usize);
         file.take(MAX_DOCUMENT_BYTES + 1)
             .read_to_end(&mut bytes)
@@ -233,13 +230,10 @@ impl ParseError {
 /// `sha256:` and the hex digest of a file's bytes, read in chunks. Only regular files are read
 /// (a FIFO or `/dev/zero` as a photo would block or never end).
 pub fn content_hash(path: &Path) -> io::Result<String> {
-    if !fs::metadata(path)?.is_file() {
-        return Err(io::Error::new(
-            io::ErrorKind::InvalidInput,
-            "not a regular file; only regular files are read",
-        ));
-    }
-    let mut file = File::open(path)?;
+    let (mut file, _) = crate::files::open_input(path, u64::MAX).map_err(|e| match e {
+        InputError::Open { source, .. } => source,
+        other => io::Error::new(io::ErrorKind::InvalidInput, other.to_string()),
+    })?;
     let mut hasher = Sha256::new();
     let mut buf = vec![0u8; 1 << 16];
     loop {

@@ -24,7 +24,9 @@ pub mod validate;
 pub use document::{FORMAT_VERSION, Facade, Group, PhotoRef};
 pub use edit::{Edit, EditSession};
 pub use error::{EditError, EditResult};
-pub use files::{InputError, OutputError, OutputState, check_output, check_outputs, open_input};
+pub use files::{
+    InputError, OutputError, OutputState, check_distinct, check_output, check_outputs, open_input,
+};
 pub use geometry::{LeafBox, PickHit, Ray, ray_box};
 pub use history::{CoalesceKey, History};
 pub use ids::{GroupId, MaterialId, ShapeId};
