@@ -36,26 +36,13 @@ pub fn photo_ref(photo: &Path, document: &Path) -> anyhow::Result<PhotoRef> {
     crate::service::require_two_px(photo, width_px, height_px)?;
     let content_hash = facade_core::content_hash(photo)
         .with_context(|| format!("cannot read the photo {}", photo.display()))?;
-    let doc_dir = absolute(document.parent().unwrap_or(Path::new("")))?;
-    let photo_abs = absolute(photo)?;
-    let path = photo_abs
-        .strip_prefix(&doc_dir)
-        .map_or(photo_abs.clone(), Path::to_path_buf);
+    let path = crate::service::stored_photo_path(photo, document)?;
     Ok(PhotoRef {
         path,
         width_px,
         height_px,
         content_hash,
     })
-}
-
-fn absolute(p: &Path) -> anyhow::Result<PathBuf> {
-    let p = if p.as_os_str().is_empty() {
-        Path::new(".")
-    } else {
-        p
-    };
-    std::path::absolute(p).with_context(|| format!("cannot resolve {}", p.display()))
 }
 
 pub fn new(args: &NewArgs) -> anyhow::Result<()> {
@@ -67,9 +54,15 @@ pub fn new(args: &NewArgs) -> anyhow::Result<()> {
     crate::service::require_utf8(&out)?;
     facade_core::check_output(&out, &[args.photo.as_path()], args.force)?;
     // Decoded in full (a regular file, within the limits): a cut or corrupt photo is refused
-    // here, not when the document is rendered.
-    crate::service::read_photo(&args.photo, facade_split::LoadLimits::default())?;
-    let photo = photo_ref(&args.photo, &out)?;
+    // here, not when the document is rendered; size and hash come from the bytes decoded.
+    let (luma, _, content_hash) =
+        crate::service::read_photo(&args.photo, facade_split::LoadLimits::default())?;
+    let photo = PhotoRef {
+        path: crate::service::stored_photo_path(&args.photo, &out)?,
+        width_px: luma.width_px(),
+        height_px: luma.height_px(),
+        content_hash,
+    };
     let doc = Facade::new(photo, args.metres_per_px).context("invalid --metres-per-px")?;
     doc.save(&out)?;
     eprintln!("wrote {}", out.display());

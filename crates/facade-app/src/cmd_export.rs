@@ -49,7 +49,6 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
     let photo_path = doc.photo_path(&args.doc);
     crate::service::check_outputs_with_extensions(
         &[(Some(args.gltf.as_path()), "glb")],
-        &[args.gltf.as_path()],
         &[args.doc.as_path(), photo_path.as_path()],
         args.force,
     )?;

@@ -184,15 +184,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let photo_path = doc.photo_path(&args.doc);
     let mut inputs = vec![args.doc.as_path(), photo_path.as_path()];
     inputs.extend(args.sky.as_deref());
-    let outputs: Vec<&Path> = args
-        .out
-        .iter()
-        .chain(&args.exr)
-        .map(PathBuf::as_path)
-        .collect();
     crate::service::check_outputs_with_extensions(
         &[(args.out.as_deref(), "png"), (args.exr.as_deref(), "exr")],
-        &outputs,
         &inputs,
         args.force,
     )?;

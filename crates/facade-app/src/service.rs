@@ -116,10 +116,10 @@ pub fn build_photo(job: &PhotoJob, options: &BuildOptions) -> anyhow::Result<Bui
 /// never written under `.jpg` nor an EXR under `.png`.
 pub fn check_outputs_with_extensions(
     named: &[(Option<&Path>, &str)],
-    outputs: &[&Path],
     inputs: &[&Path],
     force: bool,
 ) -> anyhow::Result<()> {
+    let outputs: Vec<&Path> = named.iter().filter_map(|(p, _)| *p).collect();
     for (path, ext) in named {
         let Some(path) = path else { continue };
         let found = path
@@ -134,6 +134,6 @@ pub fn check_outputs_with_extensions(
             .into());
         }
     }
-    facade_core::check_outputs(outputs, inputs, force)?;
+    facade_core::check_outputs(&outputs, inputs, force)?;
     Ok(())
 }
