@@ -8,7 +8,7 @@
 
 use facade_core::{Axis, Facade, PhotoRef, ShapeId};
 
-use crate::{LumaRef, Params, Region, SplitError, detect_axis, detect_region, groups};
+use crate::{LumaRef, Params, Region, SplitError, detect_axis, groups};
 
 /// What [`subdivide`] builds.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,24 +36,37 @@ pub fn subdivide(
     options: &SubdivideOptions,
 ) -> Result<Facade, SplitError> {
     let mut doc = Facade::new(photo, metres_per_px)?;
-    let full = Region::new(0, 0, image.width_px(), image.height_px());
-    let top = detect_region(image, full, &options.params)?;
     let root = doc.tree().root();
-    let floors = split_leaf(&mut doc, root, Axis::Y, &top.y.positions_px())?;
-    for floor in floors {
-        let region = shape_region(&doc, floor, image);
-        if region.width_px() < 2 || region.height_px() < 2 {
-            continue;
-        }
-        let xs = detect_axis(image, region, Axis::X, &options.params)?;
-        split_leaf(&mut doc, floor, Axis::X, &xs.positions_px())?;
-    }
+    subdivide_leaf(&mut doc, root, image, &options.params)?;
     if options.groups {
         for (i, members) in groups::propose_groups(image, &doc).iter().enumerate() {
             doc.create_group(members, &format!("similar tiles {}", i + 1))?;
         }
     }
     Ok(doc)
+}
+
+/// Splits leaf `id` into floors (the horizontal lines detected in its region) and each floor
+/// into tiles (the vertical lines detected in that floor alone); the rest of `doc` is kept.
+/// Returns the floors (`[id]` when no line was found).
+pub fn subdivide_leaf(
+    doc: &mut Facade,
+    id: ShapeId,
+    image: LumaRef<'_>,
+    params: &Params,
+) -> Result<Vec<ShapeId>, SplitError> {
+    let region = shape_region(doc, id, image);
+    let ys = detect_axis(image, region, Axis::Y, params)?;
+    let floors = split_leaf(doc, id, Axis::Y, &ys.positions_px())?;
+    for &floor in &floors {
+        let region = shape_region(doc, floor, image);
+        if region.width_px() < 2 || region.height_px() < 2 {
+            continue;
+        }
+        let xs = detect_axis(image, region, Axis::X, params)?;
+        split_leaf(doc, floor, Axis::X, &xs.positions_px())?;
+    }
+    Ok(floors)
 }
 
 /// The pixel region of shape `id`.

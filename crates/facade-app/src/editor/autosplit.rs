@@ -214,31 +214,8 @@ fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<JobResult, Str
                 if !new.tree().get(leaf).is_some_and(|s| s.is_leaf()) {
                     continue;
                 }
-                let region = facade_split::subdivide::shape_region(&new, leaf, image);
-                let ys = facade_split::detect_axis(image, region, Axis::Y, &params)
+                facade_split::subdivide::subdivide_leaf(&mut new, leaf, image, &params)
                     .map_err(|e| e.to_string())?;
-                let floors = facade_split::subdivide::split_leaf(
-                    &mut new,
-                    leaf,
-                    Axis::Y,
-                    &ys.positions_px(),
-                )
-                .map_err(|e| e.to_string())?;
-                for floor in floors {
-                    let region = facade_split::subdivide::shape_region(&new, floor, image);
-                    if region.width_px() < 2 || region.height_px() < 2 {
-                        continue;
-                    }
-                    let xs = facade_split::detect_axis(image, region, Axis::X, &params)
-                        .map_err(|e| e.to_string())?;
-                    facade_split::subdivide::split_leaf(
-                        &mut new,
-                        floor,
-                        Axis::X,
-                        &xs.positions_px(),
-                    )
-                    .map_err(|e| e.to_string())?;
-                }
                 made += 1;
             }
             let leaves_now = new.tree().leaves().count();
