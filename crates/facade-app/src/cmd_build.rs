@@ -60,6 +60,10 @@ pub struct BuildArgs {
     /// finds more elements and more false ones.
     #[arg(long, value_name = "S", allow_negative_numbers = true, default_value_t = facade_split::ElementParams::default().min_score)]
     pub min_score: f64,
+    /// Detail: the working image's longer side in pixels (32..=4096; more for elongated
+    /// photos). Higher finds smaller windows and places edges closer, and costs time.
+    #[arg(long, value_name = "PX", default_value_t = facade_split::ElementParams::default().max_work_px)]
+    pub work_px: u32,
     /// Write every element candidate with its features as JSON lines (one photo only; for
     /// scripts/train_elements.py).
     #[arg(long, value_name = "FILE", hide = true)]
@@ -103,6 +107,7 @@ impl BuildArgs {
         };
         let elements = facade_split::ElementParams {
             min_score: range("min-score", self.min_score, 0.0, 1.0)?,
+            max_work_px: range("work-px", f64::from(self.work_px), 32.0, 4096.0)? as u32,
             dump_candidates: self.dump_candidates.clone(),
             ..facade_split::ElementParams::default()
         };

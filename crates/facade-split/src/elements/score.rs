@@ -23,10 +23,6 @@ const WEIGHTS: [f64; N_FEATURES + 1] = [
 /// Number of second-stage (repetition) features.
 pub(crate) const N_FEATURES2: usize = 5;
 
-/// Second-stage logistic weights (features in the order of [`repetition_features`]), then the
-/// bias; fitted like [`WEIGHTS`] with those weights fixed.
-const WEIGHTS2: [f64; N_FEATURES2 + 1] = [0.7176, 0.1403, -0.6611, -1.586, -1.483, 1.421];
-
 /// First-stage score of the seeds: confident elements the repetition features refer to.
 const SEED_SCORE: f64 = 0.5;
 
@@ -255,9 +251,12 @@ pub(crate) fn score(f: &[f64; N_FEATURES]) -> f64 {
     logistic(f, &WEIGHTS)
 }
 
-/// The second-stage score of repetition features, 0..=1.
-fn score2(f: &[f64; N_FEATURES2]) -> f64 {
-    logistic(f, &WEIGHTS2)
+/// The second-stage score: the forest over the appearance and the repetition features, 0..=1.
+fn score2(f1: &[f64; N_FEATURES], f2: &[f64; N_FEATURES2]) -> f64 {
+    let mut x = [0.0; N_FEATURES + N_FEATURES2];
+    x[..N_FEATURES].copy_from_slice(f1);
+    x[N_FEATURES..].copy_from_slice(f2);
+    super::forest::probability(&x)
 }
 
 /// `o` is a twin of `b`: another box of its size (widths and heights within 15 %) in its row or
@@ -355,7 +354,7 @@ pub(crate) fn select(
         .zip(&s1)
         .map(|(b, &s)| repetition_features(b, s, &seeds))
         .collect();
-    let s2: Vec<f64> = f2.iter().map(score2).collect();
+    let s2: Vec<f64> = f1.iter().zip(&f2).map(|(a, b)| score2(a, b)).collect();
     let mut kept: Vec<WorkBox> = suppress(&boxes, &s2, min_score)
         .into_iter()
         .map(|i| snap_edges(&t, &boxes[i], SNAP_RADIUS))
@@ -364,7 +363,7 @@ pub(crate) fn select(
     // occluder or a reflection spoiled) is scored as a candidate of its own.
     for cell in grid_cells(&kept) {
         let f = features(&t, &cell, Source::Union, cands, typical);
-        let s = score2(&repetition_features(&cell, score(&f), &kept));
+        let s = score2(&f, &repetition_features(&cell, score(&f), &kept));
         if s >= GRID_MIN_SCORE && kept.iter().all(|k| overlap(k, &cell) <= MAX_OVERLAP) {
             kept.push(cell);
         }
