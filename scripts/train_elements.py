@@ -7,10 +7,10 @@ window_eval.py rule), and fits an L2-regularised logistic regression by Newton's
 (numpy only). Prints the weights as a Rust array, ready to paste.
 
 Usage: train_elements.py FACADE_BINARY DATASET_DIR [FIRST LAST [STAGE]]
-(default photos 1..60, stage 1: the appearance weights `WEIGHTS`; stage 2: the repetition
-weights `WEIGHTS2`, fitted on the features the binary computes with its current `WEIGHTS`;
-stage `forest`: the second-stage forest over both feature sets, written to
-crates/facade-split/src/elements/forest_trees.rs; needs scikit-learn)
+(default photos 1..60, stage 1: the appearance weights `WEIGHTS`, printed; stage `forest`:
+the second-stage forest over the appearance and repetition features the binary computes with
+its current `WEIGHTS`, written to crates/facade-split/src/elements/forest_trees.rs; needs
+scikit-learn)
 """
 import json
 import subprocess
@@ -50,7 +50,9 @@ def main():
     binary, dataset = sys.argv[1], Path(sys.argv[2])
     first, last = (int(sys.argv[3]), int(sys.argv[4])) if len(sys.argv) > 4 else (1, 60)
     stage = sys.argv[5] if len(sys.argv) > 5 else "1"
-    key, name = ("f", "WEIGHTS: [f64; N_FEATURES + 1]") if stage == "1" else ("f2", "WEIGHTS2: [f64; N_FEATURES2 + 1]")
+    if stage not in ("1", "forest"):
+        sys.exit(f"unknown stage {stage!r}: 1 or forest")
+    key, name = "f", "WEIGHTS: [f64; N_FEATURES + 1]"
     X, y = [], []
     with tempfile.TemporaryDirectory() as tmp:
         for n in range(first, last + 1):
