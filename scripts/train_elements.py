@@ -7,9 +7,10 @@ window_eval.py rule), and fits an L2-regularised logistic regression by Newton's
 (numpy only). Prints the weights as a Rust array, ready to paste.
 
 Usage: train_elements.py FACADE_BINARY DATASET_DIR [FIRST LAST [STAGE]]
-(default photos 1..60, stage 1: the appearance weights `WEIGHTS`, printed; stage `forest`:
-the second-stage forest over the appearance and repetition features the binary computes with
-its current `WEIGHTS`, written to crates/facade-split/src/elements/forest_trees.rs; needs
+(default photos 1..60; stage 1: the appearance forest, written to
+crates/facade-split/src/elements/forest_appearance.rs; stage 2: the repetition forest over the
+appearance and repetition features, which the binary computes with its current appearance
+forest, written to forest_repetition.rs: rebuild the binary between the stages; needs
 scikit-learn)
 """
 import json
@@ -50,9 +51,8 @@ def main():
     binary, dataset = sys.argv[1], Path(sys.argv[2])
     first, last = (int(sys.argv[3]), int(sys.argv[4])) if len(sys.argv) > 4 else (1, 60)
     stage = sys.argv[5] if len(sys.argv) > 5 else "1"
-    if stage not in ("1", "forest"):
-        sys.exit(f"unknown stage {stage!r}: 1 or forest")
-    key, name = "f", "WEIGHTS: [f64; N_FEATURES + 1]"
+    if stage not in ("1", "2"):
+        sys.exit(f"unknown stage {stage!r}: 1 or 2")
     X, y = [], []
     with tempfile.TemporaryDirectory() as tmp:
         for n in range(first, last + 1):
@@ -69,36 +69,21 @@ def main():
             truth = windows(xml, info["width_px"], info["height_px"])
             for l in dump.read_text().splitlines():
                 c = json.loads(l)
-                X.append(c["f"] + c["f2"] if stage == "forest" else c[key])
+                X.append(c["f"] + c["f2"] if stage == "2" else c["f"])
                 y.append(1.0 if any(iou(c["box"], t) >= 0.5 for t in truth) else 0.0)
     X, y = np.array(X), np.array(y)
-    if stage == "forest":
-        write_forest(X, y)
-        return
-    Xb = np.hstack([X, np.ones((len(X), 1))])
-    w = np.zeros(Xb.shape[1])
-    lam = 1e-3
-    for _ in range(50):
-        p = 1 / (1 + np.exp(-Xb @ w))
-        g = Xb.T @ (p - y) / len(y) + lam * np.r_[w[:-1], 0]
-        H = (Xb * (p * (1 - p))[:, None]).T @ Xb / len(y) + lam * np.eye(len(w))
-        w -= np.linalg.solve(H, g)
-    p = 1 / (1 + np.exp(-Xb @ w))
-    print(f"# {len(y)} candidates, {int(y.sum())} positive; training log-loss "
-          f"{-np.mean(y * np.log(p + 1e-12) + (1 - y) * np.log(1 - p + 1e-12)):.4f}")
-    print(f"const {name} = [")
-    print("    " + ", ".join(f"{v:.4}" for v in w) + ",")
-    print("];")
+    write_forest(X, y, stage)
 
 
 # The forest's size: small trees, few of them, leaves of many candidates, so it does not learn
 # the training photos by heart (chosen on cmp_b0001-0060 by its own held-out photos).
 FOREST = dict(max_depth=3, n_estimators=100, learning_rate=0.1, subsample=0.8,
               min_samples_leaf=50, random_state=0)
-FOREST_RS = Path(__file__).resolve().parent.parent / "crates/facade-split/src/elements/forest_trees.rs"
+ELEMENTS = Path(__file__).resolve().parent.parent / "crates/facade-split/src/elements"
 
 
-def write_forest(X, y):
+def write_forest(X, y, stage):
+    out = ELEMENTS / ("forest_appearance.rs" if stage == "1" else "forest_repetition.rs")
     from sklearn.ensemble import GradientBoostingClassifier
 
     m = GradientBoostingClassifier(**FOREST).fit(X, y)
@@ -141,24 +126,26 @@ def write_forest(X, y):
     assert np.allclose(ours, m.decision_function(check), atol=1e-9), "export differs"
     p = m.predict_proba(X)[:, 1]
     loss = -np.mean(y * np.log(p + 1e-12) + (1 - y) * np.log(1 - p + 1e-12))
-    rows = lambda v, fmt: "\n".join("    " + ", ".join(fmt(a) for a in v[i:i + 8]) + ","
+    rows = lambda v, fmt: "\n".join("        " + ", ".join(fmt(a) for a in v[i:i + 8]) + ","
                                     for i in range(0, len(v), 8))
-    FOREST_RS.write_text(
-        "//! Written by scripts/train_elements.py (stage `forest`): do not edit.\n"
+    out.write_text(
+        f"//! Written by scripts/train_elements.py (stage {stage}): do not edit.\n"
         f"//! {len(y)} candidates of the training photos, {int(y.sum())} windows; "
-        f"training log-loss {loss:.4f}; {FOREST}.\n"
-        "//! Nodes in pre-order: a split's left child follows it, `RIGHT` names its right child;\n"
-        "//! a leaf has `FEATURE` 255 and its value in `LEAF`.\n\n"
-        f"pub(super) const BASE: f64 = {base!r};\n"
-        f"pub(super) const SHRINK: f64 = {m.learning_rate!r};\n"
-        f"pub(super) const ROOTS: [u16; {len(roots)}] = [\n{rows(roots, str)}\n];\n"
-        f"pub(super) const FEATURE: [u8; {len(feature)}] = [\n{rows(feature, str)}\n];\n"
-        f"pub(super) const THRESHOLD: [f64; {len(feature)}] = [\n{rows(threshold, repr)}\n];\n"
-        f"pub(super) const RIGHT: [u16; {len(feature)}] = [\n{rows(right, str)}\n];\n"
-        f"pub(super) const LEAF: [f64; {len(feature)}] = [\n{rows(leaf, repr)}\n];\n"
+        f"training log-loss {loss:.4f};\n//! {FOREST}.\n\n"
+        "use super::forest::Forest;\n\n"
+        "pub(super) const FOREST: Forest = Forest {\n"
+        f"    base: {base!r},\n"
+        f"    shrink: {m.learning_rate!r},\n"
+        f"    n_features: {X.shape[1]},\n"
+        f"    roots: &[\n{rows(roots, str)}\n    ],\n"
+        f"    feature: &[\n{rows(feature, str)}\n    ],\n"
+        f"    threshold: &[\n{rows(threshold, repr)}\n    ],\n"
+        f"    right: &[\n{rows(right, str)}\n    ],\n"
+        f"    leaf: &[\n{rows(leaf, repr)}\n    ],\n"
+        "};\n"
     )
     print(f"# {len(y)} candidates, {int(y.sum())} positive; training log-loss {loss:.4f}; "
-          f"{len(roots)} trees, {len(feature)} nodes -> {FOREST_RS}")
+          f"{len(roots)} trees, {len(feature)} nodes -> {out}")
 
 
 if __name__ == "__main__":

@@ -1,43 +1,75 @@
-//! A gradient-boosted forest of small regression trees: the second-stage element score.
+//! Gradient-boosted forests of small regression trees: the element scores.
 //!
-//! The trees live in `forest_trees.rs`, which `scripts/train_elements.py` writes (fitted on
-//! cmp_b0001-0060 only). A logistic model scores a feature linearly; a forest can use a feature
-//! whose meaning changes with another (a dark box is a window on a light wall, a light box
-//! may be one on a dark wall), which carries better to facades of other styles.
+//! The trees live in `forest_appearance.rs` (first stage, appearance features) and
+//! `forest_repetition.rs` (second stage, appearance and repetition features), which
+//! `scripts/train_elements.py` writes (fitted on cmp_b0001-0060 only). A linear model scores
+//! each feature one way; a forest can use a feature whose meaning changes with another (a dark
+//! box is a window on a light wall, a light box may be one on a dark wall), which carries
+//! better to facades of other styles.
 
-use super::forest_trees::{BASE, FEATURE, LEAF, RIGHT, ROOTS, SHRINK, THRESHOLD};
-
-/// Marks a leaf in [`FEATURE`].
+/// Marks a leaf in [`Forest::feature`].
 pub(super) const LEAF_MARK: u8 = u8::MAX;
 
-/// The forest's log-odds of `x` (the features in the order the trees were fitted on).
-fn raw(x: &[f64]) -> f64 {
-    let mut sum = 0.0;
-    for &root in ROOTS.iter() {
-        let mut node = usize::from(root);
-        loop {
-            let f = FEATURE[node];
-            if f == LEAF_MARK {
-                sum += LEAF[node];
-                break;
-            }
-            // The trees were fitted on 32-bit features: compare as they were.
-            let v = f64::from(x.get(usize::from(f)).copied().unwrap_or(0.0) as f32);
-            node = if v <= THRESHOLD[node] {
-                node + 1
-            } else {
-                usize::from(RIGHT[node])
-            };
-        }
-    }
-    BASE + SHRINK * sum
+/// A forest as tables: nodes in pre-order, a split's left child follows it.
+pub(super) struct Forest {
+    /// Log-odds before the first tree.
+    pub base: f64,
+    /// Each tree's weight (the learning rate).
+    pub shrink: f64,
+    /// The first node of each tree.
+    pub roots: &'static [u16],
+    /// The feature a split reads, [`LEAF_MARK`] at a leaf.
+    pub feature: &'static [u8],
+    /// A split goes left when the feature is at most this.
+    pub threshold: &'static [f64],
+    /// A split's right child.
+    pub right: &'static [u16],
+    /// A leaf's value (log-odds).
+    pub leaf: &'static [f64],
+    /// How many features the forest reads.
+    pub n_features: usize,
 }
 
-/// The forest's probability that `x` is an element, 0..=1.
-pub(super) fn probability(x: &[f64]) -> f64 {
-    let z = raw(x).clamp(-40.0, 40.0);
-    1.0 / (1.0 + (-z).exp())
+impl Forest {
+    /// The forest's log-odds of `x` (the features in the order the trees were fitted on).
+    fn raw(&self, x: &[f64]) -> f64 {
+        debug_assert_eq!(
+            x.len(),
+            self.n_features,
+            "features the forest was fitted on"
+        );
+        let mut sum = 0.0;
+        for &root in self.roots {
+            let mut node = usize::from(root);
+            loop {
+                let f = self.feature[node];
+                if f == LEAF_MARK {
+                    sum += self.leaf[node];
+                    break;
+                }
+                // The trees were fitted on 32-bit features: compare as they were.
+                let v = f64::from(x.get(usize::from(f)).copied().unwrap_or(0.0) as f32);
+                node = if v <= self.threshold[node] {
+                    node + 1
+                } else {
+                    usize::from(self.right[node])
+                };
+            }
+        }
+        self.base + self.shrink * sum
+    }
+
+    /// The forest's probability that `x` is an element, 0..=1.
+    pub(super) fn probability(&self, x: &[f64]) -> f64 {
+        let z = self.raw(x).clamp(-40.0, 40.0);
+        1.0 / (1.0 + (-z).exp())
+    }
 }
+
+/// The first-stage forest (appearance features).
+pub(super) const APPEARANCE: Forest = super::forest_appearance::FOREST;
+/// The second-stage forest (appearance, then repetition features).
+pub(super) const REPETITION: Forest = super::forest_repetition::FOREST;
 
 #[cfg(test)]
 mod tests {
@@ -46,20 +78,27 @@ mod tests {
 
     #[test]
     fn trees_are_well_formed() {
-        // Every split's features exist, every child index is inside the table and after its
+        // Every split's feature exists, every child index is inside the table and after its
         // parent (so evaluation terminates), every leaf value is finite.
-        let n = FEATURE.len();
-        assert_eq!(THRESHOLD.len(), n);
-        assert_eq!(RIGHT.len(), n);
-        assert_eq!(LEAF.len(), n);
-        assert!(!ROOTS.is_empty());
-        for i in 0..n {
-            if FEATURE[i] == LEAF_MARK {
-                assert!(LEAF[i].is_finite());
-            } else {
-                assert!(usize::from(FEATURE[i]) < N_FEATURES + N_FEATURES2);
-                assert!(THRESHOLD[i].is_finite());
-                assert!(i + 1 < n && usize::from(RIGHT[i]) > i + 1 && usize::from(RIGHT[i]) < n);
+        for (forest, n_features) in [
+            (&APPEARANCE, N_FEATURES),
+            (&REPETITION, N_FEATURES + N_FEATURES2),
+        ] {
+            assert_eq!(forest.n_features, n_features);
+            let n = forest.feature.len();
+            assert_eq!(forest.threshold.len(), n);
+            assert_eq!(forest.right.len(), n);
+            assert_eq!(forest.leaf.len(), n);
+            assert!(!forest.roots.is_empty());
+            for i in 0..n {
+                if forest.feature[i] == LEAF_MARK {
+                    assert!(forest.leaf[i].is_finite());
+                } else {
+                    assert!(usize::from(forest.feature[i]) < n_features);
+                    assert!(forest.threshold[i].is_finite());
+                    let r = usize::from(forest.right[i]);
+                    assert!(i + 1 < n && r > i + 1 && r < n);
+                }
             }
         }
     }
@@ -68,8 +107,12 @@ mod tests {
     fn probability_is_bounded_on_extreme_features() {
         for v in [f64::NAN, f64::INFINITY, -f64::INFINITY, 1e300, -1e300, 0.0] {
             let x = [v; N_FEATURES + N_FEATURES2];
-            let p = probability(&x);
-            assert!(p.is_finite() && (0.0..=1.0).contains(&p), "{v}: {p}");
+            for p in [
+                APPEARANCE.probability(&x[..N_FEATURES]),
+                REPETITION.probability(&x),
+            ] {
+                assert!(p.is_finite() && (0.0..=1.0).contains(&p), "{v}: {p}");
+            }
         }
     }
 
@@ -88,7 +131,15 @@ mod tests {
             0.0, 0.0, 0.0, 0.0, 0.1, 0.05, 0.1, -0.4, 0.0, 0.0, 0.0, 0.3, 0.0, 0.0,
         ]);
         wall[N_FEATURES..].copy_from_slice(&[-6.0, 0.0, 1.0, 1.0, 1.0]);
-        let (pw, pn) = (probability(&window), probability(&wall));
+        let (pw, pn) = (
+            REPETITION.probability(&window),
+            REPETITION.probability(&wall),
+        );
         assert!(pw > 0.5 && pn < 0.1, "window {pw}, wall {pn}");
+        let (aw, an) = (
+            APPEARANCE.probability(&window[..N_FEATURES]),
+            APPEARANCE.probability(&wall[..N_FEATURES]),
+        );
+        assert!(aw > 0.5 && an < 0.1, "appearance: window {aw}, wall {an}");
     }
 }

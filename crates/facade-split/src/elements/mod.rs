@@ -21,13 +21,12 @@
 //! 4. **Scoring** (`score.rs`): fourteen features of a box against the ring of wall around it
 //!    (contrast share, darkness, colour and saturation difference, edge strength on its four
 //!    sides, texture, shape, size, twins among the candidates), every one relative to the
-//!    photo's own statistics, combined by a logistic model that picks the confident boxes
-//!    (seeds); then a second stage, a gradient-boosted forest of 100 depth-3 trees
-//!    (`forest.rs`), scores every candidate from those features together with its agreement
+//!    photo's own statistics, scored by a gradient-boosted forest of 100 depth-3 trees
+//!    (`forest.rs`) that picks the confident boxes (seeds); then a second forest scores every candidate from those features together with its agreement
 //!    with the facade's repetition as the seeds show it (twins, distance to the nearest row's
 //!    top and bottom and column's left and right, size against the median). Greedy
 //!    non-maximum suppression keeps the best boxes, whose edges move to the strongest edge
-//!    within a working pixel. The weights and trees were fitted on cmp_b0001-0060 only.
+//!    within a working pixel. The forests were fitted on cmp_b0001-0060 only.
 //! 5. **Consensus** (`score.rs`, `consensus.rs`): facades repeat. Each empty cell of the grid
 //!    the kept boxes form (rows and columns of two or more) is scored as a candidate of its own,
 //!    so a window that a tree, a sign or a reflection spoiled is restored by its twins; boxes
@@ -46,7 +45,9 @@ mod consensus;
 mod contrast;
 mod forest;
 #[rustfmt::skip]
-mod forest_trees;
+mod forest_appearance;
+#[rustfmt::skip]
+mod forest_repetition;
 mod score;
 mod segment;
 mod work;

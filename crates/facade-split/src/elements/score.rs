@@ -1,7 +1,8 @@
 //! Scoring candidates: a handful of per-photo normalised features of a box against the ring of
-//! wall around it, combined by a logistic model, then greedy non-maximum suppression.
+//! wall around it, scored by two forests (appearance, then repetition), then greedy non-maximum
+//! suppression.
 //!
-//! The weights were fitted on the first half of the CMP development set (cmp_b0001-0060) by
+//! The forests were fitted on the first half of the CMP development set (cmp_b0001-0060) by
 //! `scripts/train_elements.py` from the candidates `facade build PHOTO --dump-candidates FILE`
 //! writes; every feature is relative to the photo's own statistics, so they carry over to
 //! other photos (the second half is the held-out report, see the README).
@@ -13,12 +14,6 @@ use super::work::WorkImage;
 
 /// Number of features.
 pub(crate) const N_FEATURES: usize = 14;
-
-/// Logistic weights (features in the order of [`features`]), then the bias.
-const WEIGHTS: [f64; N_FEATURES + 1] = [
-    0.845, 0.7007, 1.488, -0.0399, 0.5362, 0.7159, 0.9258, -1.425, -0.05564, 1.034, -1.463,
-    -0.3627, 0.875, -0.06117, -7.224,
-];
 
 /// Number of second-stage (repetition) features.
 pub(crate) const N_FEATURES2: usize = 5;
@@ -240,15 +235,9 @@ pub(crate) fn features(
     })
 }
 
-/// The logistic model: `weights` holds one weight per feature, then the bias; 0..=1.
-fn logistic(f: &[f64], weights: &[f64]) -> f64 {
-    let z: f64 = f.iter().zip(weights).map(|(a, b)| a * b).sum::<f64>() + weights[f.len()];
-    1.0 / (1.0 + (-z).exp())
-}
-
 /// The first-stage (appearance) score of a feature vector, 0..=1.
 pub(crate) fn score(f: &[f64; N_FEATURES]) -> f64 {
-    logistic(f, &WEIGHTS)
+    super::forest::APPEARANCE.probability(f)
 }
 
 /// The second-stage score: the forest over the appearance and the repetition features, 0..=1.
@@ -256,7 +245,7 @@ fn score2(f1: &[f64; N_FEATURES], f2: &[f64; N_FEATURES2]) -> f64 {
     let mut x = [0.0; N_FEATURES + N_FEATURES2];
     x[..N_FEATURES].copy_from_slice(f1);
     x[N_FEATURES..].copy_from_slice(f2);
-    super::forest::probability(&x)
+    super::forest::REPETITION.probability(&x)
 }
 
 /// `o` is a twin of `b`: another box of its size (widths and heights within 15 %) in its row or
