@@ -1,17 +1,18 @@
 #!/usr/bin/env python3
-"""Fits the element scorer's logistic weights (crates/facade-split/src/elements/score.rs).
+"""Fits the element scorer's forests (crates/facade-split/src/elements/forest.rs).
 
 For every photo of DATASET_DIR whose name is in the training range, runs
-`facade build PHOTO --dump-candidates FILE` to dump each candidate box with its features, labels a candidate 1 when it matches a ground-truth window at IoU >= 0.5 (the
-window_eval.py rule), and fits an L2-regularised logistic regression by Newton's method
-(numpy only). Prints the weights as a Rust array, ready to paste.
+`facade build PHOTO --dump-candidates FILE` to dump each candidate box with its features, labels
+each candidate with its overlap (IoU) with the nearest ground-truth window, fits a
+gradient-boosted regression forest to that overlap (scikit-learn), checks that the exported
+tables give scikit-learn's own predictions, and writes them as a Rust file.
 
 Usage: train_elements.py FACADE_BINARY DATASET_DIR [FIRST LAST [STAGE]]
 (default photos 1..60; stage 1: the appearance forest, written to
 crates/facade-split/src/elements/forest_appearance.rs; stage 2: the repetition forest over the
 appearance and repetition features, which the binary computes with its current appearance
 forest, written to forest_repetition.rs: rebuild the binary between the stages; needs
-scikit-learn)
+rebuild again after stage 2)
 """
 import json
 import subprocess
@@ -70,7 +71,8 @@ def main():
             for l in dump.read_text().splitlines():
                 c = json.loads(l)
                 X.append(c["f"] + c["f2"] if stage == "2" else c["f"])
-                y.append(1.0 if any(iou(c["box"], t) >= 0.5 for t in truth) else 0.0)
+                # How well the box fits: its overlap with the nearest true window.
+                y.append(max((iou(c["box"], t) for t in truth), default=0.0))
     X, y = np.array(X), np.array(y)
     write_forest(X, y, stage)
 
@@ -84,9 +86,9 @@ ELEMENTS = Path(__file__).resolve().parent.parent / "crates/facade-split/src/ele
 
 def write_forest(X, y, stage):
     out = ELEMENTS / ("forest_appearance.rs" if stage == "1" else "forest_repetition.rs")
-    from sklearn.ensemble import GradientBoostingClassifier
+    from sklearn.ensemble import GradientBoostingRegressor
 
-    m = GradientBoostingClassifier(**FOREST).fit(X, y)
+    m = GradientBoostingRegressor(**FOREST).fit(X, y)
     base = float(m._raw_predict_init(X[:1])[0, 0])
     feature, threshold, right, leaf, roots = [], [], [], [], []
 
@@ -123,15 +125,14 @@ def write_forest(X, y, stage):
 
     check = X[:: max(1, len(X) // 500)]
     ours = np.array([raw(x) for x in check])
-    assert np.allclose(ours, m.decision_function(check), atol=1e-9), "export differs"
-    p = m.predict_proba(X)[:, 1]
-    loss = -np.mean(y * np.log(p + 1e-12) + (1 - y) * np.log(1 - p + 1e-12))
+    assert np.allclose(ours, m.predict(check), atol=1e-9), "export differs"
+    loss = float(np.sqrt(np.mean((np.clip(m.predict(X), 0, 1) - y) ** 2)))
     rows = lambda v, fmt: "\n".join("        " + ", ".join(fmt(a) for a in v[i:i + 8]) + ","
                                     for i in range(0, len(v), 8))
     out.write_text(
         f"//! Written by scripts/train_elements.py (stage {stage}): do not edit.\n"
-        f"//! {len(y)} candidates of the training photos, {int(y.sum())} windows; "
-        f"training log-loss {loss:.4f};\n//! {FOREST}.\n\n"
+        f"//! {len(y)} candidates of the training photos, {int((y >= 0.5).sum())} on a window "
+        f"(IoU >= 0.5); training RMS error of the IoU {loss:.4f};\n//! {FOREST}.\n\n"
         "use super::forest::Forest;\n\n"
         "pub(super) const FOREST: Forest = Forest {\n"
         f"    base: {base!r},\n"
@@ -144,7 +145,7 @@ def write_forest(X, y, stage):
         f"    leaf: &[\n{rows(leaf, repr)}\n    ],\n"
         "};\n"
     )
-    print(f"# {len(y)} candidates, {int(y.sum())} positive; training log-loss {loss:.4f}; "
+    print(f"# {len(y)} candidates, {int((y >= 0.5).sum())} on a window; training RMS IoU error {loss:.4f}; "
           f"{len(roots)} trees, {len(feature)} nodes -> {out}")
 
 

@@ -13,51 +13,111 @@ const MIN_FILL: f64 = 0.55;
 /// Smallest blob side as a fraction of the image side along it.
 const MIN_SIDE_FRAC: f64 = 0.012;
 
+/// A row-major binary mask, 64 pixels to a word (bit `i` of word `j` of a row is x = 64 j + i;
+/// bits past the width stay 0).
+#[derive(Clone, Debug, PartialEq)]
+struct Bits {
+    w: usize,
+    h: usize,
+    words: usize,
+    data: Vec<u64>,
+}
+
+impl Bits {
+    fn from_bools(mask: &[bool], w: usize, h: usize) -> Self {
+        let words = w.div_ceil(64).max(1);
+        let mut data = vec![0u64; words * h];
+        for y in 0..h {
+            for (x, &v) in mask[y * w..(y + 1) * w].iter().enumerate() {
+                data[y * words + x / 64] |= u64::from(v) << (x % 64);
+            }
+        }
+        Self { w, h, words, data }
+    }
+
+    fn to_bools(&self) -> Vec<bool> {
+        let mut out = vec![false; self.w * self.h];
+        for y in 0..self.h {
+            let row = &self.data[y * self.words..(y + 1) * self.words];
+            for (x, o) in out[y * self.w..(y + 1) * self.w].iter_mut().enumerate() {
+                *o = row[x / 64] >> (x % 64) & 1 == 1;
+            }
+        }
+        out
+    }
+
+    /// The mask of the last word's pixels inside the width.
+    fn tail(&self) -> u64 {
+        match self.w % 64 {
+            0 => u64::MAX,
+            k => (1u64 << k) - 1,
+        }
+    }
+
+    fn not(&self) -> Self {
+        let tail = self.tail();
+        let mut out = self.clone();
+        for row in out.data.chunks_exact_mut(self.words) {
+            for v in row.iter_mut() {
+                *v = !*v;
+            }
+            row[self.words - 1] &= tail;
+        }
+        out
+    }
+
+    /// Dilation by a square of radius `r` (pixels outside the image are unset).
+    fn dilate(&self, r: usize) -> Self {
+        let (n, tail) = (self.words, self.tail());
+        // Along rows: each pixel ORs its neighbours up to r either side, one shift at a time.
+        let mut rows = self.clone();
+        let (mut up, mut down) = (vec![0u64; n], vec![0u64; n]);
+        for (dst, src) in rows.data.chunks_exact_mut(n).zip(self.data.chunks_exact(n)) {
+            up.copy_from_slice(src);
+            down.copy_from_slice(src);
+            for _ in 0..r.min(self.w) {
+                // x -> x + 1
+                for j in (0..n).rev() {
+                    let carry = if j > 0 { up[j - 1] >> 63 } else { 0 };
+                    up[j] = up[j] << 1 | carry;
+                }
+                up[n - 1] &= tail;
+                // x -> x - 1
+                for j in 0..n {
+                    let carry = if j + 1 < n { down[j + 1] << 63 } else { 0 };
+                    down[j] = down[j] >> 1 | carry;
+                }
+                for ((d, u), v) in dst.iter_mut().zip(&up).zip(&down) {
+                    *d |= u | v;
+                }
+            }
+        }
+        // Down the columns: OR of the rows up to r above and below.
+        let mut out = rows.clone();
+        for y in 0..self.h {
+            let (lo, hi) = (y.saturating_sub(r), (y + r + 1).min(self.h));
+            let dst = &mut out.data[y * n..(y + 1) * n];
+            for yy in lo..hi {
+                for (d, v) in dst.iter_mut().zip(&rows.data[yy * n..(yy + 1) * n]) {
+                    *d |= v;
+                }
+            }
+        }
+        out
+    }
+
+    /// Erosion by a square of radius `r` (pixels outside the image count as set).
+    fn erode(&self, r: usize) -> Self {
+        self.not().dilate(r).not()
+    }
+}
+
 /// Binary morphology on a row-major mask: dilation (`grow`) or erosion with a square of
-/// radius `r`, separably: prefix counts along rows, running column counts down the image
-/// (constant time per pixel, row-major access only).
+/// radius `r` (see [`Bits`]).
+#[cfg(test)]
 fn morph(mask: &[bool], w: usize, h: usize, r: usize, grow: bool) -> Vec<bool> {
-    let decide = |count: u32, len: usize| {
-        if grow {
-            count > 0
-        } else {
-            count as usize == len
-        }
-    };
-    let mut rows = vec![false; w * h];
-    let mut prefix = vec![0u32; w + 1];
-    for y in 0..h {
-        let src = &mask[y * w..(y + 1) * w];
-        for (i, &v) in src.iter().enumerate() {
-            prefix[i + 1] = prefix[i] + u32::from(v);
-        }
-        for (i, out) in rows[y * w..(y + 1) * w].iter_mut().enumerate() {
-            let (lo, hi) = (i.saturating_sub(r), (i + r).min(w - 1));
-            *out = decide(prefix[hi + 1] - prefix[lo], hi + 1 - lo);
-        }
-    }
-    let mut out = vec![false; w * h];
-    let mut counts = vec![0u32; w];
-    let (mut lo, mut hi) = (0usize, 0usize); // rows lo..hi are in `counts`
-    for y in 0..h {
-        let (want_lo, want_hi) = (y.saturating_sub(r), (y + r + 1).min(h));
-        while hi < want_hi {
-            for (c, &v) in counts.iter_mut().zip(&rows[hi * w..(hi + 1) * w]) {
-                *c += u32::from(v);
-            }
-            hi += 1;
-        }
-        while lo < want_lo {
-            for (c, &v) in counts.iter_mut().zip(&rows[lo * w..(lo + 1) * w]) {
-                *c -= u32::from(v);
-            }
-            lo += 1;
-        }
-        for (o, &c) in out[y * w..(y + 1) * w].iter_mut().zip(&counts) {
-            *o = decide(c, hi - lo);
-        }
-    }
-    out
+    let bits = Bits::from_bools(mask, w, h);
+    if grow { bits.dilate(r) } else { bits.erode(r) }.to_bools()
 }
 
 /// Bounding boxes and pixel counts of the 4-connected components of `mask`.
@@ -132,8 +192,12 @@ pub(crate) fn segment_blobs(work: &WorkImage, c: &Contrast) -> Vec<WorkBox> {
 fn blobs_of(work: &WorkImage, mask: &[bool]) -> Vec<WorkBox> {
     let (w, h) = (work.width, work.height);
     let r = ((CLOSE_FRAC * w.max(h) as f64).round() as usize).max(1);
-    let closed = morph(&morph(mask, w, h, r, true), w, h, r, false);
-    let opened = morph(&morph(&closed, w, h, 1, false), w, h, 1, true);
+    let opened = Bits::from_bools(mask, w, h)
+        .dilate(r)
+        .erode(r)
+        .erode(1)
+        .dilate(1)
+        .to_bools();
     let min_w = (MIN_SIDE_FRAC * w as f64).max(2.0);
     let min_h = (MIN_SIDE_FRAC * h as f64).max(2.0);
     components(&opened, w, h)
@@ -203,15 +267,17 @@ mod tests {
 
     #[test]
     fn morphology_matches_the_naive_square() {
-        let (w, h) = (23, 17);
-        let mask: Vec<bool> = (0..w * h).map(|i| (i * 7919 % 13) < 5).collect();
-        for r in [0, 1, 2, 4, 30] {
-            for grow in [true, false] {
-                assert_eq!(
-                    morph(&mask, w, h, r, grow),
-                    naive(&mask, w, h, r, grow),
-                    "r {r} grow {grow}"
-                );
+        // Widths inside one word, exactly one, and across word boundaries.
+        for (w, h) in [(23, 17), (64, 9), (150, 13), (1, 5)] {
+            let mask: Vec<bool> = (0..w * h).map(|i| (i * 7919 % 13) < 5).collect();
+            for r in [0, 1, 2, 4, 30, 70] {
+                for grow in [true, false] {
+                    assert_eq!(
+                        morph(&mask, w, h, r, grow),
+                        naive(&mask, w, h, r, grow),
+                        "{w} x {h}, r {r} grow {grow}"
+                    );
+                }
             }
         }
     }

@@ -1,4 +1,8 @@
-//! Gradient-boosted forests of small regression trees: the element scores.
+//! Gradient-boosted forests of small regression trees: the element scores. Each forest
+//! predicts how well a candidate box fits a window: its overlap (intersection over union)
+//! with the nearest true window of the training photos, 0 for a box on no window. A box that
+//! takes in a band of wall under its window scores lower than the window's own box, so
+//! non-maximum suppression keeps the tight one.
 //!
 //! The trees live in `forest_appearance.rs` (first stage, appearance features) and
 //! `forest_repetition.rs` (second stage, appearance and repetition features), which
@@ -12,7 +16,7 @@ pub(super) const LEAF_MARK: u8 = u8::MAX;
 
 /// A forest as tables: nodes in pre-order, a split's left child follows it.
 pub(super) struct Forest {
-    /// Log-odds before the first tree.
+    /// The prediction before the first tree.
     pub base: f64,
     /// Each tree's weight (the learning rate).
     pub shrink: f64,
@@ -24,14 +28,14 @@ pub(super) struct Forest {
     pub threshold: &'static [f64],
     /// A split's right child.
     pub right: &'static [u16],
-    /// A leaf's value (log-odds).
+    /// A leaf's value.
     pub leaf: &'static [f64],
     /// How many features the forest reads.
     pub n_features: usize,
 }
 
 impl Forest {
-    /// The forest's log-odds of `x` (the features in the order the trees were fitted on).
+    /// The forest's sum for `x` (the features in the order the trees were fitted on).
     fn raw(&self, x: &[f64]) -> f64 {
         debug_assert_eq!(
             x.len(),
@@ -59,10 +63,9 @@ impl Forest {
         self.base + self.shrink * sum
     }
 
-    /// The forest's probability that `x` is an element, 0..=1.
-    pub(super) fn probability(&self, x: &[f64]) -> f64 {
-        let z = self.raw(x).clamp(-40.0, 40.0);
-        1.0 / (1.0 + (-z).exp())
+    /// The predicted overlap of `x`'s box with a window, 0..=1.
+    pub(super) fn predict(&self, x: &[f64]) -> f64 {
+        self.raw(x).clamp(0.0, 1.0)
     }
 }
 
@@ -107,10 +110,7 @@ mod tests {
     fn probability_is_bounded_on_extreme_features() {
         for v in [f64::NAN, f64::INFINITY, -f64::INFINITY, 1e300, -1e300, 0.0] {
             let x = [v; N_FEATURES + N_FEATURES2];
-            for p in [
-                APPEARANCE.probability(&x[..N_FEATURES]),
-                REPETITION.probability(&x),
-            ] {
+            for p in [APPEARANCE.predict(&x[..N_FEATURES]), REPETITION.predict(&x)] {
                 assert!(p.is_finite() && (0.0..=1.0).contains(&p), "{v}: {p}");
             }
         }
@@ -118,28 +118,25 @@ mod tests {
 
     #[test]
     fn the_forest_separates_a_window_from_plain_wall() {
-        // Stage-1 features of a dark, bluish, edged, repeated box against those of a box of
-        // plain wall (no contrast, no edges, no twins), both with the repetition features of a
-        // box in line with the seeds.
+        // The features of a dark, bluish, edged, repeated box in line with the seeds against
+        // those of a box of plain wall (no contrast, no edges, no twins, wall from edge to
+        // edge) away from them.
         let mut window = [0.0; N_FEATURES + N_FEATURES2];
         window[..N_FEATURES].copy_from_slice(&[
-            0.8, 1.5, 1.0, -0.5, 1.5, 1.1, 0.8, -0.4, 0.0, 2.5, 0.1, -1.0, 0.0, 0.0,
+            0.8, 1.5, 1.0, -0.5, 1.5, 1.1, 0.8, -0.4, 0.0, 2.5, 0.1, -1.0, 0.0, 0.0, 0.0, 0.0,
         ]);
         window[N_FEATURES..].copy_from_slice(&[3.0, 2.0, 0.05, 0.05, 0.1]);
         let mut wall = [0.0; N_FEATURES + N_FEATURES2];
         wall[..N_FEATURES].copy_from_slice(&[
-            0.0, 0.0, 0.0, 0.0, 0.1, 0.05, 0.1, -0.4, 0.0, 0.0, 0.0, 0.3, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.0, 0.1, 0.05, 0.1, -0.4, 0.0, 0.0, 0.0, 0.3, 0.0, 0.0, 1.0, 1.0,
         ]);
         wall[N_FEATURES..].copy_from_slice(&[-6.0, 0.0, 1.0, 1.0, 1.0]);
-        let (pw, pn) = (
-            REPETITION.probability(&window),
-            REPETITION.probability(&wall),
-        );
-        assert!(pw > 0.5 && pn < 0.1, "window {pw}, wall {pn}");
+        let (pw, pn) = (REPETITION.predict(&window), REPETITION.predict(&wall));
+        assert!(pw > 0.5 && pn < 0.15, "window {pw}, wall {pn}");
         let (aw, an) = (
-            APPEARANCE.probability(&window[..N_FEATURES]),
-            APPEARANCE.probability(&wall[..N_FEATURES]),
+            APPEARANCE.predict(&window[..N_FEATURES]),
+            APPEARANCE.predict(&wall[..N_FEATURES]),
         );
-        assert!(aw > 0.5 && an < 0.1, "appearance: window {aw}, wall {an}");
+        assert!(aw > 0.5 && an < 0.15, "appearance: window {aw}, wall {an}");
     }
 }

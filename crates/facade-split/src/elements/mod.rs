@@ -124,9 +124,9 @@ pub struct ElementParams {
     /// of the photo's median luminance) that counts as an element pixel (default 0.08, range
     /// 0..1), a floor under the photo's own Otsu threshold.
     pub min_contrast: f64,
-    /// A candidate is an element when its second-stage score reaches this (default 0.3, tuned
-    /// on cmp_b0001-0060 for window F1; range 0..=1): lower finds more windows and more false
-    /// ones.
+    /// A candidate is an element when its second-stage score (the overlap with a window the
+    /// forest predicts for its box) reaches this (default 0.35, chosen on cmp_b0001-0060 for
+    /// window F1; range 0..=1): lower finds more windows and more false ones.
     pub min_score: f64,
     /// Use the repetition of the facade (default true): see the module docs.
     pub consensus: bool,
@@ -140,7 +140,7 @@ impl Default for ElementParams {
         Self {
             max_work_px: 384,
             min_contrast: 0.08,
-            min_score: 0.3,
+            min_score: 0.35,
             consensus: true,
             dump_candidates: None,
         }

@@ -13,7 +13,7 @@ use super::segment::{WorkBox, median};
 use super::work::WorkImage;
 
 /// Number of features.
-pub(crate) const N_FEATURES: usize = 14;
+pub(crate) const N_FEATURES: usize = 16;
 
 /// Number of second-stage (repetition) features.
 pub(crate) const N_FEATURES2: usize = 5;
@@ -28,6 +28,9 @@ const SNAP_RADIUS: usize = 1;
 /// A candidate overlapping an accepted one by more than this share of the smaller box is
 /// suppressed.
 const MAX_OVERLAP: f64 = 0.3;
+
+/// A row or column of a box with less than this share of contrast pixels is wall.
+const WALL_BAND_ON: f64 = 0.3;
 
 /// Summed-area table of a row-major `w` x `h` image: `(w + 1) x (h + 1)` sums.
 struct Sat {
@@ -144,6 +147,33 @@ impl Tables {
         t.sum(b.0, b.1, b.2, b.3) / n
     }
 
+    /// The longest run of rows (`rows`, else columns) of the box that are mostly wall (under
+    /// [`WALL_BAND_ON`] contrast pixels), as a share of the box's height (width): a thin
+    /// transom or mullion inside a window is short, the wall between two stacked or
+    /// side-by-side windows is long, and so are margins of wall a box took in.
+    fn wall_band(&self, b: (usize, usize, usize, usize), rows: bool) -> f64 {
+        let (len, run_of) = if rows {
+            (b.3 - b.1, b.1..b.3)
+        } else {
+            (b.2 - b.0, b.0..b.2)
+        };
+        let (mut best, mut run) = (0usize, 0usize);
+        for i in run_of {
+            let line = if rows {
+                (b.0, i, b.2, i + 1)
+            } else {
+                (i, b.1, i + 1, b.3)
+            };
+            if self.mean(&self.on, line) < WALL_BAND_ON {
+                run += 1;
+                best = best.max(run);
+            } else {
+                run = 0;
+            }
+        }
+        best as f64 / len.max(1) as f64
+    }
+
     /// Mean of `t` over the ring between the box and the box grown by `m` pixels.
     fn ring_mean(&self, t: &Sat, inner: (usize, usize, usize, usize), m: usize) -> f64 {
         let outer = (
@@ -225,6 +255,8 @@ pub(crate) fn features(
         (l_in - lm) / ls,
         f64::from(u8::from(source == Source::Blob)),
         1.0 - valid_in,
+        t.wall_band(ib, true),
+        t.wall_band(ib, false),
     ];
     f.map(|v| {
         if v.is_finite() {
@@ -237,7 +269,7 @@ pub(crate) fn features(
 
 /// The first-stage (appearance) score of a feature vector, 0..=1.
 pub(crate) fn score(f: &[f64; N_FEATURES]) -> f64 {
-    super::forest::APPEARANCE.probability(f)
+    super::forest::APPEARANCE.predict(f)
 }
 
 /// The second-stage score: the forest over the appearance and the repetition features, 0..=1.
@@ -245,7 +277,7 @@ fn score2(f1: &[f64; N_FEATURES], f2: &[f64; N_FEATURES2]) -> f64 {
     let mut x = [0.0; N_FEATURES + N_FEATURES2];
     x[..N_FEATURES].copy_from_slice(f1);
     x[N_FEATURES..].copy_from_slice(f2);
-    super::forest::REPETITION.probability(&x)
+    super::forest::REPETITION.predict(&x)
 }
 
 /// `o` is a twin of `b`: another box of its size (widths and heights within 15 %) in its row or
@@ -287,7 +319,8 @@ fn suppress(boxes: &[WorkBox], scores: &[f64], min_score: f64) -> Vec<usize> {
     kept
 }
 
-/// How `b` agrees with the facade's repetition as the seeds show it: its first-stage logit,
+/// How `b` agrees with the facade's repetition as the seeds show it: its first-stage score
+/// (as a logit),
 /// the seeds of its size in its row or column, how far its top and bottom are from the
 /// nearest seed row's, its left and right from the nearest seed column's (in its own height
 /// and width, at most 1), and how far its area is from the seeds' median (log ratio).
