@@ -198,12 +198,13 @@ impl Tables {
     }
 }
 
-/// The features of candidate `b` among `all` (for the twin count): see the order in the code.
+/// The features of candidate `b`, which has `twins` twins among the candidates: see the order
+/// in the code.
 pub(crate) fn features(
     t: &Tables,
     b: &WorkBox,
     source: Source,
-    all: &[Candidate],
+    twins: usize,
     typical_area: f64,
 ) -> [f64; N_FEATURES] {
     let ib = t.clamp_box(b);
@@ -239,7 +240,7 @@ pub(crate) fn features(
     let edge_mean = edges.iter().sum::<f64>() / 4.0;
     let edge_min = edges.iter().copied().fold(f64::INFINITY, f64::min);
     let typical = typical_area.max(1e-9);
-    let twins = all.iter().filter(|o| is_twin(&o.b, b)).count() as f64;
+    let twins = twins as f64;
     let f = [
         on_in,
         (l_ring - l_in) / ls,
@@ -288,6 +289,26 @@ fn is_twin(o: &WorkBox, b: &WorkBox) -> bool {
         && close(o.height(), b.height())
         && ((o.y0 - b.y0).abs() <= 0.15 * b.height() || (o.x0 - b.x0).abs() <= 0.15 * b.width())
         && (o.x0 - b.x0).abs() + (o.y0 - b.y0).abs() > 0.5
+}
+
+/// For each box, how many of `boxes` are its twins ([`is_twin`]): only boxes of a width within
+/// 15 % can be, so each box looks at that slice of the boxes sorted by width.
+fn twin_counts(boxes: &[WorkBox]) -> Vec<usize> {
+    let mut by_width: Vec<usize> = (0..boxes.len()).collect();
+    by_width.sort_by(|&i, &j| boxes[i].width().total_cmp(&boxes[j].width()));
+    let widths: Vec<f64> = by_width.iter().map(|&i| boxes[i].width()).collect();
+    boxes
+        .iter()
+        .map(|b| {
+            // close(p, q) holds for q in [0.85 p, p / 0.85]; a little slack for rounding.
+            let lo = widths.partition_point(|&q| q < 0.85 * b.width() - 1e-9);
+            let hi = widths.partition_point(|&q| q <= b.width() / 0.85 + 1e-9);
+            by_width[lo..hi]
+                .iter()
+                .filter(|&&j| is_twin(&boxes[j], b))
+                .count()
+        })
+        .collect()
 }
 
 fn overlap(a: &WorkBox, b: &WorkBox) -> f64 {
@@ -364,7 +385,8 @@ pub(crate) fn select(
     let boxes: Vec<WorkBox> = cands.iter().map(|c| c.b).collect();
     let f1: Vec<[f64; N_FEATURES]> = cands
         .iter()
-        .map(|cand| features(&t, &cand.b, cand.source, cands, typical))
+        .zip(twin_counts(&boxes))
+        .map(|(cand, twins)| features(&t, &cand.b, cand.source, twins, typical))
         .collect();
     let s1: Vec<f64> = f1.iter().map(score).collect();
     let seeds: Vec<WorkBox> = suppress(&boxes, &s1, SEED_SCORE)
@@ -384,7 +406,8 @@ pub(crate) fn select(
     // Consensus over the grid: an empty cell of the kept rows and columns (a window an
     // occluder or a reflection spoiled) is scored as a candidate of its own.
     for cell in grid_cells(&kept) {
-        let f = features(&t, &cell, Source::Union, cands, typical);
+        let twins = boxes.iter().filter(|o| is_twin(o, &cell)).count();
+        let f = features(&t, &cell, Source::Union, twins, typical);
         let s = score2(&f, &repetition_features(&cell, score(&f), &kept));
         if s >= GRID_MIN_SCORE && kept.iter().all(|k| overlap(k, &cell) <= MAX_OVERLAP) {
             kept.push(cell);
@@ -479,4 +502,35 @@ fn grid_cells(kept: &[WorkBox]) -> Vec<WorkBox> {
         }
     }
     cells
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn twin_counts_match_the_pairwise_count() {
+        let mut rng = crate::synth::Rng::new(5);
+        let boxes: Vec<WorkBox> = (0..300)
+            .map(|_| {
+                let (x0, y0) = (rng.unit() * 200.0, rng.unit() * 200.0);
+                // Few distinct sizes, so many pairs are twins or near the 15 % limits.
+                let w = 10.0 + (rng.unit() * 6.0).floor() * 1.6;
+                let h = 12.0 + (rng.unit() * 4.0).floor() * 2.0;
+                WorkBox {
+                    x0: x0.round(),
+                    y0: (y0 / 20.0).round() * 20.0,
+                    x1: x0.round() + w,
+                    y1: (y0 / 20.0).round() * 20.0 + h,
+                }
+            })
+            .collect();
+        let fast = twin_counts(&boxes);
+        let slow: Vec<usize> = boxes
+            .iter()
+            .map(|b| boxes.iter().filter(|o| is_twin(o, b)).count())
+            .collect();
+        assert_eq!(fast, slow);
+        assert!(slow.iter().sum::<usize>() > 300, "the test needs twins");
+    }
 }

@@ -110,27 +110,90 @@ fn border_mask(luma: &[f32], w: usize, h: usize) -> Vec<bool> {
     valid
 }
 
-/// Box-averaged blue minus red and saturation of an RGB8 photo on the working grid.
+/// Box-averaged blue minus red and saturation of an RGB8 photo on the working grid: integer
+/// sums per working column over each band of `k` photo rows (the last column and row also
+/// take the photo's remainder, as the luminance grid does).
 fn colour_features(rgb: &[u8], src_w: usize, k: usize, w: usize, h: usize) -> (Vec<f32>, Vec<f32>) {
     let src_h = rgb.len() / (3 * src_w);
+    let k = k.max(1);
     let mut br = vec![0.0f32; w * h];
     let mut sat = vec![0.0f32; w * h];
-    let mut count = vec![0u32; w * h];
+    let col_of: Vec<usize> = (0..src_w).map(|x| (x / k).min(w - 1)).collect();
+    let mut col_count = vec![0u32; w];
+    for &c in &col_of {
+        col_count[c] += 1;
+    }
+    let (mut acc_br, mut acc_sat) = (vec![0i64; w], vec![0u64; w]);
+    let mut band_rows = 0u32;
     for y in 0..src_h {
         let row = &rgb[y * src_w * 3..(y + 1) * src_w * 3];
+        for (px, &c) in row.chunks_exact(3).zip(&col_of) {
+            let (r, g, b) = (px[0], px[1], px[2]);
+            acc_br[c] += i64::from(b) - i64::from(r);
+            acc_sat[c] += u64::from(r.max(g).max(b) - r.min(g).min(b));
+        }
+        band_rows += 1;
         let wy = (y / k).min(h - 1);
-        for (x, px) in row.chunks_exact(3).enumerate() {
-            let i = wy * w + (x / k).min(w - 1);
-            let (r, g, b) = (f32::from(px[0]), f32::from(px[1]), f32::from(px[2]));
-            br[i] += b - r;
-            sat[i] += r.max(g).max(b) - r.min(g).min(b);
-            count[i] += 1;
+        let band_ends = y + 1 == src_h || ((y + 1) / k).min(h - 1) != wy;
+        if band_ends {
+            for c in 0..w {
+                let n = (col_count[c] * band_rows).max(1) as f32 * 255.0;
+                br[wy * w + c] = acc_br[c] as f32 / n;
+                sat[wy * w + c] = acc_sat[c] as f32 / n;
+            }
+            acc_br.fill(0);
+            acc_sat.fill(0);
+            band_rows = 0;
         }
     }
-    for i in 0..w * h {
-        let n = count[i].max(1) as f32 * 255.0;
-        br[i] /= n;
-        sat[i] /= n;
-    }
     (br, sat)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Per-pixel float sums into each pixel's cell: the definition.
+    fn naive(rgb: &[u8], src_w: usize, k: usize, w: usize, h: usize) -> (Vec<f32>, Vec<f32>) {
+        let src_h = rgb.len() / (3 * src_w);
+        let (mut br, mut sat, mut n) = (vec![0.0f64; w * h], vec![0.0f64; w * h], vec![0.0; w * h]);
+        for y in 0..src_h {
+            for x in 0..src_w {
+                let p = &rgb[(y * src_w + x) * 3..][..3];
+                let i = (y / k).min(h - 1) * w + (x / k).min(w - 1);
+                let (r, g, b) = (f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+                br[i] += b - r;
+                sat[i] += r.max(g).max(b) - r.min(g).min(b);
+                n[i] += 255.0;
+            }
+        }
+        let avg = |v: Vec<f64>| v.iter().zip(&n).map(|(a, c)| (a / c) as f32).collect();
+        (avg(br), avg(sat))
+    }
+
+    #[test]
+    fn colour_features_match_the_definition() {
+        // 23 x 17 photo pixels on a 5 x 4 grid of 4-pixel cells: the last column and row take
+        // the remainder.
+        let (src_w, src_h, k, w, h) = (23usize, 17usize, 4, 5, 4);
+        let rgb: Vec<u8> = (0..src_w * src_h * 3)
+            .map(|i| (i * 7919 % 251) as u8)
+            .collect();
+        let (br, sat) = colour_features(&rgb, src_w, k, w, h);
+        let (nbr, nsat) = naive(&rgb, src_w, k, w, h);
+        for i in 0..w * h {
+            assert!(
+                (br[i] - nbr[i]).abs() < 1e-5,
+                "blue-red {i}: {} {}",
+                br[i],
+                nbr[i]
+            );
+            assert!(
+                (sat[i] - nsat[i]).abs() < 1e-5,
+                "saturation {i}: {} {}",
+                sat[i],
+                nsat[i]
+            );
+        }
+    }
 }
