@@ -90,37 +90,44 @@ def write_forest(X, y, stage):
 
     m = GradientBoostingRegressor(**FOREST).fit(X, y)
     base = float(m._raw_predict_init(X[:1])[0, 0])
-    feature, threshold, right, leaf, roots = [], [], [], [], []
-
-    def emit(t, i):
-        me = len(feature)
-        if t.children_left[i] == -1:
-            feature.append(255)
-            threshold.append(0.0)
-            right.append(0)
-            leaf.append(float(t.value[i, 0, 0]))
-            return
-        feature.append(int(t.feature[i]))
-        threshold.append(float(t.threshold[i]))
-        right.append(0)
-        leaf.append(0.0)
-        emit(t, t.children_left[i])
-        right[me] = len(feature)
-        emit(t, t.children_right[i])
+    # Complete trees of depth D in heap order (node i's children are 2i+1 and 2i+2): a leaf
+    # above the last level is copied into both subtrees under a split that always goes left,
+    # so evaluation is D steps without branches on the tree's shape.
+    depth = FOREST["max_depth"]
+    internal, leaves = 2 ** depth - 1, 2 ** depth
+    feature, threshold, leaf = [], [], []
+    always_left = 1.7976931348623157e308
 
     for est in m.estimators_[:, 0]:
-        roots.append(len(feature))
-        emit(est.tree_, 0)
-    assert len(feature) < 65536
+        t = est.tree_
+        f, th, lv = [0] * internal, [always_left] * internal, [0.0] * leaves
 
-    # The table must give sklearn's own scores.
+        def fill(i, slot, d):
+            if d == depth:
+                assert t.children_left[i] == -1, "a tree deeper than max_depth"
+                lv[slot - internal] = float(t.value[i, 0, 0])
+            elif t.children_left[i] == -1:
+                fill(i, 2 * slot + 1, d + 1)
+                fill(i, 2 * slot + 2, d + 1)
+            else:
+                f[slot], th[slot] = int(t.feature[i]), float(t.threshold[i])
+                fill(t.children_left[i], 2 * slot + 1, d + 1)
+                fill(t.children_right[i], 2 * slot + 2, d + 1)
+
+        fill(0, 0, 0)
+        feature += f
+        threshold += th
+        leaf += lv
+
+    # The tables must give sklearn's own predictions.
     def raw(x):
         s = 0.0
-        for r in roots:
-            n = r
-            while feature[n] != 255:
-                n = n + 1 if np.float32(x[feature[n]]) <= threshold[n] else right[n]
-            s += leaf[n]
+        for k in range(len(leaf) // leaves):
+            i = 0
+            for _ in range(depth):
+                go_right = not (np.float32(x[feature[k * internal + i]]) <= threshold[k * internal + i])
+                i = 2 * i + 1 + int(go_right)
+            s += leaf[k * leaves + i - internal]
         return base + m.learning_rate * s
 
     check = X[:: max(1, len(X) // 500)]
@@ -138,15 +145,14 @@ def write_forest(X, y, stage):
         f"    base: {base!r},\n"
         f"    shrink: {m.learning_rate!r},\n"
         f"    n_features: {X.shape[1]},\n"
-        f"    roots: &[\n{rows(roots, str)}\n    ],\n"
+        f"    depth: {depth},\n"
         f"    feature: &[\n{rows(feature, str)}\n    ],\n"
         f"    threshold: &[\n{rows(threshold, repr)}\n    ],\n"
-        f"    right: &[\n{rows(right, str)}\n    ],\n"
         f"    leaf: &[\n{rows(leaf, repr)}\n    ],\n"
         "};\n"
     )
     print(f"# {len(y)} candidates, {int((y >= 0.5).sum())} on a window; training RMS IoU error {loss:.4f}; "
-          f"{len(roots)} trees, {len(feature)} nodes -> {out}")
+          f"{len(leaf) // leaves} trees of depth {depth} -> {out}")
 
 
 if __name__ == "__main__":

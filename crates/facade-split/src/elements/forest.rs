@@ -11,27 +11,24 @@
 //! box is a window on a light wall, a light box may be one on a dark wall), which carries
 //! better to facades of other styles.
 
-/// Marks a leaf in [`Forest::feature`].
-pub(super) const LEAF_MARK: u8 = u8::MAX;
-
-/// A forest as tables: nodes in pre-order, a split's left child follows it.
+/// A forest as tables of complete trees of one depth in heap order: node `i`'s children are
+/// `2 i + 1` (left) and `2 i + 2` (right). A leaf above the last level was copied into both
+/// subtrees, so every tree is `depth` steps.
 pub(super) struct Forest {
     /// The prediction before the first tree.
     pub base: f64,
     /// Each tree's weight (the learning rate).
     pub shrink: f64,
-    /// The first node of each tree.
-    pub roots: &'static [u16],
-    /// The feature a split reads, [`LEAF_MARK`] at a leaf.
+    /// How many features the forest reads.
+    pub n_features: usize,
+    /// Levels of splits in each tree.
+    pub depth: usize,
+    /// The feature each split reads, `2^depth - 1` per tree.
     pub feature: &'static [u8],
     /// A split goes left when the feature is at most this.
     pub threshold: &'static [f64],
-    /// A split's right child.
-    pub right: &'static [u16],
-    /// A leaf's value.
+    /// Leaf values, `2^depth` per tree.
     pub leaf: &'static [f64],
-    /// How many features the forest reads.
-    pub n_features: usize,
 }
 
 impl Forest {
@@ -42,23 +39,18 @@ impl Forest {
             self.n_features,
             "features the forest was fitted on"
         );
+        let (internal, leaves) = ((1usize << self.depth) - 1, 1usize << self.depth);
+        let splits = self.feature.chunks_exact(internal);
+        let thresholds = self.threshold.chunks_exact(internal);
         let mut sum = 0.0;
-        for &root in self.roots {
-            let mut node = usize::from(root);
-            loop {
-                let f = self.feature[node];
-                if f == LEAF_MARK {
-                    sum += self.leaf[node];
-                    break;
-                }
+        for ((f, t), l) in splits.zip(thresholds).zip(self.leaf.chunks_exact(leaves)) {
+            let mut i = 0;
+            for _ in 0..self.depth {
                 // The trees were fitted on 32-bit features: compare as they were.
-                let v = f64::from(x.get(usize::from(f)).copied().unwrap_or(0.0) as f32);
-                node = if v <= self.threshold[node] {
-                    node + 1
-                } else {
-                    usize::from(self.right[node])
-                };
+                let v = f64::from(x.get(usize::from(f[i])).copied().unwrap_or(0.0) as f32);
+                i = 2 * i + 1 + usize::from(!(v <= t[i]));
             }
+            sum += l[i - internal];
         }
         self.base + self.shrink * sum
     }
@@ -81,28 +73,23 @@ mod tests {
 
     #[test]
     fn trees_are_well_formed() {
-        // Every split's feature exists, every child index is inside the table and after its
-        // parent (so evaluation terminates), every leaf value is finite.
+        // Whole trees, every split's feature exists, no threshold is NaN, every leaf value is
+        // finite, and the forest has the trees it was written with.
         for (forest, n_features) in [
             (&APPEARANCE, N_FEATURES),
             (&REPETITION, N_FEATURES + N_FEATURES2),
         ] {
             assert_eq!(forest.n_features, n_features);
-            let n = forest.feature.len();
-            assert_eq!(forest.threshold.len(), n);
-            assert_eq!(forest.right.len(), n);
-            assert_eq!(forest.leaf.len(), n);
-            assert!(!forest.roots.is_empty());
-            for i in 0..n {
-                if forest.feature[i] == LEAF_MARK {
-                    assert!(forest.leaf[i].is_finite());
-                } else {
-                    assert!(usize::from(forest.feature[i]) < n_features);
-                    assert!(forest.threshold[i].is_finite());
-                    let r = usize::from(forest.right[i]);
-                    assert!(i + 1 < n && r > i + 1 && r < n);
-                }
-            }
+            assert!((1..=8).contains(&forest.depth));
+            let (internal, leaves) = ((1 << forest.depth) - 1, 1 << forest.depth);
+            let trees = forest.leaf.len() / leaves;
+            assert!(trees >= 1);
+            assert_eq!(forest.leaf.len(), trees * leaves);
+            assert_eq!(forest.feature.len(), trees * internal);
+            assert_eq!(forest.threshold.len(), trees * internal);
+            assert!(forest.feature.iter().all(|&f| usize::from(f) < n_features));
+            assert!(forest.threshold.iter().all(|t| !t.is_nan()));
+            assert!(forest.leaf.iter().all(|v| v.is_finite()));
         }
     }
 
