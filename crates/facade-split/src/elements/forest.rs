@@ -46,9 +46,10 @@ impl Forest {
         for ((f, t), l) in splits.zip(thresholds).zip(self.leaf.chunks_exact(leaves)) {
             let mut i = 0;
             for _ in 0..self.depth {
-                // The trees were fitted on 32-bit features: compare as they were.
+                // The trees were fitted on 32-bit features: compare as they were (NaN goes
+                // right, as in the Python check).
                 let v = f64::from(x.get(usize::from(f[i])).copied().unwrap_or(0.0) as f32);
-                i = 2 * i + 1 + usize::from(!(v <= t[i]));
+                i = 2 * i + 1 + usize::from(v > t[i] || v.is_nan());
             }
             sum += l[i - internal];
         }
