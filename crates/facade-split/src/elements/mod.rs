@@ -25,8 +25,9 @@
 //!    (`forest.rs`) that picks the confident boxes (seeds); then a second forest scores every candidate from those features together with its agreement
 //!    with the facade's repetition as the seeds show it (twins, distance to the nearest row's
 //!    top and bottom and column's left and right, size against the median). Greedy
-//!    non-maximum suppression keeps the best boxes, whose edges move to the strongest edge
-//!    within a working pixel. The forests were fitted on cmp_b0001-0060 only.
+//!    non-maximum suppression keeps the best boxes (as they are: moving their edges to the
+//!    strongest gradient nearby lowered F1 once the forests scored tight boxes highest). The
+//!    forests were fitted on cmp_b0001-0060 only.
 //! 5. **Consensus** (`score.rs`, `consensus.rs`): facades repeat. Each empty cell of the grid
 //!    the kept boxes form (rows and columns of two or more) is scored as a candidate of its own,
 //!    so a window that a tree, a sign or a reflection spoiled is restored by its twins; boxes

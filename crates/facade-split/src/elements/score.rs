@@ -23,8 +23,6 @@ const SEED_SCORE: f64 = 0.5;
 
 /// An empty grid cell scoring at least this in the second stage is restored.
 const GRID_MIN_SCORE: f64 = 0.5;
-/// Edges of kept boxes move to the strongest edge within this many working pixels.
-const SNAP_RADIUS: usize = 1;
 /// A candidate overlapping an accepted one by more than this share of the smaller box is
 /// suppressed.
 const MAX_OVERLAP: f64 = 0.3;
@@ -401,7 +399,7 @@ pub(crate) fn select(
     let s2: Vec<f64> = f1.iter().zip(&f2).map(|(a, b)| score2(a, b)).collect();
     let mut kept: Vec<WorkBox> = suppress(&boxes, &s2, min_score)
         .into_iter()
-        .map(|i| snap_edges(&t, &boxes[i], SNAP_RADIUS))
+        .map(|i| boxes[i])
         .collect();
     // Consensus over the grid: an empty cell of the kept rows and columns (a window an
     // occluder or a reflection spoiled) is scored as a candidate of its own.
@@ -420,47 +418,6 @@ pub(crate) fn select(
         .map(|((b, a), c)| (b, a, c))
         .collect();
     (kept, dumped)
-}
-
-/// Moves each edge of `b` to the strongest edge within `radius` working pixels: the row (for
-/// the top and bottom) or column (left, right) with the largest mean gradient across it along
-/// the box's extent.
-fn snap_edges(t: &Tables, b: &WorkBox, radius: usize) -> WorkBox {
-    let ib = t.clamp_box(b);
-    let best = |pos: usize, limit: usize, strength: &dyn Fn(usize) -> f64| {
-        let lo = pos.saturating_sub(radius);
-        let hi = (pos + radius).min(limit);
-        (lo..=hi)
-            .max_by(|&a, &c| {
-                strength(a)
-                    .total_cmp(&strength(c))
-                    .then(c.abs_diff(pos).cmp(&a.abs_diff(pos)))
-            })
-            .unwrap_or(pos)
-    };
-    let row = |y: usize| {
-        if y == 0 || y >= t.h {
-            return 0.0;
-        }
-        t.mean(&t.grad_y, (ib.0, y - 1, ib.2, y))
-    };
-    let col = |x: usize| {
-        if x == 0 || x >= t.w {
-            return 0.0;
-        }
-        t.mean(&t.grad_x, (x - 1, ib.1, x, ib.3))
-    };
-    let (y0, y1) = (best(ib.1, t.h, &row), best(ib.3, t.h, &row));
-    let (x0, x1) = (best(ib.0, t.w, &col), best(ib.2, t.w, &col));
-    if x1 <= x0 + 1 || y1 <= y0 + 1 {
-        return *b;
-    }
-    WorkBox {
-        x0: x0 as f64,
-        y0: y0 as f64,
-        x1: x1 as f64,
-        y1: y1 as f64,
-    }
 }
 
 /// The empty cells of the grid the kept boxes form: rows are boxes of one top and bottom
