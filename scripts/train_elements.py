@@ -125,7 +125,7 @@ def write_forest(X, y, stage):
         for k in range(len(leaf) // leaves):
             i = 0
             for _ in range(depth):
-                go_right = not (np.float32(x[feature[k * internal + i]]) <= threshold[k * internal + i])
+                go_right = not (float(np.float32(x[feature[k * internal + i]])) <= threshold[k * internal + i])
                 i = 2 * i + 1 + int(go_right)
             s += leaf[k * leaves + i - internal]
         return base + m.learning_rate * s
