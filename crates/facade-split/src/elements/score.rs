@@ -20,6 +20,10 @@ pub(crate) const N_FEATURES2: usize = 5;
 
 /// First-stage score of the seeds: confident elements the repetition features refer to.
 const SEED_SCORE: f64 = 0.5;
+/// On a facade whose windows the appearance forest doubts (a style unlike the training
+/// photos'), the seeds are the boxes within this share of the photo's best first-stage score,
+/// so the repetition still has boxes to refer to.
+const SEED_RELATIVE: f64 = 0.8;
 
 /// An empty grid cell scoring at least this in the second stage is restored.
 const GRID_MIN_SCORE: f64 = 0.5;
@@ -387,7 +391,8 @@ pub(crate) fn select(
         .map(|(cand, twins)| features(&t, &cand.b, cand.source, twins, typical))
         .collect();
     let s1: Vec<f64> = f1.iter().map(score).collect();
-    let seeds: Vec<WorkBox> = suppress(&boxes, &s1, SEED_SCORE)
+    let best = s1.iter().copied().fold(0.0, f64::max);
+    let seeds: Vec<WorkBox> = suppress(&boxes, &s1, SEED_SCORE.min(SEED_RELATIVE * best))
         .into_iter()
         .map(|i| boxes[i])
         .collect();
