@@ -402,3 +402,37 @@ fn auto_subdivide_with_a_selection_splits_only_the_selection() {
     h.run();
     assert_eq!(h.state().session.doc, before, "one Ctrl+Z undoes it");
 }
+
+#[test]
+fn auto_subdivide_of_the_whole_facade_asks_before_replacing_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let before = h.state().session.doc.clone();
+    assert!(before.tree().len() > 1, "the fixture has splits to lose");
+    // Nothing selected: the whole document would be replaced, so the editor asks first.
+    h.get_by_label("Auto-subdivide").click();
+    h.run();
+    assert!(
+        h.state().confirm_replace.is_some(),
+        "a confirmation is asked"
+    );
+    assert!(
+        h.state().splitter.job.is_none(),
+        "nothing runs before the answer"
+    );
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert!(h.state().confirm_replace.is_none());
+    assert!(h.state().splitter.job.is_none(), "Cancel starts nothing");
+    assert_eq!(h.state().session.doc, before, "Cancel keeps the document");
+    // Asked again and confirmed: the document is replaced, as one undo step.
+    h.get_by_label("Auto-subdivide").click();
+    h.run();
+    h.get_by_label("Replace the document").click();
+    wait_for_job(&mut h);
+    assert!(h.state().confirm_replace.is_none());
+    assert_ne!(h.state().session.doc, before, "the document was replaced");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(h.state().session.doc, before, "one Ctrl+Z brings it back");
+}

@@ -49,6 +49,8 @@ pub enum UiCommand {
     /// Split the selected leaves along an axis at detected lines; `None`: auto-subdivide the
     /// whole photo into floors and tiles.
     AutoSplit(Option<facade_core::Axis>),
+    /// Auto-subdivide the whole photo, replacing the document, after the user confirmed it.
+    ReplaceBySubdivide,
     /// Detect windows and doors and model the selected shapes (the whole facade when nothing is
     /// selected) around them, as one undo step; edited leaves are kept.
     AutoModel,
@@ -134,9 +136,21 @@ impl EditorApp {
                                 .collect(),
                         )
                     }
-                    None => super::autosplit::AutoSplitKind::Subdivide,
+                    // Nothing selected: the whole document is replaced, so ask first when
+                    // there is anything to lose.
+                    None => match replace_warning(s) {
+                        Some(warning) => {
+                            self.confirm_replace = Some(warning);
+                            return;
+                        }
+                        None => super::autosplit::AutoSplitKind::Subdivide,
+                    },
                 };
                 self.start_job(kind);
+            }
+            UiCommand::ReplaceBySubdivide => {
+                self.confirm_replace = None;
+                self.start_job(super::autosplit::AutoSplitKind::Subdivide);
             }
             UiCommand::AutoModel => {
                 let selected = s.selection.selected.iter().copied().collect();
@@ -235,4 +249,27 @@ impl EditorApp {
         tracing::warn!(target: "facade_app::editor", "{message}");
         self.status = message;
     }
+}
+
+/// What auto-subdividing the whole photo would replace, when there is anything: splits (made by
+/// hand or earlier), groups, edited leaves, or undo steps of this session.
+fn replace_warning(s: &facade_core::EditSession) -> Option<String> {
+    let tree = s.doc.tree();
+    let shapes = tree.len();
+    let groups = s.doc.groups().len();
+    let edited = tree
+        .leaves()
+        .filter(|l| {
+            l.leaf()
+                .is_some_and(|a| a.depth_m != 0.0 || a.material != facade_core::Material::PLAIN)
+        })
+        .count();
+    if shapes <= 1 && groups == 0 && edited == 0 && !s.history.can_undo() {
+        return None;
+    }
+    Some(format!(
+        "Auto-subdivide replaces the whole document: its {shapes} shape(s), {groups} group(s) \
+         and {edited} edited leaf/leaves are replaced by the detected floors and tiles. Undo \
+         (Ctrl+Z) brings them back. Select shapes first to subdivide only those."
+    ))
 }

@@ -324,6 +324,19 @@ pub(super) fn dialogs(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<U
             });
         });
     }
+    if let Some(warning) = app.confirm_replace.clone() {
+        egui::Modal::new(egui::Id::unique("confirm_replace")).show(ctx, |ui| {
+            ui.label(warning);
+            ui.horizontal(|ui| {
+                if ui.button("Replace the document").clicked() {
+                    cmds.push(UiCommand::ReplaceBySubdivide);
+                }
+                if ui.button("Cancel").clicked() {
+                    app.confirm_replace = None;
+                }
+            });
+        });
+    }
     if let Some(auto) = app.recover_from.clone() {
         egui::Modal::new(egui::Id::unique("recover")).show(ctx, |ui| {
             ui.label(format!(

@@ -59,6 +59,9 @@ pub struct EditorApp {
     pub prompt: Option<PathPrompt>,
     /// Close was requested with unsaved changes: ask.
     pub confirm_close: bool,
+    /// Auto-subdivide of the whole photo would replace this document: the warning shown
+    /// while the user decides.
+    pub confirm_replace: Option<String>,
     /// An autosave newer than the document was found: offer it.
     pub recover_from: Option<PathBuf>,
     pub recent: Vec<PathBuf>,
@@ -98,6 +101,7 @@ impl EditorApp {
             log_view: log_panel::LogView::default(),
             prompt: None,
             confirm_close: false,
+            confirm_replace: None,
             recover_from,
             recent: files::load_recent(&state_dir()),
             state_dir: state_dir(),
