@@ -10,6 +10,7 @@ mod cmd_export;
 mod cmd_render;
 mod cmd_split;
 pub mod editor;
+pub mod fuzz;
 pub mod logging;
 pub mod photo;
 pub mod sample;

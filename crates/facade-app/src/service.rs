@@ -58,9 +58,18 @@ pub fn read_photo(
     file.take(MAX_PHOTO_BYTES + 1)
         .read_to_end(&mut bytes)
         .with_context(|| format!("cannot read {}", path.display()))?;
-    let (luma, rgb) = facade_split::decode_photo(&bytes, path, limits)?;
+    decode_photo_bytes(path, &bytes, limits)
+}
+
+/// [`read_photo`] on bytes already read; `path` names the photo in errors.
+pub fn decode_photo_bytes(
+    path: &Path,
+    bytes: &[u8],
+    limits: LoadLimits,
+) -> anyhow::Result<(Luma, Option<Vec<u8>>, String)> {
+    let (luma, rgb) = facade_split::decode_photo(bytes, path, limits)?;
     require_two_px(path, luma.width_px(), luma.height_px())?;
-    Ok((luma, rgb, facade_core::content_hash_of(&bytes)))
+    Ok((luma, rgb, facade_core::content_hash_of(bytes)))
 }
 
 /// A facade photo needs at least 2 px on each side (the document's smallest shape).
