@@ -167,10 +167,9 @@ impl Facade {
     fn transact<T>(&mut self, f: impl FnOnce(&mut Self) -> EditResult<T>) -> EditResult<T> {
         let mut copy = self.clone();
         let out = f(&mut copy)?;
-        debug_assert!(
-            crate::validate::check(&copy).is_ok(),
-            "edit broke an invariant"
-        );
+        // In every build, not only in debug ones: a bad result must never reach the history,
+        // where undo or redo would restore it.
+        crate::validate::check(&copy).map_err(EditError::from)?;
         *self = copy;
         Ok(out)
     }
@@ -471,5 +470,61 @@ impl Facade {
         }
         self.photo = photo;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Axis, EditSession};
+
+    fn doc() -> Facade {
+        let photo = PhotoRef {
+            path: "p.png".into(),
+            width_px: 100,
+            height_px: 80,
+            content_hash: format!("sha256:{}", "0".repeat(64)),
+        };
+        let mut d = Facade::new(photo, 0.01).expect("a valid document");
+        d.split(d.tree().root(), Axis::Y, &[40.0]).expect("a split");
+        d
+    }
+
+    #[test]
+    fn an_edit_whose_result_is_invalid_is_refused_in_every_build() {
+        // Validation used to be a debug assertion: a release build kept the broken copy.
+        let mut d = doc();
+        let before = d.clone();
+        let r = d.transact(|c| {
+            c.next_id = 0; // no longer larger than the ids in use
+            Ok(())
+        });
+        assert!(
+            matches!(&r, Err(EditError::Invalid { place, .. }) if place == "next_id"),
+            "{r:?}"
+        );
+        assert_eq!(d, before, "the document is as it was");
+    }
+
+    #[test]
+    fn an_invalid_replacement_document_is_refused_and_nothing_changes() {
+        let d = doc();
+        let mut s = EditSession::new(d.clone());
+        let mut bad = d.clone();
+        bad.next_id = 1;
+        let r = s.replace_document(bad, "auto-subdivide");
+        assert!(matches!(r, Err(EditError::Invalid { .. })), "{r:?}");
+        assert_eq!(s.doc, d);
+        assert!(!s.history.can_undo(), "nothing was recorded");
+        assert!(!s.is_dirty());
+        // A valid one is one undo step.
+        let mut other = doc();
+        let leaf = other.tree().leaves().next().map(|l| l.id).expect("a leaf");
+        other.split(leaf, Axis::X, &[50.0]).expect("a split");
+        s.replace_document(other.clone(), "auto-subdivide")
+            .expect("a valid document replaces");
+        assert_eq!(s.doc, other);
+        assert!(s.undo());
+        assert_eq!(s.doc, d);
     }
 }

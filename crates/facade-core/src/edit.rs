@@ -140,16 +140,15 @@ impl EditSession {
     }
 
     /// Replaces the whole document as one undoable step (for example with the result of an
-    /// automatic subdivision computed elsewhere). The new document must be valid.
-    pub fn replace_document(&mut self, doc: Facade, label: &str) {
-        debug_assert!(
-            crate::validate::check(&doc).is_ok(),
-            "replacement document is invalid"
-        );
+    /// automatic subdivision computed elsewhere). An invalid document is refused and nothing
+    /// changes.
+    pub fn replace_document(&mut self, doc: Facade, label: &str) -> EditResult<()> {
+        crate::validate::check(&doc)?;
         self.history.record(&self.doc, &self.selection, label, None);
         self.doc = doc;
         self.selection.retain_existing(self.doc.tree());
         self.dirty = true;
+        Ok(())
     }
 
     /// Undoes the last step; returns false when there is nothing to undo.

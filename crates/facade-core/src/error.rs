@@ -62,6 +62,9 @@ pub enum EditError {
         member: ShapeId,
         why: &'static str,
     },
+    /// The edit's result breaks a document invariant; nothing was changed.
+    #[error("the result would be an invalid document ({place}: {message}); nothing was changed")]
+    Invalid { place: String, message: String },
 }
 
 pub type EditResult<T> = Result<T, EditError>;

@@ -16,6 +16,15 @@ pub struct Problem {
     pub message: String,
 }
 
+impl From<Problem> for EditError {
+    fn from(p: Problem) -> Self {
+        Self::Invalid {
+            place: p.place,
+            message: p.message,
+        }
+    }
+}
+
 fn problem(place: impl Into<String>, message: impl Into<String>) -> Problem {
     Problem {
         place: place.into(),

@@ -304,7 +304,10 @@ impl EditorApp {
             Some(Ok(result)) => {
                 let label = self.splitter_label.take().unwrap_or_default();
                 if let Some(doc) = result.doc {
-                    self.session.replace_document(doc, &label);
+                    if let Err(e) = self.session.replace_document(doc, &label) {
+                        self.report(format!("{label}: {e}"));
+                        return;
+                    }
                     // Suggestions name shapes of the old tree: drop those that are gone.
                     let tree = self.session.doc.tree();
                     self.suggested_groups
