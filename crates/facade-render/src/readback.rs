@@ -2,18 +2,53 @@
 
 use crate::{RenderContext, RenderError, RenderResult};
 
+/// Waits until the GPU has finished the submitted work; a lost device or a failed wait is an
+/// error naming what was being done.
+pub fn wait(ctx: &RenderContext, during: &'static str) -> RenderResult<()> {
+    ctx.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map(|_| ())
+        .map_err(|e| RenderError::Gpu {
+            during,
+            detail: format!("waiting for the GPU failed: {e}"),
+        })
+}
+
 /// Maps `size` bytes of a MAP_READ buffer, copies them out and unmaps it.
-pub fn map_read(ctx: &RenderContext, buffer: &wgpu::Buffer, size: u64) -> Vec<u8> {
+pub fn map_read(
+    ctx: &RenderContext,
+    buffer: &wgpu::Buffer,
+    size: u64,
+    during: &'static str,
+) -> RenderResult<Vec<u8>> {
     let slice = buffer.slice(..size);
-    slice.map_async(wgpu::MapMode::Read, |_| {});
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
     // Waiting also runs the map callback.
-    let _ = ctx.device.poll(wgpu::PollType::wait_indefinitely());
+    wait(ctx, during)?;
+    match rx.try_recv() {
+        Ok(Ok(())) => {}
+        Ok(Err(e)) => {
+            return Err(RenderError::Gpu {
+                during,
+                detail: format!("the buffer could not be mapped: {e}"),
+            });
+        }
+        Err(_) => {
+            return Err(RenderError::Gpu {
+                during,
+                detail: "the buffer was not mapped after the GPU finished".into(),
+            });
+        }
+    }
     let bytes = slice
         .get_mapped_range()
         .map(|view| view.to_vec())
         .unwrap_or_default();
     buffer.unmap();
-    bytes
+    Ok(bytes)
 }
 
 /// Reads a whole 2D texture of `bytes_per_pixel` bytes per texel, rows tightly packed.
@@ -55,7 +90,7 @@ pub fn read_texture(
         },
     );
     ctx.queue.submit([encoder.finish()]);
-    let bytes = map_read(ctx, &buffer, size);
+    let bytes = map_read(ctx, &buffer, size, "reading an image back")?;
     if bytes.len() as u64 != size {
         return Err(RenderError::Gpu {
             during: "reading an image back",

@@ -172,7 +172,7 @@ impl Renderer {
                 None
             },
         };
-        let (timing, times) = self.run_passes(ctx, &plan, &inputs);
+        let (timing, times) = self.run_passes(ctx, &plan, &inputs)?;
         self.last_light = Some(shadow_frame.projection);
         self.last_ao_blurred = plan
             .contains(PassKind::Ssao)
@@ -180,7 +180,7 @@ impl Renderer {
         if plan.contains(PassKind::Shadow) {
             self.shadow.mark_rendered(shadow_frame.key);
         }
-        let _ = device.poll(wgpu::PollType::wait_indefinitely());
+        crate::readback::wait(ctx, "rendering a frame")?;
         let wall_ms = start.elapsed().as_secs_f64() * 1e3;
         gpu_check(scope, "rendering a frame")?;
         let passes = plan
@@ -205,7 +205,7 @@ impl Renderer {
         ctx: &RenderContext,
         plan: &FramePlan,
         inputs: &PassInputs<'_>,
-    ) -> (TimingSource, Vec<f64>) {
+    ) -> RenderResult<(TimingSource, Vec<f64>)> {
         let device = &ctx.device;
         match &self.timer {
             Some(timer) => {
@@ -217,10 +217,10 @@ impl Renderer {
                 }
                 timer.resolve(&mut encoder, plan.passes.len() as u32);
                 ctx.queue.submit([encoder.finish()]);
-                (
+                Ok((
                     TimingSource::GpuTimestamps,
-                    timer.read_ms(ctx, plan.passes.len() as u32),
-                )
+                    timer.read_ms(ctx, plan.passes.len() as u32)?,
+                ))
             }
             None => {
                 let mut times = Vec::new();
@@ -232,10 +232,10 @@ impl Renderer {
                         });
                     self.record(pass, &mut encoder, inputs, None);
                     ctx.queue.submit([encoder.finish()]);
-                    let _ = device.poll(wgpu::PollType::wait_indefinitely());
+                    crate::readback::wait(ctx, "timing a pass")?;
                     times.push(t0.elapsed().as_secs_f64() * 1e3);
                 }
-                (TimingSource::CpuWait, times)
+                Ok((TimingSource::CpuWait, times))
             }
         }
     }

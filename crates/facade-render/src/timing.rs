@@ -60,14 +60,15 @@ impl GpuTimer {
     }
 
     /// Reads the pass durations in milliseconds after the frame's submission finished.
-    pub fn read_ms(&self, ctx: &RenderContext, passes: u32) -> Vec<f64> {
+    pub fn read_ms(&self, ctx: &RenderContext, passes: u32) -> crate::RenderResult<Vec<f64>> {
         let n = u64::from(passes.min(self.capacity) * 2);
-        let bytes = crate::readback::map_read(ctx, &self.readback, n * 8);
+        let bytes =
+            crate::readback::map_read(ctx, &self.readback, n * 8, "reading the pass timings")?;
         let ticks: &[u64] = bytemuck::cast_slice(&bytes);
         let period_ns = f64::from(ctx.queue.get_timestamp_period());
-        ticks
+        Ok(ticks
             .chunks_exact(2)
             .map(|t| t[1].saturating_sub(t[0]) as f64 * period_ns / 1e6)
-            .collect()
+            .collect())
     }
 }
