@@ -56,8 +56,9 @@ pub struct BuildArgs {
     /// Add a protruding sill ledge under each window.
     #[arg(long)]
     pub sills: bool,
-    /// Element threshold: a candidate's score (0..=1) needed to become a window or door; lower
-    /// finds more elements and more false ones.
+    /// Element threshold: the overlap with a window (0..=1) the detector must predict for a
+    /// candidate box to keep it as a window or door; lower finds more elements and more false
+    /// ones.
     #[arg(long, value_name = "S", allow_negative_numbers = true, default_value_t = facade_split::ElementParams::default().min_score)]
     pub min_score: f64,
     /// Detail: the working image's longer side in pixels (32..=4096; more for elongated
