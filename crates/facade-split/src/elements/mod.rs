@@ -18,16 +18,18 @@
 //!    of four contrast masks (either way at the threshold, darker at 0.7, 1 and 1.4 times it),
 //!    closed across mullions, opened against wires, kept when they fill an element-shaped box,
 //!    each also grown by its frame.
-//! 4. **Scoring** (`score.rs`): fourteen features of a box against the ring of wall around it
-//!    (contrast share, darkness, colour and saturation difference, edge strength on its four
-//!    sides, texture, shape, size, twins among the candidates), every one relative to the
-//!    photo's own statistics, scored by a gradient-boosted forest of 100 depth-3 trees
-//!    (`forest.rs`) that picks the confident boxes (seeds); then a second forest scores every candidate from those features together with its agreement
-//!    with the facade's repetition as the seeds show it (twins, distance to the nearest row's
-//!    top and bottom and column's left and right, size against the median). Greedy
-//!    non-maximum suppression keeps the best boxes (as they are: moving their edges to the
-//!    strongest gradient nearby lowered F1 once the forests scored tight boxes highest). The
-//!    forests were fitted on cmp_b0001-0060 only.
+//! 4. **Scoring** (`score.rs`, `forest.rs`): sixteen features of a box against the ring of
+//!    wall around it (contrast share, darkness, colour and saturation difference, edge
+//!    strength on its four sides, texture, shape, size, twins among the candidates, the
+//!    longest band of wall rows or columns inside it), every one relative to the photo's own
+//!    statistics. A gradient-boosted forest of 100 depth-3 trees predicts from them each box's
+//!    overlap with a window and picks the confident boxes (seeds: 0.5, or within 0.8 of the
+//!    photo's best when none reaches it); a second forest predicts it again from those
+//!    features together with the agreement with the facade's repetition as the seeds show it
+//!    (twins, distance to the nearest row's top and bottom and column's left and right, size
+//!    against the median). Greedy non-maximum suppression keeps the best boxes (as they are:
+//!    moving their edges to the strongest gradient nearby lowered F1 once the forests scored
+//!    tight boxes highest). The forests were fitted on cmp_b0001-0060 only.
 //! 5. **Consensus** (`score.rs`, `consensus.rs`): facades repeat. Each empty cell of the grid
 //!    the kept boxes form (rows and columns of two or more) is scored as a candidate of its own,
 //!    so a window that a tree, a sign or a reflection spoiled is restored by its twins; boxes
