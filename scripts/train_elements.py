@@ -78,7 +78,11 @@ def main():
 
 
 # The forest's size: small trees, few of them, leaves of many candidates, so it does not learn
-# the training photos by heart (chosen on cmp_b0001-0060 by its own held-out photos).
+# the training photos by heart. Two-fold cross-validation inside cmp_b0001-0060 (photos 1-30
+# against 31-60, both stages refitted per fold, window F1 at min_score 0.35) cannot separate the
+# sizes tried: depth 2 x 100 trees 0.642, 2 x 200 0.641, 2 x 300 0.634, 3 x 100 0.631,
+# 3 x 200 (rate 0.05) 0.634, 3 x 300 0.629, 4 x 100 0.623, 5 x 100 0.621, with its two folds
+# 0.01-0.04 apart. Depth 3 x 100, the size first tried, is kept.
 FOREST = dict(max_depth=3, n_estimators=100, learning_rate=0.1, subsample=0.8,
               min_samples_leaf=50, random_state=0)
 ELEMENTS = Path(__file__).resolve().parent.parent / "crates/facade-split/src/elements"
