@@ -118,19 +118,31 @@ fn colour_features(rgb: &[u8], src_w: usize, k: usize, w: usize, h: usize) -> (V
     let k = k.max(1);
     let mut br = vec![0.0f32; w * h];
     let mut sat = vec![0.0f32; w * h];
-    let col_of: Vec<usize> = (0..src_w).map(|x| (x / k).min(w - 1)).collect();
-    let mut col_count = vec![0u32; w];
-    for &c in &col_of {
-        col_count[c] += 1;
-    }
+    // Photo columns of working column c: c k .. (c + 1) k, the last one to the photo's edge.
+    let span = |c: usize| {
+        let x1 = if c + 1 == w { src_w } else { (c + 1) * k };
+        ((c * k).min(src_w), x1.min(src_w))
+    };
+    let col_count: Vec<u32> = (0..w)
+        .map(|c| {
+            let (x0, x1) = span(c);
+            x1.saturating_sub(x0) as u32
+        })
+        .collect();
     let (mut acc_br, mut acc_sat) = (vec![0i64; w], vec![0u64; w]);
     let mut band_rows = 0u32;
     for y in 0..src_h {
         let row = &rgb[y * src_w * 3..(y + 1) * src_w * 3];
-        for (px, &c) in row.chunks_exact(3).zip(&col_of) {
-            let (r, g, b) = (px[0], px[1], px[2]);
-            acc_br[c] += i64::from(b) - i64::from(r);
-            acc_sat[c] += u64::from(r.max(g).max(b) - r.min(g).min(b));
+        for c in 0..w {
+            let (x0, x1) = span(c);
+            let (mut br_sum, mut sat_sum) = (0i32, 0u32);
+            for px in row[x0 * 3..x1 * 3].chunks_exact(3) {
+                let (r, g, b) = (px[0], px[1], px[2]);
+                br_sum += i32::from(b) - i32::from(r);
+                sat_sum += u32::from(r.max(g).max(b) - r.min(g).min(b));
+            }
+            acc_br[c] += i64::from(br_sum);
+            acc_sat[c] += u64::from(sat_sum);
         }
         band_rows += 1;
         let wy = (y / k).min(h - 1);
