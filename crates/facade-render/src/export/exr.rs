@@ -1,5 +1,9 @@
-//! Multilayer OpenEXR of a frame: `color` (linear R, G, B, A), `depth` (Z, view depth in
-//! metres, 0 where nothing was drawn) and `normal` (X, Y, Z, view-space unit normal).
+//! Multilayer OpenEXR of a frame, one part per layer: `color` (channels `R`, `G`, `B`, `A`,
+//! linear), `depth` (`depth.Z`, view depth in metres; [`BACKGROUND_DEPTH`] where nothing was
+//! drawn, as Blender writes, never 0, which compositors read as "at the camera") and `normal`
+//! (`normal.X`, `normal.Y`, `normal.Z`, the view-space unit normal, 0 where nothing was drawn).
+//! Every channel name is unique across the file, so a reader that merges the parts and drops
+//! their names (Blender does) still finds each value.
 
 use std::path::Path;
 
@@ -7,6 +11,9 @@ use exr::prelude::*;
 
 use crate::sky_image::srgb_to_linear;
 use crate::{Layers, RenderError, RenderResult};
+
+/// The depth written where nothing was drawn (metres).
+pub const BACKGROUND_DEPTH: f32 = 1e10;
 
 /// Writes `color` (sRGB RGBA8, converted to linear) and `layers` into one EXR file.
 pub fn write_exr(path: &Path, color: &image::RgbaImage, layers: &Layers) -> RenderResult<()> {
@@ -55,13 +62,17 @@ pub fn write_exr(path: &Path, color: &image::RgbaImage, layers: &Layers) -> Rend
             channel("A", color_channel(3)),
         ],
     );
-    let depth_layer = layer("depth", vec![channel("Z", data(3))]);
+    let depth: Vec<f32> = data(3)
+        .into_iter()
+        .map(|d| if d > 0.0 { d } else { BACKGROUND_DEPTH })
+        .collect();
+    let depth_layer = layer("depth", vec![channel("depth.Z", depth)]);
     let normal_layer = layer(
         "normal",
         vec![
-            channel("X", data(0)),
-            channel("Y", data(1)),
-            channel("Z", data(2)),
+            channel("normal.X", data(0)),
+            channel("normal.Y", data(1)),
+            channel("normal.Z", data(2)),
         ],
     );
     let image = Image::from_layers(

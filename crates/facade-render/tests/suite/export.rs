@@ -156,7 +156,16 @@ fn exr_has_color_depth_and_normal_layers() {
     let layers = facade_render::Layers {
         width_px: 4,
         height_px: 3,
-        normal_depth: vec![[0.0, 0.0, 1.0, 7.5]; 12],
+        // The last pixel is background: nothing drawn.
+        normal_depth: (0..12)
+            .map(|i| {
+                if i == 11 {
+                    [0.0; 4]
+                } else {
+                    [0.0, 0.0, 1.0, 7.5]
+                }
+            })
+            .collect(),
         full_precision: true,
     };
     facade_render::export::exr::write_exr(&path, &color, &layers).expect("write");
@@ -174,8 +183,23 @@ fn exr_has_color_depth_and_normal_layers() {
         .collect();
     assert_eq!(names, ["color", "depth", "normal"]);
     let depth = &image.layer_data[1].channel_data.list[0];
-    assert_eq!(depth.name.to_string(), "Z");
+    assert_eq!(depth.name.to_string(), "depth.Z");
     assert_eq!(depth.sample_data.value_by_flat_index(0).to_f32(), 7.5);
+    assert_eq!(
+        depth.sample_data.value_by_flat_index(11).to_f32(),
+        facade_render::export::exr::BACKGROUND_DEPTH,
+        "background depth is the far sentinel, never 0"
+    );
+    // Channel names are unique across the file (readers that merge parts keep every value).
+    let mut all: Vec<String> = image
+        .layer_data
+        .iter()
+        .flat_map(|l| l.channel_data.list.iter().map(|c| c.name.to_string()))
+        .collect();
+    let n = all.len();
+    all.sort();
+    all.dedup();
+    assert_eq!(all.len(), n, "duplicate channel names: {all:?}");
 }
 
 #[test]

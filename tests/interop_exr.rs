@@ -1,0 +1,96 @@
+//! Interop: the EXR `facade render --exr` writes, read by the official OpenEXR Python bindings
+//! (PyPI `openexr`, installed by scripts/setup, which the README's test command runs first):
+//! part and channel names, unique across the file, depth and normals found by channel name, the
+//! background depth a far sentinel. A missing binding fails the test: it is never skipped.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+#[test]
+fn the_official_openexr_bindings_read_depth_and_normals_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let (doc, _photo) = facade_app::sample::build(dir.path()).unwrap();
+    doc.save(dir.path().join("sample.facade")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_facade"))
+        .args([
+            "render",
+            "sample.facade",
+            "--out",
+            "frame.png",
+            "--exr",
+            "frame.exr",
+            "--size",
+            "96x64",
+        ])
+        .current_dir(dir.path())
+        .env(
+            "XDG_RUNTIME_DIR",
+            std::env::var_os("XDG_RUNTIME_DIR").unwrap_or_else(|| dir.path().into()),
+        )
+        .output()
+        .expect("the facade binary runs");
+    assert!(
+        o.status.success(),
+        "render failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let r = Command::new("python3")
+        .arg(root().join("scripts/interop/exr_read.py"))
+        .arg(dir.path().join("frame.exr"))
+        .output()
+        .expect("python3 runs");
+    assert!(
+        r.status.success(),
+        "the OpenEXR bindings could not read the file (is `openexr` installed? run \
+         scripts/setup): {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&r.stdout).expect("one JSON report");
+    let parts: Vec<&str> = report["parts"]
+        .as_array()
+        .expect("parts")
+        .iter()
+        .map(|p| p["name"].as_str().unwrap_or(""))
+        .collect();
+    assert_eq!(parts, ["color", "depth", "normal"], "{report:#}");
+    let mut names: Vec<String> = report["parts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|p| p["channels"].as_array().unwrap().iter())
+        .map(|c| c[0].as_str().unwrap_or("").to_owned())
+        .collect();
+    let n = names.len();
+    names.sort();
+    names.dedup();
+    assert_eq!(
+        names.len(),
+        n,
+        "channel names repeat across parts: {report:#}"
+    );
+    for want in [
+        "R", "G", "B", "A", "depth.Z", "normal.X", "normal.Y", "normal.Z",
+    ] {
+        assert!(
+            names.iter().any(|c| c == want),
+            "no channel {want}: {report:#}"
+        );
+    }
+    assert_eq!(
+        report["background_depth"],
+        serde_json::json!([1e10]),
+        "background depth is the far sentinel, never 0: {report:#}"
+    );
+    let fg = report["foreground_depth"].as_array().expect("foreground");
+    let (near, far) = (fg[0].as_f64().unwrap(), fg[1].as_f64().unwrap());
+    assert!(near > 0.0 && far < 1e4 && near < far, "{report:#}");
+    assert!(report["foreground_pixels"].as_u64().unwrap() > 0);
+    assert!(
+        report["normal_length_error"].as_f64().unwrap() < 0.01,
+        "drawn normals are unit vectors: {report:#}"
+    );
+}
