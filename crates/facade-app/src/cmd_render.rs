@@ -157,14 +157,7 @@ pub fn render_to_files(job: &RenderJob<'_>) -> anyhow::Result<FrameStats> {
         eprintln!("warning: {w}");
     }
     if let Some(png) = job.png {
-        let mut bytes = Vec::new();
-        frame
-            .color
-            .write_to(
-                &mut std::io::Cursor::new(&mut bytes),
-                image::ImageFormat::Png,
-            )
-            .context("cannot encode the PNG")?;
+        let bytes = facade_render::export::png::encode_srgb(&frame.color)?;
         facade_core::write_atomic(png, &bytes)
             .with_context(|| format!("cannot write {}", png.display()))?;
     }
