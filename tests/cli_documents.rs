@@ -206,4 +206,30 @@ fn bench_accuracy_writes_its_four_files_and_refuses_bad_flags() {
             stderr(&o)
         );
     }
+    // The output policy, checked before any work: existing results need --force, and --out
+    // must be a folder (a document there is refused and left as it was).
+    let md_before = std::fs::read(dir.path().join("b/accuracy.md")).unwrap();
+    let o = facade(&quick, dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(dir.path().join("b/accuracy.md")).unwrap(),
+        md_before,
+        "a refused run leaves the results"
+    );
+    let mut forced = quick.to_vec();
+    forced.push("--force");
+    let o = facade(&forced, dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc_before = std::fs::read(dir.path().join("wall.facade")).unwrap();
+    let mut onto_file = quick.to_vec();
+    let i = onto_file.iter().position(|a| *a == "--out").unwrap();
+    onto_file[i + 1] = "wall.facade";
+    let o = facade(&onto_file, dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not a folder"), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(dir.path().join("wall.facade")).unwrap(),
+        doc_before
+    );
 }

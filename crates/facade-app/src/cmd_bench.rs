@@ -48,6 +48,40 @@ pub struct AccuracyArgs {
     /// Measure even if the photo's content hash differs from the document's.
     #[arg(long)]
     pub allow_changed_photo: bool,
+    /// Replace the result files already in --out.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// The files `bench accuracy` writes into its folder.
+const OUTPUT_FILES: [&str; 4] = [
+    "accuracy.md",
+    "accuracy.csv",
+    "accuracy.png",
+    "accuracy_ao.png",
+];
+
+/// The output policy for the bench's folder, before any work: `--out` is a folder (made when
+/// missing) and each result file in it is a new name or, with `--force`, a regular file that is
+/// none of the inputs.
+fn check_out(args: &AccuracyArgs, inputs: &[&Path]) -> anyhow::Result<()> {
+    match std::fs::symlink_metadata(&args.out) {
+        Ok(meta) if !meta.is_dir() => {
+            return Err(BadInput(format!(
+                "--out {} is not a folder: bench accuracy writes {} into a folder",
+                args.out.display(),
+                OUTPUT_FILES.join(", ")
+            ))
+            .into());
+        }
+        Ok(_) => {}
+        Err(_) => std::fs::create_dir_all(&args.out)
+            .with_context(|| format!("cannot create {}", args.out.display()))?,
+    }
+    let paths: Vec<PathBuf> = OUTPUT_FILES.iter().map(|n| args.out.join(n)).collect();
+    let refs: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
+    facade_core::check_outputs(&refs, inputs, args.force)?;
+    Ok(())
 }
 
 /// Runs `facade bench`.
@@ -97,6 +131,8 @@ fn classify(e: RenderError) -> anyhow::Error {
 fn run_accuracy(args: &AccuracyArgs) -> anyhow::Result<()> {
     let opts = options(args)?;
     let doc = Facade::load(&args.doc)?;
+    let photo_path = doc.photo_path(&args.doc);
+    check_out(args, &[args.doc.as_path(), photo_path.as_path()])?;
     let photo = PhotoImage::load(&doc, &args.doc, args.allow_changed_photo).map_err(classify)?;
     for w in &photo.warnings {
         eprintln!("warning: {w}");
@@ -174,13 +210,8 @@ fn write_outputs(dir: &Path, report: &AccuracyReport, markdown: &str) -> anyhow:
     let plot = png(&accuracy::plot_png(&report.rows))?;
     let ao = png(&accuracy::ao_comparison_png(report))?;
     let csv = accuracy::to_csv(&report.rows);
-    let files: [(&str, &[u8]); 4] = [
-        ("accuracy.md", markdown.as_bytes()),
-        ("accuracy.csv", csv.as_bytes()),
-        ("accuracy.png", &plot),
-        ("accuracy_ao.png", &ao),
-    ];
-    for (name, bytes) in files {
+    let contents: [&[u8]; 4] = [markdown.as_bytes(), csv.as_bytes(), &plot, &ao];
+    for (name, bytes) in OUTPUT_FILES.into_iter().zip(contents) {
         let path = dir.join(name);
         facade_core::write_atomic(&path, bytes)
             .with_context(|| format!("cannot write {}", path.display()))?;
