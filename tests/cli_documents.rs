@@ -233,3 +233,39 @@ fn bench_accuracy_writes_its_four_files_and_refuses_bad_flags() {
         doc_before
     );
 }
+
+#[test]
+fn every_command_shares_one_photo_size_limit() {
+    // 20000 px wide is over the shared limit of 16384 px a side: new, split and build refuse it
+    // from its header, and render refuses it before decoding when it replaces a document's
+    // photo (it used to decode photos without any limit).
+    let (dir, _doc) = setup();
+    assert!(facade(&["new", "wall.png"], dir.path()).status.success());
+    write_photo(&dir.path().join("wide.png"), 20_000, 2);
+    for args in [
+        vec!["new", "wide.png", "--out", "wide.facade"],
+        vec!["split", "wide.png", "--json"],
+        vec!["build", "wide.png", "--out", "wide.facade"],
+    ] {
+        let o = facade(&args, dir.path());
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("wide.png"), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("16384"), "{args:?}: {}", stderr(&o));
+    }
+    std::fs::copy(dir.path().join("wide.png"), dir.path().join("wall.png")).unwrap();
+    let o = facade(
+        &[
+            "render",
+            "wall.facade",
+            "--out",
+            "f.png",
+            "--allow-changed-photo",
+            "--size",
+            "32x18",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("wall.png"), "{}", stderr(&o));
+    assert!(!dir.path().join("f.png").exists());
+}

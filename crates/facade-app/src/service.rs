@@ -14,10 +14,11 @@ use crate::cli::BadInput;
 /// Largest photo file read, in bytes (512 MiB).
 pub const MAX_PHOTO_BYTES: u64 = 512 << 20;
 
-/// Decode limits of photos that are built: 16384 px a side, 2 GiB decoded.
+/// Decode limits of photos that are built: the set every command shares (16384 px a side,
+/// 2 GiB decoded).
 pub const BUILD_LIMITS: LoadLimits = LoadLimits {
-    max_side_px: 16_384,
-    max_alloc_bytes: 2 << 30,
+    max_side_px: facade_core::MAX_PHOTO_SIDE_PX,
+    max_alloc_bytes: facade_core::MAX_PHOTO_DECODED_BYTES,
 };
 
 /// One photo of a batch and where its document goes.

@@ -93,6 +93,13 @@ fn same_file(a: &fs::Metadata, b: &Path) -> bool {
     }
 }
 
+/// The decode limits every command shares for photos: the largest width or height in pixels.
+/// A header beyond it is refused before any pixel buffer exists. 16384 px is also the largest
+/// texture most GPUs take.
+pub const MAX_PHOTO_SIDE_PX: u32 = 16_384;
+/// The largest decoded photo buffer, in bytes (2 GiB: a 16384 x 16384 RGB16 photo is 1.5 GiB).
+pub const MAX_PHOTO_DECODED_BYTES: u64 = 2 << 30;
+
 /// Checks one output path against the policy (see the module docs).
 pub fn check_output(
     path: &Path,

@@ -25,7 +25,8 @@ pub use document::{FORMAT_VERSION, Facade, Group, PhotoRef};
 pub use edit::{Edit, EditSession};
 pub use error::{EditError, EditResult};
 pub use files::{
-    InputError, OutputError, OutputState, check_distinct, check_output, check_outputs, open_input,
+    InputError, MAX_PHOTO_DECODED_BYTES, MAX_PHOTO_SIDE_PX, OutputError, OutputState,
+    check_distinct, check_output, check_outputs, open_input,
 };
 pub use geometry::{LeafBox, PickHit, Ray, ray_box};
 pub use history::{CoalesceKey, History};

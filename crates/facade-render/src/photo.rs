@@ -44,10 +44,18 @@ impl PhotoImage {
             path: path.clone(),
             detail,
         };
-        let rgba = image::ImageReader::open(&path)
+        // The decode limits every command shares: a header beyond them is refused before any
+        // pixel buffer exists.
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(facade_core::MAX_PHOTO_SIDE_PX);
+        limits.max_image_height = Some(facade_core::MAX_PHOTO_SIDE_PX);
+        limits.max_alloc = Some(facade_core::MAX_PHOTO_DECODED_BYTES);
+        let mut reader = image::ImageReader::open(&path)
             .map_err(|e| decode_err(e.to_string()))?
             .with_guessed_format()
-            .map_err(|e| decode_err(e.to_string()))?
+            .map_err(|e| decode_err(e.to_string()))?;
+        reader.limits(limits);
+        let rgba = reader
             .decode()
             .map_err(|e| decode_err(e.to_string()))?
             .to_rgba8();

@@ -9,21 +9,22 @@ use crate::{Luma, SplitError};
 
 /// Size limits for decoding. The header is read first and checked against `max_side_px`, so a
 /// file that claims 100,000 x 100,000 px is refused before any pixel buffer exists; the decoder
-/// also gets `max_alloc_bytes` as a hard cap on what it allocates.
+/// also gets `max_alloc_bytes` as a hard cap on what it allocates. The default is the one set
+/// every command shares ([`facade_core::MAX_PHOTO_SIDE_PX`],
+/// [`facade_core::MAX_PHOTO_DECODED_BYTES`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LoadLimits {
-    /// Largest width or height in pixels (default 40,000).
+    /// Largest width or height in pixels (default 16,384).
     pub max_side_px: u32,
-    /// Largest decoded buffer in bytes (default 4 GiB: a 20,000 x 20,000 RGB8 photo is 1.2 GB,
-    /// RGB16 2.4 GB).
+    /// Largest decoded buffer in bytes (default 2 GiB).
     pub max_alloc_bytes: u64,
 }
 
 impl Default for LoadLimits {
     fn default() -> Self {
         Self {
-            max_side_px: 40_000,
-            max_alloc_bytes: 4 << 30,
+            max_side_px: facade_core::MAX_PHOTO_SIDE_PX,
+            max_alloc_bytes: facade_core::MAX_PHOTO_DECODED_BYTES,
         }
     }
 }
