@@ -69,6 +69,12 @@ pub struct LeafAttrs {
 impl LeafAttrs {
     /// Largest |depth| accepted, in metres.
     pub const MAX_ABS_DEPTH_M: f64 = 100.0;
+
+    /// The leaf was given a depth or a material other than plain (by hand or by an automatic
+    /// step): automatic modeling keeps such leaves, and replacing them needs asking.
+    pub fn is_edited(&self) -> bool {
+        self.depth_m != 0.0 || self.material != Material::PLAIN
+    }
 }
 
 impl Default for LeafAttrs {

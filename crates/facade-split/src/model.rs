@@ -66,9 +66,7 @@ pub fn model_leaves(
         let Some(attrs) = shape.leaf() else {
             continue;
         };
-        let untouched = attrs.depth_m == 0.0
-            && attrs.material == Material::PLAIN
-            && new.group_of(leaf).is_none();
+        let untouched = !attrs.is_edited() && new.group_of(leaf).is_none();
         if !untouched {
             skipped_edited += 1;
             continue;

@@ -259,10 +259,7 @@ fn replace_warning(s: &facade_core::EditSession) -> Option<String> {
     let groups = s.doc.groups().len();
     let edited = tree
         .leaves()
-        .filter(|l| {
-            l.leaf()
-                .is_some_and(|a| a.depth_m != 0.0 || a.material != facade_core::Material::PLAIN)
-        })
+        .filter(|l| l.leaf().is_some_and(facade_core::LeafAttrs::is_edited))
         .count();
     if shapes <= 1 && groups == 0 && edited == 0 && !s.history.can_undo() {
         return None;
