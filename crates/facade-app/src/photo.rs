@@ -2,8 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-/// Largest photo side accepted, in pixels: the limit every command shares.
-pub const MAX_PHOTO_SIDE_PX: u32 = facade_core::MAX_PHOTO_SIDE_PX;
+use facade_core::MAX_PHOTO_SIDE_PX;
 
 /// Why a photo could not be used.
 #[derive(Debug, thiserror::Error)]

@@ -14,13 +14,6 @@ use crate::cli::BadInput;
 /// Largest photo file read, in bytes (512 MiB).
 pub const MAX_PHOTO_BYTES: u64 = 512 << 20;
 
-/// Decode limits of photos that are built: the set every command shares (16384 px a side,
-/// 2 GiB decoded).
-pub const BUILD_LIMITS: LoadLimits = LoadLimits {
-    max_side_px: facade_core::MAX_PHOTO_SIDE_PX,
-    max_alloc_bytes: facade_core::MAX_PHOTO_DECODED_BYTES,
-};
-
 /// One photo of a batch and where its document goes.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct PhotoJob {
@@ -106,7 +99,7 @@ pub fn stored_photo_path(photo: &Path, document: &Path) -> anyhow::Result<PathBu
 pub fn build_photo(job: &PhotoJob, options: &BuildOptions) -> anyhow::Result<BuiltPhoto> {
     require_utf8(&job.photo)?;
     require_utf8(&job.document)?;
-    let (luma, rgb, content_hash) = read_photo(&job.photo, BUILD_LIMITS)?;
+    let (luma, rgb, content_hash) = read_photo(&job.photo, LoadLimits::default())?;
     let photo = PhotoRef {
         path: stored_photo_path(&job.photo, &job.document)?,
         width_px: luma.width_px(),

@@ -140,8 +140,8 @@ fn auto_model(
     photo: &std::path::Path,
     leaves: &[ShapeId],
 ) -> Result<JobResult, String> {
-    let (luma, rgb, _) = crate::service::read_photo(photo, crate::service::BUILD_LIMITS)
-        .map_err(|e| format!("{e:#}"))?;
+    let (luma, rgb, _) =
+        crate::service::read_photo(photo, LoadLimits::default()).map_err(|e| format!("{e:#}"))?;
     if (luma.width_px(), luma.height_px()) != (doc.photo().width_px, doc.photo().height_px) {
         return Err("the photo's size differs from the document's".into());
     }
