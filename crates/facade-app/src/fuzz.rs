@@ -189,10 +189,9 @@ fn get_mut<'a>(v: &'a mut Value, path: &[PathStep]) -> Option<&'a mut Value> {
 }
 
 /// One structure-aware mutation of a document, as bytes.
-fn mutate_document(seed: &Value, rng: &mut Rng) -> (Vec<u8>, &'static str) {
+fn mutate_document(seed: &Value, rng: &mut Rng) -> Vec<u8> {
     let mut doc = seed.clone();
     let mutations = 1 + (rng.unit() * 3.0) as usize;
-    let mut kind = "";
     for _ in 0..mutations {
         let path = random_path(&doc, rng);
         let pick = (rng.unit() * 8.0) as usize;
@@ -210,7 +209,6 @@ fn mutate_document(seed: &Value, rng: &mut Rng) -> (Vec<u8>, &'static str) {
                     _ => {}
                 }
             }
-            kind = "field deleted";
             continue;
         }
         let Some(target) = get_mut(&mut doc, &path) else {
@@ -221,7 +219,6 @@ fn mutate_document(seed: &Value, rng: &mut Rng) -> (Vec<u8>, &'static str) {
                 let n = HOSTILE_NUMBERS
                     [(rng.unit() * HOSTILE_NUMBERS.len() as f64) as usize % HOSTILE_NUMBERS.len()];
                 *target = serde_json::Number::from_f64(n).map_or(Value::Null, Value::Number);
-                kind = "hostile number";
             }
             3 => {
                 // A number nudged, or a neighbour's value swapped in.
@@ -231,7 +228,6 @@ fn mutate_document(seed: &Value, rng: &mut Rng) -> (Vec<u8>, &'static str) {
                 } else {
                     *target = Value::from(rng.unit());
                 }
-                kind = "number changed";
             }
             4 => {
                 *target = match rng.unit() {
@@ -240,7 +236,6 @@ fn mutate_document(seed: &Value, rng: &mut Rng) -> (Vec<u8>, &'static str) {
                     u if u < 0.75 => Value::Array(vec![]),
                     _ => Value::Object(serde_json::Map::new()),
                 };
-                kind = "type changed";
             }
             5 => {
                 // Deep nesting.
@@ -250,7 +245,6 @@ fn mutate_document(seed: &Value, rng: &mut Rng) -> (Vec<u8>, &'static str) {
                     v = Value::Array(vec![v]);
                 }
                 *target = v;
-                kind = "deep nesting";
             }
             6 => {
                 // An array element duplicated (duplicate ids, children, members).
@@ -259,7 +253,6 @@ fn mutate_document(seed: &Value, rng: &mut Rng) -> (Vec<u8>, &'static str) {
                 {
                     a.push(first);
                 }
-                kind = "element duplicated";
             }
             _ => {
                 if let Some(x) = target.as_u64() {
@@ -267,7 +260,6 @@ fn mutate_document(seed: &Value, rng: &mut Rng) -> (Vec<u8>, &'static str) {
                 } else if let Some(s) = target.as_str() {
                     *target = Value::from(format!("{s}\u{0}\u{ffff}"));
                 }
-                kind = "id or string changed";
             }
         }
     }
@@ -277,13 +269,11 @@ fn mutate_document(seed: &Value, rng: &mut Rng) -> (Vec<u8>, &'static str) {
         let at = (rng.unit() * bytes.len() as f64) as usize;
         if rng.unit() < 0.5 {
             bytes.truncate(at);
-            kind = "truncated";
         } else if at < bytes.len() {
             bytes[at] ^= 1 << ((rng.unit() * 8.0) as u32 % 8);
-            kind = "byte flipped";
         }
     }
-    (bytes, kind)
+    bytes
 }
 
 /// One mutation of photo bytes: truncation, flipped bytes, or header fields (PNG width and
@@ -396,7 +386,7 @@ pub fn run(seed: u64, cases: usize, budget: Duration) -> FuzzReport {
     while report.cases < cases && start.elapsed() < budget {
         let which = rng.unit();
         if which < 0.6 {
-            let (bytes, _) = mutate_document(&seeds.document, &mut rng);
+            let bytes = mutate_document(&seeds.document, &mut rng);
             report.record(|| document_case(&bytes));
         } else {
             let png = which < 0.8;
@@ -430,7 +420,7 @@ mod tests {
         let mut rng = Rng::new(1);
         let original = serde_json::to_vec_pretty(&seeds.document).unwrap();
         let changed = (0..50)
-            .filter(|_| mutate_document(&seeds.document, &mut rng).0 != original)
+            .filter(|_| mutate_document(&seeds.document, &mut rng) != original)
             .count();
         assert!(changed >= 45, "only {changed} of 50 documents changed");
         let changed = (0..50)
