@@ -205,8 +205,8 @@ fn png(img: &image::RgbImage) -> anyhow::Result<Vec<u8>> {
     Ok(bytes)
 }
 
+/// Writes the result files into `dir`, which [`check_out`] made and checked.
 fn write_outputs(dir: &Path, report: &AccuracyReport, markdown: &str) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let plot = png(&accuracy::plot_png(&report.rows))?;
     let ao = png(&accuracy::ao_comparison_png(report))?;
     let csv = accuracy::to_csv(&report.rows);
