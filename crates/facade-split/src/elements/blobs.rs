@@ -93,7 +93,10 @@ impl Bits {
             }
         }
         // Down the columns: OR of the rows up to r above and below.
-        let mut out = rows.clone();
+        let mut out = Self {
+            data: vec![0; self.data.len()],
+            ..rows.clone()
+        };
         for y in 0..self.h {
             let (lo, hi) = (y.saturating_sub(r), (y + r + 1).min(self.h));
             let dst = &mut out.data[y * n..(y + 1) * n];
