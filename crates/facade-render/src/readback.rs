@@ -14,7 +14,8 @@ pub fn wait(ctx: &RenderContext, during: &'static str) -> RenderResult<()> {
         })
 }
 
-/// Maps `size` bytes of a MAP_READ buffer, copies them out and unmaps it.
+/// Maps `size` bytes of a MAP_READ buffer, copies them out and unmaps it; an error unless all
+/// `size` bytes came back.
 pub fn map_read(
     ctx: &RenderContext,
     buffer: &wgpu::Buffer,
@@ -48,6 +49,12 @@ pub fn map_read(
         .map(|view| view.to_vec())
         .unwrap_or_default();
     buffer.unmap();
+    if bytes.len() as u64 != size {
+        return Err(RenderError::Gpu {
+            during,
+            detail: "the buffer could not be mapped".into(),
+        });
+    }
     Ok(bytes)
 }
 
@@ -91,12 +98,6 @@ pub fn read_texture(
     );
     ctx.queue.submit([encoder.finish()]);
     let bytes = map_read(ctx, &buffer, size, "reading an image back")?;
-    if bytes.len() as u64 != size {
-        return Err(RenderError::Gpu {
-            during: "reading an image back",
-            detail: "the buffer could not be mapped".into(),
-        });
-    }
     let mut out = Vec::with_capacity((row * height) as usize);
     for y in 0..height as usize {
         let start = y * padded as usize;
