@@ -2,6 +2,9 @@
 
 use crate::{RenderContext, RenderError, RenderResult};
 
+/// How long a buffer's map callback may take to arrive after the GPU finished.
+const MAP_CALLBACK_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(10);
+
 /// Waits until the GPU has finished the submitted work; a lost device or a failed wait is an
 /// error naming what was being done.
 pub fn wait(ctx: &RenderContext, during: &'static str) -> RenderResult<()> {
@@ -27,9 +30,10 @@ pub fn map_read(
     slice.map_async(wgpu::MapMode::Read, move |r| {
         let _ = tx.send(r);
     });
-    // Waiting also runs the map callback.
     wait(ctx, during)?;
-    match rx.try_recv() {
+    // The callback runs in whichever thread's poll saw the mapping finish (tests share a
+    // device across threads), possibly just after this thread's wait returned: wait for it.
+    match rx.recv_timeout(MAP_CALLBACK_TIMEOUT) {
         Ok(Ok(())) => {}
         Ok(Err(e)) => {
             return Err(RenderError::Gpu {
@@ -40,7 +44,10 @@ pub fn map_read(
         Err(_) => {
             return Err(RenderError::Gpu {
                 during,
-                detail: "the buffer was not mapped after the GPU finished".into(),
+                detail: format!(
+                    "the buffer was not mapped {} s after the GPU finished",
+                    MAP_CALLBACK_TIMEOUT.as_secs()
+                ),
             });
         }
     }
