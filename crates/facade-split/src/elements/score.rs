@@ -343,10 +343,9 @@ fn suppress(boxes: &[WorkBox], scores: &[f64], min_score: f64) -> Vec<usize> {
 }
 
 /// How `b` agrees with the facade's repetition as the seeds show it: its first-stage score
-/// (as a logit),
-/// the seeds of its size in its row or column, how far its top and bottom are from the
-/// nearest seed row's, its left and right from the nearest seed column's (in its own height
-/// and width, at most 1), and how far its area is from the seeds' median (log ratio).
+/// (as a logit), the seeds of its size in its row or column, how far its top and bottom are
+/// from the nearest seed row's, its left and right from the nearest seed column's (in its own
+/// height and width, at most 1), and how far its area is from the seeds' median (log ratio).
 pub(crate) fn repetition_features(b: &WorkBox, s1: f64, seeds: &[WorkBox]) -> [f64; N_FEATURES2] {
     let logit = (s1.clamp(1e-6, 1.0 - 1e-6) / (1.0 - s1.clamp(1e-6, 1.0 - 1e-6))).ln();
     let twins = seeds.iter().filter(|o| is_twin(o, b)).count() as f64;
