@@ -29,6 +29,27 @@ pub struct PhotoRef {
     pub content_hash: String,
 }
 
+/// Where a document's photo came from when it is a rectified copy of another photo: the
+/// original, and the map from its pixels to the document's photo, so that the step can be
+/// redone or adjusted later.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RectifiedFrom {
+    /// Path of the original photo relative to the document's folder (or absolute).
+    pub path: PathBuf,
+    pub width_px: u32,
+    pub height_px: u32,
+    /// `sha256:` and the hex digest of the original photo's bytes.
+    pub content_hash: String,
+    /// Row-major 3x3 map from original pixel coordinates to the document photo's pixel
+    /// coordinates (x right, y down, pixel centres at +0.5).
+    pub homography: [f64; 9],
+    /// The facade corners given in the original photo (top-left, top-right, bottom-right,
+    /// bottom-left), when the map was decided from corners rather than automatically.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub corners: Option<[[f64; 2]; 4]>,
+}
+
 /// A set of shapes edited together: splitting one member splits all at the same relative
 /// positions, and attribute edits apply to all.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -57,6 +78,9 @@ pub struct Facade {
     pub(crate) camera: OrbitCamera,
     #[serde(default)]
     pub(crate) render: RenderSettings,
+    /// Set when the photo is a rectified copy of another photo.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) rectified_from: Option<RectifiedFrom>,
     /// The next id to hand out for shapes, groups and materials; larger than every id in use.
     pub(crate) next_id: u64,
 }
@@ -94,6 +118,7 @@ impl Facade {
             light: DirectionalLight::default(),
             camera: OrbitCamera::default(),
             render: RenderSettings::default(),
+            rectified_from: None,
             next_id: next_id + 1,
         };
         doc.frame_defaults();
@@ -116,6 +141,21 @@ impl Facade {
     }
     pub fn photo(&self) -> &PhotoRef {
         &self.photo
+    }
+
+    /// The original photo and the map to this document's photo, when it was rectified.
+    pub fn rectified_from(&self) -> Option<&RectifiedFrom> {
+        self.rectified_from.as_ref()
+    }
+
+    /// Records (or clears) where the photo came from. Refused, with the document unchanged,
+    /// when the record is invalid (see [`crate::validate`]).
+    pub fn set_rectified_from(&mut self, from: Option<RectifiedFrom>) -> EditResult<()> {
+        if let Some(f) = &from {
+            crate::validate::check_rectified_from(f)?;
+        }
+        self.rectified_from = from;
+        Ok(())
     }
     pub fn metres_per_px(&self) -> f64 {
         self.metres_per_px

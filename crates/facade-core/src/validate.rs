@@ -125,6 +125,45 @@ pub(crate) fn link_tree(tree: &mut ShapeTree, min_size: f64) -> Result<(), Probl
     Ok(())
 }
 
+/// Checks the record of a rectified photo's origin.
+pub(crate) fn check_rectified_from(f: &crate::RectifiedFrom) -> Result<(), Problem> {
+    if f.width_px == 0 || f.height_px == 0 {
+        return Err(problem(
+            "rectified_from",
+            format!("size {}x{} px must be positive", f.width_px, f.height_px),
+        ));
+    }
+    if f.path.as_os_str().is_empty() {
+        return Err(problem("rectified_from.path", "must not be empty"));
+    }
+    let hex = f.content_hash.strip_prefix("sha256:").unwrap_or("");
+    if hex.len() != 64 || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
+        return Err(problem(
+            "rectified_from.content_hash",
+            "must be \"sha256:\" followed by 64 hex digits",
+        ));
+    }
+    let h = &f.homography;
+    if !h.iter().all(|v| v.is_finite()) || h.iter().all(|v| *v == 0.0) {
+        return Err(problem(
+            "rectified_from.homography",
+            "must be 9 finite numbers, not all zero",
+        ));
+    }
+    let det = h[0] * (h[4] * h[8] - h[5] * h[7]) - h[1] * (h[3] * h[8] - h[5] * h[6])
+        + h[2] * (h[3] * h[7] - h[4] * h[6]);
+    let scale = h.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    if det.abs() <= 1e-12 * scale.powi(3) || det.is_nan() {
+        return Err(problem("rectified_from.homography", "is singular"));
+    }
+    if let Some(c) = &f.corners
+        && !c.iter().flatten().all(|v| v.is_finite())
+    {
+        return Err(problem("rectified_from.corners", "must be finite"));
+    }
+    Ok(())
+}
+
 /// Checks everything a loaded document must satisfy. Returns the first problem found.
 pub fn check(doc: &Facade) -> Result<(), Problem> {
     if doc.format_version != FORMAT_VERSION {
@@ -149,6 +188,9 @@ pub fn check(doc: &Facade) -> Result<(), Problem> {
             "photo.content_hash",
             "must be \"sha256:\" followed by 64 hex digits",
         ));
+    }
+    if let Some(from) = &doc.rectified_from {
+        check_rectified_from(from)?;
     }
     in_range("metres per pixel", doc.metres_per_px, 1e-9, 1e6)
         .map_err(|e| from_edit("metres_per_px", e))?;

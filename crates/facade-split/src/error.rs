@@ -56,6 +56,30 @@ pub enum SplitError {
         "a {width_px} x {height_px} px image is too small to build a facade from; it needs at least 2 px on each side"
     )]
     TooSmall { width_px: u32, height_px: u32 },
+    /// Rectification found too few line segments to tell the facade's directions.
+    #[error(
+        "no usable lines to rectify from ({segments} line segments found, too few of them \
+         vertical or horizontal on one plane); give the facade's corners with \
+         --corners x1,y1,x2,y2,x3,y3,x4,y4"
+    )]
+    NoLines { segments: usize },
+    /// Rectification could not decide a map.
+    #[error("cannot rectify: {reason}; give the facade's corners with --corners")]
+    Rectify { reason: &'static str },
+    /// The corners given for a manual rectification are unusable.
+    #[error("bad --corners: {reason}")]
+    BadCorners { reason: String },
+    /// The rectified image would be over the size limits; nothing was allocated for it.
+    #[error(
+        "the rectified image would be {width_px:.0} x {height_px:.0} px, over the limit of \
+         {max_side_px} px per side (or of the decoded-image size); check the corners, or \
+         downscale the photo first"
+    )]
+    RectifyTooLarge {
+        width_px: f64,
+        height_px: f64,
+        max_side_px: u32,
+    },
     /// Building the facade document failed (a split the core refused).
     #[error("cannot build the facade document: {0}")]
     Edit(#[from] facade_core::EditError),

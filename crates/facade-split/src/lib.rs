@@ -47,6 +47,7 @@ pub use model::{LeafModel, model_leaves};
 mod params;
 mod peaks;
 mod profile;
+pub mod rectify;
 mod refine;
 pub mod subdivide;
 pub mod synth;
