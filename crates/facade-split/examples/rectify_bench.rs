@@ -104,7 +104,9 @@ fn centred_valid_area(turn: &Homography, w: u32, h: u32) -> [f64; 4] {
     let inv = turn.inverse().expect("an invertible turn");
     let inside = |x: f64, y: f64| {
         inv.apply(x, y).is_some_and(|(u, v)| {
-            turn.w(u, v) > 0.0 && (0.0..=f64::from(w)).contains(&u) && (0.0..=f64::from(h)).contains(&v)
+            turn.w(u, v) > 0.0
+                && (0.0..=f64::from(w)).contains(&u)
+                && (0.0..=f64::from(h)).contains(&v)
         })
     };
     let (cx, cy) = (0.5 * f64::from(w), 0.5 * f64::from(h));
@@ -124,7 +126,10 @@ fn centred_valid_area(turn: &Homography, w: u32, h: u32) -> [f64; 4] {
         }
         let area = 4.0 * lo * lo * dx * dy;
         if area > best.0 {
-            best = (area, [cx - lo * dx, cy - lo * dy, cx + lo * dx, cy + lo * dy]);
+            best = (
+                area,
+                [cx - lo * dx, cy - lo * dy, cx + lo * dx, cy + lo * dy],
+            );
         }
     }
     best.1
@@ -292,7 +297,8 @@ fn main() {
         let (err, notes, focal_note, rect) = match result {
             Ok(r) => {
                 let composed = known.then(&r.homography);
-                let e = similarity_residual(&composed, &corners).map_or(f64::INFINITY, |d| 100.0 * d / diag);
+                let e = similarity_residual(&composed, &corners)
+                    .map_or(f64::INFINITY, |d| 100.0 * d / diag);
                 if r.focal_source == rectify::FocalSource::Estimated {
                     estimated += 1;
                 }
@@ -316,10 +322,15 @@ fn main() {
         // Resampling cost and error per filter: the warped photo taken back through the exact
         // inverse of the known warp, against the original (PSNR inside the valid area).
         if let Some(back) = known.inverse() {
-            for (k, filter) in [rectify::Filter::Bilinear, rectify::Filter::Bicubic].iter().enumerate() {
+            for (k, filter) in [rectify::Filter::Bilinear, rectify::Filter::Bicubic]
+                .iter()
+                .enumerate()
+            {
                 let start = Instant::now();
                 let restored = rectify::warp_with(&warped, &back, w, h, *filter);
-                filter_ms[k].push(start.elapsed().as_secs_f64() * 1e3 / (f64::from(w) * f64::from(h) / 1e6));
+                filter_ms[k].push(
+                    start.elapsed().as_secs_f64() * 1e3 / (f64::from(w) * f64::from(h) / 1e6),
+                );
                 filter_psnr[k].push(psnr_inside(&src, &restored, &known, cw, ch));
             }
         }
@@ -328,23 +339,34 @@ fn main() {
             let rectified = rectify::warp(&warped, &r.homography, r.out_width_px, r.out_height_px);
             warp_ms.push(start.elapsed().as_secs_f64() * 1e3 / mp);
             save_png(&out.join("warped").join(format!("{name}.png")), &warped);
-            save_png(&out.join("rectified").join(format!("{name}.png")), &rectified);
+            save_png(
+                &out.join("rectified").join(format!("{name}.png")),
+                &rectified,
+            );
             let (ow, oh) = (f64::from(r.out_width_px), f64::from(r.out_height_px));
-            let mapped: Vec<[f64; 4]> = windows(&path.with_extension("xml"), f64::from(w), f64::from(h))
-                .iter()
-                .filter_map(|b| {
-                    let pts = [(b[0], b[1]), (b[2], b[1]), (b[2], b[3]), (b[0], b[3])];
-                    let q: Vec<(f64, f64)> =
-                        pts.iter().map(|p| composed.apply(p.0, p.1)).collect::<Option<_>>()?;
-                    let x0 = q.iter().map(|p| p.0).fold(f64::MAX, f64::min);
-                    let x1 = q.iter().map(|p| p.0).fold(f64::MIN, f64::max);
-                    let y0 = q.iter().map(|p| p.1).fold(f64::MAX, f64::min);
-                    let y1 = q.iter().map(|p| p.1).fold(f64::MIN, f64::max);
-                    // Keep windows wholly inside the rectified photo.
-                    (x0 >= 0.0 && y0 >= 0.0 && x1 <= ow && y1 <= oh).then_some([x0, y0, x1, y1])
-                })
-                .collect();
-            write_xml(&out.join("rectified").join(format!("{name}.xml")), &mapped, ow, oh);
+            let mapped: Vec<[f64; 4]> =
+                windows(&path.with_extension("xml"), f64::from(w), f64::from(h))
+                    .iter()
+                    .filter_map(|b| {
+                        let pts = [(b[0], b[1]), (b[2], b[1]), (b[2], b[3]), (b[0], b[3])];
+                        let q: Vec<(f64, f64)> = pts
+                            .iter()
+                            .map(|p| composed.apply(p.0, p.1))
+                            .collect::<Option<_>>()?;
+                        let x0 = q.iter().map(|p| p.0).fold(f64::MAX, f64::min);
+                        let x1 = q.iter().map(|p| p.0).fold(f64::MIN, f64::max);
+                        let y0 = q.iter().map(|p| p.1).fold(f64::MAX, f64::min);
+                        let y1 = q.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+                        // Keep windows wholly inside the rectified photo.
+                        (x0 >= 0.0 && y0 >= 0.0 && x1 <= ow && y1 <= oh).then_some([x0, y0, x1, y1])
+                    })
+                    .collect();
+            write_xml(
+                &out.join("rectified").join(format!("{name}.xml")),
+                &mapped,
+                ow,
+                oh,
+            );
         }
     }
     let n = errors.len();
@@ -353,7 +375,9 @@ fn main() {
     let med = median(&mut sorted);
     let p90 = sorted.get((n * 9) / 10).copied().unwrap_or(f64::NAN);
     println!();
-    println!("| photos | within 1 % | median error % | 90th percentile % | focal estimated | decide ms/MP (median) | resample ms/MP (median) |");
+    println!(
+        "| photos | within 1 % | median error % | 90th percentile % | focal estimated | decide ms/MP (median) | resample ms/MP (median) |"
+    );
     println!("|---|---|---|---|---|---|---|");
     println!(
         "| {n} | {pass} ({:.0} %) | {med:.3} | {p90:.3} | {estimated} | {:.1} | {} |",

@@ -29,7 +29,10 @@ fn facade(seed: u64) -> Image8 {
 fn grey(img: &Image8) -> Vec<u8> {
     img.data
         .chunks(usize::from(img.channels))
-        .map(|p| ((u32::from(p[0]) * 2126 + u32::from(p[1]) * 7152 + u32::from(p[2]) * 722) / 10_000) as u8)
+        .map(|p| {
+            ((u32::from(p[0]) * 2126 + u32::from(p[1]) * 7152 + u32::from(p[2]) * 722) / 10_000)
+                as u8
+        })
         .collect()
 }
 
@@ -66,7 +69,10 @@ fn turned_cameras_are_undone_to_a_similarity() {
     for (yaw, pitch, roll) in [(25.0, 12.0, 3.0), (-30.0, -8.0, -2.0), (15.0, 18.0, 0.0)] {
         let (warped, known) = turned(&src, 1.0, yaw, pitch, roll);
         let r = estimate(&warped).expect("rectifies");
-        assert!(!r.unchanged, "yaw {yaw}: a turned photo is not rectified already");
+        assert!(
+            !r.unchanged,
+            "yaw {yaw}: a turned photo is not rectified already"
+        );
         let composed = known.then(&r.homography);
         let err = similarity_residual(&composed, &corners(&src)).unwrap() / diag(&src);
         assert!(
@@ -80,7 +86,10 @@ fn turned_cameras_are_undone_to_a_similarity() {
         // The output keeps about the input's resolution on the facade.
         let (iw, ih) = (f64::from(warped.width_px), f64::from(warped.height_px));
         let ratio = f64::from(r.out_width_px) * f64::from(r.out_height_px) / (iw * ih);
-        assert!((0.4..=1.6).contains(&ratio), "output/input pixel ratio {ratio:.2}");
+        assert!(
+            (0.4..=1.6).contains(&ratio),
+            "output/input pixel ratio {ratio:.2}"
+        );
     }
 }
 
@@ -90,7 +99,10 @@ fn a_rectified_photo_comes_back_unchanged() {
     let r = estimate(&src).expect("rectifies");
     assert!(r.unchanged, "{:?}", r.notes);
     assert_eq!(r.homography, Homography::IDENTITY);
-    assert_eq!((r.out_width_px, r.out_height_px), (src.width_px, src.height_px));
+    assert_eq!(
+        (r.out_width_px, r.out_height_px),
+        (src.width_px, src.height_px)
+    );
     for (x, y) in corners(&src) {
         let (u, v) = r.homography.apply(x, y).unwrap();
         assert!((u - x).abs() <= 0.5 && (v - y).abs() <= 0.5);
@@ -141,11 +153,17 @@ fn corners_in_any_order_map_exactly_to_the_output_corners() {
     let want = [(0.0, 0.0), (ow, 0.0), (ow, oh), (0.0, oh)];
     for (p, q) in c.iter().zip(want) {
         let m = r.homography.apply(p.0, p.1).unwrap();
-        assert!((m.0 - q.0).abs() < 1e-6 && (m.1 - q.1).abs() < 1e-6, "{m:?} vs {q:?}");
+        assert!(
+            (m.0 - q.0).abs() < 1e-6 && (m.1 - q.1).abs() < 1e-6,
+            "{m:?} vs {q:?}"
+        );
     }
     // The aspect ratio comes from the vanishing points: 640 x 480 within 2 %.
     let aspect = ow / oh;
-    assert!((aspect / (640.0 / 480.0) - 1.0).abs() < 0.02, "aspect {aspect:.3}");
+    assert!(
+        (aspect / (640.0 / 480.0) - 1.0).abs() < 0.02,
+        "aspect {aspect:.3}"
+    );
     assert_eq!(r.focal_source, FocalSource::Estimated);
 }
 
@@ -215,7 +233,9 @@ fn a_rotated_photo_is_rectified_up_to_the_quarter_turn() {
 fn degenerate_inputs_give_errors_or_finite_maps_never_panics() {
     let opts = RectifyOptions::default();
     for (w, h) in [(2u32, 2u32), (3, 500), (500, 3), (7, 7)] {
-        let px: Vec<u8> = (0..w * h).map(|i| if (i % w) < w / 2 { 0 } else { 255 }).collect();
+        let px: Vec<u8> = (0..w * h)
+            .map(|i| if (i % w) < w / 2 { 0 } else { 255 })
+            .collect();
         match rectify::estimate(LumaRef::from_u8(w, h, &px).unwrap(), &opts) {
             Ok(r) => {
                 assert!(r.homography.is_finite());
@@ -227,7 +247,13 @@ fn degenerate_inputs_give_errors_or_finite_maps_never_panics() {
     // One strong line only: a direction is missing, and the result says what it assumed.
     let (w, h) = (400u32, 300u32);
     let px: Vec<u8> = (0..w * h)
-        .map(|i| if (i % w) as f64 > 150.0 + 0.2 * f64::from(i / w) { 200 } else { 40 })
+        .map(|i| {
+            if (i % w) as f64 > 150.0 + 0.2 * f64::from(i / w) {
+                200
+            } else {
+                40
+            }
+        })
         .collect();
     match rectify::estimate(LumaRef::from_u8(w, h, &px).unwrap(), &opts) {
         Ok(r) => {

@@ -3,6 +3,11 @@
 //! Pixel convention everywhere: x right, y down, continuous coordinates with pixel centres at
 //! `+0.5` (pixel `(i, j)` covers `[i, i+1) x [j, j+1)`).
 
+#![expect(
+    clippy::needless_range_loop,
+    reason = "3x3 and 8x9 matrix code reads best with row and column indices"
+)]
+
 use serde::{Deserialize, Serialize};
 
 /// A plane projective map `(x, y) -> (h11 x + h12 y + h13, h21 x + h22 y + h23) / (h31 x + h32 y
@@ -155,10 +160,13 @@ fn has_collinear_triple(p: &[(f64, f64); 4]) -> bool {
     if !(spread > 0.0 && spread.is_finite()) {
         return true;
     }
-    [(0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3)].iter().any(|&(i, j, k)| {
-        let area = (p[j].0 - p[i].0) * (p[k].1 - p[i].1) - (p[j].1 - p[i].1) * (p[k].0 - p[i].0);
-        area.abs() <= 1e-9 * spread * spread
-    })
+    [(0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3)]
+        .iter()
+        .any(|&(i, j, k)| {
+            let area =
+                (p[j].0 - p[i].0) * (p[k].1 - p[i].1) - (p[j].1 - p[i].1) * (p[k].0 - p[i].0);
+            area.abs() <= 1e-9 * spread * spread
+        })
 }
 
 /// Solves the 8x8 system whose augmented rows are `a` (8 coefficients and the right-hand side).
@@ -274,8 +282,12 @@ pub fn similarity_residual(map: &Homography, points: &[(f64, f64)]) -> Option<f6
 /// (`rotate`), or of a uniform scale and translation only (no rotation).
 pub(crate) fn fit_residual(src: &[(f64, f64)], dst: &[(f64, f64)], rotate: bool) -> f64 {
     let n = src.len() as f64;
-    let (sx, sy) = src.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
-    let (dx, dy) = dst.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
+    let (sx, sy) = src
+        .iter()
+        .fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
+    let (dx, dy) = dst
+        .iter()
+        .fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
     let (mut num_a, mut num_b, mut den) = (0.0, 0.0, 0.0);
     for (p, q) in src.iter().zip(dst) {
         let (px, py) = (p.0 - sx, p.1 - sy);

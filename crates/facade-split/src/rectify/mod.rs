@@ -323,13 +323,16 @@ pub fn from_corners(
         });
     };
     let mut notes = Vec::new();
-    let frame = camera_frame(Some(vv), Some(vh), options.focal_px.map(|f| f / cam.f0), &mut notes)?;
+    let frame = camera_frame(
+        Some(vv),
+        Some(vh),
+        options.focal_px.map(|f| f / cam.f0),
+        &mut notes,
+    )?;
     let h0 = facing_homography(&cam, &frame);
-    let mapped = h0
-        .apply_all(&quad)
-        .ok_or_else(|| SplitError::BadCorners {
-            reason: "a corner lies beyond the horizon of the facade's plane".into(),
-        })?;
+    let mapped = h0.apply_all(&quad).ok_or_else(|| SplitError::BadCorners {
+        reason: "a corner lies beyond the horizon of the facade's plane".into(),
+    })?;
     let width = 0.5 * (dist(mapped[0], mapped[1]) + dist(mapped[3], mapped[2]));
     let height = 0.5 * (dist(mapped[0], mapped[3]) + dist(mapped[1], mapped[2]));
     let area = polygon_area(&quad);
@@ -373,7 +376,12 @@ pub fn sort_corners(points: [(f64, f64); 4]) -> [(f64, f64); 4] {
     let first = (0..4)
         .min_by(|&i, &j| (p[i].0 + p[i].1).total_cmp(&(p[j].0 + p[j].1)))
         .unwrap_or(0);
-    [p[first], p[(first + 1) % 4], p[(first + 2) % 4], p[(first + 3) % 4]]
+    [
+        p[first],
+        p[(first + 1) % 4],
+        p[(first + 2) % 4],
+        p[(first + 3) % 4],
+    ]
 }
 
 /// The rotation from the camera to the facade's frame, as decided from the vanishing points.
@@ -439,9 +447,8 @@ fn camera_frame(
                     unit([d1[0] - k * d2[0], d1[1] - k * d2[1], d1[2] - k * d2[2]])
                 }
                 None => {
-                    notes.push(
-                        "no horizontal lines: the facade is assumed seen without yaw".into(),
-                    );
+                    notes
+                        .push("no horizontal lines: the facade is assumed seen without yaw".into());
                     unit(cross(d2, z)).map(|r| if r[0] < 0.0 { r.map(|c| -c) } else { r })
                 }
             };
@@ -485,7 +492,17 @@ fn facing_homography(cam: &Camera, frame: &Frame) -> Homography {
     let rt = [
         r1[0], r1[1], r1[2], r2[0], r2[1], r2[2], r3[0], r3[1], r3[2],
     ];
-    let shear = [1.0, 0.0, 0.0, -frame.shear, 1.0, frame.shear * cx, 0.0, 0.0, 1.0];
+    let shear = [
+        1.0,
+        0.0,
+        0.0,
+        -frame.shear,
+        1.0,
+        frame.shear * cx,
+        0.0,
+        0.0,
+        1.0,
+    ];
     let m = homography::mul(&shear, &homography::mul(&k, &homography::mul(&rt, &k_inv)));
     Homography(m).normalized()
 }
@@ -597,7 +614,7 @@ fn largest_inscribed_rect(poly: &[(f64, f64)]) -> Option<[f64; 4]> {
     let (ymin, ymax) = poly
         .iter()
         .fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
-    if !(ymax > ymin) {
+    if ymax.partial_cmp(&ymin) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     const ROWS: usize = 256;
@@ -739,12 +756,16 @@ mod tests {
 
     #[test]
     fn the_inscribed_rectangle_of_a_rectangle_is_itself() {
-        let r = largest_inscribed_rect(&[(0.0, 0.0), (10.0, 0.0), (10.0, 5.0), (0.0, 5.0)])
-            .unwrap();
-        assert!(r.iter().zip([0.0, 0.0, 10.0, 5.0]).all(|(a, b)| (a - b).abs() < 1e-9));
+        let r =
+            largest_inscribed_rect(&[(0.0, 0.0), (10.0, 0.0), (10.0, 5.0), (0.0, 5.0)]).unwrap();
+        assert!(
+            r.iter()
+                .zip([0.0, 0.0, 10.0, 5.0])
+                .all(|(a, b)| (a - b).abs() < 1e-9)
+        );
         // A diamond: the largest rectangle is half its area.
-        let d = largest_inscribed_rect(&[(5.0, 0.0), (10.0, 5.0), (5.0, 10.0), (0.0, 5.0)])
-            .unwrap();
+        let d =
+            largest_inscribed_rect(&[(5.0, 0.0), (10.0, 5.0), (5.0, 10.0), (0.0, 5.0)]).unwrap();
         let area = (d[2] - d[0]) * (d[3] - d[1]);
         assert!((area - 25.0).abs() < 0.5, "{d:?}");
     }

@@ -335,7 +335,10 @@ fn fit(
         return None;
     }
     // Region pixel (x, y) holds the gradient centred at working coordinate (x + 1, y + 1).
-    let (mx, my) = (cx + 1.0 + 0.5 * (umin + umax) * c, cy + 1.0 + 0.5 * (umin + umax) * s);
+    let (mx, my) = (
+        cx + 1.0 + 0.5 * (umin + umax) * c,
+        cy + 1.0 + 0.5 * (umin + umax) * s,
+    );
     let half = 0.5 * length;
     Some((
         mx - half * c,
@@ -368,7 +371,10 @@ mod tests {
         let long: Vec<_> = segs.iter().filter(|s| s.length() > 60.0).collect();
         assert_eq!(long.len(), 1, "{segs:?}");
         let s = long[0];
-        assert!((s.x0 - 80.0).abs() < 1.0 && (s.x1 - 80.0).abs() < 1.0, "{s:?}");
+        assert!(
+            (s.x0 - 80.0).abs() < 1.0 && (s.x1 - 80.0).abs() < 1.0,
+            "{s:?}"
+        );
         assert!(s.length() > 100.0, "{s:?}");
     }
 
@@ -386,6 +392,10 @@ mod tests {
         });
         let segs = detect(LumaRef::from_u8(w, h, &noise).unwrap(), WORK_PX);
         let total: f64 = segs.iter().map(Segment::length).sum();
-        assert!(total < 100.0, "noise gave {} segments, {total:.0} px", segs.len());
+        assert!(
+            total < 100.0,
+            "noise gave {} segments, {total:.0} px",
+            segs.len()
+        );
     }
 }

@@ -6,6 +6,11 @@
 //! its lines under that focal length (`z = 0`: parallel lines in the image, a point at
 //! infinity).
 
+#![expect(
+    clippy::needless_range_loop,
+    reason = "3x3 and 8x9 matrix code reads best with row and column indices"
+)]
+
 use super::homography::{V3, cross, dot, smallest_eigenvector, unit};
 use super::segments::Segment;
 
@@ -42,10 +47,8 @@ pub(crate) fn lines(
             let l = unit(cross([ax, ay, 1.0], [bx, by, 1.0]))?;
             let len = s.length();
             // 1.5 working pixels of endpoint slack, kept within 0.5 .. 3 degrees.
-            let tol = (1.5 * work_factor / (0.5 * len)).clamp(
-                0.5f64.to_radians().sin(),
-                3.0f64.to_radians().sin(),
-            );
+            let tol = (1.5 * work_factor / (0.5 * len))
+                .clamp(0.5f64.to_radians().sin(), 3.0f64.to_radians().sin());
             Some(Line {
                 l,
                 mid: (0.5 * (ax + bx), 0.5 * (ay + by)),

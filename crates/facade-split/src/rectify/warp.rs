@@ -211,7 +211,10 @@ impl<const C: usize> Sampler<'_, C> {
         if ix >= 0 && iy >= 0 && ix + 1 < self.w && iy + 1 < self.h {
             let stride = self.w as usize * C;
             let i0 = iy as usize * stride + ix as usize * C;
-            let (r0, r1) = (&self.data[i0..i0 + 2 * C], &self.data[i0 + stride..i0 + stride + 2 * C]);
+            let (r0, r1) = (
+                &self.data[i0..i0 + 2 * C],
+                &self.data[i0 + stride..i0 + stride + 2 * C],
+            );
             for c in 0..C {
                 let a = f32::from(r0[c]) * (1.0 - tx) + f32::from(r0[C + c]) * tx;
                 let b = f32::from(r1[c]) * (1.0 - tx) + f32::from(r1[C + c]) * tx;
@@ -251,10 +254,18 @@ mod tests {
     fn the_identity_copies_and_a_shift_moves_pixels() {
         let src = gradient(40, 30);
         assert_eq!(warp(&src, &Homography::IDENTITY, 40, 30), src);
-        let shifted = warp(&src, &Homography::scale_translate(1.0, 1.0, -3.0, 0.0), 37, 30);
+        let shifted = warp(
+            &src,
+            &Homography::scale_translate(1.0, 1.0, -3.0, 0.0),
+            37,
+            30,
+        );
         for y in 0..30usize {
             for x in 0..37usize {
-                assert_eq!(shifted.data[(y * 37 + x) * 2], src.data[(y * 40 + x + 3) * 2]);
+                assert_eq!(
+                    shifted.data[(y * 37 + x) * 2],
+                    src.data[(y * 40 + x + 3) * 2]
+                );
             }
         }
     }
@@ -272,7 +283,12 @@ mod tests {
             channels: 1,
             data,
         };
-        let small = warp(&src, &Homography::scale_translate(0.25, 0.25, 0.0, 0.0), 16, 16);
+        let small = warp(
+            &src,
+            &Homography::scale_translate(0.25, 0.25, 0.0, 0.0),
+            16,
+            16,
+        );
         for &v in &small.data[16 * 2..16 * 14] {
             assert!((i32::from(v) - 128).abs() <= 12, "{v}");
         }
