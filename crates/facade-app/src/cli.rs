@@ -11,6 +11,7 @@ use crate::cmd_demo::DemoArgs;
 use crate::cmd_doc::{CheckArgs, NewArgs};
 use crate::cmd_edit::EditArgs;
 use crate::cmd_export::ExportArgs;
+use crate::cmd_rectify::RectifyArgs;
 use crate::cmd_render::RenderArgs;
 use crate::cmd_split::SplitArgs;
 
@@ -40,6 +41,9 @@ pub enum Command {
     Check(CheckArgs),
     /// Build modeled facades from photos: split lines, windows and doors, depths and glass.
     Build(BuildArgs),
+    /// Rectify a photo taken from the street: the facade seen head-on (from its lines, or
+    /// from four corners).
+    Rectify(RectifyArgs),
     /// Detect split lines in photos (JSON lines), or split a photo into a document.
     Split(SplitArgs),
     /// Render a document to PNG (and a multilayer EXR).
@@ -73,6 +77,7 @@ pub fn main() -> ExitCode {
         Some(Command::Check(args)) => crate::cmd_doc::check(args),
         Some(Command::Edit(args)) => crate::cmd_edit::run(args),
         Some(Command::Build(args)) => crate::cmd_build::run(args),
+        Some(Command::Rectify(args)) => crate::cmd_rectify::run(args),
         Some(Command::Split(args)) => crate::cmd_split::run(args),
         Some(Command::Render(args)) => crate::cmd_render::run(args),
         Some(Command::Export(args)) => crate::cmd_export::run(args),

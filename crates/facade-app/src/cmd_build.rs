@@ -65,6 +65,13 @@ pub struct BuildArgs {
     /// photos). Higher finds smaller windows and places edges closer, and costs time.
     #[arg(long, value_name = "PX", default_value_t = facade_split::ElementParams::default().max_work_px)]
     pub work_px: u32,
+    /// Rectify each photo first (from its lines, or from --corners); the rectified copy is
+    /// written beside the document as STEM.rectified.png and the document records the
+    /// original photo and the map.
+    #[arg(long)]
+    pub rectify: bool,
+    #[command(flatten)]
+    pub rectify_how: crate::cmd_rectify::RectifyHow,
     /// Write every element candidate with its features as JSON lines (one photo only; for
     /// scripts/train_elements.py).
     #[arg(long, value_name = "FILE", hide = true)]
@@ -162,7 +169,15 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the folder {}", dir.display()))?;
     }
-    let jobs = plan_jobs(args, &photos)?;
+    let rectify = crate::cmd_rectify::rectify_plan(args.rectify, &args.rectify_how)?;
+    if matches!(rectify, Some(service::RectifyRequest::Corners(_))) && photos.len() != 1 {
+        return Err(BadInput(format!(
+            "--corners takes exactly one photo, got {}",
+            photos.len()
+        ))
+        .into());
+    }
+    let jobs = plan_jobs(args, &photos, rectify)?;
     let bar = crate::cmd_split::progress_bar(jobs.len());
     let (mut built, mut skipped, mut failed) = (0usize, 0usize, 0usize);
     for job in &jobs {
@@ -196,7 +211,11 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
 
 /// Checks every output path before any work: refused paths fail the command, existing
 /// documents are skipped unless --force.
-fn plan_jobs(args: &BuildArgs, photos: &[PathBuf]) -> anyhow::Result<Vec<PhotoJob>> {
+fn plan_jobs(
+    args: &BuildArgs,
+    photos: &[PathBuf],
+    rectify: Option<service::RectifyRequest>,
+) -> anyhow::Result<Vec<PhotoJob>> {
     let outputs: Vec<PathBuf> = photos.iter().map(|p| args.output_for(p)).collect();
     facade_core::check_distinct(&outputs.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
     let mut jobs: Vec<PhotoJob> = Vec::with_capacity(photos.len());
@@ -207,10 +226,23 @@ fn plan_jobs(args: &BuildArgs, photos: &[PathBuf]) -> anyhow::Result<Vec<PhotoJo
             Err(facade_core::OutputError::Exists { .. }) => true,
             Err(e) => return Err(e.into()),
         };
+        let rectify = match rectify {
+            Some(request) if !skip => {
+                let png = service::rectified_png_for(&out);
+                service::check_outputs_with_extensions(
+                    &[(Some(png.as_path()), "png")],
+                    &[photo.as_path()],
+                    args.force,
+                )?;
+                Some((request, png))
+            }
+            _ => None,
+        };
         jobs.push(PhotoJob {
             photo: photo.clone(),
             document: out,
             skip,
+            rectify,
         });
     }
     Ok(jobs)
@@ -246,6 +278,11 @@ fn build_one(job: &PhotoJob, options: &BuildOptions, json: bool) -> anyhow::Resu
             "build_ms": (done.build_ms * 1000.0).round() / 1000.0,
             "document": job.document.display().to_string(),
         });
+        let mut line = line;
+        if let Some(from) = b.doc.rectified_from() {
+            line["homography"] = serde_json::json!(from.homography);
+            line["rectified_photo"] = serde_json::json!(b.doc.photo().path.display().to_string());
+        }
         crate::cmd_doc::write_stdout_line(&line.to_string())?;
     }
     Ok(())

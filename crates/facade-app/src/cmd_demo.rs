@@ -116,6 +116,7 @@ fn user_document(
         photo: photo.to_owned(),
         document: doc_path.clone(),
         skip: false,
+        rectify: None,
     };
     let done = crate::service::build_photo(&job, &facade_split::BuildOptions::default())?;
     Ok((done.built.doc, photo.to_owned(), doc_path))

@@ -18,6 +18,13 @@ pub struct NewArgs {
     /// Overwrite an existing document.
     #[arg(long)]
     pub force: bool,
+    /// Rectify the photo first (from its lines, or from --corners); the rectified copy is
+    /// written beside the document as STEM.rectified.png and the document records the
+    /// original photo and the map.
+    #[arg(long)]
+    pub rectify: bool,
+    #[command(flatten)]
+    pub rectify_how: crate::cmd_rectify::RectifyHow,
 }
 
 #[derive(Debug, clap::Args)]
@@ -53,17 +60,56 @@ pub fn new(args: &NewArgs) -> anyhow::Result<()> {
     crate::service::require_utf8(&args.photo)?;
     crate::service::require_utf8(&out)?;
     facade_core::check_output(&out, &[args.photo.as_path()], args.force)?;
-    // Decoded in full (a regular file, within the limits): a cut or corrupt photo is refused
-    // here, not when the document is rendered; size and hash come from the bytes decoded.
-    let (luma, _, content_hash) =
-        crate::service::read_photo(&args.photo, facade_split::LoadLimits::default())?;
-    let photo = PhotoRef {
-        path: crate::service::stored_photo_path(&args.photo, &out)?,
-        width_px: luma.width_px(),
-        height_px: luma.height_px(),
-        content_hash,
+    let rectify = crate::cmd_rectify::rectify_plan(args.rectify, &args.rectify_how)?;
+    if rectify.is_some() {
+        let png = crate::service::rectified_png_for(&out);
+        crate::service::check_outputs_with_extensions(
+            &[(Some(png.as_path()), "png")],
+            &[args.photo.as_path()],
+            args.force,
+        )?;
+    }
+    // Checked before any work or output.
+    if !(args.metres_per_px.is_finite() && args.metres_per_px > 0.0) {
+        return Err(crate::cli::BadInput(format!(
+            "--metres-per-px must be a positive number, got {}",
+            args.metres_per_px
+        ))
+        .into());
+    }
+    let (photo, from) = match rectify {
+        Some(request) => {
+            let png = crate::service::rectified_png_for(&out);
+            let (r, photo, from) =
+                crate::service::rectify_for_document(&args.photo, &png, &out, &request)?;
+            for note in &r.rect.notes {
+                tracing::info!("{}: {note}", args.photo.display());
+            }
+            eprintln!(
+                "wrote {} ({} x {} px)",
+                png.display(),
+                photo.width_px,
+                photo.height_px
+            );
+            (photo, Some(from))
+        }
+        None => {
+            // Decoded in full (a regular file, within the limits): a cut or corrupt photo is
+            // refused here, not when the document is rendered; size and hash come from the
+            // bytes decoded.
+            let (luma, _, content_hash) =
+                crate::service::read_photo(&args.photo, facade_split::LoadLimits::default())?;
+            let photo = PhotoRef {
+                path: crate::service::stored_photo_path(&args.photo, &out)?,
+                width_px: luma.width_px(),
+                height_px: luma.height_px(),
+                content_hash,
+            };
+            (photo, None)
+        }
     };
-    let doc = Facade::new(photo, args.metres_per_px).context("invalid --metres-per-px")?;
+    let mut doc = Facade::new(photo, args.metres_per_px).context("invalid --metres-per-px")?;
+    doc.set_rectified_from(from)?;
     doc.save(&out)?;
     eprintln!("wrote {}", out.display());
     Ok(())

@@ -7,6 +7,7 @@ mod cmd_demo;
 mod cmd_doc;
 mod cmd_edit;
 mod cmd_export;
+mod cmd_rectify;
 mod cmd_render;
 mod cmd_split;
 pub mod editor;

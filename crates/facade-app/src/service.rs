@@ -6,8 +6,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context as _;
-use facade_core::PhotoRef;
+use facade_core::{PhotoRef, RectifiedFrom};
+use facade_split::rectify::{self, Image8, Rectification, RectifyOptions};
 use facade_split::{BuildOptions, Built, LoadLimits, Luma};
+use image::ImageEncoder as _;
 
 use crate::cli::BadInput;
 
@@ -15,12 +17,181 @@ use crate::cli::BadInput;
 pub const MAX_PHOTO_BYTES: u64 = 512 << 20;
 
 /// One photo of a batch and where its document goes.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PhotoJob {
     pub photo: PathBuf,
     pub document: PathBuf,
     /// The document exists and is kept (no --force).
     pub skip: bool,
+    /// Rectify the photo first, writing the rectified copy to this PNG beside the document.
+    pub rectify: Option<(RectifyRequest, PathBuf)>,
+}
+
+/// How to rectify a photo.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RectifyRequest {
+    /// From the photo's lines.
+    Automatic { focal_px: Option<f64> },
+    /// From the facade's four corners in the photo (any order).
+    Corners([(f64, f64); 4]),
+}
+
+/// A rectified photo, decoded and encoded.
+pub struct Rectified {
+    pub rect: Rectification,
+    /// The rectified pixels (the source's, unchanged, when `rect.unchanged`).
+    pub image: Image8,
+    pub luma: Luma,
+    pub rgb: Option<Vec<u8>>,
+    /// The rectified photo as PNG bytes (sRGB chunks).
+    pub png: Vec<u8>,
+    pub source_hash: String,
+    /// Resampling time in milliseconds (0 when unchanged).
+    pub warp_ms: f64,
+}
+
+/// Rectifies the photo `path` (read as a regular file, decoded within the limits). Errors name
+/// the file; a photo without usable lines is bad input (exit 2) that suggests `--corners`.
+pub fn rectify_file(path: &Path, request: &RectifyRequest) -> anyhow::Result<Rectified> {
+    let (file, size) = facade_core::open_input(path, MAX_PHOTO_BYTES)?;
+    let mut bytes = Vec::with_capacity(size as usize);
+    file.take(MAX_PHOTO_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    let (luma, rgb) = facade_split::decode_photo(&bytes, path, LoadLimits::default())?;
+    require_two_px(path, luma.width_px(), luma.height_px())?;
+    let source_hash = facade_core::content_hash_of(&bytes);
+    let (w, h) = (luma.width_px(), luma.height_px());
+    let options = RectifyOptions {
+        focal_px: match request {
+            RectifyRequest::Automatic { focal_px } => *focal_px,
+            RectifyRequest::Corners(_) => None,
+        },
+        ..RectifyOptions::default()
+    };
+    let rect = match request {
+        RectifyRequest::Automatic { .. } => rectify::estimate(luma.view(), &options),
+        RectifyRequest::Corners(c) => rectify::from_corners(w, h, *c, &options),
+    }
+    .with_context(|| format!("cannot rectify {}", path.display()))?;
+    let source = match rgb {
+        Some(rgb) => Image8 {
+            width_px: w,
+            height_px: h,
+            channels: 3,
+            data: rgb,
+        },
+        None => Image8 {
+            width_px: w,
+            height_px: h,
+            channels: 1,
+            data: luma_bytes(&luma),
+        },
+    };
+    let start = Instant::now();
+    let (image, warp_ms) = if rect.unchanged {
+        (source, 0.0)
+    } else {
+        let out = rectify::warp(
+            &source,
+            &rect.homography,
+            rect.out_width_px,
+            rect.out_height_px,
+        );
+        (out, start.elapsed().as_secs_f64() * 1e3)
+    };
+    let (dynamic, color) = if image.channels == 3 {
+        let buf = image::RgbImage::from_raw(image.width_px, image.height_px, image.data.clone())
+            .context("the rectified image has the wrong size")?;
+        (
+            image::DynamicImage::ImageRgb8(buf),
+            image::ExtendedColorType::Rgb8,
+        )
+    } else {
+        let buf = image::GrayImage::from_raw(image.width_px, image.height_px, image.data.clone())
+            .context("the rectified image has the wrong size")?;
+        (
+            image::DynamicImage::ImageLuma8(buf),
+            image::ExtendedColorType::L8,
+        )
+    };
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image(&image.data, image.width_px, image.height_px, color)
+        .context("cannot encode the rectified photo as PNG")?;
+    let png = facade_render::export::png::with_srgb_chunks(png);
+    let rgb = (image.channels == 3).then(|| image.data.clone());
+    Ok(Rectified {
+        rect,
+        luma: facade_split::luma_of(dynamic),
+        rgb,
+        image,
+        png,
+        source_hash,
+        warp_ms,
+    })
+}
+
+/// 8-bit samples of a luminance image (16-bit ones rounded).
+fn luma_bytes(luma: &Luma) -> Vec<u8> {
+    match luma.samples() {
+        facade_split::Samples::U8(v) => v.clone(),
+        facade_split::Samples::U16(v) => v
+            .iter()
+            .map(|&s| ((u32::from(s) + 128) / 257) as u8)
+            .collect(),
+    }
+}
+
+/// The record a document made from `rectified` keeps of the original photo `source`.
+pub fn rectified_from(
+    rectified: &Rectified,
+    source: &Path,
+    document: &Path,
+    request: &RectifyRequest,
+) -> anyhow::Result<RectifiedFrom> {
+    Ok(RectifiedFrom {
+        path: stored_photo_path(source, document)?,
+        width_px: rectified.rect.width_px,
+        height_px: rectified.rect.height_px,
+        content_hash: rectified.source_hash.clone(),
+        homography: rectified.rect.homography.0,
+        corners: match request {
+            RectifyRequest::Corners(c) => Some(rectify::sort_corners(*c).map(|(x, y)| [x, y])),
+            RectifyRequest::Automatic { .. } => None,
+        },
+    })
+}
+
+/// Rectifies `photo` into `png` (written atomically) and returns the rectified photo with its
+/// reference as a document at `document` stores it.
+pub fn rectify_for_document(
+    photo: &Path,
+    png: &Path,
+    document: &Path,
+    request: &RectifyRequest,
+) -> anyhow::Result<(Rectified, PhotoRef, RectifiedFrom)> {
+    require_utf8(png)?;
+    let r = rectify_file(photo, request)?;
+    facade_core::write_atomic(png, &r.png)
+        .with_context(|| format!("cannot write {}", png.display()))?;
+    let photo_ref = PhotoRef {
+        path: stored_photo_path(png, document)?,
+        width_px: r.image.width_px,
+        height_px: r.image.height_px,
+        content_hash: facade_core::content_hash_of(&r.png),
+    };
+    let from = rectified_from(&r, photo, document, request)?;
+    Ok((r, photo_ref, from))
+}
+
+/// Where a document's rectified photo goes: beside it, `STEM.rectified.png`.
+pub fn rectified_png_for(document: &Path) -> PathBuf {
+    let stem = document
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "photo".into());
+    document.with_file_name(format!("{stem}.rectified.png"))
 }
 
 /// A built and saved photo.
@@ -99,17 +270,27 @@ pub fn stored_photo_path(photo: &Path, document: &Path) -> anyhow::Result<PathBu
 pub fn build_photo(job: &PhotoJob, options: &BuildOptions) -> anyhow::Result<BuiltPhoto> {
     require_utf8(&job.photo)?;
     require_utf8(&job.document)?;
-    let (luma, rgb, content_hash) = read_photo(&job.photo, LoadLimits::default())?;
-    let photo = PhotoRef {
-        path: stored_photo_path(&job.photo, &job.document)?,
-        width_px: luma.width_px(),
-        height_px: luma.height_px(),
-        content_hash,
+    let (luma, rgb, photo, from) = match &job.rectify {
+        Some((request, png)) => {
+            let (r, photo, from) = rectify_for_document(&job.photo, png, &job.document, request)?;
+            (r.luma, r.rgb, photo, Some(from))
+        }
+        None => {
+            let (luma, rgb, content_hash) = read_photo(&job.photo, LoadLimits::default())?;
+            let photo = PhotoRef {
+                path: stored_photo_path(&job.photo, &job.document)?,
+                width_px: luma.width_px(),
+                height_px: luma.height_px(),
+                content_hash,
+            };
+            (luma, rgb, photo, None)
+        }
     };
     let start = Instant::now();
-    let built = facade_split::build_rgb(luma.view(), rgb.as_deref(), photo, options)
+    let mut built = facade_split::build_rgb(luma.view(), rgb.as_deref(), photo, options)
         .with_context(|| format!("cannot build {}", job.photo.display()))?;
     let build_ms = start.elapsed().as_secs_f64() * 1e3;
+    built.doc.set_rectified_from(from)?;
     built.doc.save(&job.document)?;
     Ok(BuiltPhoto { built, build_ms })
 }

@@ -1,0 +1,205 @@
+//! End-to-end: `facade rectify` and `build --rectify` / `new --corners` on generated facades seen
+//! by turned cameras: the JSON contract, the written photo, the document's record of its
+//! source, and the errors (exit 2) for photos without lines and bad corners.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use facade_split::rectify::{
+    self, Homography, Image8, camera_turn, similarity_residual, valid_area,
+};
+use facade_split::synth::{SynthSpec, generate};
+
+fn facade(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_facade"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run facade")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const W: u32 = 560;
+const H: u32 = 420;
+
+/// Writes a generated facade seen by a turned camera (cropped to its valid area) and returns
+/// the known map from the facade photo to the written one.
+fn write_turned(path: &Path, yaw: f64, pitch: f64) -> Homography {
+    let f = generate(&SynthSpec {
+        width_px: W,
+        height_px: H,
+        seed: 4,
+        floors: 5,
+        columns: 6,
+        ..SynthSpec::default()
+    });
+    let src = Image8 {
+        width_px: W,
+        height_px: H,
+        channels: 3,
+        data: f.rgb.into_raw(),
+    };
+    let turn = camera_turn(W, H, f64::from(W), yaw, pitch, 2.0);
+    let crop = valid_area(&turn, W, H).unwrap();
+    let map = turn.then(&Homography::scale_translate(1.0, 1.0, -crop[0], -crop[1]));
+    let (cw, ch) = ((crop[2] - crop[0]) as u32, (crop[3] - crop[1]) as u32);
+    let out = rectify::warp(&src, &map, cw, ch);
+    image::RgbImage::from_raw(cw, ch, out.data)
+        .unwrap()
+        .save(path)
+        .unwrap();
+    map
+}
+
+fn corners() -> [(f64, f64); 4] {
+    let (w, h) = (f64::from(W), f64::from(H));
+    [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]
+}
+
+#[test]
+fn rectify_prints_the_json_contract_and_writes_a_rectified_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let known = write_turned(&dir.path().join("street.png"), 22.0, 12.0);
+    let o = facade(
+        &["rectify", "street.png", "--out", "rect.png", "--json"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON line");
+    for key in [
+        "image",
+        "width",
+        "height",
+        "out_width",
+        "out_height",
+        "homography",
+        "ms",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key} in {v}");
+    }
+    assert_eq!(v["image"], "street.png");
+    assert_eq!(v["unchanged"], false);
+    let h: Vec<f64> = v["homography"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(h.len(), 9);
+    let map = Homography(h.try_into().unwrap());
+    let diag = f64::from(W).hypot(f64::from(H));
+    let err = similarity_residual(&known.then(&map), &corners()).unwrap() / diag;
+    assert!(
+        err <= 0.01,
+        "composed map {:.2} % from a similarity",
+        100.0 * err
+    );
+    let png = image::open(dir.path().join("rect.png")).expect("a PNG");
+    assert_eq!(
+        (png.width(), png.height()),
+        (
+            v["out_width"].as_u64().unwrap() as u32,
+            v["out_height"].as_u64().unwrap() as u32
+        )
+    );
+    // The output policy: an existing output needs --force; the input is never replaced.
+    let again = facade(&["rectify", "street.png", "--out", "rect.png"], dir.path());
+    assert_eq!(again.status.code(), Some(2), "{}", stderr(&again));
+    let onto_input = facade(
+        &["rectify", "street.png", "--out", "street.png", "--force"],
+        dir.path(),
+    );
+    assert_eq!(onto_input.status.code(), Some(2), "{}", stderr(&onto_input));
+    assert!(image::open(dir.path().join("street.png")).is_ok());
+}
+
+#[test]
+fn a_photo_without_lines_and_bad_corners_exit_2_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    image::GrayImage::from_pixel(200, 150, image::Luma([128]))
+        .save(dir.path().join("flat.png"))
+        .unwrap();
+    let o = facade(&["rectify", "flat.png", "--out", "r.png"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("flat.png") && e.contains("--corners"), "{e}");
+    assert!(
+        !dir.path().join("r.png").exists(),
+        "nothing is written on failure"
+    );
+    let o = facade(
+        &[
+            "rectify",
+            "flat.png",
+            "--out",
+            "r.png",
+            "--corners",
+            "0,0,10,10,20,20,30,30",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("convex"), "{}", stderr(&o));
+    let o = facade(
+        &[
+            "rectify",
+            "flat.png",
+            "--out",
+            "r.png",
+            "--corners",
+            "1,2,3",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+#[test]
+fn build_rectify_and_new_corners_record_the_source_photo() {
+    let dir = tempfile::tempdir().unwrap();
+    let known = write_turned(&dir.path().join("street.png"), -25.0, 8.0);
+    let o = facade(&["build", "street.png", "--rectify", "--json"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let line: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON line");
+    assert!(line["homography"].is_array(), "{line}");
+    assert!(
+        line["windows"].as_array().is_some_and(|w| !w.is_empty()),
+        "{line}"
+    );
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("street.facade")).unwrap()).unwrap();
+    assert_eq!(doc["photo"]["path"], "street.rectified.png");
+    assert_eq!(doc["rectified_from"]["path"], "street.png");
+    assert!(dir.path().join("street.rectified.png").exists());
+    let check = facade(&["check", "street.facade"], dir.path());
+    assert!(check.status.success(), "{}", stderr(&check));
+
+    // Corners: the facade's corners in the street photo, in a scrambled order.
+    let c = corners().map(|(x, y)| known.apply(x, y).unwrap());
+    let arg = [c[1], c[3], c[0], c[2]]
+        .iter()
+        .map(|(x, y)| format!("{x:.2},{y:.2}"))
+        .collect::<Vec<_>>()
+        .join(",");
+    let o = facade(
+        &["new", "street.png", "--out", "m.facade", "--corners", &arg],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("m.facade")).unwrap()).unwrap();
+    let (w, h) = (
+        doc["photo"]["width_px"].as_f64().unwrap(),
+        doc["photo"]["height_px"].as_f64().unwrap(),
+    );
+    assert!(
+        (w / h / (f64::from(W) / f64::from(H)) - 1.0).abs() < 0.02,
+        "{w} x {h}"
+    );
+    assert!(doc["rectified_from"]["corners"].is_array());
+    let check = facade(&["check", "m.facade"], dir.path());
+    assert!(check.status.success(), "{}", stderr(&check));
+}
