@@ -16,7 +16,10 @@
 //!
 //! With `--out DIR` it writes `DIR/rectified/NAME.png` with `NAME.xml` (the photo's window
 //! annotations mapped through the composed map), for `shared/eval/split_eval.py` after
-//! `facade split DIR/rectified --json`, and `DIR/warped/NAME.png` (the warped inputs).
+//! `facade split DIR/rectified --json`, `DIR/warped/NAME.png` (the warped inputs) and
+//! `DIR/oracle/NAME.png` with `NAME.xml`: a perfect rectification onto the same output frame
+//! (the similarity nearest to the composed map), so that split F1 on `rectified` against
+//! `oracle` is what the rectification costs on the same part of the facade.
 //!
 //! Timings are one core: deciding the map (segments, vanishing points, crop) and resampling,
 //! in ms per megapixel of the warped input, medians over the photos.
@@ -172,17 +175,20 @@ fn median(v: &mut [f64]) -> f64 {
 
 /// CMP windows `(left, top, right, bottom)` in pixels.
 fn windows(xml: &Path, w: f64, h: f64) -> Vec<[f64; 4]> {
-    let text = std::fs::read_to_string(xml).unwrap_or_default();
+    let text = String::from_utf8_lossy(&std::fs::read(xml).unwrap_or_default()).into_owned();
     let mut out = Vec::new();
     for obj in text.split("<object>").skip(1) {
-        if !obj.contains("<labelname>window</labelname>") {
+        let texts = |tag: &str| -> Vec<String> {
+            obj.split(&format!("<{tag}>"))
+                .skip(1)
+                .filter_map(|s| Some(s.split(&format!("</{tag}>")).next()?.trim().to_owned()))
+                .collect()
+        };
+        if texts("labelname").first().map(String::as_str) != Some("window") {
             continue;
         }
         let vals = |tag: &str| -> Vec<f64> {
-            obj.split(&format!("<{tag}>"))
-                .skip(1)
-                .filter_map(|s| s.split(&format!("</{tag}>")).next()?.trim().parse().ok())
-                .collect()
+            texts(tag).iter().filter_map(|s| s.parse().ok()).collect()
         };
         let (xs, ys) = (vals("x"), vals("y"));
         if xs.len() == 2 && ys.len() == 2 {
@@ -196,6 +202,23 @@ fn windows(xml: &Path, w: f64, h: f64) -> Vec<[f64; 4]> {
         }
     }
     out
+}
+
+/// Window boxes mapped by `map` (bounding boxes of the mapped corners), kept when wholly inside
+/// a `w x h` image.
+fn mapped_windows(boxes: &[[f64; 4]], map: &Homography, w: f64, h: f64) -> Vec<[f64; 4]> {
+    boxes
+        .iter()
+        .filter_map(|b| {
+            let pts = [(b[0], b[1]), (b[2], b[1]), (b[2], b[3]), (b[0], b[3])];
+            let q: Vec<(f64, f64)> = pts.iter().map(|p| map.apply(p.0, p.1)).collect::<Option<_>>()?;
+            let x0 = q.iter().map(|p| p.0).fold(f64::MAX, f64::min);
+            let x1 = q.iter().map(|p| p.0).fold(f64::MIN, f64::max);
+            let y0 = q.iter().map(|p| p.1).fold(f64::MAX, f64::min);
+            let y1 = q.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+            (x0 >= 0.0 && y0 >= 0.0 && x1 <= w && y1 <= h).then_some([x0, y0, x1, y1])
+        })
+        .collect()
 }
 
 fn write_xml(path: &Path, boxes: &[[f64; 4]], w: f64, h: f64) {
@@ -236,7 +259,7 @@ fn main() {
         .map(|(_, p)| p)
         .collect();
     if let Some(out) = &args.out {
-        for sub in ["rectified", "warped"] {
+        for sub in ["rectified", "warped", "oracle"] {
             std::fs::create_dir_all(out.join(sub)).expect("makes the output folder");
         }
     }
@@ -344,29 +367,23 @@ fn main() {
                 &rectified,
             );
             let (ow, oh) = (f64::from(r.out_width_px), f64::from(r.out_height_px));
-            let mapped: Vec<[f64; 4]> =
-                windows(&path.with_extension("xml"), f64::from(w), f64::from(h))
-                    .iter()
-                    .filter_map(|b| {
-                        let pts = [(b[0], b[1]), (b[2], b[1]), (b[2], b[3]), (b[0], b[3])];
-                        let q: Vec<(f64, f64)> = pts
-                            .iter()
-                            .map(|p| composed.apply(p.0, p.1))
-                            .collect::<Option<_>>()?;
-                        let x0 = q.iter().map(|p| p.0).fold(f64::MAX, f64::min);
-                        let x1 = q.iter().map(|p| p.0).fold(f64::MIN, f64::max);
-                        let y0 = q.iter().map(|p| p.1).fold(f64::MAX, f64::min);
-                        let y1 = q.iter().map(|p| p.1).fold(f64::MIN, f64::max);
-                        // Keep windows wholly inside the rectified photo.
-                        (x0 >= 0.0 && y0 >= 0.0 && x1 <= ow && y1 <= oh).then_some([x0, y0, x1, y1])
-                    })
-                    .collect();
-            write_xml(
-                &out.join("rectified").join(format!("{name}.xml")),
-                &mapped,
-                ow,
-                oh,
-            );
+            let originals = windows(&path.with_extension("xml"), f64::from(w), f64::from(h));
+            let mapped = mapped_windows(&originals, &composed, ow, oh);
+            write_xml(&out.join("rectified").join(format!("{name}.xml")), &mapped, ow, oh);
+            // The oracle: a perfect rectification onto the same output frame (the similarity
+            // nearest to the composed map), for the split F1 the rectification itself costs.
+            let mapped_corners: Vec<(f64, f64)> =
+                corners.iter().filter_map(|p| composed.apply(p.0, p.1)).collect();
+            if mapped_corners.len() == 4 {
+                let s = rectify::fit_similarity(&corners, &mapped_corners);
+                if let Some(back) = known.inverse() {
+                    let perfect = back.then(&s);
+                    let oracle = rectify::warp(&warped, &perfect, r.out_width_px, r.out_height_px);
+                    save_png(&out.join("oracle").join(format!("{name}.png")), &oracle);
+                    let boxes = mapped_windows(&originals, &s, ow, oh);
+                    write_xml(&out.join("oracle").join(format!("{name}.xml")), &boxes, ow, oh);
+                }
+            }
         }
     }
     let n = errors.len();

@@ -278,9 +278,30 @@ pub fn similarity_residual(map: &Homography, points: &[(f64, f64)]) -> Option<f6
     Some(fit_residual(points, &mapped, true))
 }
 
-/// The largest residual of the least-squares fit from `src` to `dst` of a similarity
-/// (`rotate`), or of a uniform scale and translation only (no rotation).
-pub(crate) fn fit_residual(src: &[(f64, f64)], dst: &[(f64, f64)], rotate: bool) -> f64 {
+/// The least-squares similarity (rotation, uniform scale, translation) from `src` to `dst`.
+pub fn fit_similarity(src: &[(f64, f64)], dst: &[(f64, f64)]) -> Homography {
+    let (a, b, sx, sy, dx, dy) = similarity_params(src, dst, true);
+    // q = d + [a -b; b a] (p - s)
+    Homography([
+        a,
+        -b,
+        dx - a * sx + b * sy,
+        b,
+        a,
+        dy - b * sx - a * sy,
+        0.0,
+        0.0,
+        1.0,
+    ])
+}
+
+/// `(a, b, sx, sy, dx, dy)`: the similarity `q = d + [a -b; b a] (p - s)` fitted by least
+/// squares (with `b = 0` unless `rotate`).
+fn similarity_params(
+    src: &[(f64, f64)],
+    dst: &[(f64, f64)],
+    rotate: bool,
+) -> (f64, f64, f64, f64, f64, f64) {
     let n = src.len() as f64;
     let (sx, sy) = src
         .iter()
@@ -301,6 +322,13 @@ pub(crate) fn fit_residual(src: &[(f64, f64)], dst: &[(f64, f64)], rotate: bool)
     } else {
         (1.0, 0.0)
     };
+    (a, b, sx, sy, dx, dy)
+}
+
+/// The largest residual of the least-squares fit from `src` to `dst` of a similarity
+/// (`rotate`), or of a uniform scale and translation only (no rotation).
+pub(crate) fn fit_residual(src: &[(f64, f64)], dst: &[(f64, f64)], rotate: bool) -> f64 {
+    let (a, b, sx, sy, dx, dy) = similarity_params(src, dst, rotate);
     src.iter()
         .zip(dst)
         .map(|(p, q)| {

@@ -34,7 +34,7 @@ pub mod warp;
 
 use std::time::Instant;
 
-pub use homography::{Homography, similarity_residual};
+pub use homography::{Homography, fit_similarity, similarity_residual};
 pub use segments::Segment;
 pub use warp::{Filter, Image8, warp, warp_with};
 
