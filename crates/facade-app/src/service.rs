@@ -53,6 +53,20 @@ pub struct Rectified {
 /// Rectifies the photo `path` (read as a regular file, decoded within the limits). Errors name
 /// the file; a photo without usable lines is bad input (exit 2) that suggests `--corners`.
 pub fn rectify_file(path: &Path, request: &RectifyRequest) -> anyhow::Result<Rectified> {
+    let source = read_pixels(path)?;
+    rectify_pixels(path, source, request)
+}
+
+/// A photo decoded for rectification: 8-bit pixels (RGB, or grey for a grey photo), its
+/// luminance and the content hash of its bytes.
+pub struct Pixels {
+    pub image: Image8,
+    pub luma: Luma,
+    pub hash: String,
+}
+
+/// Reads and decodes `path` as a regular file within the limits.
+pub fn read_pixels(path: &Path) -> anyhow::Result<Pixels> {
     let (file, size) = facade_core::open_input(path, MAX_PHOTO_BYTES)?;
     let mut bytes = Vec::with_capacity(size as usize);
     file.take(MAX_PHOTO_BYTES + 1)
@@ -60,21 +74,8 @@ pub fn rectify_file(path: &Path, request: &RectifyRequest) -> anyhow::Result<Rec
         .with_context(|| format!("cannot read {}", path.display()))?;
     let (luma, rgb) = facade_split::decode_photo(&bytes, path, LoadLimits::default())?;
     require_two_px(path, luma.width_px(), luma.height_px())?;
-    let source_hash = facade_core::content_hash_of(&bytes);
     let (w, h) = (luma.width_px(), luma.height_px());
-    let options = RectifyOptions {
-        focal_px: match request {
-            RectifyRequest::Automatic { focal_px } => *focal_px,
-            RectifyRequest::Corners(_) => None,
-        },
-        ..RectifyOptions::default()
-    };
-    let rect = match request {
-        RectifyRequest::Automatic { .. } => rectify::estimate(luma.view(), &options),
-        RectifyRequest::Corners(c) => rectify::from_corners(w, h, *c, &options),
-    }
-    .with_context(|| format!("cannot rectify {}", path.display()))?;
-    let source = match rgb {
+    let image = match rgb {
         Some(rgb) => Image8 {
             width_px: w,
             height_px: h,
@@ -88,6 +89,37 @@ pub fn rectify_file(path: &Path, request: &RectifyRequest) -> anyhow::Result<Rec
             data: luma_bytes(&luma),
         },
     };
+    Ok(Pixels {
+        image,
+        luma,
+        hash: facade_core::content_hash_of(&bytes),
+    })
+}
+
+/// Rectifies decoded pixels; `path` names the photo in errors.
+pub fn rectify_pixels(
+    path: &Path,
+    pixels: Pixels,
+    request: &RectifyRequest,
+) -> anyhow::Result<Rectified> {
+    let Pixels {
+        image: source,
+        luma,
+        hash: source_hash,
+    } = pixels;
+    let (w, h) = (luma.width_px(), luma.height_px());
+    let options = RectifyOptions {
+        focal_px: match request {
+            RectifyRequest::Automatic { focal_px } => *focal_px,
+            RectifyRequest::Corners(_) => None,
+        },
+        ..RectifyOptions::default()
+    };
+    let rect = match request {
+        RectifyRequest::Automatic { .. } => rectify::estimate(luma.view(), &options),
+        RectifyRequest::Corners(c) => rectify::from_corners(w, h, *c, &options),
+    }
+    .with_context(|| format!("cannot rectify {}", path.display()))?;
     let start = Instant::now();
     let (image, warp_ms) = if rect.unchanged {
         (source, 0.0)

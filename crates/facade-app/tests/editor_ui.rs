@@ -436,3 +436,135 @@ fn auto_subdivide_of_the_whole_facade_asks_before_replacing_it() {
     h.run();
     assert_eq!(h.state().session.doc, before, "one Ctrl+Z brings it back");
 }
+
+/// A generated facade seen by a turned camera, and a plain document over it.
+fn street_fixture(dir: &Path) -> (Facade, PathBuf, PathBuf) {
+    use facade_split::rectify::{self, Homography, Image8, camera_turn, valid_area};
+    let f = facade_split::synth::generate(&facade_split::synth::SynthSpec {
+        width_px: 480,
+        height_px: 360,
+        seed: 6,
+        floors: 5,
+        columns: 6,
+        ..facade_split::synth::SynthSpec::default()
+    });
+    let src = Image8 {
+        width_px: 480,
+        height_px: 360,
+        channels: 3,
+        data: f.rgb.into_raw(),
+    };
+    let turn = camera_turn(480, 360, 480.0, 24.0, 10.0, 2.0);
+    let crop = valid_area(&turn, 480, 360).unwrap();
+    let map = turn.then(&Homography::scale_translate(1.0, 1.0, -crop[0], -crop[1]));
+    let (cw, ch) = ((crop[2] - crop[0]) as u32, (crop[3] - crop[1]) as u32);
+    let out = rectify::warp(&src, &map, cw, ch);
+    let photo = dir.join("street.png");
+    image::RgbImage::from_raw(cw, ch, out.data)
+        .unwrap()
+        .save(&photo)
+        .unwrap();
+    let doc_path = dir.join("street.facade");
+    let photo_ref = PhotoRef {
+        path: "street.png".into(),
+        width_px: cw,
+        height_px: ch,
+        content_hash: facade_core::content_hash(&photo).unwrap(),
+    };
+    let doc = Facade::new(photo_ref, 0.02).unwrap();
+    doc.save(&doc_path).unwrap();
+    (doc, doc_path, photo)
+}
+
+#[test]
+fn the_rectify_tool_drags_corners_previews_and_applies_as_one_undo_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let (doc, doc_path, photo) = street_fixture(dir.path());
+    let mut app = EditorApp::new(doc, Some(doc_path), photo.clone());
+    app.state_dir = dir.path().join("state");
+    let mut h = Harness::builder()
+        .with_size(SIZE)
+        .wgpu()
+        .build_eframe(|_cc| app);
+    h.run();
+    let before = h.state().session.doc.clone();
+    h.get_by_label("Edit").click();
+    h.run();
+    h.get_by_label("Rectify photo\u{2026}").click();
+    h.run();
+    let tool = h.state().rectify.as_ref().expect("the tool is open");
+    let auto = tool
+        .automatic
+        .expect("the photo's lines give a quadrilateral");
+    assert_eq!(tool.corners, facade_split::rectify::sort_corners(auto));
+    // Drag corner 1 by 20 screen pixels to the right: the corner moves in photo pixels.
+    let handle = h.get_by_label("Corner 1").rect().center();
+    h.hover_at(handle);
+    h.event(egui::Event::PointerButton {
+        pos: handle,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+    for step in 1..=4 {
+        h.hover_at(handle + Vec2::new(5.0 * step as f32, 0.0));
+        h.run();
+    }
+    h.event(egui::Event::PointerButton {
+        pos: handle + Vec2::new(20.0, 0.0),
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+    let moved = h.state().rectify.as_ref().unwrap().corners[0];
+    assert!(moved.0 > auto[0].0 + 5.0, "{moved:?} vs {:?}", auto[0]);
+    assert!(
+        (moved.1 - auto[0].1).abs() < 3.0,
+        "{moved:?} vs {:?}",
+        auto[0]
+    );
+    assert!(h.state().rectify.as_ref().unwrap().problem.is_none());
+    // Back to the automatic corners, then apply.
+    h.get_by_label("Automatic corners").click();
+    h.run();
+    h.get_by_label("Apply rectification").click();
+    h.run();
+    h.run();
+    assert!(h.state().rectify.is_none(), "{}", h.state().status);
+    let doc = h.state().session.doc.clone();
+    let from = doc.rectified_from().expect("the source is recorded");
+    assert!(from.path.ends_with("street.png"));
+    assert!(
+        doc.photo()
+            .path
+            .to_string_lossy()
+            .ends_with(".rectified.png")
+    );
+    assert!(
+        h.state()
+            .photo_path
+            .to_string_lossy()
+            .ends_with(".rectified.png")
+    );
+    // The photo file exists and decodes at the recorded size.
+    let img = image::open(&h.state().photo_path).expect("the rectified photo");
+    assert_eq!(
+        (img.width(), img.height()),
+        (doc.photo().width_px, doc.photo().height_px)
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    h.run();
+    assert_eq!(
+        h.state().session.doc,
+        before,
+        "one Ctrl+Z undoes the rectification"
+    );
+    assert_eq!(
+        h.state().photo_path,
+        photo,
+        "and shows the original photo again"
+    );
+}

@@ -54,6 +54,11 @@ pub enum UiCommand {
     /// Detect windows and doors and model the selected shapes (the whole facade when nothing is
     /// selected) around them, as one undo step; edited leaves are kept.
     AutoModel,
+    /// Open the Rectify tool on the document's source photo.
+    OpenRectify,
+    /// Rectify from the tool's corners and replace the document (one undo step).
+    ApplyRectify,
+    CloseRectify,
     /// Focus the 3D view on the selection (F).
     Focus,
     /// Leave focus (Esc).
@@ -156,6 +161,31 @@ impl EditorApp {
                 let selected = s.selection.selected.iter().copied().collect();
                 self.start_job(super::autosplit::AutoSplitKind::Model(selected));
             }
+            UiCommand::OpenRectify => {
+                match super::rectify_tool::open(&s.doc, self.doc_path.as_deref(), &self.photo_path)
+                {
+                    Ok(tool) => {
+                        self.status = format!("rectify {}", tool.source_path.display());
+                        self.rectify = Some(tool);
+                    }
+                    Err(e) => self.report(format!("cannot rectify: {e:#}")),
+                }
+            }
+            UiCommand::ApplyRectify => {
+                let Some(tool) = &self.rectify else { return };
+                match tool.apply(&self.session.doc, self.doc_path.as_deref(), &self.state_dir) {
+                    Ok((doc, png)) => match self.session.replace_document(doc, "rectify photo") {
+                        Ok(()) => {
+                            self.rectify = None;
+                            self.status = format!("rectified into {}", png.display());
+                            tracing::info!(target: "facade_app::editor", "{}", self.status);
+                        }
+                        Err(e) => self.report(format!("cannot rectify: {e}")),
+                    },
+                    Err(e) => self.report(format!("cannot rectify: {e:#}")),
+                }
+            }
+            UiCommand::CloseRectify => self.rectify = None,
             UiCommand::Focus => {
                 let sel = s.selection.selected.clone();
                 if sel.is_empty() {

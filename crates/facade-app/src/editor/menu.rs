@@ -142,6 +142,9 @@ pub fn menu_bar(ui: &mut egui::Ui, app: &EditorApp, cmds: &mut Vec<UiCommand>) {
                 cmds.push(UiCommand::GroupSelection);
             }
             ui.separator();
+            if item(ui, "Rectify photo\u{2026}", None, app.rectify.is_none()) {
+                cmds.push(UiCommand::OpenRectify);
+            }
             let label = if app.session.selection.selected.is_empty() {
                 "Auto model facade"
             } else {

@@ -9,6 +9,7 @@ mod log_panel;
 mod menu;
 mod panels;
 mod profiles;
+mod rectify_tool;
 mod split_view;
 mod tree_panel;
 mod view3d;
@@ -20,6 +21,7 @@ use facade_core::{EditSession, Facade};
 
 pub use commands::{PathAction, UiCommand};
 pub use files::state_dir;
+pub use rectify_tool::{RectifyTool, SOURCE_LABEL as RECTIFY_SOURCE_LABEL};
 pub use split_view::{SplitViewState, Tool, VIEW_LABEL, screen_of_photo};
 pub use view3d::{VIEW_3D_LABEL, View3d};
 
@@ -85,6 +87,11 @@ pub struct EditorApp {
     pub suggested_groups: Vec<Vec<facade_core::ShapeId>>,
     /// A running export: its result, label and start.
     export: Option<ExportJob>,
+    /// The open Rectify tool.
+    pub rectify: Option<RectifyTool>,
+    /// The photo reference the shown photo was loaded for: when undo, redo or a replaced
+    /// document changes it, the photo is reloaded from the document's path.
+    shown_photo: Option<facade_core::PhotoRef>,
 }
 
 impl EditorApp {
@@ -118,6 +125,8 @@ impl EditorApp {
             profiles: profiles::Profiles::default(),
             suggested_groups: Vec::new(),
             export: None,
+            rectify: None,
+            shown_photo: None,
         }
     }
 
@@ -170,6 +179,9 @@ impl EditorApp {
             });
         egui::CentralPanel::default().show(ui, |ui| self.centre(ui, frame, &mut cmds));
         files::dialogs(&ctx, self, &mut cmds);
+        if let Some(tool) = &mut self.rectify {
+            tool.ui(&ctx, &mut cmds);
+        }
         for cmd in cmds {
             self.apply(&ctx, cmd);
         }
@@ -187,6 +199,21 @@ impl EditorApp {
                 .on_hover_text("projection profiles of the selection");
         });
         let ctx = ui.ctx().clone();
+        let current = self.session.doc.photo();
+        match &self.shown_photo {
+            Some(shown) if shown != current => {
+                let base = self.doc_path.as_deref().and_then(std::path::Path::parent);
+                self.photo_path = if current.path.is_absolute() {
+                    current.path.clone()
+                } else {
+                    base.unwrap_or(std::path::Path::new("")).join(&current.path)
+                };
+                self.photo = None;
+                self.shown_photo = Some(current.clone());
+            }
+            None => self.shown_photo = Some(current.clone()),
+            _ => {}
+        }
         if self.photo.is_none() {
             let loaded = split_view::PhotoTexture::load(&ctx, &self.photo_path);
             if let Err(e) = &loaded {
