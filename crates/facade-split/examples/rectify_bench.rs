@@ -1,7 +1,11 @@
 //! Accuracy and cost of automatic rectification on photos warped by known homographies.
 //!
 //! `cargo run --release -p facade-split --example rectify_bench -- DATASET_DIR [--out DIR]
-//!  [--seed N] [--first K] [--last K] [--oracle-focal] [--work-px PX]`
+//!  [--seed N] [--first K] [--last K] [--oracle-focal] [--work-px PX]
+//!  [--angle-scale K]`
+//!
+//! `DATASET_DIR` = `cost`: the cost table by photo size only (generated facades, one core).
+//! `DATASET_DIR` = `synthetic`: 40 generated facades (exactly fronto-parallel) instead.
 //!
 //! Each photo (`cmp_*.jpg` with its `.xml`, sorted; `--first`/`--last` pick a 1-based range) is
 //! seen by a virtual camera turned by a random yaw (|yaw| <= 35 degrees), pitch (|pitch| <=
@@ -11,7 +15,8 @@
 //! then ours) must be a similarity: its error is the largest distance at the original photo's
 //! corners from the best-fitting similarity, in % of the original diagonal (target <= 1 %).
 //!
-//! `--oracle-focal` gives rectification the true focal length (to separate focal errors from
+//! `--angle-scale K` multiplies the random angles (0: the photos as they are, which must come
+//! back unchanged). `--oracle-focal` gives rectification the true focal length (to separate focal errors from
 //! vanishing-point errors).
 //!
 //! With `--out DIR` it writes `DIR/rectified/NAME.png` with `NAME.xml` (the photo's window
@@ -36,6 +41,7 @@ use facade_split::LumaRef;
 use facade_split::rectify::{
     self, Homography, Image8, RectifyOptions, camera_turn, similarity_residual,
 };
+use facade_split::synth::{SynthSpec, generate};
 
 struct Args {
     dir: PathBuf,
@@ -45,6 +51,7 @@ struct Args {
     last: usize,
     oracle_focal: bool,
     work_px: u32,
+    angle_scale: f64,
 }
 
 fn parse() -> Args {
@@ -57,6 +64,7 @@ fn parse() -> Args {
         last: usize::MAX,
         oracle_focal: false,
         work_px: rectify::segments::WORK_PX,
+        angle_scale: 1.0,
     };
     while let Some(s) = it.next() {
         let mut val = || it.next().expect("a value after the flag");
@@ -67,6 +75,7 @@ fn parse() -> Args {
             "--last" => a.last = val().parse().expect("a number"),
             "--oracle-focal" => a.oracle_focal = true,
             "--work-px" => a.work_px = val().parse().expect("a number"),
+            "--angle-scale" => a.angle_scale = val().parse().expect("a number"),
             _ => a.dir = s.into(),
         }
     }
@@ -187,9 +196,8 @@ fn windows(xml: &Path, w: f64, h: f64) -> Vec<[f64; 4]> {
         if texts("labelname").first().map(String::as_str) != Some("window") {
             continue;
         }
-        let vals = |tag: &str| -> Vec<f64> {
-            texts(tag).iter().filter_map(|s| s.parse().ok()).collect()
-        };
+        let vals =
+            |tag: &str| -> Vec<f64> { texts(tag).iter().filter_map(|s| s.parse().ok()).collect() };
         let (xs, ys) = (vals("x"), vals("y"));
         if xs.len() == 2 && ys.len() == 2 {
             // CMP stores <x> as the normalised row and <y> as the normalised column.
@@ -211,7 +219,10 @@ fn mapped_windows(boxes: &[[f64; 4]], map: &Homography, w: f64, h: f64) -> Vec<[
         .iter()
         .filter_map(|b| {
             let pts = [(b[0], b[1]), (b[2], b[1]), (b[2], b[3]), (b[0], b[3])];
-            let q: Vec<(f64, f64)> = pts.iter().map(|p| map.apply(p.0, p.1)).collect::<Option<_>>()?;
+            let q: Vec<(f64, f64)> = pts
+                .iter()
+                .map(|p| map.apply(p.0, p.1))
+                .collect::<Option<_>>()?;
             let x0 = q.iter().map(|p| p.0).fold(f64::MAX, f64::min);
             let x1 = q.iter().map(|p| p.0).fold(f64::MIN, f64::max);
             let y0 = q.iter().map(|p| p.1).fold(f64::MAX, f64::min);
@@ -244,13 +255,73 @@ fn save_png(path: &Path, img: &Image8) {
         .expect("writes the PNG");
 }
 
+/// Cost by photo size: a generated facade at each size, turned (yaw 25, pitch 12, roll 2),
+/// rectified 5 times; medians of deciding and of resampling, in ms and ms per megapixel.
+fn cost_table() {
+    println!("| photo | MP | decide ms | resample ms | total ms/MP |");
+    println!("|---|---|---|---|---|");
+    for (w, h) in [(800u32, 600u32), (1600, 1200), (2828, 2121), (4000, 3000)] {
+        let f = generate(&SynthSpec {
+            width_px: w,
+            height_px: h,
+            seed: 7,
+            floors: 6,
+            columns: 8,
+            ..SynthSpec::default()
+        });
+        let src = Image8 {
+            width_px: w,
+            height_px: h,
+            channels: 3,
+            data: f.rgb.into_raw(),
+        };
+        let turn = camera_turn(w, h, f64::from(w), 25.0, 12.0, 2.0);
+        let crop = centred_valid_area(&turn, w, h);
+        let (cw, ch) = (
+            (crop[2] - crop[0]).floor() as u32,
+            (crop[3] - crop[1]).floor() as u32,
+        );
+        let known = turn.then(&Homography::scale_translate(1.0, 1.0, -crop[0], -crop[1]));
+        let warped = rectify::warp(&src, &known, cw, ch);
+        let grey = luma(&warped);
+        let view = LumaRef::from_u8(cw, ch, &grey).expect("a luma view");
+        let (mut decide, mut resample) = (Vec::new(), Vec::new());
+        for _ in 0..5 {
+            let start = Instant::now();
+            let r = rectify::estimate(view, &RectifyOptions::default()).expect("rectifies");
+            decide.push(start.elapsed().as_secs_f64() * 1e3);
+            let start = Instant::now();
+            let out = rectify::warp(&warped, &r.homography, r.out_width_px, r.out_height_px);
+            resample.push(start.elapsed().as_secs_f64() * 1e3);
+            assert_eq!(out.width_px, r.out_width_px);
+        }
+        let mp = f64::from(cw) * f64::from(ch) / 1e6;
+        let (d, r) = (median(&mut decide), median(&mut resample));
+        println!(
+            "| {cw} x {ch} | {mp:.2} | {d:.1} | {r:.1} | {:.1} |",
+            (d + r) / mp
+        );
+    }
+}
+
 fn main() {
     let args = parse();
-    let mut photos: Vec<PathBuf> = std::fs::read_dir(&args.dir)
-        .expect("a dataset folder")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "jpg" || e == "png"))
-        .collect();
+    if args.dir.as_os_str() == "cost" {
+        cost_table();
+        return;
+    }
+    let synthetic = args.dir.as_os_str() == "synthetic";
+    let mut photos: Vec<PathBuf> = if synthetic {
+        (1..=40)
+            .map(|i| PathBuf::from(format!("synth_{i:04}.png")))
+            .collect()
+    } else {
+        std::fs::read_dir(&args.dir)
+            .expect("a dataset folder")
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|e| e == "jpg" || e == "png"))
+            .collect()
+    };
     photos.sort();
     let photos: Vec<PathBuf> = photos
         .into_iter()
@@ -267,6 +338,7 @@ fn main() {
     let (mut decide_ms, mut warp_ms) = (Vec::new(), Vec::new());
     let mut failures = Vec::new();
     let mut estimated = 0usize;
+    let mut consistency = Vec::new();
     let mut filter_ms = [Vec::new(), Vec::new()];
     let mut filter_psnr = [Vec::new(), Vec::new()];
     println!("| photo | yaw | pitch | roll | focal/side | error % diag | focal | notes |");
@@ -274,7 +346,21 @@ fn main() {
     for (i, path) in photos.iter().enumerate() {
         let i = i + args.first - 1;
         let mut rng = Rng(args.seed.wrapping_mul(1_000_003).wrapping_add(i as u64 + 1));
-        let rgb = image::open(path).expect("decodes").to_rgb8();
+        let rgb = if synthetic {
+            let seed = i as u64 + 1;
+            generate(&SynthSpec {
+                width_px: 640 + 40 * (seed % 5) as u32,
+                height_px: 480 + 60 * (seed % 3) as u32,
+                seed,
+                floors: 3 + (seed % 4) as u32,
+                columns: 4 + (seed % 5) as u32,
+                brick: seed % 3 == 0,
+                ..SynthSpec::default()
+            })
+            .rgb
+        } else {
+            image::open(path).expect("decodes").to_rgb8()
+        };
         let (w, h) = rgb.dimensions();
         let src = Image8 {
             width_px: w,
@@ -282,10 +368,11 @@ fn main() {
             channels: 3,
             data: rgb.into_raw(),
         };
+        let k = args.angle_scale;
         let (yaw, pitch, roll) = (
-            rng.uniform(-35.0, 35.0),
-            rng.uniform(-20.0, 20.0),
-            rng.uniform(-5.0, 5.0),
+            k * rng.uniform(-35.0, 35.0),
+            k * rng.uniform(-20.0, 20.0),
+            k * rng.uniform(-5.0, 5.0),
         );
         let focal = rng.uniform(0.7, 1.5);
         let turn = camera_turn(w, h, focal * f64::from(w.max(h)), yaw, pitch, roll);
@@ -317,11 +404,27 @@ fn main() {
             (f64::from(w), f64::from(h)),
             (0.0, f64::from(h)),
         ];
+        // Our own rectification of the unwarped photo: the composed map should agree with it
+        // (consistency; free of the dataset photo's own residual perspective).
+        let own = {
+            let g = luma(&src);
+            rectify::estimate(LumaRef::from_u8(w, h, &g).expect("a luma view"), &options)
+                .map(|r| r.homography)
+                .unwrap_or(Homography::IDENTITY)
+        };
+        let own_corners: Vec<(f64, f64)> =
+            corners.iter().filter_map(|p| own.apply(p.0, p.1)).collect();
         let (err, notes, focal_note, rect) = match result {
             Ok(r) => {
                 let composed = known.then(&r.homography);
                 let e = similarity_residual(&composed, &corners)
                     .map_or(f64::INFINITY, |d| 100.0 * d / diag);
+                // The composed map against `own`, as a map from own's output.
+                let agree = own.inverse().and_then(|inv| {
+                    let m = inv.then(&composed);
+                    similarity_residual(&m, &own_corners)
+                });
+                consistency.push(agree.map_or(f64::INFINITY, |d| 100.0 * d / diag));
                 if r.focal_source == rectify::FocalSource::Estimated {
                     estimated += 1;
                 }
@@ -369,11 +472,18 @@ fn main() {
             let (ow, oh) = (f64::from(r.out_width_px), f64::from(r.out_height_px));
             let originals = windows(&path.with_extension("xml"), f64::from(w), f64::from(h));
             let mapped = mapped_windows(&originals, &composed, ow, oh);
-            write_xml(&out.join("rectified").join(format!("{name}.xml")), &mapped, ow, oh);
+            write_xml(
+                &out.join("rectified").join(format!("{name}.xml")),
+                &mapped,
+                ow,
+                oh,
+            );
             // The oracle: a perfect rectification onto the same output frame (the similarity
             // nearest to the composed map), for the split F1 the rectification itself costs.
-            let mapped_corners: Vec<(f64, f64)> =
-                corners.iter().filter_map(|p| composed.apply(p.0, p.1)).collect();
+            let mapped_corners: Vec<(f64, f64)> = corners
+                .iter()
+                .filter_map(|p| composed.apply(p.0, p.1))
+                .collect();
             if mapped_corners.len() == 4 {
                 let s = rectify::fit_similarity(&corners, &mapped_corners);
                 if let Some(back) = known.inverse() {
@@ -381,7 +491,12 @@ fn main() {
                     let oracle = rectify::warp(&warped, &perfect, r.out_width_px, r.out_height_px);
                     save_png(&out.join("oracle").join(format!("{name}.png")), &oracle);
                     let boxes = mapped_windows(&originals, &s, ow, oh);
-                    write_xml(&out.join("oracle").join(format!("{name}.xml")), &boxes, ow, oh);
+                    write_xml(
+                        &out.join("oracle").join(format!("{name}.xml")),
+                        &boxes,
+                        ow,
+                        oh,
+                    );
                 }
             }
         }
@@ -392,13 +507,16 @@ fn main() {
     let med = median(&mut sorted);
     let p90 = sorted.get((n * 9) / 10).copied().unwrap_or(f64::NAN);
     println!();
+    let agree_pass = consistency.iter().filter(|&&e| e <= 1.0).count();
+    let agree_med = median(&mut consistency);
     println!(
-        "| photos | within 1 % | median error % | 90th percentile % | focal estimated | decide ms/MP (median) | resample ms/MP (median) |"
+        "| photos | within 1 % | median error % | 90th percentile % | within 1 % of own unwarped rectification | its median % | focal estimated | decide ms/MP (median) | resample ms/MP (median) |"
     );
-    println!("|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     println!(
-        "| {n} | {pass} ({:.0} %) | {med:.3} | {p90:.3} | {estimated} | {:.1} | {} |",
+        "| {n} | {pass} ({:.0} %) | {med:.3} | {p90:.3} | {agree_pass} ({:.0} %) | {agree_med:.3} | {estimated} | {:.1} | {} |",
         100.0 * pass as f64 / n.max(1) as f64,
+        100.0 * agree_pass as f64 / consistency.len().max(1) as f64,
         median(&mut decide_ms),
         if warp_ms.is_empty() {
             "-".to_owned()

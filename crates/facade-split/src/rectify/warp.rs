@@ -119,7 +119,10 @@ fn warp_n<const C: usize>(
                 (m[3] - m[6] * y) * rw,
                 (m[4] - m[7] * y) * rw,
             ];
-            let span = (j[0].abs() + j[1].abs()).max(j[2].abs() + j[3].abs());
+            // Input pixels per output pixel along the output axes (the footprint's sides).
+            let span = (j[0] * j[0] + j[2] * j[2])
+                .max(j[1] * j[1] + j[3] * j[3])
+                .sqrt();
             let mut acc = [0.0f32; C];
             if span <= 1.25 {
                 if cubic {
@@ -179,18 +182,22 @@ impl<const C: usize> Sampler<'_, C> {
         );
         let (ix, iy) = (fx - 1, fy - 1);
         if ix >= 0 && iy >= 0 && ix + 3 < self.w && iy + 3 < self.h {
+            // Vertical pass over the 4 x C contiguous samples of each row (lanes the compiler
+            // vectorises), then the horizontal one.
             let stride = self.w as usize * C;
-            for (r, wyr) in wy.iter().enumerate() {
-                let start = (iy as usize + r) * stride + ix as usize * C;
-                let row = &self.data[start..start + 4 * C];
-                let mut line = [0.0f32; C];
-                for (k, wxk) in wx.iter().enumerate() {
-                    for c in 0..C {
-                        line[c] += wxk * f32::from(row[k * C + c]);
+            let base = iy as usize * stride + ix as usize * C;
+            let mut col = [[0.0f32; C]; 4];
+            for (r, &wyr) in wy.iter().enumerate() {
+                let row = &self.data[base + r * stride..base + r * stride + 4 * C];
+                for (k, taps) in col.iter_mut().enumerate() {
+                    for (c, t) in taps.iter_mut().enumerate() {
+                        *t += wyr * f32::from(row[k * C + c]);
                     }
                 }
+            }
+            for (k, &wxk) in wx.iter().enumerate() {
                 for c in 0..C {
-                    out[c] += wyr * line[c];
+                    out[c] += wxk * col[k][c];
                 }
             }
         } else {
