@@ -354,7 +354,7 @@ fn main() {
                 seed,
                 floors: 3 + (seed % 4) as u32,
                 columns: 4 + (seed % 5) as u32,
-                brick: seed % 3 == 0,
+                brick: seed.is_multiple_of(3),
                 ..SynthSpec::default()
             })
             .rgb

@@ -280,12 +280,7 @@ impl RectifyTool {
             } else {
                 egui::Color32::from_rgb(255, 200, 0)
             };
-            painter.circle(
-                pt,
-                6.0,
-                fill,
-                egui::Stroke::new(1.0, egui::Color32::BLACK),
-            );
+            painter.circle(pt, 6.0, fill, egui::Stroke::new(1.0, egui::Color32::BLACK));
         }
     }
 
