@@ -203,3 +203,74 @@ fn build_rectify_and_new_corners_record_the_source_photo() {
     let check = facade(&["check", "m.facade"], dir.path());
     assert!(check.status.success(), "{}", stderr(&check));
 }
+
+/// `jpeg` with an APP1 EXIF segment saying FocalLengthIn35mmFilm = `mm` (big-endian TIFF).
+fn with_exif_focal(jpeg: &[u8], mm: u16) -> Vec<u8> {
+    let mut tiff = b"MM\x00\x2a\x00\x00\x00\x08".to_vec();
+    // IFD0: one entry, the EXIF IFD pointer (LONG) to offset 26.
+    tiff.extend_from_slice(&[0, 1, 0x87, 0x69, 0, 4, 0, 0, 0, 1, 0, 0, 0, 26, 0, 0, 0, 0]);
+    // EXIF IFD: one entry, FocalLengthIn35mmFilm (SHORT).
+    tiff.extend_from_slice(&[0, 1, 0xA4, 0x05, 0, 3, 0, 0, 0, 1]);
+    tiff.extend_from_slice(&mm.to_be_bytes());
+    tiff.extend_from_slice(&[0, 0, 0, 0, 0, 0]);
+    let mut app1 = b"Exif\x00\x00".to_vec();
+    app1.extend_from_slice(&tiff);
+    let len = u16::try_from(app1.len() + 2).unwrap();
+    let mut out = jpeg[..2].to_vec(); // SOI
+    out.extend_from_slice(&[0xFF, 0xE1]);
+    out.extend_from_slice(&len.to_be_bytes());
+    out.extend_from_slice(&app1);
+    out.extend_from_slice(&jpeg[2..]);
+    out
+}
+
+#[test]
+fn the_focal_length_comes_from_exif_when_the_photo_has_it() {
+    let dir = tempfile::tempdir().unwrap();
+    write_turned(&dir.path().join("street.png"), 18.0, 1.0);
+    let img = image::open(dir.path().join("street.png")).unwrap();
+    let (w, h) = (img.width(), img.height());
+    let mut jpeg = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut jpeg),
+        image::ImageFormat::Jpeg,
+    )
+    .unwrap();
+    // The camera's focal length is W = 560 px; in 35 mm terms over this photo's diagonal:
+    let mm = (f64::from(W) * 43.267 / f64::from(w).hypot(f64::from(h))).round() as u16;
+    std::fs::write(dir.path().join("street.jpg"), with_exif_focal(&jpeg, mm)).unwrap();
+    let o = facade(
+        &["rectify", "street.jpg", "--out", "r.png", "--json"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["focal_source"], "exif", "{v}");
+    let f = v["focal_px"].as_f64().unwrap();
+    assert!((f / f64::from(W) - 1.0).abs() < 0.05, "focal {f} px");
+    // --focal-px wins over EXIF.
+    let o = facade(
+        &[
+            "rectify",
+            "street.jpg",
+            "--out",
+            "r2.png",
+            "--json",
+            "--focal-px",
+            "700",
+        ],
+        dir.path(),
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["focal_source"], "given", "{v}");
+    // Without EXIF (the PNG) the focal length is estimated or assumed, and says which.
+    let o = facade(
+        &["rectify", "street.png", "--out", "r3.png", "--json"],
+        dir.path(),
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        v["focal_source"] == "estimated" || v["focal_source"] == "assumed",
+        "{v}"
+    );
+}

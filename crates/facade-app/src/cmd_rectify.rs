@@ -39,8 +39,8 @@ pub struct RectifyHow {
     /// (overrides the automatic rectification).
     #[arg(long, value_name = "X1,Y1,...,X4,Y4", value_parser = parse_corners, allow_hyphen_values = true)]
     pub corners: Option<Corners>,
-    /// The camera's focal length in pixels, when known (otherwise estimated from the photo's
-    /// lines, or assumed to be the photo's longer side).
+    /// The camera's focal length in pixels, when known (otherwise from the photo's EXIF
+    /// 35 mm equivalent, else estimated from its lines, else assumed to be its longer side).
     #[arg(long, value_name = "PX", conflicts_with = "corners")]
     pub focal_px: Option<f64>,
 }
@@ -160,6 +160,7 @@ pub fn run(args: &RectifyArgs) -> anyhow::Result<()> {
             "focal_source": match rect.focal_source {
                 FocalSource::Estimated => "estimated",
                 FocalSource::Assumed => "assumed",
+                FocalSource::Given if r.focal_from_exif => "exif",
                 FocalSource::Given => "given",
             },
             "segments": rect.segments,

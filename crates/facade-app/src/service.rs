@@ -48,6 +48,8 @@ pub struct Rectified {
     pub source_hash: String,
     /// Resampling time in milliseconds (0 when unchanged).
     pub warp_ms: f64,
+    /// The focal length came from the photo's EXIF data.
+    pub focal_from_exif: bool,
 }
 
 /// Rectifies the photo `path` (read as a regular file, decoded within the limits). Errors name
@@ -63,6 +65,8 @@ pub struct Pixels {
     pub image: Image8,
     pub luma: Luma,
     pub hash: String,
+    /// The focal length in pixels from the photo's EXIF data, when it has one.
+    pub exif_focal_px: Option<f64>,
 }
 
 /// Reads and decodes `path` as a regular file within the limits.
@@ -90,6 +94,7 @@ pub fn read_pixels(path: &Path) -> anyhow::Result<Pixels> {
         },
     };
     Ok(Pixels {
+        exif_focal_px: rectify::exif::focal_px(&bytes, w, h),
         image,
         luma,
         hash: facade_core::content_hash_of(&bytes),
@@ -106,13 +111,17 @@ pub fn rectify_pixels(
         image: source,
         luma,
         hash: source_hash,
+        exif_focal_px,
     } = pixels;
     let (w, h) = (luma.width_px(), luma.height_px());
+    // A focal length given on the command line wins over the photo's EXIF data.
+    let (focal_px, focal_from_exif) = match request {
+        RectifyRequest::Automatic { focal_px: Some(f) } => (Some(*f), false),
+        RectifyRequest::Automatic { focal_px: None } => (exif_focal_px, exif_focal_px.is_some()),
+        RectifyRequest::Corners(_) => (None, false),
+    };
     let options = RectifyOptions {
-        focal_px: match request {
-            RectifyRequest::Automatic { focal_px } => *focal_px,
-            RectifyRequest::Corners(_) => None,
-        },
+        focal_px,
         ..RectifyOptions::default()
     };
     let rect = match request {
@@ -120,6 +129,13 @@ pub fn rectify_pixels(
         RectifyRequest::Corners(c) => rectify::from_corners(w, h, *c, &options),
     }
     .with_context(|| format!("cannot rectify {}", path.display()))?;
+    let mut rect = rect;
+    if focal_from_exif {
+        rect.notes.push(format!(
+            "focal length {:.0} px from the photo's EXIF data (35 mm equivalent)",
+            rect.focal_px
+        ));
+    }
     let start = Instant::now();
     let (image, warp_ms) = if rect.unchanged {
         (source, 0.0)
@@ -161,6 +177,7 @@ pub fn rectify_pixels(
         png,
         source_hash,
         warp_ms,
+        focal_from_exif,
     })
 }
 

@@ -111,7 +111,11 @@ pub fn open(
 
 /// The automatic rectification's output corners mapped back into the source.
 fn automatic_corners(pixels: &service::Pixels) -> Option<[(f64, f64); 4]> {
-    let r = rectify::estimate(pixels.luma.view(), &RectifyOptions::default()).ok()?;
+    let options = RectifyOptions {
+        focal_px: pixels.exif_focal_px,
+        ..RectifyOptions::default()
+    };
+    let r = rectify::estimate(pixels.luma.view(), &options).ok()?;
     let inv = r.homography.inverse()?;
     let (w, h) = (f64::from(r.out_width_px), f64::from(r.out_height_px));
     let m: Vec<(f64, f64)> = [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]
@@ -297,6 +301,7 @@ impl RectifyTool {
             image: self.pixels.image.clone(),
             luma: self.pixels.luma.clone(),
             hash: self.pixels.hash.clone(),
+            exif_focal_px: self.pixels.exif_focal_px,
         };
         let r = service::rectify_pixels(&self.source_path, pixels, &request)?;
         let base = match doc_path {

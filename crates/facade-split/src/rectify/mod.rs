@@ -27,6 +27,7 @@
 //! vanishing points of its opposite edges give the aspect ratio the same way, and the corners
 //! map exactly to the output's corners.
 
+pub mod exif;
 pub mod homography;
 pub mod segments;
 mod vanishing;
