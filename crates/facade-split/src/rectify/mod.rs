@@ -9,8 +9,9 @@
 //!    remaining segments within 50 degrees of the image horizontal, at least 45 degrees away
 //!    from the vertical), each refined by least squares on its consistent segments.
 //! 3. **Camera**: square pixels and the principal point at the image centre. The focal length
-//!    comes from the orthogonality of the two directions when both vanishing points are
-//!    finite enough to tell (each at least 4 degrees off the image plane); otherwise it is
+//!    is [`RectifyOptions::focal_px`] when the caller knows it (the app reads the photo's EXIF,
+//!    [`exif`]); otherwise it comes from the orthogonality of the two directions when both vanishing points are
+//!    finite enough to tell (each at least 2 degrees off the image plane); otherwise it is
 //!    assumed to be the longer image side ([`DEFAULT_FOCAL_PER_SIDE`], a 36 mm lens on a
 //!    full-frame camera), and the result says so. With one direction missing, the facade is
 //!    assumed seen without yaw (no horizontal lines) or without pitch (no vertical lines).
