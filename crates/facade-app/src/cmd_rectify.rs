@@ -43,6 +43,18 @@ pub struct RectifyHow {
     /// 35 mm equivalent, else estimated from its lines, else assumed to be its longer side).
     #[arg(long, value_name = "PX", conflicts_with = "corners")]
     pub focal_px: Option<f64>,
+    /// What to keep: `facade`, the whole extent of the facade's lines (corners the photo does
+    /// not cover repeat its edge), or `inscribed`, the largest rectangle the photo covers.
+    #[arg(long, value_enum, default_value_t = CropArg::Facade, conflicts_with = "corners")]
+    pub crop: CropArg,
+}
+
+/// `--crop`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CropArg {
+    #[default]
+    Facade,
+    Inscribed,
 }
 
 /// Four corners.
@@ -90,6 +102,10 @@ impl RectifyHow {
             Some(Corners(c)) => RectifyRequest::Corners(c),
             None => RectifyRequest::Automatic {
                 focal_px: self.focal_px,
+                crop: match self.crop {
+                    CropArg::Facade => facade_split::rectify::Crop::Facade,
+                    CropArg::Inscribed => facade_split::rectify::Crop::Inscribed,
+                },
             },
         })
     }

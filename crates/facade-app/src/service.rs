@@ -31,7 +31,10 @@ pub struct PhotoJob {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum RectifyRequest {
     /// From the photo's lines.
-    Automatic { focal_px: Option<f64> },
+    Automatic {
+        focal_px: Option<f64>,
+        crop: rectify::Crop,
+    },
     /// From the facade's four corners in the photo (any order).
     Corners([(f64, f64); 4]),
 }
@@ -115,13 +118,20 @@ pub fn rectify_pixels(
     } = pixels;
     let (w, h) = (luma.width_px(), luma.height_px());
     // A focal length given on the command line wins over the photo's EXIF data.
-    let (focal_px, focal_from_exif) = match request {
-        RectifyRequest::Automatic { focal_px: Some(f) } => (Some(*f), false),
-        RectifyRequest::Automatic { focal_px: None } => (exif_focal_px, exif_focal_px.is_some()),
-        RectifyRequest::Corners(_) => (None, false),
+    let (focal_px, focal_from_exif, crop) = match request {
+        RectifyRequest::Automatic {
+            focal_px: Some(f),
+            crop,
+        } => (Some(*f), false, *crop),
+        RectifyRequest::Automatic {
+            focal_px: None,
+            crop,
+        } => (exif_focal_px, exif_focal_px.is_some(), *crop),
+        RectifyRequest::Corners(_) => (None, false, rectify::Crop::default()),
     };
     let options = RectifyOptions {
         focal_px,
+        crop,
         ..RectifyOptions::default()
     };
     let rect = match request {

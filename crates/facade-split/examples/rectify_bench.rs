@@ -2,7 +2,7 @@
 //!
 //! `cargo run --release -p facade-split --example rectify_bench -- DATASET_DIR [--out DIR]
 //!  [--seed N] [--first K] [--last K] [--oracle-focal] [--work-px PX]
-//!  [--angle-scale K]`
+//!  [--angle-scale K] [--crop-inscribed]`
 //!
 //! `DATASET_DIR` = `cost`: the cost table by photo size only (generated facades, one core).
 //! `DATASET_DIR` = `synthetic`: 40 generated facades (exactly fronto-parallel) instead.
@@ -52,6 +52,7 @@ struct Args {
     oracle_focal: bool,
     work_px: u32,
     angle_scale: f64,
+    crop_inscribed: bool,
 }
 
 fn parse() -> Args {
@@ -65,6 +66,7 @@ fn parse() -> Args {
         oracle_focal: false,
         work_px: rectify::segments::WORK_PX,
         angle_scale: 1.0,
+        crop_inscribed: false,
     };
     while let Some(s) = it.next() {
         let mut val = || it.next().expect("a value after the flag");
@@ -74,6 +76,7 @@ fn parse() -> Args {
             "--first" => a.first = val().parse().expect("a number"),
             "--last" => a.last = val().parse().expect("a number"),
             "--oracle-focal" => a.oracle_focal = true,
+            "--crop-inscribed" => a.crop_inscribed = true,
             "--work-px" => a.work_px = val().parse().expect("a number"),
             "--angle-scale" => a.angle_scale = val().parse().expect("a number"),
             _ => a.dir = s.into(),
@@ -391,6 +394,11 @@ fn main() {
         let options = RectifyOptions {
             focal_px: args.oracle_focal.then_some(true_focal),
             work_px: args.work_px,
+            crop: if args.crop_inscribed {
+                rectify::Crop::Inscribed
+            } else {
+                rectify::Crop::Facade
+            },
             ..RectifyOptions::default()
         };
         let result = rectify::estimate(view, &options);

@@ -263,3 +263,70 @@ fn degenerate_inputs_give_errors_or_finite_maps_never_panics() {
         Err(e) => assert!(e.is_bad_input(), "{e}"),
     }
 }
+
+#[test]
+fn the_facade_crop_keeps_more_of_the_facade_and_the_inscribed_one_only_photo_pixels() {
+    let src = facade(11);
+    let (warped, known) = turned(&src, 1.0, 30.0, 15.0, 2.0);
+    let g = grey(&warped);
+    let view = LumaRef::from_u8(warped.width_px, warped.height_px, &g).unwrap();
+    let run = |crop| {
+        rectify::estimate(
+            view,
+            &RectifyOptions {
+                crop,
+                ..RectifyOptions::default()
+            },
+        )
+        .expect("rectifies")
+    };
+    let (facade_crop, inscribed) = (run(rectify::Crop::Facade), run(rectify::Crop::Inscribed));
+    // Share of a grid over the original facade that lands inside each output.
+    let kept = |r: &rectify::Rectification| {
+        let m = known.then(&r.homography);
+        let (ow, oh) = (f64::from(r.out_width_px), f64::from(r.out_height_px));
+        let mut n = 0;
+        for i in 0..40 {
+            for j in 0..30 {
+                let (x, y) = (16.0 * f64::from(i) + 8.0, 16.0 * f64::from(j) + 8.0);
+                if let Some((u, v)) = m.apply(x, y)
+                    && (0.0..ow).contains(&u)
+                    && (0.0..oh).contains(&v)
+                {
+                    n += 1;
+                }
+            }
+        }
+        f64::from(n) / 1200.0
+    };
+    let (kf, ki) = (kept(&facade_crop), kept(&inscribed));
+    assert!(
+        kf > ki + 0.05,
+        "facade crop keeps {kf:.2}, inscribed {ki:.2}"
+    );
+    // Every inscribed output pixel comes from the photo.
+    let inv = inscribed.homography.inverse().unwrap();
+    let (w, h) = (f64::from(warped.width_px), f64::from(warped.height_px));
+    for (u, v) in [
+        (0.5, 0.5),
+        (f64::from(inscribed.out_width_px) - 0.5, 0.5),
+        (0.5, f64::from(inscribed.out_height_px) - 0.5),
+        (
+            f64::from(inscribed.out_width_px) - 0.5,
+            f64::from(inscribed.out_height_px) - 0.5,
+        ),
+    ] {
+        let (x, y) = inv.apply(u, v).unwrap();
+        assert!(
+            (-1.0..=w + 1.0).contains(&x) && (-1.0..=h + 1.0).contains(&y),
+            "({x}, {y})"
+        );
+    }
+    // The same map either way, up to the output frame.
+    let a = similarity_residual(&known.then(&facade_crop.homography), &corners(&src)).unwrap();
+    let b = similarity_residual(&known.then(&inscribed.homography), &corners(&src)).unwrap();
+    assert!(
+        (a - b).abs() < 1e-6 * diag(&src) + 0.01 * a.max(b),
+        "{a} vs {b}"
+    );
+}

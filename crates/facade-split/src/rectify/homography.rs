@@ -269,13 +269,17 @@ pub(crate) fn smallest_eigenvector(m: [[f64; 3]; 3]) -> V3 {
 
 /// How far a map is from a similarity at `points`: the largest distance, after the best
 /// least-squares similarity (rotation, uniform scale, translation) from `points` to their
-/// images, between an image and its similarity prediction. `None` where a point does not map.
+/// images, between an image and its similarity prediction, divided by the similarity's scale
+/// (so in the units of `points`, whatever the map's output scale). `None` where a point does
+/// not map or the fit degenerates.
 pub fn similarity_residual(map: &Homography, points: &[(f64, f64)]) -> Option<f64> {
     let mapped: Vec<(f64, f64)> = points
         .iter()
         .map(|&(x, y)| map.apply(x, y))
         .collect::<Option<_>>()?;
-    Some(fit_residual(points, &mapped, true))
+    let (a, b, ..) = similarity_params(points, &mapped, true);
+    let scale = a.hypot(b);
+    (scale > 1e-12).then(|| fit_residual(points, &mapped, true) / scale)
 }
 
 /// The least-squares similarity (rotation, uniform scale, translation) from `src` to `dst`.
@@ -360,7 +364,7 @@ mod tests {
             assert!(close(inv.apply(d.0, d.1).unwrap(), *s));
         }
         assert!(similarity_residual(&h.then(&inv), &src).unwrap() < 1e-6);
-        assert!(similarity_residual(&h, &src).unwrap() > 5.0);
+        assert!(similarity_residual(&h, &src).unwrap() > 3.0);
     }
 
     #[test]

@@ -19,9 +19,11 @@
 //!    a shear that makes the horizontals exactly horizontal when the focal length was assumed.
 //!    A photo whose map moves no corner by more than [`UNCHANGED_FRACTION`] of its diagonal
 //!    beyond a scale and shift is already rectified and comes back unchanged.
-//! 5. **Crop and scale**: the output is the largest axis-aligned rectangle inside the mapped
-//!    photo and inside the extent of the facade's lines (the 1st to 99th percentile of their
-//!    endpoints), scaled so that it holds as many pixels as the part of the photo it shows.
+//! 5. **Crop and scale**: the output is the extent of the facade's lines (the 1st to 99th
+//!    percentile of their endpoints, widened by 1 %) within the mapped photo's bounds
+//!    ([`Crop::Facade`]; corners the photo does not cover repeat its edge), or the largest
+//!    axis-aligned rectangle of it that the photo covers ([`Crop::Inscribed`]), scaled so that
+//!    it holds as many pixels as the part of the photo it shows.
 //!    Resampling: [`warp`] (bicubic, area-averaged where the map shrinks).
 //!
 //! Manual rectification ([`from_corners`]) takes the facade's four corners in any order: the
@@ -95,6 +97,18 @@ pub struct Rectification {
     pub ms: f64,
 }
 
+/// What part of the rectified photo is kept.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Crop {
+    /// The whole extent of the facade's lines within the photo's mapped bounds; corners the
+    /// photo does not cover repeat its nearest edge pixels.
+    #[default]
+    Facade,
+    /// The largest rectangle of the facade's extent that the photo covers: every output pixel
+    /// comes from the photo, at the price of the parts of the facade outside it.
+    Inscribed,
+}
+
 /// What rectification may use besides the photo.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RectifyOptions {
@@ -102,6 +116,7 @@ pub struct RectifyOptions {
     /// Longer side of the working image line segments are found on (default
     /// [`segments::WORK_PX`]): lower is faster and less precise.
     pub work_px: u32,
+    pub crop: Crop,
     /// The focal length in pixels when known (from the camera's data); otherwise it is
     /// estimated, or assumed where the photo cannot tell.
     pub focal_px: Option<f64>,
@@ -112,6 +127,7 @@ impl Default for RectifyOptions {
         Self {
             limits: OutputLimits::default(),
             work_px: segments::WORK_PX,
+            crop: Crop::default(),
             focal_px: None,
         }
     }
@@ -266,7 +282,10 @@ pub fn estimate(image: LumaRef<'_>, options: &RectifyOptions) -> Result<Rectific
     let region = visible_region(&h0, w, h);
     let rect = support
         .and_then(|b| clip_to_box(&region, b))
-        .and_then(|poly| largest_inscribed_rect(&poly))
+        .and_then(|poly| match options.crop {
+            Crop::Inscribed => largest_inscribed_rect(&poly),
+            Crop::Facade => bounding_box(&poly),
+        })
         .ok_or(SplitError::Rectify {
             reason: "the facade's lines do not span a usable part of the photo",
         })?;
@@ -658,6 +677,14 @@ fn largest_inscribed_rect(poly: &[(f64, f64)]) -> Option<[f64; 4]> {
         }
     }
     best.map(|(_, r)| r)
+}
+
+fn bounding_box(poly: &[(f64, f64)]) -> Option<[f64; 4]> {
+    let mut b = [f64::MAX, f64::MAX, f64::MIN, f64::MIN];
+    for p in poly {
+        b = [b[0].min(p.0), b[1].min(p.1), b[2].max(p.0), b[3].max(p.1)];
+    }
+    (b[2] > b[0] && b[3] > b[1]).then_some(b)
 }
 
 fn output_size(w: f64, h: f64, limits: OutputLimits) -> Result<(u32, u32), SplitError> {
