@@ -726,12 +726,9 @@ fn fit_output(
         })?;
     let s = (polygon_area(&pre) / ((x1 - x0) * (y1 - y0))).sqrt();
     let (ow, oh) = output_size(s * (x1 - x0), s * (y1 - y0), limits)?;
-    let place = Homography::scale_translate(
-        f64::from(ow) / (x1 - x0),
-        f64::from(oh) / (y1 - y0),
-        -x0 * f64::from(ow) / (x1 - x0),
-        -y0 * f64::from(oh) / (y1 - y0),
-    );
+    // One scale for both axes (the rounding of the output size moves the far edges by under a
+    // pixel instead of changing the aspect ratio).
+    let place = Homography::scale_translate(s, s, -x0 * s, -y0 * s);
     Ok((h0.then(&place), ow, oh))
 }
 
