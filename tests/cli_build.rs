@@ -529,3 +529,70 @@ fn truncated_jpegs_are_refused() {
         }
     }
 }
+
+/// Issue 13, finding 9: half of a progressive JPEG (written by Pillow: this crate's encoder
+/// writes baseline only) is refused like a baseline one.
+#[test]
+fn truncated_progressive_jpegs_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_facade_photo(&d.join("src.png"), 3);
+    let made = Command::new("python3")
+        .args([
+            "-c",
+            "import sys; from PIL import Image; Image.open(sys.argv[1]).save(sys.argv[2], progressive=True, quality=90)",
+            "src.png",
+            "prog.jpg",
+        ])
+        .current_dir(d)
+        .status()
+        .expect("python3 with Pillow (scripts/setup installs it)");
+    assert!(made.success(), "Pillow wrote the progressive JPEG");
+    let jpeg = std::fs::read(d.join("prog.jpg")).unwrap();
+    // Progressive: a SOF2 marker.
+    assert!(
+        jpeg.windows(2).any(|w| w == [0xFF, 0xC2]),
+        "not progressive"
+    );
+    let o = facade(&["split", "prog.jpg", "--json"], d);
+    assert!(o.status.success(), "the whole file splits: {}", stderr(&o));
+    std::fs::write(d.join("half.jpg"), &jpeg[..jpeg.len() / 2]).unwrap();
+    for cmd in [
+        &["split", "half.jpg", "--json"][..],
+        &["split", "half.jpg", "--out", "h.facade"][..],
+        &["build", "half.jpg"][..],
+        &["new", "half.jpg"][..],
+    ] {
+        let o = facade(cmd, d);
+        assert_eq!(o.status.code(), Some(2), "{cmd:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("half.jpg"), "{cmd:?}: {}", stderr(&o));
+    }
+}
+
+/// Issue 13, finding 10e: an empty folder in a batch is reported and skipped like a bad file;
+/// the rest of the batch still runs, and the exit code says something failed.
+#[test]
+fn an_empty_folder_is_skipped_like_a_bad_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir(d.join("empty")).unwrap();
+    std::fs::create_dir(d.join("photos")).unwrap();
+    write_facade_photo(&d.join("photos/a.png"), 1);
+    write_facade_photo(&d.join("photos/b.png"), 2);
+    let o = facade(&["split", "empty", "photos", "--json"], d);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("empty holds no PNG or JPEG files"),
+        "{}",
+        stderr(&o)
+    );
+    let lines = String::from_utf8_lossy(&o.stdout).lines().count();
+    assert_eq!(lines, 2, "both photos were still split");
+    let o = facade(&["build", "empty", "photos", "--out-dir", "docs"], d);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(d.join("docs/a.facade").exists() && d.join("docs/b.facade").exists());
+    // Nothing but an empty folder: the error itself.
+    let o = facade(&["split", "empty", "--json"], d);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(o.stdout.is_empty());
+}

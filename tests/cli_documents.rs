@@ -269,3 +269,90 @@ fn every_command_shares_one_photo_size_limit() {
     assert!(stderr(&o).contains("wall.png"), "{}", stderr(&o));
     assert!(!dir.path().join("f.png").exists());
 }
+
+/// Issue 13, finding 10 (a, b, h): documents that are not objects, rectangles with the wrong
+/// count and an out-of-range `next_id` are refused with messages that say what is wrong.
+#[test]
+fn malformed_documents_say_what_is_wrong() {
+    let (dir, doc) = setup();
+    assert!(facade(&["new", "wall.png"], dir.path()).status.success());
+    let good = std::fs::read_to_string(&doc).unwrap();
+    let cases: Vec<(String, &str)> = vec![
+        ("null".into(), "found null"),
+        ("[]".into(), "found an array"),
+        ("1".into(), "found a number"),
+        (
+            good.replacen(
+                "\"rect\": [0.0, 0.0, 64.0, 48.0]",
+                "\"rect\": [0.0, 0.0, 64.0, 48.0, 1.0]",
+                1,
+            ),
+            "a rectangle is 4 numbers [x0, y0, x1, y1], found 5",
+        ),
+        (
+            {
+                let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
+                v["next_id"] = serde_json::json!(u64::MAX);
+                v.to_string()
+            },
+            "next_id",
+        ),
+    ];
+    for (text, want) in cases {
+        assert_ne!(text, good, "the case must change the document");
+        std::fs::write(dir.path().join("bad.facade"), &text).unwrap();
+        let o = facade(&["check", "bad.facade"], dir.path());
+        assert_eq!(o.status.code(), Some(2), "{text:.60}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains("bad.facade") && e.contains(want), "{e}");
+        assert!(!e.contains("Probe"), "{e}");
+    }
+}
+
+/// Issue 13, findings 2, 3 and 4, the sub-cases the other tests leave out: `export` onto the
+/// photo, `split --out` over an existing document, `render` of a document whose photo is a
+/// device, and `check` of a document whose photo is text even with --allow-changed-photo.
+#[test]
+fn more_inputs_are_never_replaced_or_read_as_photos() {
+    let (dir, doc) = setup();
+    assert!(facade(&["new", "wall.png"], dir.path()).status.success());
+    let photo = std::fs::read(dir.path().join("wall.png")).unwrap();
+    // export onto the photo (renamed .glb so only the input rule can refuse it).
+    std::fs::copy(dir.path().join("wall.png"), dir.path().join("photo.glb")).unwrap();
+    let o = facade(&["new", "photo.glb", "--out", "pg.facade"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = facade(
+        &["export", "pg.facade", "--gltf", "photo.glb", "--force"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("input"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(dir.path().join("photo.glb")).unwrap(), photo);
+    assert_eq!(std::fs::read(dir.path().join("wall.png")).unwrap(), photo);
+    // split --out over an existing document needs --force.
+    let o = facade(&["split", "wall.png", "--out", "wall.facade"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    // A document whose photo is /dev/urandom: refused at once by check and render.
+    let mut v: serde_json::Value = serde_json::from_slice(&std::fs::read(&doc).unwrap()).unwrap();
+    v["photo"]["path"] = serde_json::json!("/dev/urandom");
+    std::fs::write(dir.path().join("dev.facade"), v.to_string()).unwrap();
+    for args in [
+        vec!["check", "dev.facade", "--allow-changed-photo"],
+        vec!["render", "dev.facade", "--out", "dev.png"],
+    ] {
+        let start = std::time::Instant::now();
+        let o = facade(&args, dir.path());
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("/dev/urandom"), "{}", stderr(&o));
+        assert!(start.elapsed() < std::time::Duration::from_secs(60));
+    }
+    // A text file in place of the photo, even with --allow-changed-photo.
+    std::fs::write(dir.path().join("wall.png"), "not a photo at all").unwrap();
+    let o = facade(
+        &["check", "wall.facade", "--allow-changed-photo"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cannot decode"), "{}", stderr(&o));
+}

@@ -144,7 +144,7 @@ impl BuildArgs {
 /// Runs `facade build`.
 pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
     let options = args.options()?;
-    let mut photos = crate::cmd_split::expand_inputs(&args.inputs)?;
+    let (mut photos, empty_folders) = crate::cmd_split::expand_inputs(&args.inputs)?;
     if let Some((k, n)) = args.shard {
         photos = photos.into_iter().skip(k).step_by(n).collect();
     }
@@ -179,7 +179,7 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
     }
     let jobs = plan_jobs(args, &photos, rectify)?;
     let bar = crate::cmd_split::progress_bar(jobs.len());
-    let (mut built, mut skipped, mut failed) = (0usize, 0usize, 0usize);
+    let (mut built, mut skipped, mut failed) = (0usize, 0usize, empty_folders);
     for job in &jobs {
         bar.set_message(crate::cmd_split::file_name(&job.photo));
         if job.skip {
@@ -196,13 +196,16 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
         bar.inc(1);
     }
     bar.finish_and_clear();
-    eprintln!(
-        "build: {built} built, {skipped} skipped (document exists; --force rebuilds), {failed} failed"
-    );
+    let skipped_note = if skipped > 0 {
+        " (document exists; --force rebuilds)"
+    } else {
+        ""
+    };
+    eprintln!("build: {built} built, {skipped} skipped{skipped_note}, {failed} failed");
     if failed > 0 {
         return Err(BadInput(format!(
-            "{failed} of {} photos failed (see above)",
-            jobs.len()
+            "{failed} of {} inputs failed (see above)",
+            jobs.len() + empty_folders
         ))
         .into());
     }

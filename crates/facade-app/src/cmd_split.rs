@@ -95,7 +95,7 @@ impl SplitArgs {
 /// Runs `facade split`.
 pub fn run(args: &SplitArgs) -> anyhow::Result<()> {
     let params = args.params()?;
-    let files = expand_inputs(&args.inputs)?;
+    let (files, empty_folders) = expand_inputs(&args.inputs)?;
     if args.out.is_some() && files.len() != 1 {
         return Err(BadInput(format!(
             "--out takes exactly one image, got {}",
@@ -110,11 +110,11 @@ pub fn run(args: &SplitArgs) -> anyhow::Result<()> {
     } else if args.groups {
         return Err(BadInput("--groups needs --out DOC: groups live in a document".into()).into());
     }
-    if files.len() == 1 {
+    if files.len() == 1 && empty_folders == 0 {
         return run_one(&files[0], args, &params);
     }
     let bar = progress_bar(files.len());
-    let mut failed = 0;
+    let mut failed = empty_folders;
     for file in &files {
         bar.set_message(file_name(file));
         if let Err(e) = run_one(file, args, &params) {
@@ -126,8 +126,8 @@ pub fn run(args: &SplitArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     if failed > 0 {
         return Err(BadInput(format!(
-            "{failed} of {} images failed (see above)",
-            files.len()
+            "{failed} of {} inputs failed (see above)",
+            files.len() + empty_folders
         ))
         .into());
     }
@@ -151,9 +151,12 @@ pub(crate) fn file_name(path: &Path) -> String {
     )
 }
 
-/// Files named directly, and the PNG/JPEG files of named folders (sorted).
-pub(crate) fn expand_inputs(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
+/// Files named directly, and the PNG/JPEG files of named folders (sorted), and how many
+/// folders held none. Like a bad file in a batch, an empty folder is reported here and the
+/// rest goes on (the caller counts it as failed); with nothing at all to do it is the error.
+pub(crate) fn expand_inputs(inputs: &[PathBuf]) -> anyhow::Result<(Vec<PathBuf>, usize)> {
     let mut files = Vec::new();
+    let mut empty = Vec::new();
     for input in inputs {
         if !input.is_dir() {
             files.push(input.clone());
@@ -165,16 +168,24 @@ pub(crate) fn expand_inputs(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> 
             .filter(|p| p.is_file() && is_image_name(p))
             .collect();
         if found.is_empty() {
-            return Err(BadInput(format!(
+            empty.push(format!(
                 "folder {} holds no PNG or JPEG files",
                 input.display()
-            ))
-            .into());
+            ));
+            continue;
         }
         found.sort();
         files.extend(found);
     }
-    Ok(files)
+    if files.is_empty()
+        && let Some(first) = empty.first()
+    {
+        return Err(BadInput(first.clone()).into());
+    }
+    for e in &empty {
+        eprintln!("error: {e}; skipped");
+    }
+    Ok((files, empty.len()))
 }
 
 fn is_image_name(path: &Path) -> bool {

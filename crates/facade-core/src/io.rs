@@ -83,13 +83,23 @@ impl Facade {
 
     /// Parses and validates a document from JSON bytes.
     pub fn from_json(bytes: &[u8]) -> Result<Self, ParseError> {
-        #[derive(serde::Deserialize)]
-        struct Probe {
-            format_version: Option<serde_json::Value>,
-        }
-        let probe: Probe =
+        let top: serde_json::Value =
             serde_json::from_slice(bytes).map_err(|e| ParseError::Syntax(e.to_string()))?;
-        match probe.format_version {
+        let Some(object) = top.as_object() else {
+            let kind = match top {
+                serde_json::Value::Null => "null",
+                serde_json::Value::Bool(_) => "a boolean",
+                serde_json::Value::Number(_) => "a number",
+                serde_json::Value::String(_) => "a string",
+                serde_json::Value::Array(_) => "an array",
+                serde_json::Value::Object(_) => "an object",
+            };
+            return Err(ParseError::Syntax(format!(
+                "the top level must be a JSON object with format_version, photo, tree and the \
+                 other document fields, found {kind}"
+            )));
+        };
+        match object.get("format_version").cloned() {
             None => return Err(ParseError::Syntax("missing field `format_version`".into())),
             Some(v) => match v.as_u64() {
                 Some(n) if n > u64::from(FORMAT_VERSION) => {

@@ -33,12 +33,26 @@ impl std::fmt::Display for Axis {
 
 /// A rectangle `[x0, x1) x [y0, y1)` in photo pixels. Serialized as `[x0, y0, x1, y1]`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(from = "[f64; 4]", into = "[f64; 4]")]
+#[serde(try_from = "Vec<f64>", into = "[f64; 4]")]
 pub struct Rect {
     pub x0: f64,
     pub y0: f64,
     pub x1: f64,
     pub y1: f64,
+}
+
+impl TryFrom<Vec<f64>> for Rect {
+    type Error = String;
+
+    fn try_from(v: Vec<f64>) -> Result<Self, String> {
+        match v.as_slice() {
+            &[x0, y0, x1, y1] => Ok(Self { x0, y0, x1, y1 }),
+            other => Err(format!(
+                "a rectangle is 4 numbers [x0, y0, x1, y1], found {}",
+                other.len()
+            )),
+        }
+    }
 }
 
 impl From<[f64; 4]> for Rect {

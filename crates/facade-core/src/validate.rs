@@ -164,6 +164,10 @@ pub(crate) fn check_rectified_from(f: &crate::RectifiedFrom) -> Result<(), Probl
     Ok(())
 }
 
+/// Largest id (and `next_id`) a document may hold: 2^53, the largest integer every JSON reader
+/// keeps exact.
+pub const MAX_ID: u64 = 1 << 53;
+
 /// Checks everything a loaded document must satisfy. Returns the first problem found.
 pub fn check(doc: &Facade) -> Result<(), Problem> {
     if doc.format_version != FORMAT_VERSION {
@@ -297,6 +301,15 @@ pub fn check(doc: &Facade) -> Result<(), Problem> {
         .chain(group_ids.iter().map(|g| g.0))
         .chain(mat_ids.iter().map(|m| m.0))
         .max();
+    if doc.next_id > MAX_ID {
+        return Err(problem(
+            "next_id",
+            format!(
+                "{} is over the largest id, 2^53 = {MAX_ID} (ids must stay exact for JSON readers)",
+                doc.next_id
+            ),
+        ));
+    }
     if max_id.is_some_and(|m| m >= doc.next_id) {
         return Err(problem(
             "next_id",
