@@ -267,7 +267,26 @@ fn every_command_shares_one_photo_size_limit() {
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("wall.png"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("16384"),
+        "the same limit, named: {}",
+        stderr(&o)
+    );
     assert!(!dir.path().join("f.png").exists());
+    for args in [
+        vec![
+            "export",
+            "wall.facade",
+            "--gltf",
+            "w.glb",
+            "--allow-changed-photo",
+        ],
+        vec!["check", "wall.facade", "--allow-changed-photo"],
+    ] {
+        let o = facade(&args, dir.path());
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("16384"), "{args:?}: {}", stderr(&o));
+    }
 }
 
 /// Issue 13, finding 10 (a, b, h): documents that are not objects, rectangles with the wrong

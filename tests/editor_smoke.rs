@@ -87,3 +87,27 @@ fn without_a_display_it_points_to_the_cli() {
         "{stderr}"
     );
 }
+
+/// Issue 13, finding 10c: a display that is named but not there gets the same plain advice,
+/// not the windowing library's error.
+#[test]
+fn with_an_unreachable_display_it_points_to_the_cli() {
+    let state = tempfile::tempdir().unwrap();
+    let runtime = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_facade"))
+        .env("DISPLAY", ":4187")
+        .env_remove("WAYLAND_DISPLAY")
+        .env("XDG_RUNTIME_DIR", runtime.path())
+        .env("FACADE_STATE_DIR", state.path())
+        .output()
+        .expect("run facade");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains(":4187")
+            && stderr.contains("no X server")
+            && stderr.contains("facade --help"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("winit"), "{stderr}");
+}

@@ -29,6 +29,32 @@ pub struct EditArgs {
 )]
 pub struct NoDisplay;
 
+/// A window that failed to open because the display named in the environment is not there
+/// (no X server or compositor answers) is reported like [`NoDisplay`] (exit 1), naming the
+/// display;
+/// other failures keep the toolkit's message.
+fn window_error(message: &str) -> anyhow::Error {
+    let unreachable = [
+        "Failed to open connection to X server",
+        "failed to open connection to X server",
+        "XOpenDisplayFailed",
+        "NoWaylandLib",
+        "WaylandError",
+        "Connection refused",
+    ];
+    if unreachable.iter().any(|m| message.contains(m)) {
+        let display = std::env::var("WAYLAND_DISPLAY")
+            .or_else(|_| std::env::var("DISPLAY"))
+            .unwrap_or_default();
+        return anyhow::anyhow!(
+            "cannot open a window on the display {display:?}: no X server or Wayland compositor \
+             answers there. Use the command-line tool instead (`facade --help`: build, render, \
+             export), or run the editor under a virtual display (`xvfb-run facade`)"
+        );
+    }
+    anyhow::anyhow!("the editor window failed: {message}")
+}
+
 /// The document, its path (None when untitled) and its photo, from the command line.
 fn initial_document(file: Option<&Path>) -> anyhow::Result<(Facade, Option<PathBuf>, PathBuf)> {
     let Some(file) = file else {
@@ -82,7 +108,7 @@ pub fn run(args: &EditArgs) -> anyhow::Result<()> {
     };
     tracing::info!("opening the editor window");
     eframe::run_native("Facade", options, Box::new(|_cc| Ok(Box::new(app))))
-        .map_err(|e| anyhow::anyhow!("the editor window failed: {e}"))?;
+        .map_err(|e| window_error(&e.to_string()))?;
     let errors = crate::logging::buffer().count_at_least(tracing::Level::ERROR);
     if errors > 0 {
         anyhow::bail!("the editor logged {errors} error(s); see above");

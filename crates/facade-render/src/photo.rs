@@ -57,7 +57,15 @@ impl PhotoImage {
         reader.limits(limits);
         let rgba = reader
             .decode()
-            .map_err(|e| decode_err(e.to_string()))?
+            .map_err(|e| match e {
+                image::ImageError::Limits(_) => decode_err(format!(
+                    "it is over the limit every command shares, {} px per side or {} bytes \
+                     decoded; downscale it first",
+                    facade_core::MAX_PHOTO_SIDE_PX,
+                    facade_core::MAX_PHOTO_DECODED_BYTES
+                )),
+                other => decode_err(other.to_string()),
+            })?
             .to_rgba8();
         let want = (doc.photo().width_px, doc.photo().height_px);
         if rgba.dimensions() != want {
