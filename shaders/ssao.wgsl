@@ -21,7 +21,7 @@
 // Mirrors `SsaoUniforms` in crates/facade-render/src/passes/ssao.rs.
 struct Ssao {
     // xyz: unit cosine-weighted direction in tangent space (z along the normal); w: 0.
-    kernel: array<vec4<f32>, 64>,
+    kernel: array<vec4<f32>, SSAO_MAX_SAMPLES>,
     // x: sample count, y: radius in metres, z: strength (exponent), w: 0.
     params: vec4<f32>,
     // x, y: the view-to-clip scale of x and y (clip_from_view[0][0], [1][1]); z, w: 0.
@@ -93,7 +93,7 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
     // than the radius.
     let bias_m = 2e-5 * depth_m + 1e-3 * radius_m;
     let size = vec2<i32>(frame.viewport_px.xy);
-    let count = min(u32(ssao.params.x), 64u);
+    let count = min(u32(ssao.params.x), SSAO_MAX_SAMPLES);
     let has_ground = any(ssao.ground != vec4<f32>(0.0));
     let height_m = dot(ssao.ground.xyz, p) + ssao.ground.w;
     var blocked = 0.0;

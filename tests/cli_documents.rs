@@ -375,3 +375,24 @@ fn more_inputs_are_never_replaced_or_read_as_photos() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("cannot decode"), "{}", stderr(&o));
 }
+
+/// Issue 13, item 4: the ranges the render flags' help states are the document's own (one
+/// definition in facade_core::ranges).
+#[test]
+fn render_help_states_the_document_ranges() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = facade(&["render", "--help"], dir.path());
+    assert!(o.status.success());
+    let help = String::from_utf8_lossy(&o.stdout).into_owned();
+    for b in [
+        facade_core::ranges::CAMERA_PITCH_DEG,
+        facade_core::ranges::CAMERA_FOV_DEG,
+    ] {
+        assert!(
+            help.contains(&b.text()),
+            "help lacks {} {}: {help}",
+            b.what,
+            b.text()
+        );
+    }
+}

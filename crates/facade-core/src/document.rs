@@ -94,7 +94,7 @@ impl Facade {
     /// A new document over `photo` with a single leaf covering the whole photo, default materials,
     /// a light and a camera framing the facade.
     pub fn new(photo: PhotoRef, metres_per_px: f64) -> EditResult<Self> {
-        in_range("metres per pixel", metres_per_px, 1e-9, 1e6)?;
+        crate::ranges::METRES_PER_PX.check(metres_per_px)?;
         if photo.width_px == 0 || photo.height_px == 0 {
             return Err(EditError::OutOfRange {
                 what: "photo size in pixels",
@@ -416,7 +416,7 @@ impl Facade {
 
     /// Sets the opacity, 0..=1.
     pub fn set_opacity(&mut self, shapes: &[ShapeId], opacity: f64) -> EditResult<()> {
-        in_range("opacity", opacity, 0.0, 1.0)?;
+        crate::ranges::OPACITY.check(opacity)?;
         self.edit_leaves(shapes, |a| a.opacity = opacity)
     }
 
@@ -492,7 +492,7 @@ impl Facade {
 
     /// Sets the scale in metres per pixel, > 0.
     pub fn set_metres_per_px(&mut self, metres_per_px: f64) -> EditResult<()> {
-        in_range("metres per pixel", metres_per_px, 1e-9, 1e6)?;
+        crate::ranges::METRES_PER_PX.check(metres_per_px)?;
         self.metres_per_px = metres_per_px;
         Ok(())
     }

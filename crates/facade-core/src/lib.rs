@@ -21,6 +21,7 @@ mod settings;
 mod tree;
 pub mod validate;
 
+pub mod ranges;
 pub use document::{FORMAT_VERSION, Facade, Group, PhotoRef, RectifiedFrom};
 pub use edit::{Edit, EditSession};
 pub use error::{EditError, EditResult};

@@ -196,7 +196,8 @@ pub fn check(doc: &Facade) -> Result<(), Problem> {
     if let Some(from) = &doc.rectified_from {
         check_rectified_from(from)?;
     }
-    in_range("metres per pixel", doc.metres_per_px, 1e-9, 1e6)
+    crate::ranges::METRES_PER_PX
+        .check(doc.metres_per_px)
         .map_err(|e| from_edit("metres_per_px", e))?;
     let max_min = f64::from(p.width_px.min(p.height_px));
     in_range(
@@ -216,7 +217,8 @@ pub fn check(doc: &Facade) -> Result<(), Problem> {
             ));
         }
         if let MaterialKind::Glass { reflectivity } = m.kind {
-            in_range("reflectivity", f64::from(reflectivity), 0.0, 1.0)
+            crate::ranges::REFLECTIVITY
+                .check(f64::from(reflectivity))
                 .map_err(|e| from_edit(&format!("materials[{i}].kind.glass.reflectivity"), e))?;
         }
     }
@@ -240,7 +242,8 @@ pub fn check(doc: &Facade) -> Result<(), Problem> {
         let max = crate::LeafAttrs::MAX_ABS_DEPTH_M;
         in_range("depth in metres", a.depth_m, -max, max)
             .map_err(|e| from_edit(&format!("{place}.depth_m"), e))?;
-        in_range("opacity", a.opacity, 0.0, 1.0)
+        crate::ranges::OPACITY
+            .check(a.opacity)
             .map_err(|e| from_edit(&format!("{place}.opacity"), e))?;
         if !mat_ids.contains(&a.material) {
             return Err(problem(
@@ -342,8 +345,8 @@ pub fn light(l: &DirectionalLight) -> EditResult<()> {
             max: f64::INFINITY,
         });
     }
-    in_range("light intensity", l.intensity, 0.0, 100.0)?;
-    in_range("ambient light", l.ambient, 0.0, 10.0)?;
+    crate::ranges::LIGHT_INTENSITY.check(l.intensity)?;
+    crate::ranges::AMBIENT.check(l.ambient)?;
     Ok(())
 }
 
@@ -351,12 +354,12 @@ pub fn light(l: &DirectionalLight) -> EditResult<()> {
 pub fn camera(c: &OrbitCamera) -> EditResult<()> {
     vec_finite("camera target in metres", c.target_m)?;
     for v in c.target_m.to_array() {
-        in_range("camera target coordinate in metres", v, -1e7, 1e7)?;
+        crate::ranges::CAMERA_TARGET_M.check(v)?;
     }
-    in_range("camera yaw in degrees", c.yaw_deg, -1e6, 1e6)?;
-    in_range("camera pitch in degrees", c.pitch_deg, -90.0, 90.0)?;
-    in_range("camera distance in metres", c.distance_m, 1e-4, 1e7)?;
-    in_range("vertical field of view in degrees", c.fov_y_deg, 1.0, 170.0)?;
+    crate::ranges::CAMERA_YAW_DEG.check(c.yaw_deg)?;
+    crate::ranges::CAMERA_PITCH_DEG.check(c.pitch_deg)?;
+    crate::ranges::CAMERA_DISTANCE_M.check(c.distance_m)?;
+    crate::ranges::CAMERA_FOV_DEG.check(c.fov_y_deg)?;
     Ok(())
 }
 
@@ -364,34 +367,29 @@ pub fn camera(c: &OrbitCamera) -> EditResult<()> {
 pub fn render(r: &RenderSettings) -> EditResult<()> {
     let s = &r.shadows;
     let size = f64::from(s.map_size_px);
-    in_range("shadow map size in texels", size, 256.0, 8192.0)?;
+    crate::ranges::SHADOW_MAP_PX.check(size)?;
     if !s.map_size_px.is_power_of_two() {
         return Err(EditError::OutOfRange {
             what: "shadow map size (a power of two)",
             value: size,
-            min: 256.0,
-            max: 8192.0,
+            min: crate::ranges::SHADOW_MAP_PX.min,
+            max: crate::ranges::SHADOW_MAP_PX.max,
         });
     }
     let k = f64::from(s.pcf_kernel);
-    in_range("PCF kernel width in texels", k, 1.0, 9.0)?;
+    crate::ranges::PCF_KERNEL.check(k)?;
     if s.pcf_kernel.is_multiple_of(2) {
         return Err(EditError::OutOfRange {
             what: "PCF kernel width (odd)",
             value: k,
-            min: 1.0,
-            max: 9.0,
+            min: crate::ranges::PCF_KERNEL.min,
+            max: crate::ranges::PCF_KERNEL.max,
         });
     }
-    in_range(
-        "shadow slope bias in texels",
-        s.slope_bias_texels,
-        0.0,
-        16.0,
-    )?;
+    crate::ranges::SHADOW_SLOPE_BIAS.check(s.slope_bias_texels)?;
     let a = &r.ssao;
-    in_range("SSAO samples", f64::from(a.samples), 4.0, 64.0)?;
-    in_range("SSAO radius in metres", a.radius_m, 0.01, 10.0)?;
-    in_range("SSAO strength", a.strength, 0.0, 4.0)?;
+    crate::ranges::SSAO_SAMPLES.check(f64::from(a.samples))?;
+    crate::ranges::SSAO_RADIUS_M.check(a.radius_m)?;
+    crate::ranges::SSAO_STRENGTH.check(a.strength)?;
     Ok(())
 }

@@ -18,14 +18,23 @@ pub const PASS_SHADERS: &[(&str, &str)] = &[
     ("layers", include_str!("../../../shaders/layers.wgsl")),
 ];
 
-/// The full source of a pass module: the common part, then the pass.
+/// Constants the shaders share with the document's ranges (`facade_core::ranges`), so a limit
+/// is defined once.
+pub fn range_constants() -> String {
+    format!(
+        "const SSAO_MAX_SAMPLES: u32 = {}u;\n",
+        facade_core::ranges::SSAO_MAX_SAMPLES
+    )
+}
+
+/// The full source of a pass module: the shared range constants, the common part, then the pass.
 pub fn source(name: &str) -> String {
     let pass = PASS_SHADERS
         .iter()
         .find(|(n, _)| *n == name)
         .map(|(_, s)| *s)
         .unwrap_or_else(|| panic!("no shader named {name}"));
-    format!("{COMMON}\n{pass}")
+    format!("{}{COMMON}\n{pass}", range_constants())
 }
 
 /// Compiles a pass module.

@@ -1,6 +1,6 @@
 //! The property panel (the selection's depth, material, opacity, size) and the render settings.
 
-use facade_core::{Edit, EditSession, LeafAttrs, RenderSettings, ShapeId};
+use facade_core::{Edit, EditSession, LeafAttrs, RenderSettings, ShapeId, ranges};
 
 use super::UiCommand;
 
@@ -120,7 +120,10 @@ pub fn properties(ui: &mut egui::Ui, session: &EditSession, cmds: &mut Vec<UiCom
         ui.end_row();
         let label = ui.label("Opacity");
         let r = ui
-            .add(egui::Slider::new(&mut attrs.opacity, 0.0..=1.0))
+            .add(egui::Slider::new(
+                &mut attrs.opacity,
+                ranges::OPACITY.f64s(),
+            ))
             .labelled_by(label.id);
         end_gesture(&r, cmds);
         ui.end_row();
@@ -165,29 +168,35 @@ pub fn render_settings(ui: &mut egui::Ui, current: &RenderSettings, cmds: &mut V
         egui::ComboBox::from_label("Shadow map size")
             .selected_text(format!("{} px", r.shadows.map_size_px))
             .show_ui(ui, |ui| {
-                for size in [256, 512, 1024, 2048, 4096, 8192] {
+                let sizes = ranges::SHADOW_MAP_PX.u32s();
+                for size in (0..14).map(|k| 1u32 << k).filter(|s| sizes.contains(s)) {
                     ui.selectable_value(&mut r.shadows.map_size_px, size, format!("{size} px"));
                 }
             });
         egui::ComboBox::from_label("PCF kernel")
             .selected_text(format!("{0}x{0}", r.shadows.pcf_kernel))
             .show_ui(ui, |ui| {
-                for k in [1, 3, 5, 7, 9] {
+                for k in ranges::PCF_KERNEL.u32s().step_by(2) {
                     ui.selectable_value(&mut r.shadows.pcf_kernel, k, format!("{k}x{k}"));
                 }
             });
     });
     ui.checkbox(&mut r.ssao.enabled, "Ambient occlusion");
     ui.add_enabled_ui(r.ssao.enabled, |ui| {
-        let s = ui.add(egui::Slider::new(&mut r.ssao.samples, 4..=64).text("AO samples"));
+        let s = ui.add(
+            egui::Slider::new(&mut r.ssao.samples, ranges::SSAO_SAMPLES.u32s()).text("AO samples"),
+        );
         end_gesture(&s, cmds);
         let s = ui.add(
-            egui::Slider::new(&mut r.ssao.radius_m, 0.01..=10.0)
+            egui::Slider::new(&mut r.ssao.radius_m, ranges::SSAO_RADIUS_M.f64s())
                 .logarithmic(true)
                 .text("AO radius (m)"),
         );
         end_gesture(&s, cmds);
-        let s = ui.add(egui::Slider::new(&mut r.ssao.strength, 0.0..=4.0).text("AO strength"));
+        let s = ui.add(
+            egui::Slider::new(&mut r.ssao.strength, ranges::SSAO_STRENGTH.f64s())
+                .text("AO strength"),
+        );
         end_gesture(&s, cmds);
         ui.checkbox(&mut r.ssao.blur, "AO blur");
     });

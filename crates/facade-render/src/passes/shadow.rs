@@ -49,7 +49,9 @@ pub struct ShadowFrame {
 
 impl ShadowFrame {
     pub fn new(light: &DirectionalLight, scene: &GpuScene, settings: &ShadowSettings) -> Self {
-        let size = settings.map_size_px.clamp(1, 8192);
+        let size = settings
+            .map_size_px
+            .clamp(1, facade_core::ranges::SHADOW_MAP_MAX_PX);
         let radius = settings.pcf_kernel.clamp(1, 9) / 2;
         let direction = light.look_at_m - light.position_m;
         let projection = LightProjection::fit(direction, scene.bounds_m, size, radius + 2);
@@ -169,7 +171,9 @@ impl ShadowPass {
         if !settings.enabled {
             return false;
         }
-        let size = settings.map_size_px.clamp(1, 8192);
+        let size = settings
+            .map_size_px
+            .clamp(1, facade_core::ranges::SHADOW_MAP_MAX_PX);
         if size != self.map_size_px {
             self.map_view = map_view(device, size);
             self.map_size_px = size;

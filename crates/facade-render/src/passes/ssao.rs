@@ -14,7 +14,7 @@ use crate::layouts::Layouts;
 use crate::targets::AO_FORMAT;
 
 /// Most kernel samples (the WGSL array length).
-pub const MAX_SAMPLES: usize = 64;
+pub const MAX_SAMPLES: usize = facade_core::ranges::SSAO_MAX_SAMPLES;
 /// Side of the tiled rotation texture, texels.
 pub const NOISE_SIDE: u32 = 4;
 
@@ -68,7 +68,10 @@ impl SsaoUniforms {
     pub fn new(settings: &SsaoSettings, view: &ViewProjection, ground: bool) -> Self {
         let m = &view.world_from_view;
         let height_row = [m.x_axis.y, m.y_axis.y, m.z_axis.y, m.w_axis.y];
-        let samples = settings.samples.clamp(4, MAX_SAMPLES as u32);
+        let samples = settings.samples.clamp(
+            facade_core::ranges::SSAO_SAMPLES.min as u32,
+            MAX_SAMPLES as u32,
+        );
         Self {
             kernel: cosine_kernel(samples),
             params: [

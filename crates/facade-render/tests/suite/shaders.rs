@@ -33,11 +33,18 @@ fn every_wgsl_file_validates() {
             .to_owned();
         let text = std::fs::read_to_string(&path).expect("readable");
         if stem == "common" {
-            validate("common.wgsl", &text);
+            validate(
+                "common.wgsl",
+                &format!("{}{text}", facade_render::shaders::range_constants()),
+            );
         } else {
             validate(
                 &stem,
-                &format!("{}\n{text}", facade_render::shaders::COMMON),
+                &format!(
+                    "{}{}\n{text}",
+                    facade_render::shaders::range_constants(),
+                    facade_render::shaders::COMMON
+                ),
             );
         }
         seen.push(stem);
