@@ -1,7 +1,7 @@
 //! A fuzzing harness on stable Rust: structure-aware mutations of documents and of photo
 //! bytes, fed through the entry points the CLI uses (`Facade::from_json` as `check`, `render`
-//! and `export` read documents; the service's photo decoding and `build_rgb` as `build` reads
-//! photos). Every case ends in one outcome class; a panic is caught, counted and reported with
+//! and `export` read documents; the service's photo decoding, rectification and `build_rgb` as
+//! `build` and `rectify` read photos). Every case ends in one outcome class; a panic is caught, counted and reported with
 //! its message, never hidden. A short fixed-seed run is in the test suite
 //! (`tests/fuzz.rs`); `cargo run --release -p facade-app --example fuzz -- --minutes 10` runs
 //! the long one and prints its summary.
@@ -342,6 +342,7 @@ fn photo_case(bytes: &[u8]) -> &'static str {
     match crate::service::decode_photo_bytes(name, bytes, FUZZ_LIMITS) {
         Err(_) => "photo refused",
         Ok((luma, rgb, hash)) => {
+            rectify_case(&luma);
             let photo = PhotoRef {
                 path: "photo.png".into(),
                 width_px: luma.width_px(),
@@ -372,6 +373,45 @@ fn photo_case(bytes: &[u8]) -> &'static str {
             }
         }
     }
+}
+
+/// Rectification of a decoded photo (what `facade rectify` does after decoding): an error or a
+/// finite, invertible map to an output within the limits, which resamples without a panic.
+fn rectify_case(luma: &facade_split::Luma) {
+    use facade_split::rectify::{self, Image8, OutputLimits, RectifyOptions};
+    let options = RectifyOptions {
+        limits: OutputLimits {
+            max_side_px: 4096,
+            max_pixels: 1 << 20,
+        },
+        ..RectifyOptions::default()
+    };
+    let Ok(r) = rectify::estimate(luma.view(), &options) else {
+        return;
+    };
+    assert!(
+        r.homography.is_finite() && r.homography.inverse().is_some(),
+        "rectification gave a bad map {:?}",
+        r.homography
+    );
+    assert!(
+        (2..=4096).contains(&r.out_width_px) && (2..=4096).contains(&r.out_height_px),
+        "rectification gave a bad size {} x {}",
+        r.out_width_px,
+        r.out_height_px
+    );
+    let (w, h) = (luma.width_px(), luma.height_px());
+    let grey = Image8 {
+        width_px: w,
+        height_px: h,
+        channels: 1,
+        data: vec![128; w as usize * h as usize],
+    };
+    let out = rectify::warp(&grey, &r.homography, r.out_width_px, r.out_height_px);
+    assert_eq!(
+        out.data.len(),
+        r.out_width_px as usize * r.out_height_px as usize
+    );
 }
 
 /// Runs cases from `seed` until `cases` are done or `budget` has passed, whichever comes first.
