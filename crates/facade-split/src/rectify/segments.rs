@@ -15,7 +15,8 @@
 
 use std::f64::consts::PI;
 
-use crate::LumaRef;
+use crate::work::{WorkGrid, for_each_work_row};
+use crate::{LumaRef, Region};
 
 /// Default longer side of the working image: segments are found at this scale.
 pub const WORK_PX: u32 = 1024;
@@ -75,45 +76,28 @@ struct Work {
 }
 
 /// Input pixels per working pixel: the integer factor that brings the longer side to at most
-/// `work_px`.
+/// `work_px` (the split detector's working grid).
 pub fn work_factor(width_px: u32, height_px: u32, work_px: u32) -> u32 {
-    width_px.max(height_px).div_ceil(work_px.max(1)).max(1)
+    WorkGrid::factor_for(Region::new(0, 0, width_px, height_px), work_px)
 }
 
+/// The photo box-averaged onto the working grid (the split detector's streaming downsampling),
+/// as grey levels 0..255, then smoothed.
 fn working_image(image: LumaRef<'_>, work_px: u32) -> Work {
-    let (w0, h0) = (image.width_px() as usize, image.height_px() as usize);
-    let k = work_factor(image.width_px(), image.height_px(), work_px) as usize;
-    let (w, h) = (w0.div_ceil(k), h0.div_ceil(k));
+    let region = Region::new(0, 0, image.width_px(), image.height_px());
+    let grid = WorkGrid::new(region, WorkGrid::factor_for(region, work_px));
+    let (w, h) = (grid.width, grid.height);
     let mut px = vec![0.0f32; w * h];
-    let mut row = vec![0u16; w0];
-    let mut acc = vec![0u32; w];
-    for yo in 0..h {
-        acc.fill(0);
-        let (y0, y1) = (yo * k, ((yo + 1) * k).min(h0));
-        for y in y0..y1 {
-            image.row_u16(y as u32, 0, &mut row);
-            if k == 1 {
-                for (a, &v) in acc.iter_mut().zip(&row) {
-                    *a = u32::from(v);
-                }
-            } else {
-                for (a, chunk) in acc.iter_mut().zip(row.chunks(k)) {
-                    *a += chunk.iter().map(|&v| u32::from(v)).sum::<u32>();
-                }
-            }
+    for_each_work_row(image, &grid, |j, row| {
+        for (o, &v) in px[j * w..(j + 1) * w].iter_mut().zip(row) {
+            *o = f32::from(v) / 257.0;
         }
-        let rows = (y1 - y0) as f32;
-        let out = &mut px[yo * w..(yo + 1) * w];
-        for (x, (o, &a)) in out.iter_mut().zip(&acc).enumerate() {
-            let cols = (((x + 1) * k).min(w0) - x * k) as f32;
-            *o = a as f32 / (rows * cols * 257.0);
-        }
-    }
+    });
     Work {
         w,
         h,
         px: smooth(&px, w, h),
-        factor: k as f64,
+        factor: f64::from(grid.factor),
     }
 }
 
