@@ -125,24 +125,41 @@ pub(crate) fn link_tree(tree: &mut ShapeTree, min_size: f64) -> Result<(), Probl
     Ok(())
 }
 
-/// Checks the record of a rectified photo's origin.
-pub(crate) fn check_rectified_from(f: &crate::RectifiedFrom) -> Result<(), Problem> {
-    if f.width_px == 0 || f.height_px == 0 {
+/// Checks a photo's size, path and content hash (the document's photo, or the one a rectified
+/// photo came from), reporting problems at `place`.
+fn check_photo_fields(
+    place: &str,
+    (width_px, height_px): (u32, u32),
+    path: &std::path::Path,
+    content_hash: &str,
+) -> Result<(), Problem> {
+    if width_px == 0 || height_px == 0 {
         return Err(problem(
-            "rectified_from",
-            format!("size {}x{} px must be positive", f.width_px, f.height_px),
+            place,
+            format!("size {width_px}x{height_px} px must be positive"),
         ));
     }
-    if f.path.as_os_str().is_empty() {
-        return Err(problem("rectified_from.path", "must not be empty"));
+    if path.as_os_str().is_empty() {
+        return Err(problem(format!("{place}.path"), "must not be empty"));
     }
-    let hex = f.content_hash.strip_prefix("sha256:").unwrap_or("");
+    let hex = content_hash.strip_prefix("sha256:").unwrap_or("");
     if hex.len() != 64 || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
         return Err(problem(
-            "rectified_from.content_hash",
+            format!("{place}.content_hash"),
             "must be \"sha256:\" followed by 64 hex digits",
         ));
     }
+    Ok(())
+}
+
+/// Checks the record of a rectified photo's origin.
+pub(crate) fn check_rectified_from(f: &crate::RectifiedFrom) -> Result<(), Problem> {
+    check_photo_fields(
+        "rectified_from",
+        (f.width_px, f.height_px),
+        &f.path,
+        &f.content_hash,
+    )?;
     let h = &f.homography;
     if !h.iter().all(|v| v.is_finite()) || h.iter().all(|v| *v == 0.0) {
         return Err(problem(
@@ -177,22 +194,7 @@ pub fn check(doc: &Facade) -> Result<(), Problem> {
         ));
     }
     let p = &doc.photo;
-    if p.width_px == 0 || p.height_px == 0 {
-        return Err(problem(
-            "photo",
-            format!("size {}x{} px must be positive", p.width_px, p.height_px),
-        ));
-    }
-    if p.path.as_os_str().is_empty() {
-        return Err(problem("photo.path", "must not be empty"));
-    }
-    let hex = p.content_hash.strip_prefix("sha256:").unwrap_or("");
-    if hex.len() != 64 || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
-        return Err(problem(
-            "photo.content_hash",
-            "must be \"sha256:\" followed by 64 hex digits",
-        ));
-    }
+    check_photo_fields("photo", (p.width_px, p.height_px), &p.path, &p.content_hash)?;
     if let Some(from) = &doc.rectified_from {
         check_rectified_from(from)?;
     }
