@@ -231,7 +231,7 @@ fn plan_jobs(
         };
         let rectify = match rectify {
             Some(request) if !skip => {
-                let png = service::rectified_png_for(&out);
+                let png = service::rectified_png_beside(&out);
                 service::check_outputs_with_extensions(
                     &[(Some(png.as_path()), "png")],
                     &[photo.as_path()],

@@ -60,26 +60,21 @@ pub fn new(args: &NewArgs) -> anyhow::Result<()> {
     crate::service::require_utf8(&args.photo)?;
     crate::service::require_utf8(&out)?;
     facade_core::check_output(&out, &[args.photo.as_path()], args.force)?;
-    let rectify = crate::cmd_rectify::rectify_plan(args.rectify, &args.rectify_how)?;
-    if rectify.is_some() {
-        let png = crate::service::rectified_png_for(&out);
+    let rectify = crate::cmd_rectify::rectify_plan(args.rectify, &args.rectify_how)?
+        .map(|request| (request, crate::service::rectified_png_beside(&out)));
+    if let Some((_, png)) = &rectify {
         crate::service::check_outputs_with_extensions(
             &[(Some(png.as_path()), "png")],
             &[args.photo.as_path()],
             args.force,
         )?;
     }
-    // Checked before any work or output.
-    if !(args.metres_per_px.is_finite() && args.metres_per_px > 0.0) {
-        return Err(crate::cli::BadInput(format!(
-            "--metres-per-px must be a positive number, got {}",
-            args.metres_per_px
-        ))
-        .into());
-    }
+    // The document's own range, checked before any work or output.
+    facade_core::ranges::METRES_PER_PX
+        .check(args.metres_per_px)
+        .context("invalid --metres-per-px")?;
     let (photo, from) = match rectify {
-        Some(request) => {
-            let png = crate::service::rectified_png_for(&out);
+        Some((request, png)) => {
             let (r, photo, from) =
                 crate::service::rectify_for_document(&args.photo, &png, &out, &request)?;
             for note in &r.rect.notes {

@@ -7,7 +7,9 @@
 //! "horizontal_lines", "notes", "out"}`. `ms` is deciding the map plus resampling, decoding and
 //! encoding excluded.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+
+use anyhow::Context as _;
 
 use facade_split::rectify::{FocalSource, Method};
 
@@ -122,18 +124,13 @@ pub fn rectify_plan(rectify: bool, how: &RectifyHow) -> Result<Option<RectifyReq
     how.request().map(Some)
 }
 
-fn default_out(photo: &Path) -> PathBuf {
-    let stem = photo
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "photo".into());
-    photo.with_file_name(format!("{stem}.rectified.png"))
-}
-
 /// Runs `facade rectify`.
 pub fn run(args: &RectifyArgs) -> anyhow::Result<()> {
     let request = args.how.request()?;
-    let out = args.out.clone().unwrap_or_else(|| default_out(&args.photo));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| service::rectified_png_beside(&args.photo));
     service::check_outputs_with_extensions(
         &[(Some(out.as_path()), "png")],
         &[args.photo.as_path()],
@@ -141,8 +138,7 @@ pub fn run(args: &RectifyArgs) -> anyhow::Result<()> {
     )?;
     let r = service::rectify_file(&args.photo, &request)?;
     facade_core::write_atomic(&out, &r.png)
-        .map_err(|e| anyhow::anyhow!(e))
-        .map_err(|e| e.context(format!("cannot write {}", out.display())))?;
+        .with_context(|| format!("cannot write {}", out.display()))?;
     let rect = &r.rect;
     for note in &rect.notes {
         tracing::info!("{}: {note}", args.photo.display());

@@ -244,13 +244,14 @@ pub fn rectify_for_document(
     Ok((r, photo_ref, from))
 }
 
-/// Where a document's rectified photo goes: beside it, `STEM.rectified.png`.
-pub fn rectified_png_for(document: &Path) -> PathBuf {
-    let stem = document
+/// Where a rectified photo goes by default: beside `path` (the photo `rectify` reads, or the
+/// document `new` and `build` write), `STEM.rectified.png`.
+pub fn rectified_png_beside(path: &Path) -> PathBuf {
+    let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "photo".into());
-    document.with_file_name(format!("{stem}.rectified.png"))
+    path.with_file_name(format!("{stem}.rectified.png"))
 }
 
 /// A built and saved photo.

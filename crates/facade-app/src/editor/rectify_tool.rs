@@ -305,7 +305,7 @@ impl RectifyTool {
         };
         let r = service::rectify_pixels(&self.source_path, pixels, &request)?;
         let base = match doc_path {
-            Some(p) => service::rectified_png_for(p),
+            Some(p) => service::rectified_png_beside(p),
             None => state_dir.join("untitled.rectified.png"),
         };
         let png = unused_path(&base);
