@@ -45,7 +45,6 @@ pub struct Rectified {
     /// The rectified pixels (the source's, unchanged, when `rect.unchanged`).
     pub image: Image8,
     pub luma: Luma,
-    pub rgb: Option<Vec<u8>>,
     /// The rectified photo as PNG bytes (sRGB chunks).
     pub png: Vec<u8>,
     pub source_hash: String,
@@ -58,8 +57,7 @@ pub struct Rectified {
 /// Rectifies the photo `path` (read as a regular file, decoded within the limits). Errors name
 /// the file; a photo without usable lines is bad input (exit 2) that suggests `--corners`.
 pub fn rectify_file(path: &Path, request: &RectifyRequest) -> anyhow::Result<Rectified> {
-    let source = read_pixels(path)?;
-    rectify_pixels(path, source, request)
+    rectify_pixels(path, &read_pixels(path)?, request)
 }
 
 /// A photo decoded for rectification: 8-bit pixels (RGB, or grey for a grey photo), its
@@ -107,7 +105,7 @@ pub fn read_pixels(path: &Path) -> anyhow::Result<Pixels> {
 /// Rectifies decoded pixels; `path` names the photo in errors.
 pub fn rectify_pixels(
     path: &Path,
-    pixels: Pixels,
+    pixels: &Pixels,
     request: &RectifyRequest,
 ) -> anyhow::Result<Rectified> {
     let Pixels {
@@ -116,6 +114,7 @@ pub fn rectify_pixels(
         hash: source_hash,
         exif_focal_px,
     } = pixels;
+    let exif_focal_px = *exif_focal_px;
     let (w, h) = (luma.width_px(), luma.height_px());
     // A focal length given on the command line wins over the photo's EXIF data.
     let (focal_px, focal_from_exif, crop) = match request {
@@ -148,28 +147,25 @@ pub fn rectify_pixels(
     }
     let start = Instant::now();
     let (image, warp_ms) = if rect.unchanged {
-        (source, 0.0)
+        (source.clone(), 0.0)
     } else {
         let out = rectify::warp(
-            &source,
+            source,
             &rect.homography,
             rect.out_width_px,
             rect.out_height_px,
         );
         (out, start.elapsed().as_secs_f64() * 1e3)
     };
-    let (dynamic, color) = if image.channels == 3 {
-        let buf = image::RgbImage::from_raw(image.width_px, image.height_px, image.data.clone())
-            .context("the rectified image has the wrong size")?;
+    let (w2, h2) = (image.width_px, image.height_px);
+    let (out_luma, color) = if image.channels == 3 {
         (
-            image::DynamicImage::ImageRgb8(buf),
+            facade_split::luma_of_rgb8(w2, h2, &image.data)?,
             image::ExtendedColorType::Rgb8,
         )
     } else {
-        let buf = image::GrayImage::from_raw(image.width_px, image.height_px, image.data.clone())
-            .context("the rectified image has the wrong size")?;
         (
-            image::DynamicImage::ImageLuma8(buf),
+            Luma::from_u8(w2, h2, image.data.clone())?,
             image::ExtendedColorType::L8,
         )
     };
@@ -178,14 +174,12 @@ pub fn rectify_pixels(
         .write_image(&image.data, image.width_px, image.height_px, color)
         .context("cannot encode the rectified photo as PNG")?;
     let png = facade_render::export::png::with_srgb_chunks(png);
-    let rgb = (image.channels == 3).then(|| image.data.clone());
     Ok(Rectified {
         rect,
-        luma: facade_split::luma_of(dynamic),
-        rgb,
+        luma: out_luma,
         image,
         png,
-        source_hash,
+        source_hash: source_hash.clone(),
         warp_ms,
         focal_from_exif,
     })
@@ -333,7 +327,8 @@ pub fn build_photo(job: &PhotoJob, options: &BuildOptions) -> anyhow::Result<Bui
     let (luma, rgb, photo, from) = match &job.rectify {
         Some((request, png)) => {
             let (r, photo, from) = rectify_for_document(&job.photo, png, &job.document, request)?;
-            (r.luma, r.rgb, photo, Some(from))
+            let rgb = (r.image.channels == 3).then_some(r.image.data);
+            (r.luma, rgb, photo, Some(from))
         }
         None => {
             let (luma, rgb, content_hash) = read_photo(&job.photo, LoadLimits::default())?;

@@ -61,7 +61,7 @@ pub use elements::{
     detect_elements_rgb,
 };
 pub use error::SplitError;
-pub use load::{LoadLimits, decode_luma, decode_photo, load_luma, luma_of};
+pub use load::{LoadLimits, decode_luma, decode_photo, load_luma, luma_of, luma_of_rgb8};
 pub use luma::{Luma, LumaRef, Region, Samples, SamplesRef};
 pub use params::Params;
 pub use subdivide::{SubdivideOptions, subdivide};

@@ -123,14 +123,6 @@ const LUMA_WEIGHTS: [u32; 3] = [2126, 7152, 722];
 /// so that an 8-bit image and its 16-bit widening (`v * 257`) give the same samples.
 pub fn luma_of(image: DynamicImage) -> Luma {
     let (w, h) = (image.width(), image.height());
-    let weigh = |r: u32, g: u32, b: u32| {
-        let [wr, wg, wb] = LUMA_WEIGHTS;
-        (wr * r + wg * g + wb * b + 5000) / 10_000
-    };
-    // 8-bit channels scaled to 16 bits (x257) before weighing, so 8- and 16-bit inputs agree.
-    let weigh8 = |r: u8, g: u8, b: u8| {
-        weigh(257 * u32::from(r), 257 * u32::from(g), 257 * u32::from(b)) as u16
-    };
     let samples16: Vec<u16> = match image {
         DynamicImage::ImageLuma8(img) => {
             return Luma::from_u8(w, h, img.into_raw()).expect("decoder sizes match");
@@ -151,6 +143,36 @@ pub fn luma_of(image: DynamicImage) -> Luma {
         other => other.into_luma16().into_raw(),
     };
     Luma::from_u16(w, h, samples16).expect("decoder sizes match")
+}
+
+/// The weighted sum of 16-bit channels, rounded.
+fn weigh(r: u32, g: u32, b: u32) -> u32 {
+    let [wr, wg, wb] = LUMA_WEIGHTS;
+    (wr * r + wg * g + wb * b + 5000) / 10_000
+}
+
+/// 8-bit channels scaled to 16 bits (x257) before weighing, so 8- and 16-bit inputs agree.
+fn weigh8(r: u8, g: u8, b: u8) -> u16 {
+    weigh(257 * u32::from(r), 257 * u32::from(g), 257 * u32::from(b)) as u16
+}
+
+/// The luminance of interleaved 8-bit RGB samples (`3 * width * height`), as [`luma_of`]
+/// computes it for an RGB image, without a copy of the samples.
+pub fn luma_of_rgb8(width_px: u32, height_px: u32, rgb: &[u8]) -> Result<Luma, SplitError> {
+    let n = width_px as usize * height_px as usize;
+    if rgb.len() != 3 * n {
+        return Err(SplitError::BufferSize {
+            width_px,
+            height_px,
+            expected: 3 * n,
+            found: rgb.len(),
+        });
+    }
+    let samples = rgb
+        .chunks_exact(3)
+        .map(|p| weigh8(p[0], p[1], p[2]))
+        .collect();
+    Luma::from_u16(width_px, height_px, samples)
 }
 
 /// How far from the end of a JPEG file its end-of-image marker is looked for (trailers after

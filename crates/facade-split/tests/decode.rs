@@ -117,3 +117,14 @@ fn files_on_disk_name_their_path() {
         "{err}"
     );
 }
+
+#[test]
+fn luma_of_rgb8_matches_luma_of_an_rgb_image() {
+    let img = image::RgbImage::from_fn(7, 5, |x, y| {
+        image::Rgb([(x * 37) as u8, (y * 51) as u8, (x * y * 13) as u8])
+    });
+    let want = facade_split::luma_of(image::DynamicImage::ImageRgb8(img.clone()));
+    let got = facade_split::luma_of_rgb8(7, 5, img.as_raw()).unwrap();
+    assert_eq!(got, want);
+    assert!(facade_split::luma_of_rgb8(7, 5, &img.as_raw()[1..]).is_err());
+}

@@ -297,13 +297,7 @@ impl RectifyTool {
         state_dir: &Path,
     ) -> anyhow::Result<(Facade, PathBuf)> {
         let request = RectifyRequest::Corners(self.corners);
-        let pixels = service::Pixels {
-            image: self.pixels.image.clone(),
-            luma: self.pixels.luma.clone(),
-            hash: self.pixels.hash.clone(),
-            exif_focal_px: self.pixels.exif_focal_px,
-        };
-        let r = service::rectify_pixels(&self.source_path, pixels, &request)?;
+        let r = service::rectify_pixels(&self.source_path, &self.pixels, &request)?;
         let base = match doc_path {
             Some(p) => service::rectified_png_beside(p),
             None => state_dir.join("untitled.rectified.png"),
