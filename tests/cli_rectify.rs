@@ -36,18 +36,13 @@ fn write_turned(path: &Path, yaw: f64, pitch: f64) -> Homography {
         columns: 6,
         ..SynthSpec::default()
     });
-    let src = Image8 {
-        width_px: W,
-        height_px: H,
-        channels: 3,
-        data: f.rgb.into_raw(),
-    };
     let turn = camera_turn(W, H, f64::from(W), yaw, pitch, 2.0);
-    let crop = valid_area(&turn, W, H).unwrap();
-    let map = turn.then(&Homography::scale_translate(1.0, 1.0, -crop[0], -crop[1]));
-    let (cw, ch) = ((crop[2] - crop[0]) as u32, (crop[3] - crop[1]) as u32);
-    let out = rectify::warp(&src, &map, cw, ch);
-    image::RgbImage::from_raw(cw, ch, out.data)
+    let (out, map) = rectify::warp_to_crop(
+        &Image8::from(f.rgb),
+        &turn,
+        valid_area(&turn, W, H).unwrap(),
+    );
+    image::RgbImage::from_raw(out.width_px, out.height_px, out.data)
         .unwrap()
         .save(path)
         .unwrap();

@@ -439,7 +439,7 @@ fn auto_subdivide_of_the_whole_facade_asks_before_replacing_it() {
 
 /// A generated facade seen by a turned camera, and a plain document over it.
 fn street_fixture(dir: &Path) -> (Facade, PathBuf, PathBuf) {
-    use facade_split::rectify::{self, Homography, Image8, camera_turn, valid_area};
+    use facade_split::rectify::{self, Image8, camera_turn, valid_area};
     let f = facade_split::synth::generate(&facade_split::synth::SynthSpec {
         width_px: 480,
         height_px: 360,
@@ -448,17 +448,10 @@ fn street_fixture(dir: &Path) -> (Facade, PathBuf, PathBuf) {
         columns: 6,
         ..facade_split::synth::SynthSpec::default()
     });
-    let src = Image8 {
-        width_px: 480,
-        height_px: 360,
-        channels: 3,
-        data: f.rgb.into_raw(),
-    };
     let turn = camera_turn(480, 360, 480.0, 24.0, 10.0, 2.0);
     let crop = valid_area(&turn, 480, 360).unwrap();
-    let map = turn.then(&Homography::scale_translate(1.0, 1.0, -crop[0], -crop[1]));
-    let (cw, ch) = ((crop[2] - crop[0]) as u32, (crop[3] - crop[1]) as u32);
-    let out = rectify::warp(&src, &map, cw, ch);
+    let (out, _) = rectify::warp_to_crop(&Image8::from(f.rgb), &turn, crop);
+    let (cw, ch) = (out.width_px, out.height_px);
     let photo = dir.join("street.png");
     image::RgbImage::from_raw(cw, ch, out.data)
         .unwrap()

@@ -272,20 +272,10 @@ fn cost_table() {
             columns: 8,
             ..SynthSpec::default()
         });
-        let src = Image8 {
-            width_px: w,
-            height_px: h,
-            channels: 3,
-            data: f.rgb.into_raw(),
-        };
         let turn = camera_turn(w, h, f64::from(w), 25.0, 12.0, 2.0);
-        let crop = centred_valid_area(&turn, w, h);
-        let (cw, ch) = (
-            (crop[2] - crop[0]).floor() as u32,
-            (crop[3] - crop[1]).floor() as u32,
-        );
-        let known = turn.then(&Homography::scale_translate(1.0, 1.0, -crop[0], -crop[1]));
-        let warped = rectify::warp(&src, &known, cw, ch);
+        let (warped, _) =
+            rectify::warp_to_crop(&Image8::from(f.rgb), &turn, centred_valid_area(&turn, w, h));
+        let (cw, ch) = (warped.width_px, warped.height_px);
         let grey = luma(&warped);
         let view = LumaRef::from_u8(cw, ch, &grey).expect("a luma view");
         let (mut decide, mut resample) = (Vec::new(), Vec::new());
@@ -365,12 +355,7 @@ fn main() {
             image::open(path).expect("decodes").to_rgb8()
         };
         let (w, h) = rgb.dimensions();
-        let src = Image8 {
-            width_px: w,
-            height_px: h,
-            channels: 3,
-            data: rgb.into_raw(),
-        };
+        let src = Image8::from(rgb);
         let k = args.angle_scale;
         let (yaw, pitch, roll) = (
             k * rng.uniform(-35.0, 35.0),
@@ -379,13 +364,8 @@ fn main() {
         );
         let focal = rng.uniform(0.7, 1.5);
         let turn = camera_turn(w, h, focal * f64::from(w.max(h)), yaw, pitch, roll);
-        let crop = centred_valid_area(&turn, w, h);
-        let (cw, ch) = (
-            (crop[2] - crop[0]).floor() as u32,
-            (crop[3] - crop[1]).floor() as u32,
-        );
-        let known = turn.then(&Homography::scale_translate(1.0, 1.0, -crop[0], -crop[1]));
-        let warped = rectify::warp(&src, &known, cw, ch);
+        let (warped, known) = rectify::warp_to_crop(&src, &turn, centred_valid_area(&turn, w, h));
+        let (cw, ch) = (warped.width_px, warped.height_px);
         let grey = luma(&warped);
         let view = LumaRef::from_u8(cw, ch, &grey).expect("a luma view");
         let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("photo");

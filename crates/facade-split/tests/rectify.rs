@@ -17,23 +17,11 @@ fn facade(seed: u64) -> Image8 {
         columns: 6,
         ..SynthSpec::default()
     });
-    let (w, h) = f.rgb.dimensions();
-    Image8 {
-        width_px: w,
-        height_px: h,
-        channels: 3,
-        data: f.rgb.into_raw(),
-    }
+    Image8::from(f.rgb)
 }
 
-fn grey(img: &Image8) -> Vec<u8> {
-    img.data
-        .chunks(usize::from(img.channels))
-        .map(|p| {
-            ((u32::from(p[0]) * 2126 + u32::from(p[1]) * 7152 + u32::from(p[2]) * 722) / 10_000)
-                as u8
-        })
-        .collect()
+fn grey(img: &Image8) -> facade_split::Luma {
+    facade_split::luma_of_rgb8(img.width_px, img.height_px, &img.data).unwrap()
 }
 
 fn corners(img: &Image8) -> [(f64, f64); 4] {
@@ -49,18 +37,12 @@ fn diag(img: &Image8) -> f64 {
 fn turned(src: &Image8, focal: f64, yaw: f64, pitch: f64, roll: f64) -> (Image8, Homography) {
     let (w, h) = (src.width_px, src.height_px);
     let turn = camera_turn(w, h, focal * f64::from(w.max(h)), yaw, pitch, roll);
-    let crop = valid_area(&turn, w, h).expect("a valid area");
-    let map = turn.then(&Homography::scale_translate(1.0, 1.0, -crop[0], -crop[1]));
-    let (cw, ch) = ((crop[2] - crop[0]) as u32, (crop[3] - crop[1]) as u32);
-    (rectify::warp(src, &map, cw, ch), map)
+    rectify::warp_to_crop(src, &turn, valid_area(&turn, w, h).expect("a valid area"))
 }
 
 fn estimate(img: &Image8) -> Result<rectify::Rectification, SplitError> {
     let g = grey(img);
-    rectify::estimate(
-        LumaRef::from_u8(img.width_px, img.height_px, &g).unwrap(),
-        &RectifyOptions::default(),
-    )
+    rectify::estimate(g.view(), &RectifyOptions::default())
 }
 
 #[test]
@@ -269,7 +251,7 @@ fn the_facade_crop_keeps_more_of_the_facade_and_the_inscribed_one_only_photo_pix
     let src = facade(11);
     let (warped, known) = turned(&src, 1.0, 30.0, 15.0, 2.0);
     let g = grey(&warped);
-    let view = LumaRef::from_u8(warped.width_px, warped.height_px, &g).unwrap();
+    let view = g.view();
     let run = |crop| {
         rectify::estimate(
             view,

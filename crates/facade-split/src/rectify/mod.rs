@@ -761,6 +761,18 @@ pub fn camera_turn(
     Homography(homography::mul(&k, &homography::mul(&m, &a))).normalized()
 }
 
+/// `src` warped by `map` and cut to `crop` (`[x0, y0, x1, y1]` in `map`'s output, its size
+/// rounded down), and the map from `src` to that image. For tests and benches: a photo as a
+/// turned camera sees it, cropped to its valid area.
+pub fn warp_to_crop(src: &Image8, map: &Homography, crop: [f64; 4]) -> (Image8, Homography) {
+    let to_crop = map.then(&Homography::scale_translate(1.0, 1.0, -crop[0], -crop[1]));
+    let (w, h) = (
+        (crop[2] - crop[0]).floor().max(1.0) as u32,
+        (crop[3] - crop[1]).floor().max(1.0) as u32,
+    );
+    (warp(src, &to_crop, w, h), to_crop)
+}
+
 /// The largest axis-aligned rectangle `[x0, y0, x1, y1]` of valid pixels in the image of a
 /// `width x height` photo under `map` (what a photo warped by `map` is cropped to).
 pub fn valid_area(map: &Homography, width_px: u32, height_px: u32) -> Option<[f64; 4]> {

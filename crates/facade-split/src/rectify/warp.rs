@@ -17,6 +17,18 @@ pub struct Image8 {
     pub data: Vec<u8>,
 }
 
+impl From<image::RgbImage> for Image8 {
+    fn from(rgb: image::RgbImage) -> Self {
+        let (width_px, height_px) = rgb.dimensions();
+        Self {
+            width_px,
+            height_px,
+            channels: 3,
+            data: rgb.into_raw(),
+        }
+    }
+}
+
 fn catmull_rom(t: f32) -> [f32; 4] {
     let t2 = t * t;
     let t3 = t2 * t;
