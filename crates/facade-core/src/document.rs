@@ -50,6 +50,15 @@ pub struct RectifiedFrom {
     pub corners: Option<[[f64; 2]; 4]>,
 }
 
+/// The user's decision that a shape keeps its size (fixed) or stretches (floating) when the
+/// facade is resized by its rules.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SizingOverride {
+    pub shape: ShapeId,
+    pub sizing: crate::rules::Sizing,
+}
+
 /// A set of shapes edited together: splitting one member splits all at the same relative
 /// positions, and attribute edits apply to all.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -81,6 +90,10 @@ pub struct Facade {
     /// Set when the photo is a rectified copy of another photo.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub(crate) rectified_from: Option<RectifiedFrom>,
+    /// Shapes whose fixed or floating size the user decided for the facade's rules (see
+    /// [`crate::rules`]); the others are decided from the repetition structure. In shape order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub(crate) sizing: Vec<SizingOverride>,
     /// The next id to hand out for shapes, groups and materials; larger than every id in use.
     pub(crate) next_id: u64,
 }
@@ -119,6 +132,7 @@ impl Facade {
             camera: OrbitCamera::default(),
             render: RenderSettings::default(),
             rectified_from: None,
+            sizing: Vec::new(),
             next_id: next_id + 1,
         };
         doc.frame_defaults();
@@ -159,6 +173,42 @@ impl Facade {
     }
     pub fn metres_per_px(&self) -> f64 {
         self.metres_per_px
+    }
+
+    /// The user's fixed/floating decisions for the rules, in shape order.
+    pub fn sizing_overrides(&self) -> &[SizingOverride] {
+        &self.sizing
+    }
+
+    /// The user's fixed/floating decision for `shape`, if any.
+    pub fn sizing_override(&self, shape: ShapeId) -> Option<crate::rules::Sizing> {
+        self.sizing
+            .iter()
+            .find(|o| o.shape == shape)
+            .map(|o| o.sizing)
+    }
+
+    /// Decides that `shapes` (and the members of their groups) keep their size (`Fixed`) or
+    /// stretch (`Floating`) when the facade is resized by its rules; `None` returns them to the
+    /// automatic decision.
+    pub fn set_sizing(
+        &mut self,
+        shapes: &[ShapeId],
+        sizing: Option<crate::rules::Sizing>,
+    ) -> EditResult<()> {
+        self.transact(|doc| {
+            for &s in shapes {
+                doc.tree.shape(s)?;
+                for m in doc.sync_targets(s) {
+                    doc.sizing.retain(|o| o.shape != m);
+                    if let Some(sizing) = sizing {
+                        doc.sizing.push(SizingOverride { shape: m, sizing });
+                    }
+                }
+            }
+            doc.sizing.sort_by_key(|o| o.shape);
+            Ok(())
+        })
     }
     pub fn min_shape_px(&self) -> f64 {
         self.min_shape_px
@@ -372,6 +422,7 @@ impl Facade {
             g.members.retain(|m| !removed.contains(m));
         }
         self.groups.retain(|g| g.members.len() >= 2);
+        self.sizing.retain(|o| !removed.contains(&o.shape));
     }
 
     /// Applies `f` to every leaf that an attribute edit of `shapes` reaches: the leaves under

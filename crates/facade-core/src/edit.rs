@@ -49,6 +49,11 @@ pub enum Edit {
     SetLight(DirectionalLight),
     SetRenderSettings(RenderSettings),
     SetMetresPerPx(f64),
+    /// Fixed or floating for the rules; `None` is the automatic decision.
+    SetSizing {
+        shapes: Vec<ShapeId>,
+        sizing: Option<crate::rules::Sizing>,
+    },
 }
 
 impl Edit {
@@ -66,6 +71,7 @@ impl Edit {
             Self::SetLight(_) => "change light",
             Self::SetRenderSettings(_) => "change render settings",
             Self::SetMetresPerPx(_) => "change scale",
+            Self::SetSizing { .. } => "set fixed or floating",
         }
     }
 
@@ -104,6 +110,7 @@ impl Edit {
             Self::SetLight(light) => doc.set_light(light.clone()),
             Self::SetRenderSettings(r) => doc.set_render_settings(r.clone()),
             Self::SetMetresPerPx(s) => doc.set_metres_per_px(*s),
+            Self::SetSizing { shapes, sizing } => doc.set_sizing(shapes, *sizing),
         }
     }
 }

@@ -16,13 +16,14 @@ mod ids;
 mod io;
 mod material;
 mod rect;
+pub mod rules;
 mod selection;
 mod settings;
 mod tree;
 pub mod validate;
 
 pub mod ranges;
-pub use document::{FORMAT_VERSION, Facade, Group, PhotoRef, RectifiedFrom};
+pub use document::{FORMAT_VERSION, Facade, Group, PhotoRef, RectifiedFrom, SizingOverride};
 pub use edit::{Edit, EditSession};
 pub use error::{EditError, EditResult};
 pub use files::{

@@ -295,6 +295,23 @@ pub fn check(doc: &Facade) -> Result<(), Problem> {
         }
     }
 
+    let mut last = None;
+    for (i, o) in doc.sizing.iter().enumerate() {
+        if !tree.shapes.contains_key(&o.shape) {
+            return Err(problem(
+                format!("sizing[{i}].shape"),
+                format!("shape {} does not exist", o.shape),
+            ));
+        }
+        if last.is_some_and(|l| l >= o.shape) {
+            return Err(problem(
+                format!("sizing[{i}].shape"),
+                "entries must be in increasing shape order, one per shape",
+            ));
+        }
+        last = Some(o.shape);
+    }
+
     light(&doc.light).map_err(|e| from_edit("light", e))?;
     camera(&doc.camera).map_err(|e| from_edit("camera", e))?;
     render(&doc.render).map_err(|e| from_edit("render", e))?;
