@@ -13,6 +13,8 @@ use crate::cmd_edit::EditArgs;
 use crate::cmd_export::ExportArgs;
 use crate::cmd_rectify::RectifyArgs;
 use crate::cmd_render::RenderArgs;
+use crate::cmd_resize::ResizeArgs;
+use crate::cmd_rules::RulesArgs;
 use crate::cmd_split::SplitArgs;
 
 /// Facade: turn a photo of a building facade into an editable, rendered 3D facade.
@@ -46,6 +48,10 @@ pub enum Command {
     Rectify(RectifyArgs),
     /// Detect split lines in photos (JSON lines), or split a photo into a document.
     Split(SplitArgs),
+    /// The facade's rules (a split grammar) as CityEngine CGA or JSON.
+    Rules(RulesArgs),
+    /// Resize a facade by its rules: repeats gain or lose copies, fixed parts keep their size.
+    Resize(ResizeArgs),
     /// Render a document to PNG (and a multilayer EXR).
     Render(RenderArgs),
     /// Export a document as binary glTF.
@@ -79,6 +85,8 @@ pub fn main() -> ExitCode {
         Some(Command::Build(args)) => crate::cmd_build::run(args),
         Some(Command::Rectify(args)) => crate::cmd_rectify::run(args),
         Some(Command::Split(args)) => crate::cmd_split::run(args),
+        Some(Command::Rules(args)) => crate::cmd_rules::run(args),
+        Some(Command::Resize(args)) => crate::cmd_resize::run(args),
         Some(Command::Render(args)) => crate::cmd_render::run(args),
         Some(Command::Export(args)) => crate::cmd_export::run(args),
         Some(Command::Bench { cmd }) => crate::cmd_bench::run(cmd),

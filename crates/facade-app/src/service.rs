@@ -169,11 +169,8 @@ pub fn rectify_pixels(
             image::ExtendedColorType::L8,
         )
     };
-    let mut png = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut png)
-        .write_image(&image.data, image.width_px, image.height_px, color)
+    let png = encode_png(&image.data, image.width_px, image.height_px, color)
         .context("cannot encode the rectified photo as PNG")?;
-    let png = facade_render::export::png::with_srgb_chunks(png);
     Ok(Rectified {
         rect,
         luma: out_luma,
@@ -183,6 +180,24 @@ pub fn rectify_pixels(
         warp_ms,
         focal_from_exif,
     })
+}
+
+/// PNG bytes of 8-bit samples, with sRGB chunks.
+fn encode_png(
+    data: &[u8],
+    width_px: u32,
+    height_px: u32,
+    color: image::ExtendedColorType,
+) -> anyhow::Result<Vec<u8>> {
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png).write_image(data, width_px, height_px, color)?;
+    Ok(facade_render::export::png::with_srgb_chunks(png))
+}
+
+/// PNG bytes (sRGB chunks) of 8-bit RGB samples.
+pub fn encode_png_rgb(rgb: &[u8], width_px: u32, height_px: u32) -> anyhow::Result<Vec<u8>> {
+    encode_png(rgb, width_px, height_px, image::ExtendedColorType::Rgb8)
+        .context("cannot encode the photo as PNG")
 }
 
 /// 8-bit samples of a luminance image (16-bit ones rounded).

@@ -32,7 +32,8 @@
 //! [`load_luma`] / [`decode_luma`] (typed errors, size limits before allocation),
 //! [`detect_axis`] (one axis of one region: the editor's split-x / split-y),
 //! [`detect_region`], [`top_level_splits`], [`subdivide`] (floors, then tiles, optionally
-//! [`groups`]), and [`synth`], a procedural facade generator with exact ground truth.
+//! [`groups`]), [`synth`], a procedural facade generator with exact ground truth, and [`tiles`],
+//! the pixels behind the rules (texture signatures, the photo of a resized facade).
 
 pub mod build;
 mod detect;
@@ -52,6 +53,7 @@ mod refine;
 pub mod subdivide;
 pub mod synth;
 mod synth_paint;
+pub mod tiles;
 mod work;
 
 pub use build::{BuildOptions, BuildTimings, Built, Scale, ScaleSource, build, build_rgb};

@@ -1,8 +1,8 @@
 //! From a document's tree to its grammar.
 //!
-//! 1. A subtree whose leaves are all alike (same depth, material, opacity; nothing grouped or
-//!    decided by hand) is one terminal: splitting a wall into plain pieces changes nothing
-//!    that the rules can express.
+//! 1. A subtree whose leaves are all alike (same depth, material, opacity; nothing below it
+//!    decided fixed or floating by hand) is one terminal: splitting a wall into plain pieces
+//!    changes nothing that the rules can express.
 //! 2. Shapes get symbols bottom-up: two shapes share one when they are alike (same structure,
 //!    that is the same child symbols, or the same leaf attributes; width and height within
 //!    [`ExtractOptions::size_tolerance`]; terminals' textures within
@@ -324,10 +324,13 @@ fn rms(a: &TextureSignature, b: &TextureSignature) -> f32 {
 }
 
 /// The shapes that are one terminal, with their leaves' attributes: leaves, and splits whose
-/// leaves all have the same attributes with nothing below them grouped or decided by hand.
+/// leaves all have the same attributes with nothing below them decided fixed or floating by
+/// hand.
 fn flat_shapes(doc: &Facade, order: &[ShapeId]) -> BTreeMap<ShapeId, LeafAttrs> {
     let tree = doc.tree();
-    let pinned = |s: ShapeId| doc.group_of(s).is_some() || doc.sizing_override(s).is_some();
+    // A shape the user decided fixed or floating keeps its own part in the rules. Groups do
+    // not pin: a resize keeps them through the shapes' copies.
+    let pinned = |s: ShapeId| doc.sizing_override(s).is_some();
     let mut flat: BTreeMap<ShapeId, LeafAttrs> = BTreeMap::new();
     for &s in order.iter().rev() {
         let shape = &tree.shapes[&s];

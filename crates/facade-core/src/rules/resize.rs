@@ -271,6 +271,10 @@ impl Builder<'_> {
         parent: Option<ShapeId>,
     ) -> Result<(), RulesError> {
         let src = &doc.tree.shapes[&s];
+        if src.rect != from {
+            // The outermost shape was recorded by `build`.
+            self.derived.entry(s).or_default().push(id);
+        }
         let rect = if from == to {
             src.rect
         } else {

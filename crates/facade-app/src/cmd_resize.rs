@@ -1,0 +1,149 @@
+//! `facade resize SOURCE --width-m W [--height-m H] --out DOC2`: the facade evaluated by its
+//! rules at another size. SOURCE is a document (its rules extracted, its own sizes kept: the
+//! document's own size gives back its tree) or a grammar file from `facade rules --out X.json`
+//! (the rules' mean sizes). Writes DOC2 and its photo, DOC2's stem with `.png`, each leaf
+//! copied from the source tile it derives from. `--json` prints one line: `{"document",
+//! "photo", "width_px", "height_px", "size_m", "leaves", "repeats": [{"rule", "from", "to"}],
+//! "ms"}`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use facade_core::rules::Grammar;
+
+use crate::cli::BadInput;
+use crate::rules_service::{self, ResizeSource};
+
+/// Largest grammar file read (64 MiB).
+const MAX_RULES_BYTES: u64 = 64 << 20;
+
+/// Arguments of `facade resize`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ResizeArgs {
+    /// A facade document, or a grammar written by `facade rules --out RULES.json`.
+    pub source: PathBuf,
+    /// The new width in metres.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub width_m: f64,
+    /// The new height in metres [default: the source's].
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub height_m: Option<f64>,
+    /// The document to write; its photo goes beside it as STEM.png.
+    #[arg(long, short, value_name = "DOC")]
+    pub out: PathBuf,
+    /// Print a summary as one JSON line on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Replace existing outputs.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Reads a grammar file (a regular file within the size limit), validated.
+pub fn read_grammar(path: &Path) -> anyhow::Result<Grammar> {
+    use std::io::Read as _;
+    let (file, size) = facade_core::open_input(path, MAX_RULES_BYTES)?;
+    let mut text = String::with_capacity(size as usize);
+    file.take(MAX_RULES_BYTES + 1)
+        .read_to_string(&mut text)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    let g: Grammar = serde_json::from_str(&text)
+        .map_err(|e| BadInput(format!("{} is not a facade grammar: {e}", path.display())))?;
+    g.validate()
+        .map_err(|e| BadInput(format!("{}: {e}", path.display())))?;
+    Ok(g)
+}
+
+/// Runs `facade resize`.
+pub fn run(args: &ResizeArgs) -> anyhow::Result<()> {
+    let is_rules = args
+        .source
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let photo_out = rules_service::resized_photo_beside(&args.out);
+    crate::service::require_utf8(&args.out)?;
+    let (grammar, doc) = if is_rules {
+        (Some(read_grammar(&args.source)?), None)
+    } else {
+        (None, Some(facade_core::Facade::load(&args.source)?))
+    };
+    let source_photo: PathBuf = match (&grammar, &doc) {
+        (Some(g), _) => {
+            let dir = args.source.parent().unwrap_or(Path::new(""));
+            dir.join(&g.source.photo)
+        }
+        (_, Some(d)) => d.photo_path(&args.source),
+        _ => unreachable!("a grammar or a document"),
+    };
+    crate::service::check_outputs_with_extensions(
+        &[
+            (Some(args.out.as_path()), facade_core::DOCUMENT_EXTENSION),
+            (Some(photo_out.as_path()), "png"),
+        ],
+        &[args.source.as_path(), source_photo.as_path()],
+        args.force,
+    )?;
+    let expected = match (&grammar, &doc) {
+        (Some(g), _) => facade_core::PhotoRef {
+            path: g.source.photo.clone(),
+            width_px: g.source.width_px,
+            height_px: g.source.height_px,
+            content_hash: g.source.content_hash.clone(),
+        },
+        (_, Some(d)) => d.photo().clone(),
+        _ => unreachable!("a grammar or a document"),
+    };
+    let pixels = rules_service::read_source_photo(&source_photo, &expected)
+        .with_context(|| format!("the photo of {} cannot be used", args.source.display()))?;
+    let extraction;
+    let source = match (&grammar, &doc) {
+        (Some(g), _) => ResizeSource::Rules(g),
+        (_, Some(d)) => {
+            let name = args.source.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+            extraction = rules_service::extract_rules(d, &name, source_photo.clone(), &pixels.luma)?;
+            ResizeSource::Document(&extraction)
+        }
+        _ => unreachable!("a grammar or a document"),
+    };
+    let r = rules_service::resize(source, &pixels, args.width_m, args.height_m, &args.out, &photo_out)?;
+    facade_core::write_atomic(&photo_out, &r.png)
+        .with_context(|| format!("cannot write {}", photo_out.display()))?;
+    let doc2 = &r.resized.doc;
+    doc2.save(&args.out)?;
+    let (w, h) = doc2.size_m();
+    let repeats: Vec<String> = r
+        .resized
+        .repeat_counts
+        .iter()
+        .filter(|(_, a, b)| a != b)
+        .map(|(rule, a, b)| format!("{rule} {a} -> {b}"))
+        .collect();
+    eprintln!(
+        "wrote {} and {} ({} x {} px, {w:.2} m x {h:.2} m, {} leaves; {}) in {:.0} ms",
+        args.out.display(),
+        photo_out.display(),
+        doc2.photo().width_px,
+        doc2.photo().height_px,
+        doc2.tree().leaves().count(),
+        if repeats.is_empty() {
+            "no repeat changed its count".to_owned()
+        } else {
+            format!("copies: {}", repeats.join(", "))
+        },
+        r.ms
+    );
+    if args.json {
+        let line = serde_json::json!({
+            "document": args.out.display().to_string(),
+            "photo": photo_out.display().to_string(),
+            "width_px": doc2.photo().width_px,
+            "height_px": doc2.photo().height_px,
+            "size_m": [w, h],
+            "leaves": doc2.tree().leaves().count(),
+            "repeats": r.resized.repeat_counts.iter().map(|(rule, a, b)| serde_json::json!({"rule": rule, "from": a, "to": b})).collect::<Vec<_>>(),
+            "ms": r.ms,
+        });
+        crate::cmd_doc::write_stdout_line(&line.to_string())?;
+    }
+    Ok(())
+}

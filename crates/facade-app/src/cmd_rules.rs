@@ -1,0 +1,118 @@
+//! `facade rules DOC`: the facade's split grammar as CityEngine CGA (`--out X.cga`, the
+//! default beside the document) or as JSON (`--out X.json`, which `facade resize` reads back;
+//! `--json` prints it on stdout as one line).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use facade_core::rules::{Body, Grammar, Part};
+
+use crate::cli::BadInput;
+
+/// Arguments of `facade rules`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct RulesArgs {
+    /// The facade document.
+    pub document: PathBuf,
+    /// Where to write the rules: `.cga` (CityEngine CGA) or `.json` (the grammar that
+    /// `facade resize` reads) [default: beside the document, STEM.cga, unless --json].
+    #[arg(long, short, value_name = "RULES")]
+    pub out: Option<PathBuf>,
+    /// Print the grammar as one JSON line on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Replace an existing output.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// The format an output path asks for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Format {
+    Cga,
+    Json,
+}
+
+fn format_of(path: &Path) -> Result<Format, BadInput> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("cga") => Ok(Format::Cga),
+        Some("json") => Ok(Format::Json),
+        _ => Err(BadInput(format!(
+            "{} must end in .cga (CityEngine CGA) or .json (the grammar `facade resize` reads)",
+            path.display()
+        ))),
+    }
+}
+
+/// A one-line account of a grammar: rules, repeats and what repeats.
+pub fn summary(g: &Grammar) -> String {
+    let mut repeats = Vec::new();
+    for r in &g.rules {
+        if let Body::Split { parts, .. } = &r.body {
+            for p in parts {
+                if let Part::Repeat(items) = p {
+                    let names: Vec<&str> = items.iter().map(|i| i.symbol.as_str()).collect();
+                    repeats.push(format!("{} repeats {}", r.symbol, names.join(" ")));
+                }
+            }
+        }
+    }
+    let mut s = format!("{} rules, {} repeats", g.rules.len(), repeats.len());
+    if !repeats.is_empty() {
+        let shown: Vec<String> = repeats.iter().take(4).cloned().collect();
+        s.push_str(&format!(
+            " ({}{})",
+            shown.join("; "),
+            if repeats.len() > 4 { "; ..." } else { "" }
+        ));
+    }
+    s
+}
+
+/// Runs `facade rules`.
+pub fn run(args: &RulesArgs) -> anyhow::Result<()> {
+    let out = match (&args.out, args.json) {
+        (Some(p), _) => Some(p.clone()),
+        (None, false) => Some(args.document.with_extension("cga")),
+        (None, true) => None,
+    };
+    let format = out.as_deref().map(format_of).transpose()?;
+    let (doc, photo) = crate::rules_service::load_document(&args.document)?;
+    let photo_path = doc.photo_path(&args.document);
+    if let Some(out) = &out {
+        crate::service::require_utf8(out)?;
+        facade_core::check_output(out, &[args.document.as_path(), photo_path.as_path()], args.force)?;
+    }
+    // The photo as the rules file records it: relative to the file's folder, else absolute.
+    let recorded = match &out {
+        Some(o) => crate::service::stored_photo_path(&photo_path, o)?,
+        None => std::path::absolute(&photo_path)
+            .with_context(|| format!("cannot resolve {}", photo_path.display()))?,
+    };
+    let name = args
+        .document
+        .file_name()
+        .map_or_else(|| args.document.display().to_string(), |n| n.to_string_lossy().into_owned());
+    let start = std::time::Instant::now();
+    let e = crate::rules_service::extract_rules(&doc, &name, recorded, &photo.luma)?;
+    let ms = start.elapsed().as_secs_f64() * 1e3;
+    let g = &e.grammar;
+    if let (Some(out), Some(format)) = (&out, format) {
+        let text = match format {
+            Format::Cga => facade_core::rules::write_cga(g),
+            Format::Json => serde_json::to_string_pretty(g).context("cannot write the grammar as JSON")?,
+        };
+        facade_core::write_atomic(out, text.as_bytes())
+            .with_context(|| format!("cannot write {}", out.display()))?;
+        eprintln!("wrote {}: {} ({ms:.1} ms)", out.display(), summary(g));
+    }
+    if args.json {
+        crate::cmd_doc::write_stdout_line(&serde_json::to_string(g).context("cannot write the grammar as JSON")?)?;
+    }
+    Ok(())
+}

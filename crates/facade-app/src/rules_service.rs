@@ -1,0 +1,144 @@
+//! Rules under the CLI and the editor: a document's grammar (with its photo's texture
+//! signatures), a resize of a document or of a grammar file, and the resized photo.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use facade_core::rules::{ExtractOptions, Extraction, Grammar, Resized, extract};
+use facade_core::{Facade, PhotoRef};
+use facade_split::Luma;
+
+use crate::cli::BadInput;
+
+/// A decoded source photo: 8-bit RGB and its luminance.
+pub struct SourcePhoto {
+    pub rgb: Vec<u8>,
+    pub luma: Luma,
+}
+
+impl SourcePhoto {
+    pub fn size_px(&self) -> (u32, u32) {
+        (self.luma.width_px(), self.luma.height_px())
+    }
+
+    /// From decoded pixels (grey photos become grey RGB).
+    pub fn from_pixels(p: crate::service::Pixels) -> Self {
+        let rgb = if p.image.channels == 3 {
+            p.image.data
+        } else {
+            p.image.data.iter().flat_map(|&v| [v, v, v]).collect()
+        };
+        Self { rgb, luma: p.luma }
+    }
+}
+
+/// Reads the photo at `path`, which must be the one `expected` records (same content hash
+/// and size): a changed photo would texture the rules with other pixels.
+pub fn read_source_photo(path: &Path, expected: &PhotoRef) -> anyhow::Result<SourcePhoto> {
+    let pixels = crate::service::read_pixels(path)?;
+    if pixels.hash != expected.content_hash {
+        return Err(facade_core::PhotoError::Changed {
+            path: path.to_owned(),
+            expected: expected.content_hash.clone(),
+            found: pixels.hash,
+        }
+        .into());
+    }
+    let photo = SourcePhoto::from_pixels(pixels);
+    if photo.size_px() != (expected.width_px, expected.height_px) {
+        return Err(BadInput(format!(
+            "the photo {} is {} x {} px, but {} x {} px were recorded",
+            path.display(),
+            photo.size_px().0,
+            photo.size_px().1,
+            expected.width_px,
+            expected.height_px
+        ))
+        .into());
+    }
+    Ok(photo)
+}
+
+/// Loads a document and decodes its photo.
+pub fn load_document(document: &Path) -> anyhow::Result<(Facade, SourcePhoto)> {
+    let doc = Facade::load(document)?;
+    let photo = read_source_photo(&doc.photo_path(document), doc.photo())
+        .with_context(|| format!("the photo of {} cannot be used", document.display()))?;
+    Ok((doc, photo))
+}
+
+/// The grammar of `doc`, terminals kept apart by their textures in `luma`. `document` names
+/// the document in the grammar; `photo` is the photo's path as the rules file records it.
+pub fn extract_rules(
+    doc: &Facade,
+    document: &str,
+    photo: PathBuf,
+    luma: &Luma,
+) -> anyhow::Result<Extraction> {
+    let signatures = facade_split::tiles::texture_signatures(luma.view(), doc)?;
+    Ok(extract(
+        doc,
+        document,
+        photo,
+        Some(&signatures),
+        &ExtractOptions::default(),
+    ))
+}
+
+/// What a resize starts from.
+pub enum ResizeSource<'a> {
+    /// A document's rules, with its own sizes (exact at its own size).
+    Document(&'a Extraction),
+    /// A grammar alone (mean sizes).
+    Rules(&'a Grammar),
+}
+
+/// A resized facade with its photo encoded.
+pub struct ResizedFacade {
+    pub resized: Resized,
+    /// The resized photo as PNG (sRGB chunks); `resized.doc` records its hash.
+    pub png: Vec<u8>,
+    /// Evaluating the rules, synthesizing and encoding the photo: milliseconds.
+    pub ms: f64,
+}
+
+/// The photo of a resized document at `document`: `STEM.png` beside it.
+pub fn resized_photo_beside(document: &Path) -> PathBuf {
+    document.with_extension("png")
+}
+
+/// Resizes to `width_m` x `height_m` (the source's height when `None`) into a document that is
+/// to be saved at `document`, its photo at `photo` (both written by the caller): every leaf
+/// copies its source tile from `pixels`.
+pub fn resize(
+    source: ResizeSource<'_>,
+    pixels: &SourcePhoto,
+    width_m: f64,
+    height_m: Option<f64>,
+    document: &Path,
+    photo: &Path,
+) -> anyhow::Result<ResizedFacade> {
+    let start = std::time::Instant::now();
+    let stored = crate::service::stored_photo_path(photo, document)?;
+    let mut resized = match source {
+        ResizeSource::Document(e) => e.resize(width_m, height_m, stored),
+        ResizeSource::Rules(g) => g.resize(width_m, height_m, stored),
+    }
+    .map_err(|e| BadInput(format!("cannot resize to {width_m} m: {e}")))?;
+    let rgb = facade_split::tiles::synthesize_photo(
+        &pixels.rgb,
+        pixels.size_px(),
+        &resized.doc,
+        &resized.sources,
+    )?;
+    let (w, h) = (resized.doc.photo().width_px, resized.doc.photo().height_px);
+    let png = crate::service::encode_png_rgb(&rgb, w, h)?;
+    let mut photo_ref = resized.doc.photo().clone();
+    photo_ref.content_hash = facade_core::content_hash_of(&png);
+    resized.doc.set_photo(photo_ref)?;
+    Ok(ResizedFacade {
+        resized,
+        png,
+        ms: start.elapsed().as_secs_f64() * 1e3,
+    })
+}
