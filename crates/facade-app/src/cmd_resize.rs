@@ -99,13 +99,24 @@ pub fn run(args: &ResizeArgs) -> anyhow::Result<()> {
     let source = match (&grammar, &doc) {
         (Some(g), _) => ResizeSource::Rules(g),
         (_, Some(d)) => {
-            let name = args.source.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-            extraction = rules_service::extract_rules(d, &name, source_photo.clone(), &pixels.luma)?;
+            let name = args
+                .source
+                .file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+            extraction =
+                rules_service::extract_rules(d, &name, source_photo.clone(), &pixels.luma)?;
             ResizeSource::Document(&extraction)
         }
         _ => unreachable!("a grammar or a document"),
     };
-    let r = rules_service::resize(source, &pixels, args.width_m, args.height_m, &args.out, &photo_out)?;
+    let r = rules_service::resize(
+        source,
+        &pixels,
+        args.width_m,
+        args.height_m,
+        &args.out,
+        &photo_out,
+    )?;
     facade_core::write_atomic(&photo_out, &r.png)
         .with_context(|| format!("cannot write {}", photo_out.display()))?;
     let doc2 = &r.resized.doc;

@@ -86,7 +86,11 @@ pub fn run(args: &RulesArgs) -> anyhow::Result<()> {
     let photo_path = doc.photo_path(&args.document);
     if let Some(out) = &out {
         crate::service::require_utf8(out)?;
-        facade_core::check_output(out, &[args.document.as_path(), photo_path.as_path()], args.force)?;
+        facade_core::check_output(
+            out,
+            &[args.document.as_path(), photo_path.as_path()],
+            args.force,
+        )?;
     }
     // The photo as the rules file records it: relative to the file's folder, else absolute.
     let recorded = match &out {
@@ -94,10 +98,10 @@ pub fn run(args: &RulesArgs) -> anyhow::Result<()> {
         None => std::path::absolute(&photo_path)
             .with_context(|| format!("cannot resolve {}", photo_path.display()))?,
     };
-    let name = args
-        .document
-        .file_name()
-        .map_or_else(|| args.document.display().to_string(), |n| n.to_string_lossy().into_owned());
+    let name = args.document.file_name().map_or_else(
+        || args.document.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
     let start = std::time::Instant::now();
     let e = crate::rules_service::extract_rules(&doc, &name, recorded, &photo.luma)?;
     let ms = start.elapsed().as_secs_f64() * 1e3;
@@ -105,14 +109,18 @@ pub fn run(args: &RulesArgs) -> anyhow::Result<()> {
     if let (Some(out), Some(format)) = (&out, format) {
         let text = match format {
             Format::Cga => facade_core::rules::write_cga(g),
-            Format::Json => serde_json::to_string_pretty(g).context("cannot write the grammar as JSON")?,
+            Format::Json => {
+                serde_json::to_string_pretty(g).context("cannot write the grammar as JSON")?
+            }
         };
         facade_core::write_atomic(out, text.as_bytes())
             .with_context(|| format!("cannot write {}", out.display()))?;
         eprintln!("wrote {}: {} ({ms:.1} ms)", out.display(), summary(g));
     }
     if args.json {
-        crate::cmd_doc::write_stdout_line(&serde_json::to_string(g).context("cannot write the grammar as JSON")?)?;
+        crate::cmd_doc::write_stdout_line(
+            &serde_json::to_string(g).context("cannot write the grammar as JSON")?,
+        )?;
     }
     Ok(())
 }

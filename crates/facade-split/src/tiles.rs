@@ -82,7 +82,10 @@ pub fn synthesize_photo(
             found: rgb.len(),
         });
     }
-    let (w, h) = (doc.photo().width_px as usize, doc.photo().height_px as usize);
+    let (w, h) = (
+        doc.photo().width_px as usize,
+        doc.photo().height_px as usize,
+    );
     let mut out = vec![0u8; 3 * w * h];
     // The pixels whose centres lie in [lo, hi).
     let span = |lo: f64, hi: f64, n: usize| {

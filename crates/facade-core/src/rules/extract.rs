@@ -30,23 +30,23 @@ pub type TextureSignature = [f32; 16];
 /// How alike two shapes must be to share a symbol.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExtractOptions {
-    /// Largest difference in width or height as a share of the larger (default 0.1).
+    /// Largest difference in width or height as a share of the larger (default 0.15).
     pub size_tolerance: f64,
     /// ... or in pixels, whichever is larger (default 3).
     pub size_tolerance_px: f64,
     /// Most symbols in a repeated pattern (default 4).
     pub max_period: usize,
-    /// Largest RMS difference of two terminals' [`TextureSignature`]s (default 0.12).
+    /// Largest RMS difference of two terminals' [`TextureSignature`]s (default 0.2).
     pub texture_tolerance: f32,
 }
 
 impl Default for ExtractOptions {
     fn default() -> Self {
         Self {
-            size_tolerance: 0.1,
+            size_tolerance: 0.15,
             size_tolerance_px: 3.0,
             max_period: 4,
-            texture_tolerance: 0.12,
+            texture_tolerance: 0.2,
         }
     }
 }
