@@ -4,6 +4,11 @@
 //! grammar alone to the same size (mean sizes), and the document to 1.5 x its width, and
 //! prints a table and the medians.
 
+#![expect(
+    clippy::print_stdout,
+    reason = "a benchmark prints its table on stdout"
+)]
+
 #[path = "../../../tests/support/rules_check.rs"]
 mod rules_check;
 
