@@ -108,19 +108,18 @@ pub fn resized_photo_beside(document: &Path) -> PathBuf {
 }
 
 /// Resizes to `width_m` x `height_m` (the source's height when `None`) into a document that is
-/// to be saved at `document`, its photo at `photo` (both written by the caller): every leaf
-/// copies its source tile from `pixels`.
-pub fn resize(
+/// to be saved at `document`, its photo at `photo`: every leaf copies its source tile from
+/// `pixels`. Returns the document (its photo's hash still a placeholder) and the photo's RGB.
+pub fn resize_rgb(
     source: ResizeSource<'_>,
     pixels: &SourcePhoto,
     width_m: f64,
     height_m: Option<f64>,
     document: &Path,
     photo: &Path,
-) -> anyhow::Result<ResizedFacade> {
-    let start = std::time::Instant::now();
+) -> anyhow::Result<(Resized, Vec<u8>)> {
     let stored = crate::service::stored_photo_path(photo, document)?;
-    let mut resized = match source {
+    let resized = match source {
         ResizeSource::Document(e) => e.resize(width_m, height_m, stored),
         ResizeSource::Rules(g) => g.resize(width_m, height_m, stored),
     }
@@ -131,6 +130,20 @@ pub fn resize(
         &resized.doc,
         &resized.sources,
     )?;
+    Ok((resized, rgb))
+}
+
+/// [`resize_rgb`], the photo encoded as PNG and its hash recorded in the document.
+pub fn resize(
+    source: ResizeSource<'_>,
+    pixels: &SourcePhoto,
+    width_m: f64,
+    height_m: Option<f64>,
+    document: &Path,
+    photo: &Path,
+) -> anyhow::Result<ResizedFacade> {
+    let start = std::time::Instant::now();
+    let (mut resized, rgb) = resize_rgb(source, pixels, width_m, height_m, document, photo)?;
     let (w, h) = (resized.doc.photo().width_px, resized.doc.photo().height_px);
     let png = crate::service::encode_png_rgb(&rgb, w, h)?;
     let mut photo_ref = resized.doc.photo().clone();

@@ -561,3 +561,98 @@ fn the_rectify_tool_drags_corners_previews_and_applies_as_one_undo_step() {
         "and shows the original photo again"
     );
 }
+
+#[test]
+fn the_rules_tool_shows_the_grammar_edits_fixed_or_floating_and_applies_a_previewed_resize() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    h.get_by_label("Edit").click();
+    h.run();
+    h.get_by_label("Rules and resize\u{2026}").click();
+    h.run();
+    {
+        let tool = h.state().rules.as_ref().expect("the tool is open");
+        assert!(
+            tool.text.contains("split(y)") && tool.text.contains("}*"),
+            "{}",
+            tool.text
+        );
+        assert!(tool.preview.is_some(), "{:?}", tool.problem);
+    }
+    assert!(
+        h.state().view3d.has_preview(),
+        "the 3D view shows the preview"
+    );
+    // The two floors are alike: they repeat. Mark the top-left tile fixed (one undo step).
+    // (The tool's window covers the 2D view: select as the tree panel would.)
+    let tile = leaf_at(&h, 40.0, 40.0);
+    h.state_mut().session.selection.select_only(tile);
+    h.run();
+    h.get_by_label("Fixed").click();
+    h.run();
+    h.run();
+    assert_eq!(
+        h.state().session.doc.sizing_override(tile),
+        Some(facade_core::rules::Sizing::Fixed)
+    );
+    assert_eq!(
+        h.state().session.history.undo_label(),
+        Some("set fixed or floating")
+    );
+    let decided = h
+        .state()
+        .rules
+        .as_ref()
+        .unwrap()
+        .extraction
+        .sizing_of
+        .get(&tile)
+        .copied();
+    assert_eq!(
+        decided,
+        Some((
+            facade_core::rules::Sizing::Fixed,
+            facade_core::rules::SizingReason::Override
+        )),
+        "the rules follow the edit"
+    );
+    // Twice the width: the preview is 480 px wide; Apply replaces the document in one step.
+    let before = h.state().session.doc.clone();
+    h.state_mut().rules.as_mut().unwrap().set_size(24.0, 8.0);
+    h.run();
+    let preview_w = h
+        .state()
+        .rules
+        .as_ref()
+        .and_then(|t| t.preview.as_ref())
+        .map(|p| p.resized.doc.photo().width_px);
+    assert_eq!(preview_w, Some(480));
+    h.get_by_label("Save as new document").click();
+    h.run();
+    let saved = dir.path().join("wall-resized.facade");
+    let loaded = Facade::load(&saved).expect("the saved resized document loads");
+    loaded.verify_photo(&saved).expect("with its photo");
+    assert_eq!(loaded.photo().width_px, 480);
+    assert_eq!(
+        h.state().session.doc,
+        before,
+        "Save as leaves the document as it was"
+    );
+    h.get_by_label("Apply resize").click();
+    h.run();
+    h.run();
+    assert!(h.state().rules.is_none(), "{}", h.state().status);
+    assert!(!h.state().view3d.has_preview());
+    let doc = h.state().session.doc.clone();
+    assert_eq!(doc.photo().width_px, 480);
+    let img = image::open(doc.photo_path(h.state().doc_path.as_deref().unwrap())).expect("photo");
+    assert_eq!(img.width(), 480);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    h.run();
+    assert_eq!(
+        h.state().session.doc,
+        before,
+        "one Ctrl+Z undoes the resize"
+    );
+}

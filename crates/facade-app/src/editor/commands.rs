@@ -59,6 +59,13 @@ pub enum UiCommand {
     /// Rectify from the tool's corners and replace the document (one undo step).
     ApplyRectify,
     CloseRectify,
+    /// Open the Rules and resize tool.
+    OpenRules,
+    /// Replace the document by the tool's resized one (one undo step).
+    ApplyResize,
+    /// Save the tool's resized document (and its photo beside it) as a new file.
+    SaveResized(PathBuf),
+    CloseRules,
     /// Focus the 3D view on the selection (F).
     Focus,
     /// Leave focus (Esc).
@@ -186,6 +193,61 @@ impl EditorApp {
                 }
             }
             UiCommand::CloseRectify => self.rectify = None,
+            UiCommand::OpenRules => {
+                match super::rules_tool::open(&s.doc, self.doc_path.as_deref(), &self.photo_path) {
+                    Ok(tool) => {
+                        self.status = crate::cmd_rules::summary(&tool.extraction.grammar);
+                        self.rules = Some(tool);
+                    }
+                    Err(e) => self.report(format!("cannot extract the rules: {e:#}")),
+                }
+            }
+            UiCommand::ApplyResize => {
+                let Some(tool) = &self.rules else { return };
+                let target = self
+                    .doc_path
+                    .clone()
+                    .unwrap_or_else(|| self.state_dir.join("untitled.facade"));
+                match tool.write_result(&target) {
+                    Ok((doc, png)) => match self.session.replace_document(doc, "resize") {
+                        Ok(()) => {
+                            self.rules = None;
+                            self.view3d.set_preview(None);
+                            self.status = format!("resized; the photo is {}", png.display());
+                            tracing::info!(target: "facade_app::editor", "{}", self.status);
+                        }
+                        Err(e) => self.report(format!("cannot resize: {e}")),
+                    },
+                    Err(e) => self.report(format!("cannot resize: {e:#}")),
+                }
+            }
+            UiCommand::SaveResized(path) => {
+                let Some(tool) = &self.rules else { return };
+                let inputs: Vec<&std::path::Path> = self
+                    .doc_path
+                    .iter()
+                    .map(|p| p.as_path())
+                    .chain([self.photo_path.as_path()])
+                    .collect();
+                let saved = crate::service::check_outputs_with_extensions(
+                    &[(Some(path.as_path()), facade_core::DOCUMENT_EXTENSION)],
+                    &inputs,
+                    false,
+                )
+                .and_then(|()| tool.write_result(&path))
+                .and_then(|(doc, _)| Ok(doc.save(&path)?));
+                match saved {
+                    Ok(()) => {
+                        self.status = format!("saved the resized facade as {}", path.display());
+                        tracing::info!(target: "facade_app::editor", "{}", self.status);
+                    }
+                    Err(e) => self.report(format!("cannot save the resized facade: {e:#}")),
+                }
+            }
+            UiCommand::CloseRules => {
+                self.rules = None;
+                self.view3d.set_preview(None);
+            }
             UiCommand::Focus => {
                 let sel = s.selection.selected.clone();
                 if sel.is_empty() {

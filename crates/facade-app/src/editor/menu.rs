@@ -145,6 +145,9 @@ pub fn menu_bar(ui: &mut egui::Ui, app: &EditorApp, cmds: &mut Vec<UiCommand>) {
             if item(ui, "Rectify photo\u{2026}", None, app.rectify.is_none()) {
                 cmds.push(UiCommand::OpenRectify);
             }
+            if item(ui, "Rules and resize\u{2026}", None, app.rules.is_none()) {
+                cmds.push(UiCommand::OpenRules);
+            }
             let label = if app.session.selection.selected.is_empty() {
                 "Auto model facade"
             } else {

@@ -10,6 +10,7 @@ mod menu;
 mod panels;
 mod profiles;
 mod rectify_tool;
+mod rules_tool;
 mod split_view;
 mod tree_panel;
 mod view3d;
@@ -22,6 +23,7 @@ use facade_core::{EditSession, Facade};
 pub use commands::{PathAction, UiCommand};
 pub use files::state_dir;
 pub use rectify_tool::{RectifyTool, SOURCE_LABEL as RECTIFY_SOURCE_LABEL};
+pub use rules_tool::{HEIGHT_LABEL, RULES_TEXT_LABEL, RulesTool, WIDTH_LABEL};
 pub use split_view::{SplitViewState, Tool, VIEW_LABEL, screen_of_photo};
 pub use view3d::{VIEW_3D_LABEL, View3d};
 
@@ -89,6 +91,8 @@ pub struct EditorApp {
     export: Option<ExportJob>,
     /// The open Rectify tool.
     pub rectify: Option<RectifyTool>,
+    /// The open Rules and resize tool.
+    pub rules: Option<RulesTool>,
     /// The photo reference the shown photo was loaded for: when undo, redo or a replaced
     /// document changes it, the photo is reloaded from the document's path.
     shown_photo: Option<facade_core::PhotoRef>,
@@ -126,6 +130,7 @@ impl EditorApp {
             suggested_groups: Vec::new(),
             export: None,
             rectify: None,
+            rules: None,
             shown_photo: None,
         }
     }
@@ -181,6 +186,12 @@ impl EditorApp {
         files::dialogs(&ctx, self, &mut cmds);
         if let Some(tool) = &mut self.rectify {
             tool.ui(&ctx, &mut cmds);
+        }
+        if let Some(tool) = &mut self.rules {
+            tool.ui(&ctx, &self.session, &mut cmds);
+            if let Some(preview) = tool.take_preview_for_3d() {
+                self.view3d.set_preview(preview);
+            }
         }
         for cmd in cmds {
             self.apply(&ctx, cmd);

@@ -323,7 +323,7 @@ impl RectifyTool {
 }
 
 /// `base`, or `STEM-2.png`, `STEM-3.png`, ... : the first that does not exist.
-fn unused_path(base: &Path) -> PathBuf {
+pub(super) fn unused_path(base: &Path) -> PathBuf {
     if !base.exists() {
         return base.to_owned();
     }

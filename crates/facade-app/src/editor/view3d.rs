@@ -65,6 +65,8 @@ pub struct View3d {
     animation: Option<Animation>,
     gpu: Option<Result<Gpu, String>>,
     pub last_stats: Option<FrameStats>,
+    /// A document shown instead of the edited one, with its photo (the Resize preview).
+    preview: Option<(Facade, PhotoImage)>,
 }
 
 fn init_gpu(frame: &eframe::Frame) -> Result<Gpu, String> {
@@ -136,6 +138,18 @@ impl View3d {
         }
     }
 
+    /// Shows `preview` (a document and its photo, never edited) instead of the edited document,
+    /// or the edited document again with `None`.
+    pub fn set_preview(&mut self, preview: Option<(Facade, PhotoImage)>) {
+        self.preview = preview;
+        self.reset_document();
+    }
+
+    /// Whether a preview is shown.
+    pub fn has_preview(&self) -> bool {
+        self.preview.is_some()
+    }
+
     /// Leaves focus (Esc): animate back to the camera before focusing.
     pub fn leave_focus(&mut self) {
         if let (Some((_, back)), Some(cam)) = (self.focus.take(), self.camera.clone()) {
@@ -155,7 +169,7 @@ impl View3d {
         doc_path: &Path,
         cmds: &mut Vec<UiCommand>,
     ) {
-        let doc = &session.doc;
+        let doc = self.preview.as_ref().map_or(&session.doc, |(d, _)| d);
         let (rect, response) =
             ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
         response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, VIEW_3D_LABEL));
@@ -195,7 +209,8 @@ impl View3d {
         );
         let camera = camera.clone();
         let focus = self.focus.as_ref().map(|(s, _)| s.clone());
-        match draw(gpu, doc, doc_path, &camera, focus, size) {
+        let preview_photo = self.preview.as_ref().map(|(_, p)| p);
+        match draw(gpu, doc, doc_path, preview_photo, &camera, focus, size) {
             Ok(Some(stats)) => self.last_stats = Some(stats),
             Ok(None) => {}
             Err(e) => {
@@ -209,6 +224,7 @@ impl View3d {
                 .image(tex, rect, uv, egui::Color32::WHITE);
         }
         if response.clicked()
+            && self.preview.is_none()
             && let Some(pos) = response.interact_pointer_pos()
         {
             let hit = gpu.renderer.last_view().and_then(|v| {
@@ -245,6 +261,7 @@ fn draw(
     gpu: &mut Gpu,
     doc: &Facade,
     doc_path: &Path,
+    preview_photo: Option<&PhotoImage>,
     camera: &OrbitCamera,
     focus: Option<BTreeSet<ShapeId>>,
     size: (u32, u32),
@@ -258,7 +275,10 @@ fn draw(
         settings: settings.clone(),
     };
     if gpu.photo.is_none() {
-        let photo = PhotoImage::load(doc, doc_path, true).map_err(|e| e.to_string())?;
+        let photo = match preview_photo {
+            Some(p) => PhotoImage::from_rgba(p.rgba.clone()),
+            None => PhotoImage::load(doc, doc_path, true).map_err(|e| e.to_string())?,
+        };
         for w in &photo.warnings {
             tracing::warn!(target: "facade_app::view3d", "{w}");
         }
