@@ -122,13 +122,7 @@ pub fn run(args: &ResizeArgs) -> anyhow::Result<()> {
     let doc2 = &r.resized.doc;
     doc2.save(&args.out)?;
     let (w, h) = doc2.size_m();
-    let repeats: Vec<String> = r
-        .resized
-        .repeat_counts
-        .iter()
-        .filter(|(_, a, b)| a != b)
-        .map(|(rule, a, b)| format!("{rule} {a} -> {b}"))
-        .collect();
+    let repeats = rules_service::changed_counts(&r.resized.repeat_counts);
     eprintln!(
         "wrote {} and {} ({} x {} px, {w:.2} m x {h:.2} m, {} leaves; {}) in {:.0} ms",
         args.out.display(),
@@ -139,7 +133,7 @@ pub fn run(args: &ResizeArgs) -> anyhow::Result<()> {
         if repeats.is_empty() {
             "no repeat changed its count".to_owned()
         } else {
-            format!("copies: {}", repeats.join(", "))
+            format!("copies of {}", repeats.join(", "))
         },
         r.ms
     );

@@ -62,7 +62,12 @@ pub fn summary(g: &Grammar) -> String {
             }
         }
     }
-    let mut s = format!("{} rules, {} repeats", g.rules.len(), repeats.len());
+    let plural = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+    let mut s = format!(
+        "{}, {}",
+        plural(g.rules.len(), "rule", "rules"),
+        plural(repeats.len(), "repeat", "repeats")
+    );
     if !repeats.is_empty() {
         let shown: Vec<String> = repeats.iter().take(4).cloned().collect();
         s.push_str(&format!(

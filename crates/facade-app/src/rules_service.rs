@@ -155,3 +155,20 @@ pub fn resize(
         ms: start.elapsed().as_secs_f64() * 1e3,
     })
 }
+
+/// The repeats whose copies changed, each once: `Floor 4 to 8 (3 times)`.
+pub fn changed_counts(counts: &[(String, usize, usize)]) -> Vec<String> {
+    let mut seen: Vec<(&(String, usize, usize), usize)> = Vec::new();
+    for c in counts.iter().filter(|(_, a, b)| a != b) {
+        match seen.iter_mut().find(|(s, _)| *s == c) {
+            Some((_, n)) => *n += 1,
+            None => seen.push((c, 1)),
+        }
+    }
+    seen.into_iter()
+        .map(|((rule, a, b), n)| match n {
+            1 => format!("{rule} {a} to {b}"),
+            n => format!("{rule} {a} to {b} ({n} times)"),
+        })
+        .collect()
+}

@@ -566,6 +566,15 @@ fn the_rectify_tool_drags_corners_previews_and_applies_as_one_undo_step() {
 fn the_rules_tool_shows_the_grammar_edits_fixed_or_floating_and_applies_a_previewed_resize() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(dir.path());
+    // Glaze the left tile of each floor: the floors are alike and repeat.
+    let left = [leaf_at(&h, 40.0, 40.0), leaf_at(&h, 40.0, 120.0)];
+    h.state_mut()
+        .session
+        .apply(&facade_core::Edit::SetMaterial {
+            shapes: left.to_vec(),
+            material: facade_core::Material::GLASS,
+        })
+        .unwrap();
     h.get_by_label("Edit").click();
     h.run();
     h.get_by_label("Rules and resize\u{2026}").click();
@@ -573,10 +582,12 @@ fn the_rules_tool_shows_the_grammar_edits_fixed_or_floating_and_applies_a_previe
     {
         let tool = h.state().rules.as_ref().expect("the tool is open");
         assert!(
-            tool.text.contains("split(y)") && tool.text.contains("}*"),
+            tool.text.contains("split(y) { { ~4 : Floor }* }"),
             "{}",
             tool.text
         );
+        // The floors, and the two plain tiles beside the window in each floor.
+        assert_eq!(tool.extraction.grammar.repeats(), 2);
         assert!(tool.preview.is_some(), "{:?}", tool.problem);
     }
     assert!(

@@ -199,7 +199,7 @@ impl RulesTool {
         let mut open = true;
         egui::Window::new("Rules and resize")
             .open(&mut open)
-            .default_size([980.0, 560.0])
+            .default_size([820.0, 540.0])
             .collapsible(false)
             .show(ctx, |ui| {
                 ui.columns(2, |cols| {
@@ -220,9 +220,8 @@ impl RulesTool {
     ) {
         let g = &self.extraction.grammar;
         ui.label(format!(
-            "{} ({} with repeats). \"~\" floats, no mark is fixed; split(y) reads bottom-up.",
-            crate::cmd_rules::summary(g),
-            g.repeats()
+            "{}. \"~\" floats, no mark is fixed; split(y) reads bottom-up.",
+            crate::cmd_rules::summary(g)
         ));
         let selected: Vec<_> = session.selection.selected.iter().copied().collect();
         ui.horizontal_wrapped(|ui| match selected.as_slice() {
@@ -302,13 +301,7 @@ impl RulesTool {
         match (&self.preview, &self.problem) {
             (Some(p), _) => {
                 let d = &p.resized.doc;
-                let changed: Vec<String> = p
-                    .resized
-                    .repeat_counts
-                    .iter()
-                    .filter(|(_, a, b)| a != b)
-                    .map(|(r, a, b)| format!("{r} {a} to {b}"))
-                    .collect();
+                let changed = rules_service::changed_counts(&p.resized.repeat_counts);
                 ui.label(format!(
                     "{} x {} px, {} leaves{}",
                     d.photo().width_px,
