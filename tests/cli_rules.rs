@@ -151,6 +151,19 @@ fn resize_keeps_the_facade_at_its_own_size_and_grows_it_by_its_rules() {
     );
     ok(&["check", "wide.facade"], d);
     ok(&["export", "wide.facade", "--gltf", "wide.glb"], d);
+    ok(
+        &[
+            "render",
+            "wide.facade",
+            "--out",
+            "wide-frame.png",
+            "--size",
+            "160x90",
+        ],
+        d,
+    );
+    let frame = image::open(d.join("wide-frame.png")).expect("a rendered frame");
+    assert_eq!((frame.width(), frame.height()), (160, 90));
     let wide_doc = Facade::load(d.join("wide.facade")).expect("wide");
     let n = |f: &Facade| rules_check::windows(f).len();
     assert!(

@@ -62,7 +62,8 @@ pub fn summary(g: &Grammar) -> String {
             }
         }
     }
-    let plural = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+    let plural =
+        |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
     let mut s = format!(
         "{}, {}",
         plural(g.rules.len(), "rule", "rules"),
