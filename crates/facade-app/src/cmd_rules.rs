@@ -88,7 +88,7 @@ pub fn run(args: &RulesArgs) -> anyhow::Result<()> {
         (None, true) => None,
     };
     let format = out.as_deref().map(format_of).transpose()?;
-    let (doc, photo) = crate::rules_service::load_document(&args.document)?;
+    let doc = facade_core::Facade::load(&args.document)?;
     let photo_path = doc.photo_path(&args.document);
     if let Some(out) = &out {
         crate::service::require_utf8(out)?;
@@ -98,6 +98,8 @@ pub fn run(args: &RulesArgs) -> anyhow::Result<()> {
             args.force,
         )?;
     }
+    let photo = crate::rules_service::read_source_photo(&photo_path, doc.photo())
+        .with_context(|| format!("the photo of {} cannot be used", args.document.display()))?;
     // The photo as the rules file records it: relative to the file's folder, else absolute.
     let recorded = match &out {
         Some(o) => crate::service::stored_photo_path(&photo_path, o)?,

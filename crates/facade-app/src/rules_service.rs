@@ -3,7 +3,6 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Context as _;
 use facade_core::rules::{ExtractOptions, Extraction, Grammar, Resized, extract};
 use facade_core::{Facade, PhotoRef};
 use facade_split::Luma;
@@ -57,14 +56,6 @@ pub fn read_source_photo(path: &Path, expected: &PhotoRef) -> anyhow::Result<Sou
         .into());
     }
     Ok(photo)
-}
-
-/// Loads a document and decodes its photo.
-pub fn load_document(document: &Path) -> anyhow::Result<(Facade, SourcePhoto)> {
-    let doc = Facade::load(document)?;
-    let photo = read_source_photo(&doc.photo_path(document), doc.photo())
-        .with_context(|| format!("the photo of {} cannot be used", document.display()))?;
-    Ok((doc, photo))
 }
 
 /// The grammar of `doc`, terminals kept apart by their textures in `luma`. `document` names
@@ -123,7 +114,7 @@ pub fn resize_rgb(
         ResizeSource::Document(e) => e.resize(width_m, height_m, stored),
         ResizeSource::Rules(g) => g.resize(width_m, height_m, stored),
     }
-    .map_err(|e| BadInput(format!("cannot resize to {width_m} m: {e}")))?;
+    .map_err(|e| BadInput(e.to_string()))?;
     let rgb = facade_split::tiles::synthesize_photo(
         &pixels.rgb,
         pixels.size_px(),

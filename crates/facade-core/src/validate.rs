@@ -60,7 +60,10 @@ pub(crate) fn link_tree(tree: &mut ShapeTree, min_size: f64) -> Result<(), Probl
                 "coordinates must be finite numbers",
             ));
         }
-        if r.width() < min_size || r.height() < min_size {
+        // A billionth of slack: sizes computed by sums (a resize, moved lines) may land a
+        // rounding error below a minimum they meet exactly.
+        let floor = min_size * (1.0 - 1e-9);
+        if r.width() < floor || r.height() < floor {
             return Err(problem(
                 format!("{place}.rect"),
                 format!(

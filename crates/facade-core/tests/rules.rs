@@ -479,3 +479,166 @@ proptest! {
         }
     }
 }
+
+/// A grammar over the regular facade's source with the given rules (the first is the axiom).
+fn grammar_with(rules: Vec<facade_core::rules::Rule>) -> facade_core::rules::Grammar {
+    let mut g = rules_of(&regular()).grammar;
+    g.axiom = rules[0].symbol.clone();
+    g.rules = rules;
+    g
+}
+
+fn split_rule(symbol: &str, axis: Axis, parts: Vec<Part>) -> facade_core::rules::Rule {
+    facade_core::rules::Rule {
+        symbol: symbol.into(),
+        body: Body::Split { axis, parts },
+        instances: 1,
+    }
+}
+
+fn item(symbol: &str, size_m: f64) -> facade_core::rules::Item {
+    facade_core::rules::Item {
+        symbol: symbol.into(),
+        size_m,
+        sizing: Sizing::Floating,
+        reason: SizingReason::Filler,
+    }
+}
+
+fn wall_rule(symbol: &str) -> facade_core::rules::Rule {
+    facade_core::rules::Rule {
+        symbol: symbol.into(),
+        body: Body::Terminal(facade_core::rules::Terminal {
+            depth_m: 0.0,
+            material: Material::PLAIN,
+            opacity: 1.0,
+            texture_px: Rect::new(0.0, 0.0, 10.0, 10.0),
+        }),
+        instances: 1,
+    }
+}
+
+#[test]
+fn hostile_grammars_are_refused_or_evaluated_within_bounds() {
+    // Shared rules 40 levels deep: 2^40 paths, validated once per rule.
+    let mut rules = Vec::new();
+    for i in 0..40 {
+        let next = |k: &str| format!("{k}{}", i + 1);
+        for k in ["A", "B"] {
+            rules.push(split_rule(
+                &format!("{k}{i}"),
+                if i % 2 == 0 { Axis::X } else { Axis::Y },
+                vec![
+                    Part::One(item(&next("A"), 1.0)),
+                    Part::One(item(&next("B"), 1.0)),
+                ],
+            ));
+        }
+    }
+    rules.push(wall_rule("A40"));
+    rules.push(wall_rule("B40"));
+    let start = std::time::Instant::now();
+    grammar_with(rules).validate().expect("deep but finite");
+    assert!(start.elapsed().as_secs_f64() < 5.0, "{:?}", start.elapsed());
+    // A repeat of 0.1 um parts would make 10^8 shapes: refused, quickly.
+    let tiny = |size_m: f64| {
+        grammar_with(vec![
+            split_rule("F", Axis::X, vec![Part::Repeat(vec![item("W", size_m)])]),
+            wall_rule("W"),
+        ])
+    };
+    let start = std::time::Instant::now();
+    let r = tiny(1e-7).resize(10.0, None, "o.png".into());
+    assert!(matches!(r, Err(RulesError::TooManyLeaves)), "{:?}", r.err());
+    // 0.1 mm parts: 100,000 copies would be below the 2 px minimum, so the most that fit
+    // (500 of 2 px) are found by bisection, not one copy at a time.
+    let r = tiny(1e-4)
+        .resize(10.0, None, "o.png".into())
+        .expect("fewer copies");
+    assert_eq!(r.doc.tree().leaves().count(), 500);
+    assert!(start.elapsed().as_secs_f64() < 5.0, "{:?}", start.elapsed());
+    // A parts list that cannot fit its copies drops them by bisection, not one by one.
+    let g = grammar_with(vec![
+        split_rule(
+            "F",
+            Axis::X,
+            vec![
+                Part::Repeat(vec![item("W", 0.025)]),
+                Part::One(facade_core::rules::Item {
+                    sizing: Sizing::Fixed,
+                    ..item("W", 9.9)
+                }),
+            ],
+        ),
+        wall_rule("W"),
+    ]);
+    let r = g
+        .resize(10.0, None, "o.png".into())
+        .expect("fits with fewer copies");
+    assert!(facade_core::validate::check(&r.doc).is_ok());
+    // Material ids beyond 2^53 and textures outside the photo are refused.
+    let mut g = rules_of(&regular()).grammar;
+    g.materials[1].id = facade_core::MaterialId(u64::MAX);
+    assert!(matches!(g.validate(), Err(RulesError::Invalid(_))));
+    let mut g = rules_of(&regular()).grammar;
+    if let Some(Body::Terminal(t)) = g
+        .rules
+        .iter_mut()
+        .map(|r| &mut r.body)
+        .find(|b| matches!(b, Body::Terminal(_)))
+    {
+        t.texture_px = Rect::new(0.0, 0.0, 5000.0, 10.0);
+    }
+    assert!(
+        matches!(g.validate(), Err(RulesError::Invalid(_))),
+        "{:?}",
+        g.validate()
+    );
+}
+
+#[test]
+fn a_split_left_with_one_copy_becomes_that_copy() {
+    // Two identical bays (wall | glass | wall): a narrower facade keeps one, as the root.
+    let mut d = doc(600, 300);
+    let root = d.tree().root();
+    let bays = d.split(root, Axis::X, &[300.0]).expect("bays");
+    for b in bays {
+        let x0 = d.tree().get(b).expect("bay").rect.x0;
+        let parts = d
+            .split(b, Axis::X, &[x0 + 100.0, x0 + 200.0])
+            .expect("parts");
+        d.set_material(&[parts[1]], Material::GLASS).expect("glass");
+    }
+    let e = rules_of(&d);
+    assert_eq!(e.grammar.repeats(), 1);
+    let r = e.resize(6.0 * 0.7, None, "o.png".into()).expect("one bay");
+    assert!(facade_core::validate::check(&r.doc).is_ok());
+    assert_eq!(glass_leaves(&r.doc).len(), 1);
+    // And from the grammar alone.
+    let r = e
+        .grammar
+        .resize(6.0 * 0.7, None, "o.png".into())
+        .expect("one bay");
+    assert_eq!(glass_leaves(&r.doc).len(), 1);
+}
+
+#[test]
+fn cga_survives_comment_markers_in_paths_and_tiny_sizes() {
+    let mut g = rules_of(&regular()).grammar;
+    g.source.photo = "ph*/oto.png".into();
+    g.source.document = "a*/b.facade".into();
+    let back = parse_cga(&write_cga(&g)).expect("the header comment stays closed");
+    assert_eq!(g.difference(&back, 1e-4), None);
+    let g = grammar_with(vec![
+        split_rule(
+            "F",
+            Axis::X,
+            vec![Part::One(item("W", 0.00002)), Part::One(item("V", 9.0))],
+        ),
+        wall_rule("W"),
+        wall_rule("V"),
+    ]);
+    let back = parse_cga(&write_cga(&g)).expect("parses");
+    back.validate().expect("no size written as 0");
+    assert_eq!(g.difference(&back, 1e-4), None);
+}

@@ -188,7 +188,7 @@ impl EditorApp {
             tool.ui(&ctx, &mut cmds);
         }
         if let Some(tool) = &mut self.rules {
-            tool.ui(&ctx, &self.session, &mut cmds);
+            tool.ui(&ctx, &self.session, &self.photo_path, &mut cmds);
             if let Some(preview) = tool.take_preview_for_3d() {
                 self.view3d.set_preview(preview);
             }

@@ -93,16 +93,22 @@ fn extract(doc: &Facade, photo: &SourcePhoto, photo_path: &Path) -> anyhow::Resu
 }
 
 impl RulesTool {
-    /// Follows the edited document: new rules (and a new preview) when it changed.
-    pub fn sync(&mut self, doc: &Facade) {
+    /// Follows the edited document, whose photo is `photo_path`: new rules (and a new
+    /// preview) when it changed. A photo that cannot be read is reported once.
+    pub fn sync(&mut self, doc: &Facade, photo_path: &Path) {
         if *doc == self.for_doc {
             return;
         }
         if doc.photo() != self.for_doc.photo() {
-            match rules_service::read_source_photo(&self.photo_path, doc.photo()) {
-                Ok(p) => self.photo = p,
+            match rules_service::read_source_photo(photo_path, doc.photo()) {
+                Ok(p) => {
+                    self.photo = p;
+                    self.photo_path = photo_path.to_owned();
+                }
                 Err(e) => {
                     self.problem = Some(format!("{e:#}"));
+                    self.preview = None;
+                    self.for_doc = doc.clone();
                     return;
                 }
             }
@@ -193,8 +199,14 @@ impl RulesTool {
     }
 
     /// Draws the tool's window.
-    pub fn ui(&mut self, ctx: &egui::Context, session: &EditSession, cmds: &mut Vec<UiCommand>) {
-        self.sync(&session.doc);
+    pub fn ui(
+        &mut self,
+        ctx: &egui::Context,
+        session: &EditSession,
+        photo_path: &Path,
+        cmds: &mut Vec<UiCommand>,
+    ) {
+        self.sync(&session.doc, photo_path);
         self.refresh();
         let mut open = true;
         egui::Window::new("Rules and resize")

@@ -32,8 +32,18 @@ fn num(v: f64, decimals: usize) -> String {
     if s == "-0" { "0".into() } else { s }
 }
 
+/// Metres: 4 decimals (0.1 mm), in exponent form below 1 cm so no size becomes 0.
 fn size(v: f64) -> String {
-    num(v, 4)
+    if v != 0.0 && v.abs() < 0.01 {
+        format!("{v:e}")
+    } else {
+        num(v, 4)
+    }
+}
+
+/// Text for inside the `/** */` header: it must not end the comment.
+fn in_comment(s: &str) -> String {
+    s.replace("*/", "* /")
 }
 
 /// Writes `g` as CGA.
@@ -45,13 +55,13 @@ pub fn write_cga(g: &Grammar) -> String {
     let _ = writeln!(
         out,
         " * Facade rules for {}, extracted by facade {}.",
-        src.document,
+        in_comment(&src.document),
         env!("CARGO_PKG_VERSION")
     );
     let _ = writeln!(
         out,
         " * Photo {} ({} x {} px); facade {} m x {} m at {} m per pixel.",
-        src.photo.display(),
+        in_comment(&src.photo.display().to_string()),
         src.width_px,
         src.height_px,
         size(g.size_m[0]),

@@ -227,6 +227,30 @@ impl Grammar {
         positive("size_m[0]", self.size_m[0])?;
         positive("size_m[1]", self.size_m[1])?;
         positive("min_shape_px", self.min_shape_px)?;
+        let mut ids = std::collections::BTreeSet::new();
+        for m in &self.materials {
+            if m.id.0 > crate::validate::MAX_ID || !ids.insert(m.id) {
+                return bad(format!(
+                    "material {} is repeated or its id is over 2^53",
+                    m.id
+                ));
+            }
+            if let crate::MaterialKind::Glass { reflectivity } = m.kind {
+                crate::ranges::REFLECTIVITY
+                    .check(f64::from(reflectivity))
+                    .map_err(|e| RulesError::Invalid(format!("material {}: {e}", m.id)))?;
+            }
+        }
+        let (pw, ph) = (
+            f64::from(self.source.width_px),
+            f64::from(self.source.height_px),
+        );
+        let side = f64::from(crate::MAX_PHOTO_SIDE_PX);
+        if !(1.0..=side).contains(&pw) || !(1.0..=side).contains(&ph) {
+            return bad(format!(
+                "the photo's size {pw} x {ph} px must be 1..={side} px per side"
+            ));
+        }
         let mut names = std::collections::BTreeSet::new();
         for r in &self.rules {
             if r.symbol.is_empty() || !r.symbol.chars().all(|c| c.is_ascii_alphanumeric()) {
@@ -256,9 +280,11 @@ impl Grammar {
                         return bad(format!("{}: depth must lie in -{max}..={max}", r.symbol));
                     }
                     let p = t.texture_px;
-                    if !p.is_finite() || p.x1 <= p.x0 || p.y1 <= p.y0 {
+                    let inside = p.x0 >= 0.0 && p.y0 >= 0.0 && p.x1 <= pw && p.y1 <= ph;
+                    if !p.is_finite() || p.x1 <= p.x0 || p.y1 <= p.y0 || !inside {
                         return bad(format!(
-                            "{}: texture_px must be a finite, non-empty rectangle",
+                            "{}: texture_px must be a non-empty rectangle inside the \
+                             {pw} x {ph} px photo",
                             r.symbol
                         ));
                     }
@@ -285,14 +311,22 @@ impl Grammar {
                 }
             }
         }
-        self.check_depth(&self.axiom, &mut Vec::new())
+        let mut depth = std::collections::BTreeMap::new();
+        self.check_depth(&self.axiom, &mut Vec::new(), &mut depth)
+            .map(drop)
     }
 
+    /// The number of levels below `symbol`, memoized in `depth` so that a rule shared by many
+    /// others is walked once; an error when a rule reaches itself or the rules nest too deep.
     fn check_depth<'a>(
         &'a self,
         symbol: &'a str,
         path: &mut Vec<&'a str>,
-    ) -> Result<(), RulesError> {
+        depth: &mut std::collections::BTreeMap<&'a str, usize>,
+    ) -> Result<usize, RulesError> {
+        if let Some(d) = depth.get(symbol) {
+            return Ok(*d);
+        }
         if path.contains(&symbol) {
             return Err(RulesError::Invalid(format!(
                 "rule {symbol} reaches itself ({} -> {symbol})",
@@ -309,17 +343,22 @@ impl Grammar {
             ..
         }) = self.rule(symbol)
         else {
-            return Ok(());
+            depth.insert(symbol, 0);
+            return Ok(0);
         };
         path.push(symbol);
-        let mut seen = std::collections::BTreeSet::new();
+        let mut below = 0;
         for item in parts.iter().flat_map(Part::items) {
-            if seen.insert(item.symbol.as_str()) {
-                self.check_depth(&item.symbol, path)?;
-            }
+            below = below.max(self.check_depth(&item.symbol, path, depth)? + 1);
         }
         path.pop();
-        Ok(())
+        if below + path.len() >= MAX_RULE_DEPTH {
+            return Err(RulesError::Invalid(format!(
+                "rules nest deeper than {MAX_RULE_DEPTH} levels"
+            )));
+        }
+        depth.insert(symbol, below);
+        Ok(below)
     }
 
     /// The first difference from `other` beyond `tol` (sizes in metres, texture in pixels),

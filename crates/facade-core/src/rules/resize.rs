@@ -122,6 +122,8 @@ struct Builder<'a> {
     /// New terminal shapes by symbol (groups for a resize from rules alone).
     by_symbol: BTreeMap<usize, Vec<ShapeId>>,
     repeat_counts: Vec<(String, usize, usize)>,
+    /// Shapes made so far.
+    allocated: usize,
 }
 
 /// Evaluates `root` over a `width_px` x `height_px` photo.
@@ -147,6 +149,7 @@ pub(crate) fn evaluate(
         derived: BTreeMap::new(),
         by_symbol: BTreeMap::new(),
         repeat_counts: Vec::new(),
+        allocated: 0,
     };
     let root_id = b.build(root, Rect::new(0.0, 0.0, w, h), None)?;
     let mut doc = Facade::new(photo, cx.metres_per_px)?;
@@ -186,9 +189,10 @@ pub(crate) fn evaluate(
 
 impl Builder<'_> {
     fn alloc(&mut self) -> Result<ShapeId, RulesError> {
-        if self.shapes.len() >= MAX_RESIZE_LEAVES {
+        if self.allocated >= MAX_RESIZE_LEAVES {
             return Err(RulesError::TooManyLeaves);
         }
+        self.allocated += 1;
         let id = ShapeId(self.next_id);
         self.next_id += 1;
         Ok(id)
@@ -213,6 +217,18 @@ impl Builder<'_> {
         parent: Option<ShapeId>,
     ) -> Result<ShapeId, RulesError> {
         let id = self.alloc()?;
+        self.fill(id, inst, rect, parent)?;
+        Ok(id)
+    }
+
+    /// Makes shape `id` at `rect` from `inst`.
+    fn fill(
+        &mut self,
+        id: ShapeId,
+        inst: &Inst,
+        rect: Rect,
+        parent: Option<ShapeId>,
+    ) -> Result<(), RulesError> {
         if let Some(s) = inst.source {
             self.derived.entry(s).or_default().push(id);
         }
@@ -239,6 +255,11 @@ impl Builder<'_> {
                 let symbol = self.cx.symbols[inst.symbol];
                 let same_place = inst.source.is_some() && inst.rect_px == rect;
                 let placed = self.layout(symbol, axis, parts, rect, same_place)?;
+                if let [(only, r)] = placed.as_slice() {
+                    // One copy of a repeat left alone: the shape is that copy (a split needs
+                    // two children).
+                    return self.fill(id, &only.inst, *r, parent);
+                }
                 let mut children = Vec::with_capacity(placed.len());
                 for (child, r) in placed {
                     children.push(self.build(&child.inst, r, Some(id))?);
@@ -246,7 +267,7 @@ impl Builder<'_> {
                 self.insert(id, rect, parent, Node::Split { axis, children });
             }
         }
-        Ok(id)
+        Ok(())
     }
 
     /// Whether the source subtree `s`, stretched from `from` to `to`, keeps every shape at
@@ -361,50 +382,82 @@ impl Builder<'_> {
                 }
             });
         }
-        loop {
-            let sequence = expand(parts, &counts);
-            let unchanged = parts.iter().zip(&counts).all(|(p, n)| match p {
-                InstPart::One(_) => true,
-                InstPart::Repeat(copies) => copies.len() == *n,
-            });
-            if same_place && unchanged {
-                // Where its source was, at its source's size: exactly the source's children.
-                return Ok(sequence.into_iter().map(|c| (c, c.inst.rect_px)).collect());
-            }
-            match self.scale(symbol, axis, &sequence, size) {
-                Ok(sizes) => {
-                    for (p, n) in parts.iter().zip(&counts) {
-                        if let InstPart::Repeat(copies) = p {
-                            self.repeat_counts
-                                .push((symbol.to_owned(), copies.len(), *n));
-                        }
-                    }
-                    let mut out = Vec::with_capacity(sequence.len());
-                    let mut pos = start;
-                    let last = sequence.len() - 1;
-                    for (i, (c, s)) in sequence.into_iter().zip(sizes).enumerate() {
-                        let next = if i == last { end } else { pos + s };
-                        out.push((c, rect.with_range(axis, pos, next)));
-                        pos = next;
-                    }
-                    return Ok(out);
-                }
-                Err(e @ RulesError::TooSmall { .. }) => {
-                    // One copy fewer of the most repeated pattern, while there is one to drop.
-                    let most = counts
+        let children: usize = parts
+            .iter()
+            .zip(&counts)
+            .map(|(p, n)| match p {
+                InstPart::One(_) => 1,
+                InstPart::Repeat(copies) => n * copies.first().map_or(0, Vec::len),
+            })
+            .sum();
+        if children > MAX_RESIZE_LEAVES {
+            return Err(RulesError::TooManyLeaves);
+        }
+        let unchanged = parts.iter().zip(&counts).all(|(p, n)| match p {
+            InstPart::One(_) => true,
+            InstPart::Repeat(copies) => copies.len() == *n,
+        });
+        if same_place && unchanged {
+            // Where its source was, at its source's size: exactly the source's children.
+            return Ok(expand(parts, &counts)
+                .into_iter()
+                .map(|c| (c, c.inst.rect_px))
+                .collect());
+        }
+        let attempt = |counts: &[usize]| {
+            let sequence = expand(parts, counts);
+            self.scale(symbol, axis, &sequence, size)
+                .map(|sizes| (sequence, sizes))
+        };
+        let (sequence, sizes) = match attempt(&counts) {
+            Ok(found) => found,
+            Err(RulesError::TooSmall { .. }) if counts.iter().any(|n| *n > 1) => {
+                // Fewer copies: the most that fit, by bisection on a share of the counts
+                // (fewer copies leave the floating parts more room).
+                let scaled = |share: f64| -> Vec<usize> {
+                    parts
                         .iter()
-                        .enumerate()
-                        .filter(|(i, n)| matches!(parts[*i], InstPart::Repeat(_)) && **n > 1)
-                        .max_by_key(|(_, n)| **n)
-                        .map(|(i, _)| i);
-                    match most {
-                        Some(i) => counts[i] -= 1,
-                        None => return Err(e),
+                        .zip(&counts)
+                        .map(|(p, &n)| match p {
+                            InstPart::One(_) => 1,
+                            InstPart::Repeat(_) => ((n as f64 * share).floor() as usize).max(1),
+                        })
+                        .collect()
+                };
+                let mut best = (scaled(0.0), attempt(&scaled(0.0))?);
+                let (mut lo, mut hi) = (0.0, 1.0);
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    let c = scaled(mid);
+                    match attempt(&c) {
+                        Ok(found) => {
+                            lo = mid;
+                            best = (c, found);
+                        }
+                        Err(RulesError::TooSmall { .. }) => hi = mid,
+                        Err(e) => return Err(e),
                     }
                 }
-                Err(e) => return Err(e),
+                counts = best.0;
+                best.1
+            }
+            Err(e) => return Err(e),
+        };
+        for (p, n) in parts.iter().zip(&counts) {
+            if let InstPart::Repeat(copies) = p {
+                self.repeat_counts
+                    .push((symbol.to_owned(), copies.len(), *n));
             }
         }
+        let mut out = Vec::with_capacity(sequence.len());
+        let mut pos = start;
+        let last = sequence.len() - 1;
+        for (i, (c, s)) in sequence.into_iter().zip(sizes).enumerate() {
+            let next = if i == last { end } else { pos + s };
+            out.push((c, rect.with_range(axis, pos, next)));
+            pos = next;
+        }
+        Ok(out)
     }
 
     /// Sizes along the axis: fixed children keep theirs, floating ones share the rest.
@@ -428,13 +481,15 @@ impl Builder<'_> {
             .map(|c| c.size_px)
             .sum();
         let slack = 1e-9 * size.abs().max(1.0);
+        // Within the document's own tolerance for its minimum (see `validate`).
+        let min_ok = min * (1.0 - 1e-10);
         let smallest_fixed = sequence
             .iter()
             .filter(|c| c.sizing == Sizing::Fixed)
             .map(|c| c.size_px)
             .fold(f64::INFINITY, f64::min);
         if floating <= 0.0 {
-            if (size - fixed).abs() <= slack && smallest_fixed >= min - slack {
+            if (size - fixed).abs() <= slack && smallest_fixed >= min_ok {
                 return Ok(sequence.iter().map(|c| c.size_px).collect());
             }
             return Err(RulesError::NothingFloats {
@@ -453,7 +508,7 @@ impl Builder<'_> {
             .filter(|c| c.sizing == Sizing::Floating)
             .map(|c| c.size_px)
             .fold(f64::INFINITY, f64::min);
-        if k * smallest_floating < min - slack || smallest_fixed < min - slack {
+        if k * smallest_floating < min_ok || smallest_fixed < min_ok {
             let k_min = min / smallest_floating;
             return Err(RulesError::TooSmall {
                 symbol: symbol.to_owned(),
@@ -494,16 +549,34 @@ impl Builder<'_> {
                 }
             }
             doc.sizing.sort_by_key(|o| o.shape);
+            doc.sizing.dedup_by_key(|o| o.shape);
         } else {
             for (symbol, members) in &self.by_symbol {
                 groups.push((self.cx.symbols[*symbol].to_owned(), members.clone()));
             }
         }
+        // A shape made from two sources (a repeat left with one copy) joins the first group
+        // only, and a group never holds a shape and its ancestor.
+        let mut used = std::collections::BTreeSet::new();
         for (name, members) in groups {
-            if members.len() >= 2 {
+            let mut kept: Vec<ShapeId> = Vec::new();
+            for m in members {
+                let nested = kept.iter().any(|k| {
+                    doc.tree.is_ancestor_or_self(*k, m) || doc.tree.is_ancestor_or_self(m, *k)
+                });
+                if !used.contains(&m) && !nested {
+                    kept.push(m);
+                }
+            }
+            if kept.len() >= 2 {
+                used.extend(kept.iter().copied());
                 let id = GroupId(self.next_id);
                 self.next_id += 1;
-                doc.groups.push(Group { id, name, members });
+                doc.groups.push(Group {
+                    id,
+                    name,
+                    members: kept,
+                });
             }
         }
     }
