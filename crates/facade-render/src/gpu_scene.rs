@@ -29,6 +29,8 @@ pub struct GpuScene {
     pub(crate) sky_bind: wgpu::BindGroup,
     pub bounds_m: (glam::DVec3, glam::DVec3),
     pub ground: bool,
+    /// Some leaf sits off the wall (recessed or protruding): the facade has relief.
+    pub relief: bool,
     /// Unique per upload: the shadow map is re-rendered when the geometry changes.
     pub generation: u64,
     /// What the upload noticed (a photo downscaled to the texture limit).
@@ -141,6 +143,7 @@ impl GpuScene {
             sky_bind,
             bounds_m: scene.bounds_m,
             ground: scene.ground.is_some(),
+            relief: scene.leaves.iter().any(|l| l.leaf.depth_m != 0.0),
             generation: NEXT_GENERATION.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             warnings,
         }

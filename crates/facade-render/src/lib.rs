@@ -23,7 +23,7 @@ pub mod light_view;
 mod offscreen;
 mod passes;
 mod photo;
-mod plan;
+pub mod plan;
 mod readback;
 pub mod reference;
 mod renderer;

@@ -135,12 +135,17 @@ impl Renderer {
             targets.layers(device, self.layers.format);
         }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let shadow_frame = shadow::ShadowFrame::new(input.light, scene, &input.settings.shadows);
+        // A flat facade without ground: no shadow to sample, no AO to compose (see the plan).
+        let flat = !scene.relief && !scene.ground;
+        let mut shadow_settings = input.settings.shadows.clone();
+        shadow_settings.enabled &= !flat;
+        let shadow_frame = shadow::ShadowFrame::new(input.light, scene, &shadow_settings);
         let shadow_stale = self
             .shadow
             .prepare(device, &ctx.queue, &self.layouts, &shadow_frame);
         let plan = FramePlan::new(
             PlanInputs::new(input.settings, scene.has_glass(), input.layers)
+                .with_scene(scene.relief, scene.ground)
                 .with_shadow_map_stale(shadow_stale),
         );
         let view = ViewProjection::new(input.camera, w, h, scene.bounds_m, scene.ground);
@@ -194,6 +199,7 @@ impl Renderer {
             height_px: h,
             timing,
             passes,
+            skipped: plan.skipped.clone(),
             wall_ms,
         })
     }

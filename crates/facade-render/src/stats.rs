@@ -27,6 +27,8 @@ pub struct FrameStats {
     pub timing: TimingSource,
     /// The passes that ran, in order, with their times.
     pub passes: Vec<PassTime>,
+    /// The passes left out, with the reason.
+    pub skipped: Vec<(PassKind, &'static str)>,
     /// Wall-clock time of the whole frame on the CPU, from recording to the GPU finishing.
     pub wall_ms: f64,
 }
@@ -57,6 +59,11 @@ impl FrameStats {
                 TimingSource::CpuWait => "cpu_wait",
             },
             "passes": passes,
+            "skipped": self
+                .skipped
+                .iter()
+                .map(|(p, why)| serde_json::json!({ "pass": p.label(), "reason": why }))
+                .collect::<Vec<_>>(),
             "wall_ms": self.wall_ms,
         })
     }

@@ -417,3 +417,46 @@ fn the_plan_drops_a_current_shadow_map_and_ao_when_off() {
     sorted.sort();
     assert_eq!(all.passes, sorted);
 }
+
+#[test]
+fn a_flat_facade_without_ground_plans_no_shadow_or_ao_and_says_why() {
+    let settings = RenderSettings::default();
+    let plan = |relief, ground| {
+        FramePlan::new(PlanInputs::new(&settings, false, false).with_scene(relief, ground))
+    };
+    let flat = plan(false, false);
+    assert_eq!(
+        flat.passes,
+        [PassKind::GBuffer, PassKind::Sky, PassKind::Compose]
+    );
+    for pass in [PassKind::Shadow, PassKind::Ssao, PassKind::Blur] {
+        assert!(
+            flat.skipped
+                .contains(&(pass, facade_render::plan::FLAT_REASON)),
+            "{pass:?}: {:?}",
+            flat.skipped
+        );
+    }
+    // The wall shadows the ground, and the wall-ground crease is occluded: both run.
+    for (relief, ground) in [(false, true), (true, false), (true, true)] {
+        let p = plan(relief, ground);
+        for pass in [PassKind::Shadow, PassKind::Ssao, PassKind::Blur] {
+            assert!(p.contains(pass), "{relief} {ground}: {pass:?}");
+        }
+    }
+    // Every pass is either run or skipped with a reason, never both.
+    for p in [flat, plan(true, true)] {
+        assert_eq!(p.passes.len() + p.skipped.len(), PassKind::ALL.len());
+        assert!(
+            p.skipped
+                .iter()
+                .all(|(s, why)| !p.contains(*s) && !why.is_empty())
+        );
+    }
+    let off = {
+        let mut s = settings.clone();
+        s.shadows.enabled = false;
+        FramePlan::new(PlanInputs::new(&s, false, false))
+    };
+    assert!(off.skipped.contains(&(PassKind::Shadow, "shadows off")));
+}

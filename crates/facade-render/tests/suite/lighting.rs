@@ -596,3 +596,42 @@ fn the_blur_keeps_ao_from_bleeding_across_depth_edges() {
         "no edge where a plain box blur would bleed"
     );
 }
+
+#[test]
+fn a_flat_facade_without_ground_renders_without_shadow_or_ao_passes() {
+    let doc = common::flat_doc();
+    let mut settings = RenderSettings {
+        ground: false,
+        ..RenderSettings::default()
+    };
+    let mut bench = Bench::new(&doc, &settings);
+    let stats = bench.frame(doc.camera(), doc.light(), &settings, false);
+    let ran = stats.ran();
+    for pass in [PassKind::Shadow, PassKind::Ssao, PassKind::Blur] {
+        assert!(!ran.contains(&pass), "{pass:?} ran: {ran:?}");
+        assert!(
+            stats
+                .skipped
+                .contains(&(pass, facade_render::plan::FLAT_REASON)),
+            "{:?}",
+            stats.skipped
+        );
+    }
+    let json = stats.to_json();
+    assert!(
+        json["skipped"]
+            .as_array()
+            .is_some_and(|s| s.iter().any(|x| x["pass"] == "ssao")),
+        "{json}"
+    );
+    // With the ground on, the wall's shadow and the crease need both.
+    settings.ground = true;
+    let mut bench = Bench::new(&doc, &settings);
+    let ran = bench
+        .frame(doc.camera(), doc.light(), &settings, false)
+        .ran();
+    assert!(
+        ran.contains(&PassKind::Shadow) && ran.contains(&PassKind::Ssao),
+        "{ran:?}"
+    );
+}
