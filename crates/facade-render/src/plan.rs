@@ -3,10 +3,10 @@
 //!
 //! Order and conditions (this issue):
 //!
-//! 1. [`PassKind::Shadow`], only when shadows are on, something in the scene can be shadowed
-//!    (relief on the facade, or a ground the wall can shadow: a flat facade without ground
-//!    cannot shadow itself) and the map kept by the renderer is stale (the light, the geometry
-//!    or the shadow settings changed; a camera move reuses it).
+//! 1. [`PassKind::Shadow`], only when shadows are on, something in view can be shadowed
+//!    (relief on the facade; for a flat facade, its shadow on the ground when that is not
+//!    hidden behind the wall, see [`wall_shadow_visible`]) and the map kept by the renderer is
+//!    stale (the light, the geometry or the shadow settings changed; a camera move reuses it).
 //! 2. [`PassKind::GBuffer`], always; its direct term samples the shadow map when shadows are on.
 //! 3. [`PassKind::Glass`], only when the scene has glass and reflections are on.
 //! 4. [`PassKind::Ssao`], only when AO is on and something can occlude (relief, or the
@@ -83,6 +83,9 @@ pub struct PlanInputs {
     pub shadow_map_stale: bool,
     /// Something in the scene can be shadowed or occluded: relief on the facade, or a ground.
     pub relief_or_ground: bool,
+    /// Some shadow can be seen: relief on the facade, or the wall's shadow on the ground in
+    /// view.
+    pub shadow_in_view: bool,
 }
 
 impl PlanInputs {
@@ -94,6 +97,7 @@ impl PlanInputs {
             ao_blur: settings.ssao.blur,
             shadow_map_stale: true,
             relief_or_ground: true,
+            shadow_in_view: true,
             has_glass,
             reflections: settings.reflections,
             sky: settings.sky,
@@ -102,10 +106,12 @@ impl PlanInputs {
         }
     }
 
-    /// The same inputs, with whether the scene has relief (a leaf off the wall) or a ground.
-    pub fn with_scene(self, relief: bool, ground: bool) -> Self {
+    /// The same inputs, with whether the scene has relief (a leaf off the wall) or a ground,
+    /// and, for a flat facade on the ground, whether its shadow on the ground is in view.
+    pub fn with_scene(self, relief: bool, ground: bool, ground_shadow_in_view: bool) -> Self {
         Self {
             relief_or_ground: relief || ground,
+            shadow_in_view: relief || (ground && ground_shadow_in_view),
             ..self
         }
     }
@@ -121,6 +127,52 @@ impl PlanInputs {
 
 /// Why a flat facade without ground needs neither shadows nor AO.
 pub const FLAT_REASON: &str = "flat facade and no ground: nothing can be shadowed or occluded";
+/// Why a flat facade whose ground shadow is out of sight needs no shadow map.
+pub const HIDDEN_SHADOW_REASON: &str =
+    "flat facade: its shadow on the ground is behind the wall, out of sight";
+
+/// Whether the shadow that a flat wall (`bounds_m`: x and y extent, at one z, standing on the
+/// ground y = 0) casts on the ground under a light shining along `light_dir` can be seen from
+/// `eye_m`. No: when the light does not reach the ground from above, when it runs along the
+/// wall, or when the eye is on the wall's other side and every corner of the shadow is seen
+/// through the wall. Yes otherwise (the frustum is not checked: the answer errs on running).
+pub fn wall_shadow_visible(
+    bounds_m: (glam::DVec3, glam::DVec3),
+    light_dir: glam::DVec3,
+    eye_m: glam::DVec3,
+) -> bool {
+    let (lo, hi) = bounds_m;
+    let Some(d) = light_dir.try_normalize() else {
+        return false;
+    };
+    if d.y > -1e-9 || d.z.abs() < 1e-9 {
+        return false;
+    }
+    if !eye_m.is_finite() {
+        return true;
+    }
+    let z = lo.z;
+    let t = hi.y / -d.y;
+    let corners = [
+        glam::DVec3::new(lo.x, 0.0, z),
+        glam::DVec3::new(hi.x, 0.0, z),
+        glam::DVec3::new(lo.x + t * d.x, 0.0, z + t * d.z),
+        glam::DVec3::new(hi.x + t * d.x, 0.0, z + t * d.z),
+    ];
+    let eye_side = eye_m.z - z;
+    if eye_side * d.z >= 0.0 || eye_m.y < 0.0 {
+        // The eye is on the shadow's side of the wall (or under the ground): in sight.
+        return true;
+    }
+    let eps = 1e-6 * (hi - lo).length().max(1.0);
+    corners.iter().any(|p| {
+        // Where the line of sight to `p` crosses the wall's plane.
+        let s = (z - eye_m.z) / (p.z - eye_m.z);
+        let q = eye_m + (*p - eye_m) * s.clamp(0.0, 1.0);
+        let inside = q.x >= lo.x - eps && q.x <= hi.x + eps && q.y >= -eps && q.y <= hi.y + eps;
+        !inside
+    })
+}
 
 /// The passes one frame runs, in order, and the ones it leaves out with the reason.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -137,6 +189,7 @@ impl FramePlan {
                 PassKind::GBuffer | PassKind::Compose => None,
                 PassKind::Shadow if !i.shadows => Some("shadows off"),
                 PassKind::Shadow if !i.relief_or_ground => Some(FLAT_REASON),
+                PassKind::Shadow if !i.shadow_in_view => Some(HIDDEN_SHADOW_REASON),
                 PassKind::Shadow if !i.shadow_map_stale => {
                     Some("shadow map reused: light, geometry and settings unchanged")
                 }

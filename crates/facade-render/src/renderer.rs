@@ -135,20 +135,26 @@ impl Renderer {
             targets.layers(device, self.layers.format);
         }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        // A flat facade without ground: no shadow to sample, no AO to compose (see the plan).
-        let flat = !scene.relief && !scene.ground;
+        // A flat facade shows a shadow only on the ground, and only where the wall does not hide
+        // it: otherwise there is no shadow map to render or sample (see the plan).
+        let view = ViewProjection::new(input.camera, w, h, scene.bounds_m, scene.ground);
+        let ground_shadow = scene.ground
+            && crate::plan::wall_shadow_visible(
+                scene.bounds_m,
+                input.light.look_at_m - input.light.position_m,
+                view.eye_m,
+            );
         let mut shadow_settings = input.settings.shadows.clone();
-        shadow_settings.enabled &= !flat;
+        shadow_settings.enabled &= scene.relief || ground_shadow;
         let shadow_frame = shadow::ShadowFrame::new(input.light, scene, &shadow_settings);
         let shadow_stale = self
             .shadow
             .prepare(device, &ctx.queue, &self.layouts, &shadow_frame);
         let plan = FramePlan::new(
             PlanInputs::new(input.settings, scene.has_glass(), input.layers)
-                .with_scene(scene.relief, scene.ground)
+                .with_scene(scene.relief, scene.ground, ground_shadow)
                 .with_shadow_map_stale(shadow_stale),
         );
-        let view = ViewProjection::new(input.camera, w, h, scene.bounds_m, scene.ground);
         self.last_view = Some(view);
         let uniforms = FrameUniforms::new(&view, input.light, w, h);
         ctx.queue

@@ -422,7 +422,7 @@ fn the_plan_drops_a_current_shadow_map_and_ao_when_off() {
 fn a_flat_facade_without_ground_plans_no_shadow_or_ao_and_says_why() {
     let settings = RenderSettings::default();
     let plan = |relief, ground| {
-        FramePlan::new(PlanInputs::new(&settings, false, false).with_scene(relief, ground))
+        FramePlan::new(PlanInputs::new(&settings, false, false).with_scene(relief, ground, true))
     };
     let flat = plan(false, false);
     assert_eq!(
@@ -459,4 +459,52 @@ fn a_flat_facade_without_ground_plans_no_shadow_or_ao_and_says_why() {
         FramePlan::new(PlanInputs::new(&s, false, false))
     };
     assert!(off.skipped.contains(&(PassKind::Shadow, "shadows off")));
+}
+
+#[test]
+fn a_flat_facades_ground_shadow_counts_only_when_it_can_be_seen() {
+    use facade_render::plan::{HIDDEN_SHADOW_REASON, wall_shadow_visible};
+    // A 10 m x 8 m wall at z = 0; the camera 30 m in front, at mid height.
+    let wall = (DVec3::new(0.0, 0.0, 0.0), DVec3::new(10.0, 8.0, 0.0));
+    let eye = DVec3::new(5.0, 4.0, 30.0);
+    // The light behind the camera, a little above it: the shadow falls straight behind the
+    // wall, hidden by it.
+    let behind_camera = DVec3::new(0.0, -0.3, -1.0);
+    assert!(!wall_shadow_visible(wall, behind_camera, eye));
+    // From the side and low: the shadow reaches out beside the wall.
+    assert!(wall_shadow_visible(wall, DVec3::new(1.0, -0.3, -0.4), eye));
+    // From behind the wall: the shadow falls towards the camera.
+    assert!(wall_shadow_visible(wall, DVec3::new(0.0, -0.5, 1.0), eye));
+    // Seen from high above, the ground behind the wall is in sight.
+    assert!(wall_shadow_visible(
+        wall,
+        behind_camera,
+        DVec3::new(5.0, 60.0, 10.0)
+    ));
+    // Light from below or along the wall casts no shadow on the ground; a zero light, none.
+    for d in [
+        DVec3::new(0.0, 0.5, -1.0),
+        DVec3::new(1.0, -1.0, 0.0),
+        DVec3::ZERO,
+    ] {
+        assert!(!wall_shadow_visible(wall, d, eye), "{d}");
+    }
+    let settings = RenderSettings::default();
+    let hidden =
+        FramePlan::new(PlanInputs::new(&settings, false, false).with_scene(false, true, false));
+    assert!(
+        hidden
+            .skipped
+            .contains(&(PassKind::Shadow, HIDDEN_SHADOW_REASON))
+    );
+    assert!(
+        hidden.contains(PassKind::Ssao),
+        "the wall-ground crease still needs AO"
+    );
+    let relief =
+        FramePlan::new(PlanInputs::new(&settings, false, false).with_scene(true, true, false));
+    assert!(
+        relief.contains(PassKind::Shadow),
+        "relief shadows itself wherever the ground's shadow is"
+    );
 }
