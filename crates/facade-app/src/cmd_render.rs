@@ -23,8 +23,9 @@ pub struct RenderArgs {
     /// Image size in pixels, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size, value_name = "WxH")]
     pub size: (u32, u32),
-    /// Also write a multilayer OpenEXR: layers `color` (linear RGBA), `depth` (Z, metres from
-    /// the eye along the view axis, 0 for sky) and `normal` (X, Y, Z, view space).
+    /// Also write a multilayer OpenEXR: parts `color` (`R`, `G`, `B`, `A`, linear), `depth`
+    /// (`depth.Z`, metres from the eye along the view axis, 1e10 where nothing was drawn) and
+    /// `normal` (`normal.X`, `normal.Y`, `normal.Z`, view space).
     #[arg(long, value_name = "PATH")]
     pub exr: Option<PathBuf>,
     /// Graphics backend: auto, vulkan, gl, metal or dx12 (auto honours WGPU_BACKEND).
