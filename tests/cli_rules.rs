@@ -197,6 +197,27 @@ fn resize_keeps_the_facade_at_its_own_size_and_grows_it_by_its_rules() {
         n(&low_doc),
         n(&doc)
     );
+    // And from the CGA, the height alone (the width stays the source's).
+    ok(&["rules", "b.facade", "--out", "rules.cga"], d);
+    ok(
+        &[
+            "resize",
+            "rules.cga",
+            "--height-m",
+            &low,
+            "--out",
+            "low2.facade",
+        ],
+        d,
+    );
+    ok(&["check", "low2.facade"], d);
+    let low2 = Facade::load(d.join("low2.facade")).expect("low2");
+    assert_eq!(low2.photo().width_px, doc.photo().width_px);
+    assert_eq!(
+        n(&low2),
+        n(&low_doc),
+        "the CGA and the JSON give the same facade"
+    );
 }
 
 #[test]
@@ -239,7 +260,27 @@ fn hostile_sizes_and_inputs_exit_2_and_write_nothing() {
         ],
         d,
     );
-    assert!(stderr(&o).contains("px per side"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("px per side") && stderr(&o).contains("m per side"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        stderr(&o).contains("cannot resize b.facade"),
+        "names the source: {}",
+        stderr(&o)
+    );
+    // Something resize does not read: refused, saying what it reads.
+    let o = facade(
+        &["resize", "front.png", "--width-m", "9", "--out", "x.facade"],
+        d,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(".facade") && stderr(&o).contains(".cga"),
+        "{}",
+        stderr(&o)
+    );
     // Never over an input: the document or its photo.
     let o = facade(
         &[

@@ -1,7 +1,7 @@
-//! `facade resize SOURCE --width-m W [--height-m H] --out DOC2`: the facade evaluated by its
+//! `facade resize SOURCE [--width-m W] [--height-m H] --out DOC2`: the facade evaluated by its
 //! rules at another size. SOURCE is a document (its rules extracted, its own sizes kept: the
 //! document's own size gives back its tree) or a grammar file from `facade rules --out X.json`
-//! (the rules' mean sizes). Writes DOC2 and its photo, DOC2's stem with `.png`, each leaf
+//! or `--out X.cga` (the rules' mean sizes). Writes DOC2 and its photo, DOC2's stem with `.png`, each leaf
 //! copied from the source tile it derives from. `--json` prints one line: `{"document",
 //! "photo", "width_px", "height_px", "size_m", "leaves", "repeats": [{"rule", "from", "to"}],
 //! "ms"}`.
@@ -20,11 +20,17 @@ const MAX_RULES_BYTES: u64 = 64 << 20;
 /// Arguments of `facade resize`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ResizeArgs {
-    /// A facade document, or a grammar written by `facade rules --out RULES.json`.
+    /// A facade document (.facade), or a grammar written by `facade rules --out RULES.json`
+    /// (or RULES.cga).
     pub source: PathBuf,
-    /// The new width in metres.
-    #[arg(long, value_name = "M", allow_negative_numbers = true)]
-    pub width_m: f64,
+    /// The new width in metres [default: the source's; `facade check DOC` prints its size_m].
+    #[arg(
+        long,
+        value_name = "M",
+        allow_negative_numbers = true,
+        required_unless_present = "height_m"
+    )]
+    pub width_m: Option<f64>,
     /// The new height in metres [default: the source's].
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub height_m: Option<f64>,
@@ -39,7 +45,34 @@ pub struct ResizeArgs {
     pub force: bool,
 }
 
-/// Reads a grammar file (a regular file within the size limit), validated.
+/// What SOURCE is, from its extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum SourceKind {
+    Document,
+    Json,
+    Cga,
+}
+
+fn source_kind(path: &Path) -> Result<SourceKind, BadInput> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some(e) if e == facade_core::DOCUMENT_EXTENSION => Ok(SourceKind::Document),
+        Some("json") => Ok(SourceKind::Json),
+        Some("cga") => Ok(SourceKind::Cga),
+        _ => Err(BadInput(format!(
+            "{}: resize reads a facade document (.facade) or the rules `facade rules` writes \
+             (.json or .cga)",
+            path.display()
+        ))),
+    }
+}
+
+/// Reads a grammar file (a regular file within the size limit; JSON, or the CGA that `facade
+/// rules` writes), validated.
 pub fn read_grammar(path: &Path) -> anyhow::Result<Grammar> {
     use std::io::Read as _;
     let (file, size) = facade_core::open_input(path, MAX_RULES_BYTES)?;
@@ -47,8 +80,17 @@ pub fn read_grammar(path: &Path) -> anyhow::Result<Grammar> {
     file.take(MAX_RULES_BYTES + 1)
         .read_to_string(&mut text)
         .with_context(|| format!("cannot read {}", path.display()))?;
-    let g: Grammar = serde_json::from_str(&text)
-        .map_err(|e| BadInput(format!("{} is not a facade grammar: {e}", path.display())))?;
+    let g: Grammar = if source_kind(path)? == SourceKind::Cga {
+        facade_core::rules::parse_cga(&text).map_err(|e| {
+            BadInput(format!(
+                "{} is not CGA as `facade rules` writes it: {e}",
+                path.display()
+            ))
+        })?
+    } else {
+        serde_json::from_str(&text)
+            .map_err(|e| BadInput(format!("{} is not a facade grammar: {e}", path.display())))?
+    };
     g.validate()
         .map_err(|e| BadInput(format!("{}: {e}", path.display())))?;
     Ok(g)
@@ -56,10 +98,7 @@ pub fn read_grammar(path: &Path) -> anyhow::Result<Grammar> {
 
 /// Runs `facade resize`.
 pub fn run(args: &ResizeArgs) -> anyhow::Result<()> {
-    let is_rules = args
-        .source
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let is_rules = source_kind(&args.source)? != SourceKind::Document;
     let photo_out = rules_service::resized_photo_beside(&args.out);
     crate::service::require_utf8(&args.out)?;
     let (grammar, doc) = if is_rules {
@@ -109,14 +148,25 @@ pub fn run(args: &ResizeArgs) -> anyhow::Result<()> {
         }
         _ => unreachable!("a grammar or a document"),
     };
+    let own_width = match (&grammar, &doc) {
+        (Some(g), _) => g.size_m[0],
+        (_, Some(d)) => d.size_m().0,
+        _ => unreachable!("a grammar or a document"),
+    };
+    let width_m = args.width_m.unwrap_or(own_width);
+    let size = match args.height_m {
+        Some(h) => format!("{width_m} m x {h} m"),
+        None => format!("{width_m} m wide"),
+    };
     let r = rules_service::resize(
         source,
         &pixels,
-        args.width_m,
+        width_m,
         args.height_m,
         &args.out,
         &photo_out,
-    )?;
+    )
+    .with_context(|| format!("cannot resize {} to {size}", args.source.display()))?;
     facade_core::write_atomic(&photo_out, &r.png)
         .with_context(|| format!("cannot write {}", photo_out.display()))?;
     let doc2 = &r.resized.doc;

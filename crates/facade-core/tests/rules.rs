@@ -642,3 +642,38 @@ fn cga_survives_comment_markers_in_paths_and_tiny_sizes() {
     back.validate().expect("no size written as 0");
     assert_eq!(g.difference(&back, 1e-4), None);
 }
+
+#[test]
+fn floors_that_do_not_repeat_stretch_between_a_fixed_ground_floor_and_top() {
+    // Four unlike rows: a 60 px top, floors of 200 and 150 px (one glazed, one not), a
+    // 140 px ground floor with a door.
+    let mut d = doc(1000, 550);
+    let root = d.tree().root();
+    let rows = d.split(root, Axis::Y, &[60.0, 260.0, 410.0]).expect("rows");
+    let a = d.split(rows[1], Axis::X, &[400.0, 600.0]).expect("floor a");
+    d.set_material(&[a[1]], Material::GLASS).expect("glass");
+    d.split(rows[2], Axis::X, &[500.0]).expect("floor b");
+    let g = d.split(rows[3], Axis::X, &[450.0, 550.0]).expect("ground");
+    d.set_depth(&[g[1]], -0.15).expect("door");
+    let e = rules_of(&d);
+    assert_eq!(e.grammar.repeats(), 0, "{}", write_cga(&e.grammar));
+    let decided: Vec<_> = rows.iter().map(|r| e.sizing_of[r]).collect();
+    assert_eq!(decided[0], (Sizing::Fixed, SizingReason::FacadeEdge));
+    assert_eq!(decided[3], (Sizing::Fixed, SizingReason::FacadeEdge));
+    assert_eq!(decided[1].0, Sizing::Floating);
+    let r = e.resize(10.0, Some(4.0), "o.png".into()).expect("lower");
+    let heights = rows_heights(&r.doc);
+    assert_eq!((heights[0], heights[3]), (60.0, 140.0), "{heights:?}");
+    assert!(
+        (heights[1] / heights[2] - 200.0 / 150.0).abs() < 1e-9,
+        "{heights:?}"
+    );
+}
+
+fn rows_heights(d: &Facade) -> Vec<f64> {
+    let root = d.tree().get(d.tree().root()).expect("root");
+    root.children()
+        .iter()
+        .filter_map(|c| d.tree().get(*c).map(|s| s.rect.height()))
+        .collect()
+}

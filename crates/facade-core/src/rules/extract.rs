@@ -13,7 +13,8 @@
 //!    same on what is left either side.
 //! 4. Fixed or floating (see [`SizingReason`]): in a split with a repeat, the repeated parts
 //!    float and the rest is fixed; in one without, elements (leaves with a depth or a
-//!    material) are fixed and plain wall floats; when nothing would float, everything does.
+//!    material) are fixed and plain wall floats, and the facade's bottom and top rows (ground
+//!    floor, cornice) are fixed; when nothing would float, everything does.
 //!    The user's decision on a shape overrides all of this.
 
 use std::collections::{BTreeMap, HashMap};
@@ -441,13 +442,25 @@ fn decide(
         matches!(symbols[child_symbol].key, Key::Terminal { .. })
             && flat.get(&e).is_some_and(LeafAttrs::is_edited)
     };
+    // The floors of a facade that repeats nothing: its ground floor and its top (cornice,
+    // roof line) keep their height, the floors between stretch.
+    let tree = doc.tree();
+    let root = tree.get(tree.root());
+    let floors = matches!(&sym.key, Key::Split { axis: Axis::Y, .. })
+        && root.is_some_and(|r| r.id == sym.exemplar)
+        && children.len() >= 3;
+    let last = children.len() - 1;
     let mut out: Vec<(Sizing, SizingReason)> = children
         .iter()
         .zip(&repeated)
-        .map(|(&c, &r)| match (any_repeat, r) {
+        .enumerate()
+        .map(|(pos, (&c, &r))| match (any_repeat, r) {
             (true, true) => (Sizing::Floating, SizingReason::Repeated),
             (true, false) => (Sizing::Fixed, SizingReason::BesideRepeat),
             (false, _) if element(c) => (Sizing::Fixed, SizingReason::Element),
+            (false, _) if floors && (pos == 0 || pos == last) => {
+                (Sizing::Fixed, SizingReason::FacadeEdge)
+            }
             (false, _) => (Sizing::Floating, SizingReason::Filler),
         })
         .collect();
@@ -456,7 +469,6 @@ fn decide(
     }
     // The user's decision on any shape at a position decides the position; within a repeat,
     // the same position of every copy.
-    let tree = doc.tree();
     let mut decided = vec![None; children.len()];
     for m in &sym.members {
         for (pos, c) in tree.shapes[m].children().iter().enumerate() {

@@ -59,6 +59,9 @@ pub enum SizingReason {
     /// Fixed: a window, door or ledge (a leaf with a depth or a material) in a split that does
     /// not repeat; the wall around it stretches.
     Element,
+    /// Fixed: the bottom or top row of a facade whose floors do not repeat (the ground floor,
+    /// the cornice or roof line).
+    FacadeEdge,
     /// Floating: plain wall in a split that does not repeat.
     Filler,
     /// Floating: every part of its split would have been fixed, so all stretch together.
@@ -74,6 +77,7 @@ impl SizingReason {
             Self::Repeated => "repeated",
             Self::BesideRepeat => "beside a repeat",
             Self::Element => "an element",
+            Self::FacadeEdge => "the facade's bottom or top row",
             Self::Filler => "wall beside elements",
             Self::Proportional => "nothing else could stretch",
             Self::Override => "set by hand",
@@ -482,10 +486,16 @@ pub enum RulesError {
     },
     #[error(
         "the resized photo would be {width_px} x {height_px} px; at most {} px per side and \
-         {MAX_RESIZE_PIXELS} px in all are supported",
-        crate::MAX_PHOTO_SIDE_PX
+         {MAX_RESIZE_PIXELS} px in all are supported, at {metres_per_px} m per pixel at most \
+         {:.1} m per side",
+        crate::MAX_PHOTO_SIDE_PX,
+        f64::from(crate::MAX_PHOTO_SIDE_PX) * metres_per_px
     )]
-    TooManyPixels { width_px: f64, height_px: f64 },
+    TooManyPixels {
+        width_px: f64,
+        height_px: f64,
+        metres_per_px: f64,
+    },
     #[error(
         "the resized facade would have more than {MAX_RESIZE_LEAVES} shapes; ask for a smaller size"
     )]

@@ -98,6 +98,7 @@ pub(crate) fn size_px(
         return Err(RulesError::TooManyPixels {
             width_px: w,
             height_px: h,
+            metres_per_px,
         });
     }
     let min = min_shape_px.max(2.0);
