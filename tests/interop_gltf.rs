@@ -48,6 +48,14 @@ fn validate(glb: &Path) -> serde_json::Value {
 fn assert_clean(report: &serde_json::Value, what: &str) {
     assert_eq!(report["errors"], 0, "{what}: {report:#}");
     assert_eq!(report["warnings"], 0, "{what}: {report:#}");
+    // Glass is a transmissive dielectric: the validator sees the extensions in use.
+    let used = report["extensions"].as_array().cloned().unwrap_or_default();
+    for ext in ["KHR_materials_transmission", "KHR_materials_ior"] {
+        assert!(
+            used.iter().any(|e| e == ext),
+            "{what}: {ext} not used: {report:#}"
+        );
+    }
 }
 
 #[test]

@@ -39,6 +39,8 @@ pub struct LeafGeometry {
     pub leaf: LeafBox,
     /// Whether the leaf's material is glass.
     pub glass: bool,
+    /// The glass material's reflectivity, 0..1 (0 for plain leaves).
+    pub reflectivity: f32,
     pub quads: Vec<Quad>,
 }
 
@@ -85,6 +87,7 @@ impl Scene {
                 shape: leaf.shape,
                 leaf,
                 glass: glass.is_some(),
+                reflectivity: glass.unwrap_or(0.0),
                 quads,
             });
         }

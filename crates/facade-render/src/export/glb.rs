@@ -1,6 +1,13 @@
 //! Binary glTF 2.0 of a facade: one node and mesh per leaf, named after its shape id; the photo
 //! embedded once as the base-colour texture; plain and glass faces in separate materials
 //! (see-through leaves get blended variants). The ground plane is not exported.
+//!
+//! Glass is a dielectric of index 1.5 (`KHR_materials_ior`) that transmits what the document
+//! does not make opaque (`KHR_materials_transmission`, factor 1 - opacity: the photo already
+//! shows what is behind a window, so an opaque document window transmits nothing), smooth
+//! (roughness 0.05, lower for a more reflective glass). Both extensions are optional
+//! (`extensionsUsed`, not required): a viewer without them shows the same smooth material,
+//! blended below opacity 1.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -107,19 +114,27 @@ impl Bin {
     }
 }
 
-/// Material key: glass or not, and opacity in thousandths.
-type MaterialKey = (bool, u32);
+/// Material key: glass or not, opacity and reflectivity in thousandths.
+type MaterialKey = (bool, u32, u32);
+
+/// The glass extensions a material uses.
+const GLASS_EXTENSIONS: [&str; 2] = ["KHR_materials_ior", "KHR_materials_transmission"];
 
 fn material_json(key: MaterialKey) -> Value {
-    let (glass, milli) = key;
+    let (glass, milli, reflect_milli) = key;
     let opacity = f64::from(milli) / 1000.0;
+    let reflectivity = f64::from(reflect_milli) / 1000.0;
     let name = match (glass, milli) {
         (false, 1000) => "plain".to_owned(),
         (true, 1000) => "glass".to_owned(),
         (false, _) => format!("plain (opacity {opacity:.3})"),
         (true, _) => format!("glass (opacity {opacity:.3})"),
     };
-    let (metallic, roughness) = if glass { (0.0, 0.05) } else { (0.0, 0.9) };
+    let (metallic, roughness) = if glass {
+        (0.0, 0.1 - 0.08 * reflectivity)
+    } else {
+        (0.0, 0.9)
+    };
     let mut m = json!({
         "name": name,
         "pbrMetallicRoughness": {
@@ -131,6 +146,12 @@ fn material_json(key: MaterialKey) -> Value {
     });
     if milli < 1000 {
         m["alphaMode"] = json!("BLEND");
+    }
+    if glass {
+        m["extensions"] = json!({
+            "KHR_materials_ior": { "ior": 1.5 },
+            "KHR_materials_transmission": { "transmissionFactor": 1.0 - opacity },
+        });
     }
     m
 }
@@ -173,7 +194,12 @@ pub fn glb_bytes(scene: &Scene, photo: &EmbeddedImage) -> Vec<u8> {
             if quads.is_empty() {
                 continue;
             }
-            let key = (glass, milli);
+            let reflect = if glass {
+                (leaf.reflectivity.clamp(0.0, 1.0) * 1000.0).round() as u32
+            } else {
+                0
+            };
+            let key = (glass, milli, reflect);
             let m = *materials.entry(key).or_insert_with(|| {
                 material_list.push(material_json(key));
                 material_list.len() - 1
@@ -185,7 +211,8 @@ pub fn glb_bytes(scene: &Scene, photo: &EmbeddedImage) -> Vec<u8> {
         nodes.push(json!({ "name": name, "mesh": meshes.len() - 1 }));
     }
     let image_view = bin.view(&photo.bytes, None);
-    let doc = json!({
+    let any_glass = materials.keys().any(|k| k.0);
+    let mut doc = json!({
         "asset": { "version": "2.0", "generator": "facade-render" },
         "scene": 0,
         "scenes": [{ "name": "facade", "nodes": (0..nodes.len()).collect::<Vec<_>>() }],
@@ -199,6 +226,9 @@ pub fn glb_bytes(scene: &Scene, photo: &EmbeddedImage) -> Vec<u8> {
         "bufferViews": bin.views,
         "buffers": [{ "byteLength": bin.bytes.len() }],
     });
+    if any_glass {
+        doc["extensionsUsed"] = json!(GLASS_EXTENSIONS);
+    }
     assemble(&doc, bin.bytes)
 }
 

@@ -75,6 +75,15 @@ fn glb_reads_back_with_counts_bounds_names_and_texture() {
         .materials()
         .filter_map(|m| m.name().map(str::to_owned))
         .collect();
+    let used: Vec<&str> = gltf.extensions_used().collect();
+    assert!(
+        used.contains(&"KHR_materials_transmission") && used.contains(&"KHR_materials_ior"),
+        "glass declares its extensions: {used:?}"
+    );
+    assert!(
+        gltf.extensions_required().next().is_none(),
+        "none is required"
+    );
     assert!(
         names.contains(&"glass".to_owned()) && names.contains(&"plain".to_owned()),
         "materials {names:?}"
