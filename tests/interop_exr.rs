@@ -56,7 +56,7 @@ fn the_official_openexr_bindings_read_depth_and_normals_by_name() {
         .iter()
         .map(|p| p["name"].as_str().unwrap_or(""))
         .collect();
-    assert_eq!(parts, ["color", "depth", "normal"], "{report:#}");
+    assert_eq!(parts, ["color", "depth", "normal", "ao"], "{report:#}");
     let mut names: Vec<String> = report["parts"]
         .as_array()
         .unwrap()
@@ -73,7 +73,7 @@ fn the_official_openexr_bindings_read_depth_and_normals_by_name() {
         "channel names repeat across parts: {report:#}"
     );
     for want in [
-        "R", "G", "B", "A", "depth.Z", "normal.X", "normal.Y", "normal.Z",
+        "R", "G", "B", "A", "depth.Z", "normal.X", "normal.Y", "normal.Z", "ao.Y",
     ] {
         assert!(
             names.iter().any(|c| c == want),
@@ -92,5 +92,12 @@ fn the_official_openexr_bindings_read_depth_and_normals_by_name() {
     assert!(
         report["normal_length_error"].as_f64().unwrap() < 0.01,
         "drawn normals are unit vectors: {report:#}"
+    );
+    // AO within 0..1, some of it occluded (the sample has recesses and a ground).
+    let ao = report["ao_range"].as_array().expect("ao range");
+    let (lo, hi) = (ao[0].as_f64().unwrap(), ao[1].as_f64().unwrap());
+    assert!(
+        (0.0..=1.0).contains(&lo) && hi <= 1.0 && lo < 0.99,
+        "{report:#}"
     );
 }

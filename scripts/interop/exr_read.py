@@ -2,7 +2,8 @@
 """Reads an EXR with the official OpenEXR Python bindings (PyPI `openexr`, installed by
 scripts/setup) and prints one JSON line: every part's name and channels (name, pixel type),
 and for the depth and normal channels, looked up by name: the background depth values, the
-foreground depth range and the largest deviation of a drawn normal from unit length.
+foreground depth range, the largest deviation of a drawn normal from unit length, and the
+range of the AO channel.
 
 Usage: exr_read.py FILE.exr
 """
@@ -37,6 +38,9 @@ def main():
             n = np.stack([channels["normal.X"], channels["normal.Y"], channels["normal.Z"]], -1)
             length = np.linalg.norm(n[~background], axis=-1)
             out["normal_length_error"] = float(np.abs(length - 1).max()) if length.size else None
+    ao = channels.get("ao.Y")
+    if ao is not None:
+        out["ao_range"] = [float(ao.min()), float(ao.max())]
     print(json.dumps(out))
 
 

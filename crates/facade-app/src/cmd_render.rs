@@ -24,8 +24,9 @@ pub struct RenderArgs {
     #[arg(long, default_value = "1280x720", value_parser = parse_size, value_name = "WxH")]
     pub size: (u32, u32),
     /// Also write a multilayer OpenEXR: parts `color` (`R`, `G`, `B`, `A`, linear), `depth`
-    /// (`depth.Z`, metres from the eye along the view axis, 1e10 where nothing was drawn) and
-    /// `normal` (`normal.X`, `normal.Y`, `normal.Z`, view space).
+    /// (`depth.Z`, metres from the eye along the view axis, 1e10 where nothing was drawn),
+    /// `normal` (`normal.X`, `normal.Y`, `normal.Z`, view space) and `ao` (`ao.Y`, 0 occluded
+    /// to 1 open).
     #[arg(long, value_name = "PATH")]
     pub exr: Option<PathBuf>,
     /// Graphics backend: auto, vulkan, gl, metal or dx12 (auto honours WGPU_BACKEND).

@@ -18,6 +18,9 @@ pub struct Layers {
     /// Whether the values went through 32-bit floats; false where the adapter cannot render to
     /// RGBA32F and 16-bit floats were used (depth then has a relative precision of about 1e-3).
     pub full_precision: bool,
+    /// The ambient occlusion the frame composed (blurred when the blur ran), 0 occluded to 1
+    /// open, row-major; all 1 when the frame ran no SSAO (nothing to occlude, or AO off).
+    pub ao: Vec<f32>,
 }
 
 /// A rendered frame on the CPU.
@@ -69,7 +72,12 @@ pub fn render_offscreen(
     };
     let stats = renderer.render(ctx, &gpu, &input)?;
     let color = renderer.read_output(ctx)?;
-    let layers = renderer.read_layers(ctx)?;
+    let mut layers = renderer.read_layers(ctx)?;
+    if let Some(l) = &mut layers {
+        l.ao = renderer
+            .read_ao(ctx)?
+            .unwrap_or_else(|| vec![1.0; l.normal_depth.len()]);
+    }
     let mut warnings = req.photo.warnings.clone();
     warnings.extend(gpu.warnings.iter().cloned());
     Ok(OffscreenFrame {

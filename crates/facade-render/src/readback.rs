@@ -172,6 +172,7 @@ impl crate::Renderer {
         Ok(Some(crate::Layers {
             width_px: t.width,
             height_px: t.height,
+            ao: vec![1.0; texels.len()],
             normal_depth: texels,
             full_precision,
         }))

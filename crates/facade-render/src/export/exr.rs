@@ -1,7 +1,9 @@
 //! Multilayer OpenEXR of a frame, one part per layer: `color` (channels `R`, `G`, `B`, `A`,
 //! linear), `depth` (`depth.Z`, view depth in metres; [`BACKGROUND_DEPTH`] where nothing was
 //! drawn, as Blender writes, never 0, which compositors read as "at the camera") and `normal`
-//! (`normal.X`, `normal.Y`, `normal.Z`, the view-space unit normal, 0 where nothing was drawn).
+//! (`normal.X`, `normal.Y`, `normal.Z`, the view-space unit normal, 0 where nothing was drawn)
+//! and `ao` (`ao.Y`, the ambient occlusion the compose multiplied by, 0 occluded to 1 open; 1
+//! where the frame needed no AO).
 //! Every channel name is unique across the file, so a reader that merges the parts and drops
 //! their names (Blender does) still finds each value.
 
@@ -75,9 +77,15 @@ pub fn write_exr(path: &Path, color: &image::RgbaImage, layers: &Layers) -> Rend
             channel("normal.Z", data(2)),
         ],
     );
+    let ao = if layers.ao.len() == layers.normal_depth.len() {
+        layers.ao.iter().map(|v| v.clamp(0.0, 1.0)).collect()
+    } else {
+        vec![1.0; layers.normal_depth.len()]
+    };
+    let ao_layer = layer("ao", vec![channel("ao.Y", ao)]);
     let image = Image::from_layers(
         ImageAttributes::new(IntegerBounds::from_dimensions(size)),
-        vec![color_layer, depth_layer, normal_layer],
+        vec![color_layer, depth_layer, normal_layer, ao_layer],
     );
     image.write().to_file(path).map_err(|e| RenderError::Write {
         path: path.to_owned(),

@@ -176,6 +176,7 @@ fn exr_has_color_depth_and_normal_layers() {
             })
             .collect(),
         full_precision: true,
+        ao: (0..12).map(|i| i as f32 / 11.0).collect(),
     };
     facade_render::export::exr::write_exr(&path, &color, &layers).expect("write");
     let image = exr::prelude::read_all_flat_layers_from_file(&path).expect("read back");
@@ -190,7 +191,11 @@ fn exr_has_color_depth_and_normal_layers() {
                 .unwrap_or_default()
         })
         .collect();
-    assert_eq!(names, ["color", "depth", "normal"]);
+    assert_eq!(names, ["color", "depth", "normal", "ao"]);
+    let ao = &image.layer_data[3].channel_data.list[0];
+    assert_eq!(ao.name.to_string(), "ao.Y");
+    assert_eq!(ao.sample_data.value_by_flat_index(11).to_f32(), 1.0);
+    assert_eq!(ao.sample_data.value_by_flat_index(0).to_f32(), 0.0);
     let depth = &image.layer_data[1].channel_data.list[0];
     assert_eq!(depth.name.to_string(), "depth.Z");
     assert_eq!(depth.sample_data.value_by_flat_index(0).to_f32(), 7.5);
