@@ -2,19 +2,16 @@
 //! the output and input policy it applies (never replace an input or a special file, refuse
 //! special and oversized inputs before reading them).
 
+#[path = "support/cli.rs"]
+mod cli;
+
+use cli::{facade, stderr};
+
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use facade_split::synth::{SynthSpec, generate};
-
-fn facade(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_facade"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run facade")
-}
 
 /// Runs facade with a deadline; a command that would hang fails the test instead.
 fn facade_within(args: &[&str], cwd: &Path, limit: Duration) -> Output {
@@ -34,10 +31,6 @@ fn facade_within(args: &[&str], cwd: &Path, limit: Duration) -> Output {
         std::thread::sleep(Duration::from_millis(20));
     }
     child.wait_with_output().expect("output")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 fn write_facade_photo(path: &Path, seed: u64) {

@@ -1,20 +1,12 @@
 //! End-to-end: the real `facade` binary makes, checks and refuses documents, with the contracted
 //! exit codes (0 ok, 2 bad input) and messages that name the file.
 
+#[path = "support/cli.rs"]
+mod cli;
+
+use cli::{facade, stderr};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn facade(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_facade"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run facade")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// Writes a small gradient PNG.
 fn write_photo(path: &Path, w: u32, h: u32) {

@@ -2,25 +2,17 @@
 //! by turned cameras: the JSON contract, the written photo, the document's record of its
 //! source, and the errors (exit 2) for photos without lines and bad corners.
 
+#[path = "support/cli.rs"]
+mod cli;
+
+use cli::{facade, stderr};
+
 use std::path::Path;
-use std::process::{Command, Output};
 
 use facade_split::rectify::{
     self, Homography, Image8, camera_turn, similarity_residual, valid_area,
 };
 use facade_split::synth::{SynthSpec, generate};
-
-fn facade(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_facade"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run facade")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 const W: u32 = 560;
 const H: u32 = 420;
