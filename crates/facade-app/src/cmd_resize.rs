@@ -1,10 +1,10 @@
 //! `facade resize SOURCE [--width-m W] [--height-m H] --out DOC2`: the facade evaluated by its
 //! rules at another size. SOURCE is a document (its rules extracted, its own sizes kept: the
 //! document's own size gives back its tree) or a grammar file from `facade rules --out X.json`
-//! or `--out X.cga` (the rules' mean sizes). Writes DOC2 and its photo, DOC2's stem with `.png`, each leaf
-//! copied from the source tile it derives from. `--json` prints one line: `{"document",
+//! or `--out X.cga` (the rules' mean sizes). Writes DOC2 and its photo, DOC2's stem with
+//! `.png`, each leaf copied from the source tile it derives from. `--json` prints one line: `{"document",
 //! "photo", "width_px", "height_px", "size_m", "leaves", "repeats": [{"rule", "from", "to"}],
-//! "ms"}`.
+//! "ms"}` (`from` is null from rules alone, which do not record the source's count).
 
 use std::path::{Path, PathBuf};
 
@@ -195,7 +195,7 @@ pub fn run(args: &ResizeArgs) -> anyhow::Result<()> {
             "height_px": doc2.photo().height_px,
             "size_m": [w, h],
             "leaves": doc2.tree().leaves().count(),
-            "repeats": r.resized.repeat_counts.iter().map(|(rule, a, b)| serde_json::json!({"rule": rule, "from": a, "to": b})).collect::<Vec<_>>(),
+            "repeats": r.resized.repeat_counts.iter().map(|(rule, a, b)| serde_json::json!({"rule": rule, "from": (*a > 0).then_some(*a), "to": b})).collect::<Vec<_>>(),
             "ms": r.ms,
         });
         crate::cmd_doc::write_stdout_line(&line.to_string())?;

@@ -147,7 +147,8 @@ pub fn resize(
     })
 }
 
-/// The repeats whose copies changed, each once: `Floor 4 to 8 (3 times)`.
+/// The repeats whose copies changed, each once: `Floor 4 to 8 (3 times)`, or `Floor 4 copies`
+/// from rules alone.
 pub fn changed_counts(counts: &[(String, usize, usize)]) -> Vec<String> {
     let mut seen: Vec<(&(String, usize, usize), usize)> = Vec::new();
     for c in counts.iter().filter(|(_, a, b)| a != b) {
@@ -157,9 +158,17 @@ pub fn changed_counts(counts: &[(String, usize, usize)]) -> Vec<String> {
         }
     }
     seen.into_iter()
-        .map(|((rule, a, b), n)| match n {
-            1 => format!("{rule} {a} to {b}"),
-            n => format!("{rule} {a} to {b} ({n} times)"),
+        .map(|((rule, a, b), n)| {
+            // From rules alone the source's count is unknown (0).
+            let change = if *a == 0 {
+                format!("{rule} {b} copies")
+            } else {
+                format!("{rule} {a} to {b}")
+            };
+            match n {
+                1 => change,
+                n => format!("{change} ({n} times)"),
+            }
         })
         .collect()
 }

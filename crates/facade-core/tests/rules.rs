@@ -175,6 +175,9 @@ fn a_resize_to_the_documents_own_size_reproduces_its_tree() {
         .grammar
         .resize(w, None, "out.png".into())
         .expect("rules alone");
+    // Rules alone do not record the source's copy counts: reported as 0.
+    assert!(!g.repeat_counts.is_empty());
+    assert!(g.repeat_counts.iter().all(|(_, from, _)| *from == 0));
     assert_eq!(leaf_rects(&g.doc).len(), a.len());
     for (x, y) in a.iter().zip(&leaf_rects(&g.doc)) {
         assert!(

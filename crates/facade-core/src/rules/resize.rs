@@ -63,7 +63,8 @@ pub struct Resized {
     pub doc: Facade,
     /// Every leaf of `doc` with the rectangle of the source photo it copies (source pixels).
     pub sources: Vec<(ShapeId, Rect)>,
-    /// Copies per repeat in the source and in the result, in the order the repeats were met.
+    /// Copies per repeat in the source (0 from rules alone, which do not record it) and in
+    /// the result, in the order the repeats were met.
     pub repeat_counts: Vec<(String, usize, usize)>,
 }
 
@@ -446,8 +447,13 @@ impl Builder<'_> {
         };
         for (p, n) in parts.iter().zip(&counts) {
             if let InstPart::Repeat(copies) = p {
-                self.repeat_counts
-                    .push((symbol.to_owned(), copies.len(), *n));
+                // From rules alone, the source's count is not known: 0.
+                let from = if self.cx.source.is_some() {
+                    copies.len()
+                } else {
+                    0
+                };
+                self.repeat_counts.push((symbol.to_owned(), from, *n));
             }
         }
         let mut out = Vec::with_capacity(sequence.len());
