@@ -237,21 +237,11 @@ pub fn extract(
                 };
                 let parts = layouts[&i]
                     .iter()
-                    .map(|seg| match *seg {
-                        Segment::One(p) => Part::One(item(&[p])),
-                        Segment::Repeat {
-                            start,
-                            period,
-                            copies,
-                        } => Part::Repeat(
-                            (0..period)
-                                .map(|k| {
-                                    let ps: Vec<usize> =
-                                        (0..copies).map(|c| start + c * period + k).collect();
-                                    item(&ps)
-                                })
-                                .collect(),
-                        ),
+                    .map(|seg| match seg {
+                        Segment::One(p) => Part::One(item(&[*p])),
+                        Segment::Repeat { .. } => {
+                            Part::Repeat(seg.columns().iter().map(|ps| item(ps)).collect())
+                        }
                     })
                     .collect();
                 Body::Split { axis: *axis, parts }
@@ -366,6 +356,30 @@ pub(crate) enum Segment {
     },
 }
 
+impl Segment {
+    /// For a repeat: the positions of pattern item `k` in every copy, in order; for one child,
+    /// that child.
+    fn column(&self, k: usize) -> Vec<usize> {
+        match *self {
+            Self::One(p) => vec![p],
+            Self::Repeat {
+                start,
+                period,
+                copies,
+            } => (0..copies).map(|c| start + c * period + k).collect(),
+        }
+    }
+
+    /// The positions of pattern items, one column per item (see [`Self::column`]).
+    fn columns(&self) -> Vec<Vec<usize>> {
+        let period = match *self {
+            Self::One(_) => 1,
+            Self::Repeat { period, .. } => period,
+        };
+        (0..period).map(|k| self.column(k)).collect()
+    }
+}
+
 /// Cuts a sequence of symbols into repeats and single parts.
 pub(crate) fn segment(seq: &[usize], max_period: usize) -> Vec<Segment> {
     let mut out = Vec::new();
@@ -477,20 +491,10 @@ fn decide(
             }
         }
     }
-    for seg in segments {
-        if let Segment::Repeat {
-            start,
-            period,
-            copies,
-        } = *seg
-        {
-            for k in 0..period {
-                let ps: Vec<usize> = (0..copies).map(|c| start + c * period + k).collect();
-                if let Some(d) = ps.iter().find_map(|p| decided[*p]) {
-                    for p in ps {
-                        decided[p] = Some(d);
-                    }
-                }
+    for ps in segments.iter().flat_map(Segment::columns) {
+        if let Some(d) = ps.iter().find_map(|p| decided[*p]) {
+            for p in ps {
+                decided[p] = Some(d);
             }
         }
     }
