@@ -294,10 +294,6 @@ impl Builder<'_> {
         parent: Option<ShapeId>,
     ) -> Result<(), RulesError> {
         let src = &doc.tree.shapes[&s];
-        if src.rect != from {
-            // The outermost shape was recorded by `build`.
-            self.derived.entry(s).or_default().push(id);
-        }
         let rect = if from == to {
             src.rect
         } else {
@@ -322,6 +318,7 @@ impl Builder<'_> {
                 let mut ids = Vec::with_capacity(children.len());
                 for &c in children {
                     let cid = self.alloc()?;
+                    self.derived.entry(c).or_default().push(cid);
                     self.copy_subtree(doc, c, cid, from, to, Some(id))?;
                     ids.push(cid);
                 }
