@@ -54,12 +54,7 @@ enum SourceKind {
 }
 
 fn source_kind(path: &Path) -> Result<SourceKind, BadInput> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
+    match crate::service::extension_of(path).as_deref() {
         Some(e) if e == facade_core::DOCUMENT_EXTENSION => Ok(SourceKind::Document),
         Some("json") => Ok(SourceKind::Json),
         Some("cga") => Ok(SourceKind::Cga),
@@ -74,12 +69,8 @@ fn source_kind(path: &Path) -> Result<SourceKind, BadInput> {
 /// Reads a grammar file (a regular file within the size limit; JSON, or the CGA that `facade
 /// rules` writes), validated.
 pub fn read_grammar(path: &Path) -> anyhow::Result<Grammar> {
-    use std::io::Read as _;
-    let (file, size) = facade_core::open_input(path, MAX_RULES_BYTES)?;
-    let mut text = String::with_capacity(size as usize);
-    file.take(MAX_RULES_BYTES + 1)
-        .read_to_string(&mut text)
-        .with_context(|| format!("cannot read {}", path.display()))?;
+    let text = String::from_utf8(crate::service::read_input(path, MAX_RULES_BYTES)?)
+        .map_err(|_| BadInput(format!("{} is not UTF-8 text", path.display())))?;
     let g: Grammar = if source_kind(path)? == SourceKind::Cga {
         facade_core::rules::parse_cga(&text).map_err(|e| {
             BadInput(format!(

@@ -34,12 +34,7 @@ enum Format {
 }
 
 fn format_of(path: &Path) -> Result<Format, BadInput> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
+    match crate::service::extension_of(path).as_deref() {
         Some("cga") => Ok(Format::Cga),
         Some("json") => Ok(Format::Json),
         _ => Err(BadInput(format!(

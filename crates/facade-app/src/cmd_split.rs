@@ -189,11 +189,10 @@ pub(crate) fn expand_inputs(inputs: &[PathBuf]) -> anyhow::Result<(Vec<PathBuf>,
 }
 
 fn is_image_name(path: &Path) -> bool {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    matches!(ext.as_deref(), Some("png" | "jpg" | "jpeg"))
+    matches!(
+        crate::service::extension_of(path).as_deref(),
+        Some("png" | "jpg" | "jpeg")
+    )
 }
 
 /// Detects, prints and (with --out) writes the document for one image.

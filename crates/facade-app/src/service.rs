@@ -70,13 +70,27 @@ pub struct Pixels {
     pub exif_focal_px: Option<f64>,
 }
 
-/// Reads and decodes `path` as a regular file within the limits.
-pub fn read_pixels(path: &Path) -> anyhow::Result<Pixels> {
-    let (file, size) = facade_core::open_input(path, MAX_PHOTO_BYTES)?;
+/// The bytes of `path`, read only when it is a regular file of at most `max_bytes` (special
+/// files are refused before anything blocks on them).
+pub fn read_input(path: &Path, max_bytes: u64) -> anyhow::Result<Vec<u8>> {
+    let (file, size) = facade_core::open_input(path, max_bytes)?;
     let mut bytes = Vec::with_capacity(size as usize);
-    file.take(MAX_PHOTO_BYTES + 1)
+    file.take(max_bytes + 1)
         .read_to_end(&mut bytes)
         .with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(bytes)
+}
+
+/// The extension of `path` in lower case, when it has one.
+pub fn extension_of(path: &Path) -> Option<String> {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+}
+
+/// Reads and decodes `path` as a regular file within the limits.
+pub fn read_pixels(path: &Path) -> anyhow::Result<Pixels> {
+    let bytes = read_input(path, MAX_PHOTO_BYTES)?;
     let (luma, rgb) = facade_split::decode_photo(&bytes, path, LoadLimits::default())?;
     require_two_px(path, luma.width_px(), luma.height_px())?;
     let (w, h) = (luma.width_px(), luma.height_px());
@@ -287,11 +301,7 @@ pub fn read_photo(
     path: &Path,
     limits: LoadLimits,
 ) -> anyhow::Result<(Luma, Option<Vec<u8>>, String)> {
-    let (file, size) = facade_core::open_input(path, MAX_PHOTO_BYTES)?;
-    let mut bytes = Vec::with_capacity(size as usize);
-    file.take(MAX_PHOTO_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .with_context(|| format!("cannot read {}", path.display()))?;
+    let bytes = read_input(path, MAX_PHOTO_BYTES)?;
     decode_photo_bytes(path, &bytes, limits)
 }
 
@@ -376,11 +386,7 @@ pub fn check_outputs_with_extensions(
     let outputs: Vec<&Path> = named.iter().filter_map(|(p, _)| *p).collect();
     for (path, ext) in named {
         let Some(path) = path else { continue };
-        let found = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        if found.as_deref() != Some(*ext) {
+        if extension_of(path).as_deref() != Some(*ext) {
             return Err(BadInput(format!(
                 "{} must end in .{ext}: that is the format written",
                 path.display()
