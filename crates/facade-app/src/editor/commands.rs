@@ -203,7 +203,7 @@ impl EditorApp {
                 }
             }
             UiCommand::ApplyResize => {
-                let Some(tool) = &self.rules else { return };
+                let Some(tool) = &mut self.rules else { return };
                 let target = self
                     .doc_path
                     .clone()
@@ -222,7 +222,7 @@ impl EditorApp {
                 }
             }
             UiCommand::SaveResized(path) => {
-                let Some(tool) = &self.rules else { return };
+                let Some(tool) = &mut self.rules else { return };
                 let inputs: Vec<&std::path::Path> = self
                     .doc_path
                     .iter()

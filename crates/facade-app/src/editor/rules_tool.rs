@@ -174,27 +174,31 @@ impl RulesTool {
         }))
     }
 
-    /// The resized document with its photo written beside `document` (never replacing a
-    /// file): for Apply (as one undo step) and Save as.
-    pub fn write_result(&self, document: &Path) -> anyhow::Result<(Facade, PathBuf)> {
+    /// The previewed resize with its photo written beside `document` (never replacing a
+    /// file): for Apply (as one undo step) and Save as. The preview is brought up to date
+    /// first; its document and pixels are used as they are, not computed again.
+    pub fn write_result(&mut self, document: &Path) -> anyhow::Result<(Facade, PathBuf)> {
+        self.refresh();
+        let Some(p) = &self.preview else {
+            anyhow::bail!(
+                "nothing to write: {}",
+                self.problem.as_deref().unwrap_or("no resize")
+            );
+        };
         let png = super::rectify_tool::unused_path(&rules_service::resized_photo_beside(document));
         if let Some(dir) = png.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir)?;
         }
         let png = std::path::absolute(&png)?;
-        let r = rules_service::resize(
-            ResizeSource::Document(&self.extraction),
-            &self.photo,
-            self.width_m,
-            Some(self.height_m),
-            document,
-            &png,
-        )?;
-        facade_core::write_atomic(&png, &r.png)?;
-        let mut doc = r.resized.doc;
-        let mut photo = doc.photo().clone();
-        photo.path = png.clone();
-        doc.set_photo(photo)?;
+        let mut doc = p.resized.doc.clone();
+        let (w, h) = (doc.photo().width_px, doc.photo().height_px);
+        let bytes = crate::service::encode_png_rgb(&p.rgb, w, h)?;
+        facade_core::write_atomic(&png, &bytes)?;
+        doc.set_photo(facade_core::PhotoRef {
+            path: png.clone(),
+            content_hash: facade_core::content_hash_of(&bytes),
+            ..doc.photo().clone()
+        })?;
         Ok((doc, png))
     }
 
