@@ -4,8 +4,11 @@
 
 #[path = "support/cli.rs"]
 mod cli;
+#[path = "support/photos.rs"]
+mod photos;
 
 use cli::{facade, stderr};
+use photos::write_facade_photo;
 
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
@@ -31,16 +34,6 @@ fn facade_within(args: &[&str], cwd: &Path, limit: Duration) -> Output {
         std::thread::sleep(Duration::from_millis(20));
     }
     child.wait_with_output().expect("output")
-}
-
-fn write_facade_photo(path: &Path, seed: u64) {
-    let spec = SynthSpec {
-        width_px: 480,
-        height_px: 360,
-        seed,
-        ..SynthSpec::default()
-    };
-    generate(&spec).rgb.save(path).unwrap();
 }
 
 #[test]

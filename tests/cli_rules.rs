@@ -5,6 +5,8 @@
 
 #[path = "support/cli.rs"]
 mod cli;
+#[path = "support/photos.rs"]
+mod photos;
 #[path = "support/rules_check.rs"]
 mod rules_check;
 
@@ -13,22 +15,12 @@ use std::path::{Path, PathBuf};
 use cli::{facade, stderr};
 use facade_core::Facade;
 use facade_core::rules::{Grammar, parse_cga};
-use facade_split::synth::{SynthSpec, generate};
-
-fn write_photo(path: &Path, seed: u64) {
-    let spec = SynthSpec {
-        width_px: 480,
-        height_px: 360,
-        seed,
-        ..SynthSpec::default()
-    };
-    generate(&spec).rgb.save(path).expect("write the photo");
-}
+use photos::write_facade_photo;
 
 /// A built document `b.facade` over `front.png` in a new folder.
 fn built() -> tempfile::TempDir {
     let dir = tempfile::tempdir().expect("temp dir");
-    write_photo(&dir.path().join("front.png"), 3);
+    write_facade_photo(&dir.path().join("front.png"), 3);
     let o = facade(&["build", "front.png", "--out", "b.facade"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     dir
@@ -350,7 +342,7 @@ fn hostile_sizes_and_inputs_exit_2_and_write_nothing() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(!d.join("c.facade").exists());
     // A changed photo is refused.
-    write_photo(&d.join("front.png"), 4);
+    write_facade_photo(&d.join("front.png"), 4);
     let o = facade(
         &["resize", "b.facade", "--width-m", "9", "--out", "y.facade"],
         d,
@@ -381,7 +373,7 @@ fn dataset_photos(tmp: &Path) -> Vec<PathBuf> {
         );
         for seed in 0..12 {
             let p = tmp.join(format!("gen{seed}.png"));
-            write_photo(&p, 100 + seed);
+            write_facade_photo(&p, 100 + seed);
             photos.push(p);
         }
     }

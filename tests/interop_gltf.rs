@@ -2,6 +2,9 @@
 //! (npm package gltf-validator, pinned and installed into .interop/ by scripts/setup, which the
 //! README's test command runs first). A missing validator fails the test: it is never skipped.
 
+#[path = "support/photos.rs"]
+mod photos;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -61,16 +64,7 @@ fn assert_clean(report: &serde_json::Value, what: &str) {
 #[test]
 fn a_built_photo_exports_a_glb_the_khronos_validator_accepts() {
     let dir = tempfile::tempdir().unwrap();
-    let spec = facade_split::synth::SynthSpec {
-        width_px: 480,
-        height_px: 360,
-        seed: 4,
-        ..Default::default()
-    };
-    facade_split::synth::generate(&spec)
-        .rgb
-        .save(dir.path().join("photo.png"))
-        .unwrap();
+    photos::write_facade_photo(&dir.path().join("photo.png"), 4);
     facade(&["build", "photo.png", "--out", "photo.facade"], dir.path());
     facade(
         &["export", "photo.facade", "--gltf", "photo.glb"],
