@@ -11,7 +11,7 @@ use crate::layouts::Layouts;
 use crate::photo::{PhotoImage, mip_chain};
 use crate::scene::{Quad, Scene, Vertex};
 use crate::sky_image::SkyCube;
-use crate::t_junctions::{self, WallPoints};
+use crate::t_junctions::{self, EdgePoints};
 
 /// Scene buffers and textures on the GPU.
 pub struct GpuScene {
@@ -44,7 +44,7 @@ static NEXT_GENERATION: std::sync::atomic::AtomicU64 = std::sync::atomic::Atomic
 /// [`crate::t_junctions`]); returns the triangles' indices.
 fn push_quad(
     q: &Quad,
-    wall: &WallPoints,
+    wall: &EdgePoints,
     vertices: &mut Vec<Vertex>,
     indices: &mut Vec<u32>,
 ) -> Vec<u32> {
@@ -69,9 +69,9 @@ impl GpuScene {
         let device = &ctx.device;
         let (mut vertices, mut opaque, mut translucent, mut glass) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        let wall = WallPoints::new(scene.leaves.iter().flat_map(|l| &l.quads));
+        let wall = EdgePoints::new(scene.leaves.iter().flat_map(|l| &l.quads));
         if let Some(g) = &scene.ground {
-            push_quad(g, &WallPoints::default(), &mut vertices, &mut opaque);
+            push_quad(g, &EdgePoints::default(), &mut vertices, &mut opaque);
         }
         let mut translucent_leaves = Vec::new();
         for leaf in &scene.leaves {

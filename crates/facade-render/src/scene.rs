@@ -3,6 +3,8 @@
 //! the glTF export all read it.
 
 use facade_core::{Facade, LeafBox, ShapeId};
+
+pub use crate::scene_faces::Faces;
 use glam::{DVec3, Vec3};
 
 /// A vertex as the G-buffer and glass passes read it (WGSL `VertexIn` in gbuffer.wgsl).
@@ -25,6 +27,8 @@ pub struct Quad {
     pub corners: [Vertex; 4],
     /// Whether the glass pass shades this face (front faces of glass leaves).
     pub glass: bool,
+    /// Whether this is the back of an exported slab or box (see [`crate::Faces`]).
+    pub back: bool,
 }
 
 impl Quad {
@@ -68,20 +72,37 @@ impl Scene {
 
     /// Builds the scene of `doc` with `settings` (which decide whether there is a ground).
     pub fn from_facade_with(doc: &Facade, settings: &facade_core::RenderSettings) -> Self {
+        Self::from_facade_faces(doc, settings, Faces::Surface)
+    }
+
+    /// Builds the scene of `doc` with `settings`, its leaves written as `faces` says (the
+    /// renderer draws [`Faces::Surface`]; the glTF export writes a closed solid).
+    pub fn from_facade_faces(
+        doc: &Facade,
+        settings: &facade_core::RenderSettings,
+        faces: Faces,
+    ) -> Self {
         let photo = doc.photo();
         let photo_px = (photo.width_px, photo.height_px);
         let mapper = crate::scene_faces::UvMapper::new(photo_px, doc.metres_per_px());
-        let mut leaves = Vec::new();
+        let boxes: Vec<LeafBox> = doc
+            .leaf_boxes()
+            .into_iter()
+            .filter(|l| l.opacity > 0.0)
+            .collect();
+        let glass: Vec<Option<f32>> = boxes
+            .iter()
+            .map(|leaf| {
+                doc.material(leaf.material).and_then(|m| match m.kind {
+                    facade_core::MaterialKind::Glass { reflectivity } => Some(reflectivity),
+                    facade_core::MaterialKind::Plain => None,
+                })
+            })
+            .collect();
+        let quads = crate::scene_faces::leaves_quads(&boxes, &glass, &mapper, faces);
         let mut edges_m = Vec::new();
-        for leaf in doc.leaf_boxes() {
-            if leaf.opacity <= 0.0 {
-                continue;
-            }
-            let glass = doc.material(leaf.material).and_then(|m| match m.kind {
-                facade_core::MaterialKind::Glass { reflectivity } => Some(reflectivity),
-                facade_core::MaterialKind::Plain => None,
-            });
-            let quads = crate::scene_faces::leaf_quads(&leaf, &mapper, glass);
+        let mut leaves = Vec::new();
+        for ((leaf, glass), quads) in boxes.into_iter().zip(glass).zip(quads) {
             edges_m.extend(crate::scene_faces::leaf_edges(&leaf));
             leaves.push(LeafGeometry {
                 shape: leaf.shape,
@@ -152,5 +173,6 @@ fn ground_quad(bounds_m: (DVec3, DVec3)) -> Quad {
             corner(x0, z0),
         ],
         glass: false,
+        back: false,
     }
 }

@@ -1,23 +1,23 @@
-//! Closing the cracks at T-junctions of the wall plane.
+//! Closing the cracks at T-junctions.
 //!
-//! Shapes that meet on the wall (z = 0) share their edges only partly: the long bottom edge of
-//! a floor strip has the corners of the shapes below it lying inside it. Rasterized separately,
-//! the long edge and the short edges beside it round differently, and single pixels of whatever
-//! lies behind the wall (the ground, the sky) show through. [`WallPoints`] collects every corner
-//! on the wall plane; [`WallPoints::outline`] inserts those lying inside a face's wall edges, so
-//! neighbouring faces share every vertex exactly and the mesh is watertight on the GPU. The
-//! shared coordinates are bit-exact in the document, so exact float comparison is right here.
+//! Faces meet along their edges only partly: the long bottom edge of a floor strip has the
+//! corners of the shapes below it lying inside it, and a step face between two depths ends
+//! inside the long edge of its neighbour's front. Rasterized separately, the long edge and the
+//! short edges beside it round differently, and single pixels of whatever lies behind (the
+//! ground, the sky) show through. [`EdgePoints`] collects every face corner; [`EdgePoints::outline`]
+//! inserts those lying inside a face's edges, so neighbouring faces share every vertex exactly
+//! and the mesh is watertight on the GPU and manifold in other tools. All faces are axis-aligned
+//! and shared coordinates are bit-exact in the document, so exact float comparison is right here.
 
 use std::collections::HashMap;
 
 use crate::scene::{Quad, Vertex};
 
-/// The corners of all faces that lie on the wall plane, by their y (for horizontal edges) and
-/// by their x (for vertical edges), sorted.
+/// The corners of all faces, for each axis-aligned line (the axis it runs along and its two
+/// fixed coordinates) the sorted positions along it.
 #[derive(Debug, Default)]
-pub struct WallPoints {
-    by_y: HashMap<u32, Vec<f32>>,
-    by_x: HashMap<u32, Vec<f32>>,
+pub struct EdgePoints {
+    lines: HashMap<(usize, u32, u32), Vec<f32>>,
 }
 
 /// A coordinate as a map key; -0 and 0 are one key.
@@ -25,71 +25,69 @@ fn key(v: f32) -> u32 {
     (v + 0.0).to_bits()
 }
 
-fn on_wall(v: &Vertex) -> bool {
-    v.position_m[2] == 0.0
+/// The line through `p` along `axis`: the axis and the other two coordinates.
+fn line(axis: usize, p: [f32; 3]) -> (usize, u32, u32) {
+    let (i, j) = ((axis + 1) % 3, (axis + 2) % 3);
+    (axis, key(p[i]), key(p[j]))
 }
 
-impl WallPoints {
+impl EdgePoints {
     pub fn new<'q>(quads: impl IntoIterator<Item = &'q Quad>) -> Self {
         let mut points = Self::default();
-        for v in quads
-            .into_iter()
-            .flat_map(|q| &q.corners)
-            .filter(|v| on_wall(v))
-        {
-            let [x, y, _] = v.position_m;
-            points.by_y.entry(key(y)).or_default().push(x);
-            points.by_x.entry(key(x)).or_default().push(y);
+        for v in quads.into_iter().flat_map(|q| &q.corners) {
+            for axis in 0..3 {
+                points
+                    .lines
+                    .entry(line(axis, v.position_m))
+                    .or_default()
+                    .push(v.position_m[axis]);
+            }
         }
-        for list in points.by_y.values_mut().chain(points.by_x.values_mut()) {
+        for list in points.lines.values_mut() {
             list.sort_by(f32::total_cmp);
             list.dedup();
         }
         points
     }
 
-    /// The corners of `q` in order, with every wall point that lies strictly inside one of its
-    /// axis-aligned wall edges inserted between the edge's ends, attributes interpolated.
+    /// The corners of `q` in order, with every corner of another face that lies strictly inside
+    /// one of its axis-aligned edges inserted between the edge's ends, attributes interpolated.
     pub fn outline(&self, q: &Quad) -> Vec<Vertex> {
         let mut out = Vec::with_capacity(4);
         for i in 0..4 {
             let (a, b) = (q.corners[i], q.corners[(i + 1) % 4]);
             out.push(a);
-            if !(on_wall(&a) && on_wall(&b)) {
-                continue;
-            }
-            let ([ax, ay, _], [bx, by, _]) = (a.position_m, b.position_m);
-            let (list, from, to) = if ay == by && ax != bx {
-                (self.by_y.get(&key(ay)), ax, bx)
-            } else if ax == bx && ay != by {
-                (self.by_x.get(&key(ax)), ay, by)
-            } else {
+            let (pa, pb) = (a.position_m, b.position_m);
+            let differs: Vec<usize> = (0..3).filter(|&k| pa[k] != pb[k]).collect();
+            let [axis] = differs[..] else { continue };
+            let Some(list) = self.lines.get(&line(axis, pa)) else {
                 continue;
             };
-            let Some(list) = list else { continue };
+            let (from, to) = (pa[axis], pb[axis]);
             let (lo, hi) = (from.min(to), from.max(to));
-            let inside = list.iter().copied().filter(|&c| c > lo && c < hi);
-            let mut between: Vec<f32> = inside.collect();
+            let first = list.partition_point(|&c| c <= lo);
+            let last = list.partition_point(|&c| c < hi);
+            let mut between: Vec<f32> = list[first..last.max(first)].to_vec();
             if from > to {
                 between.reverse();
             }
             out.extend(
                 between
                     .into_iter()
-                    .map(|c| lerp(&a, &b, (c - from) / (to - from), ay == by, c)),
+                    .map(|c| lerp(&a, &b, (c - from) / (to - from), axis, c)),
             );
         }
         out
     }
 }
 
-/// The vertex at `t` along `a`..`b` whose varying coordinate (x for a horizontal edge, else y)
-/// is exactly `at`.
-fn lerp(a: &Vertex, b: &Vertex, t: f32, horizontal: bool, at: f32) -> Vertex {
+/// The vertex at `t` along `a`..`b` whose coordinate on `axis` (the one that varies along the
+/// edge) is exactly `at`.
+fn lerp(a: &Vertex, b: &Vertex, t: f32, axis: usize, at: f32) -> Vertex {
     let mix = |p: f32, q: f32| p + (q - p) * t;
     let mut v = *a;
     v.position_m = std::array::from_fn(|k| mix(a.position_m[k], b.position_m[k]));
-    v.position_m[if horizontal { 0 } else { 1 }] = at;
+    v.position_m[axis] = at;
     v.uv = std::array::from_fn(|k| mix(a.uv[k], b.uv[k]));
     v
 }
@@ -133,6 +131,7 @@ mod tests {
                 vertex(x0, y1),
             ],
             glass: false,
+            back: false,
         }
     }
 
@@ -142,7 +141,7 @@ mod tests {
         // wide face's bottom edge.
         let top = quad(0.0, 1.0, 4.0, 2.0);
         let (left, right) = (quad(0.0, 0.0, 2.0, 1.0), quad(2.0, 0.0, 4.0, 1.0));
-        let points = WallPoints::new([&top, &left, &right]);
+        let points = EdgePoints::new([&top, &left, &right]);
         let outline = points.outline(&top);
         let xy: Vec<[f32; 2]> = outline
             .iter()
@@ -179,13 +178,29 @@ mod tests {
     }
 
     #[test]
-    fn faces_off_the_wall_are_left_alone() {
+    fn only_points_on_the_same_line_are_inserted() {
+        // A face behind the wall gains nothing from a face on the wall plane...
         let mut back = quad(0.0, 0.0, 4.0, 1.0);
         for c in &mut back.corners {
             c.position_m[2] = -0.3;
         }
         let other = quad(2.0, 0.0, 3.0, 0.5);
-        let points = WallPoints::new([&back, &other]);
+        let points = EdgePoints::new([&back, &other]);
         assert_eq!(points.outline(&back).len(), 4);
+        // ...but does from a step face ending inside its edge at its own depth.
+        let mut step = quad(0.0, 0.0, 1.0, 1.0);
+        let at = [
+            [2.0, 0.0, -0.3],
+            [2.0, 0.0, 0.0],
+            [2.0, 1.0, 0.0],
+            [2.0, 1.0, -0.3],
+        ];
+        for (c, p) in step.corners.iter_mut().zip(at) {
+            c.position_m = p;
+        }
+        let points = EdgePoints::new([&back, &step]);
+        let outline = points.outline(&back);
+        assert_eq!(outline.len(), 6, "(2, 0) and (2, 1) inserted at z = -0.3");
+        assert!(outline.iter().all(|v| v.position_m[2] == -0.3));
     }
 }

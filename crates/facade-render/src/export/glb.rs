@@ -15,7 +15,7 @@ use std::path::Path;
 use serde_json::{Value, json};
 
 use crate::scene::{Quad, Scene};
-use crate::t_junctions::{self, WallPoints};
+use crate::t_junctions::{self, EdgePoints};
 use crate::{RenderError, RenderResult};
 
 /// An image to embed, as encoded bytes with their MIME type.
@@ -158,7 +158,7 @@ fn material_json(key: MaterialKey) -> Value {
 
 /// One primitive's data from a set of quads, with the wall's T-junction points on their edges
 /// so the model is watertight in other viewers too (see [`crate::t_junctions`]).
-fn primitive(bin: &mut Bin, quads: &[&Quad], wall: &WallPoints, material: usize) -> Value {
+fn primitive(bin: &mut Bin, quads: &[&Quad], wall: &EdgePoints, material: usize) -> Value {
     let (mut pos, mut nrm, mut uv, mut idx) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::<u32>::new());
     for q in quads {
@@ -185,7 +185,7 @@ pub fn glb_bytes(scene: &Scene, photo: &EmbeddedImage) -> Vec<u8> {
     let mut materials: BTreeMap<MaterialKey, usize> = BTreeMap::new();
     let mut material_list = Vec::new();
     let (mut nodes, mut meshes) = (Vec::new(), Vec::new());
-    let wall = WallPoints::new(scene.leaves.iter().flat_map(|l| &l.quads));
+    let wall = EdgePoints::new(scene.leaves.iter().flat_map(|l| &l.quads));
     for leaf in &scene.leaves {
         let milli = (leaf.leaf.opacity.clamp(0.0, 1.0) * 1000.0).round() as u32;
         let mut primitives = Vec::new();

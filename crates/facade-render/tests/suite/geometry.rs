@@ -2,42 +2,63 @@
 
 use std::collections::HashMap;
 
-use facade_core::{Facade, OrbitCamera, RenderSettings};
+use facade_core::{Axis, Facade, OrbitCamera, RenderSettings};
 use facade_render::camera::{ViewProjection, focus};
-use facade_render::{FramePlan, PassKind, PlanInputs, Quad, Scene};
+use facade_render::{Faces, FramePlan, PassKind, PlanInputs, Quad, Scene};
 use glam::{DVec3, Vec3};
 
 use crate::common::{self, window_grid};
 
-/// Documents with every kind of leaf: flat, protruding, recessed, mixed.
+/// Documents with every kind of leaf: flat, protruding, recessed, mixed, and neighbours of one
+/// depth side by side (a window cut into panes).
 fn documents() -> Vec<Facade> {
     let (mut mixed, windows) = window_grid(-0.3);
     let root = mixed.tree().root();
     let rows = mixed.tree().get(root).expect("root").children().to_vec();
     mixed.set_depth(&[rows[0]], 0.25).expect("cornice");
     mixed.set_depth(&[windows[1]], -1.2).expect("deep window");
+    let (mut panes, windows) = window_grid(-0.4);
+    let split = panes.split(windows[0], Axis::X, &[16.0]).expect("panes");
+    let sills = panes.split(windows[1], Axis::Y, &[30.0]).expect("sill");
+    panes
+        .set_depth(&[sills[1]], -0.1)
+        .expect("shallow lower pane");
+    assert_eq!(split.len(), 2);
     vec![
         common::flat_doc(),
         common::single_box(),
         window_grid(-0.4).0,
         window_grid(0.2).0,
         mixed,
+        panes,
     ]
 }
 
 type Key = [u32; 3];
 fn key(p: [f32; 3]) -> Key {
-    p.map(f32::to_bits)
+    p.map(|c| (c + 0.0).to_bits())
 }
 
-/// Directed edges of a set of quads' triangles.
-fn directed_edges(quads: &[Quad]) -> HashMap<(Key, Key), usize> {
+/// Directed edges of the triangles of a set of quads, T-junctions joined as the renderer and
+/// the glTF export join them.
+fn directed_edges<'q>(
+    quads: impl IntoIterator<Item = &'q Quad> + Clone,
+) -> HashMap<(Key, Key), usize> {
+    let points = facade_render::EdgePoints::new(quads.clone());
     let mut edges = HashMap::new();
     for q in quads {
-        for tri in Quad::TRIANGLES.chunks(3) {
+        let outline = points.outline(q);
+        let (centre, triangles) = facade_render::triangulate(q, &outline);
+        let at = |i: u32| {
+            outline
+                .get(i as usize)
+                .or(centre.as_ref())
+                .expect("the fan's centre")
+                .position_m
+        };
+        for tri in triangles.chunks(3) {
             for i in 0..3 {
-                let a = key(q.corners[tri[i]].position_m);
-                let b = key(q.corners[tri[(i + 1) % 3]].position_m);
+                let (a, b) = (key(at(tri[i])), key(at(tri[(i + 1) % 3])));
                 *edges.entry((a, b)).or_insert(0) += 1;
             }
         }
@@ -45,47 +66,95 @@ fn directed_edges(quads: &[Quad]) -> HashMap<(Key, Key), usize> {
     edges
 }
 
-/// The quad closing a cavity at the wall plane, oriented like the cavity's faces (into it).
-fn opening(lo: Vec3, hi: Vec3) -> Quad {
-    let mut q = Scene::from_facade(&common::flat_doc()).leaves[0].quads[0].clone();
-    let c = [[lo.x, lo.y], [lo.x, hi.y], [hi.x, hi.y], [hi.x, lo.y]];
-    for (v, xy) in q.corners.iter_mut().zip(c) {
-        v.position_m = [xy[0], xy[1], 0.0];
-        v.normal = [0.0, 0.0, -1.0];
+/// Every directed edge used once, and its reverse once: a closed, consistently wound manifold.
+fn assert_closed_manifold(edges: &HashMap<(Key, Key), usize>, what: &str) {
+    assert!(!edges.is_empty(), "{what}: no faces");
+    for (&(a, b), &n) in edges {
+        assert_eq!(n, 1, "{what}: edge used {n} times in one direction");
+        assert_eq!(
+            edges.get(&(b, a)),
+            Some(&1),
+            "{what}: edge {a:?}-{b:?} has no opposite twin"
+        );
     }
-    q
+}
+
+fn solid(doc: &Facade, faces: Faces) -> Scene {
+    Scene::from_facade_faces(doc, doc.render_settings(), faces)
 }
 
 #[test]
-fn boxes_are_watertight() {
+fn the_exported_slab_is_one_closed_manifold_and_closed_boxes_are_each_closed() {
     for doc in documents() {
-        for leaf in Scene::from_facade(&doc).leaves {
-            if leaf.leaf.depth_m == 0.0 {
-                assert_eq!(leaf.quads.len(), 1, "a flat leaf is one quad");
-                continue;
-            }
-            let mut quads = leaf.quads.clone();
-            if leaf.leaf.depth_m < 0.0 {
-                quads.push(opening(
-                    leaf.leaf.min_m.as_vec3(),
-                    leaf.leaf.max_m.as_vec3(),
-                ));
-            }
-            let edges = directed_edges(&quads);
-            for (&(a, b), &n) in &edges {
-                assert_eq!(
-                    n, 1,
-                    "leaf {}: edge used {n} times in one direction",
-                    leaf.shape
+        let back_z = facade_render::slab_back_z(&doc.leaf_boxes());
+        let scene = solid(&doc, Faces::Solid { back_z });
+        let all: Vec<&Quad> = scene.leaves.iter().flat_map(|l| &l.quads).collect();
+        assert_closed_manifold(&directed_edges(all.iter().copied()), "the slab");
+        assert_eq!(
+            all.iter().filter(|q| q.back).count(),
+            scene.leaves.len(),
+            "one back face per leaf"
+        );
+        for leaf in solid(&doc, Faces::Closed { back_z }).leaves {
+            assert_eq!(leaf.quads.len(), 6, "a closed box has six faces");
+            assert_closed_manifold(&directed_edges(&leaf.quads), &leaf.shape.to_string());
+        }
+    }
+}
+
+/// The corner positions of a face, in a canonical order.
+fn face_key(q: &Quad) -> Vec<Key> {
+    let mut k: Vec<Key> = q.corners.iter().map(|v| key(v.position_m)).collect();
+    k.sort_unstable();
+    k
+}
+
+#[test]
+fn no_faces_between_neighbours_of_one_depth_and_steps_only_where_depths_differ() {
+    for doc in documents() {
+        let back_z = facade_render::slab_back_z(&doc.leaf_boxes());
+        for (faces, scene) in [
+            ("surface", Scene::from_facade(&doc)),
+            ("solid", solid(&doc, Faces::Solid { back_z })),
+        ] {
+            let mut seen = HashMap::new();
+            for q in scene.leaves.iter().flat_map(|l| &l.quads) {
+                let n = seen.entry(face_key(q)).or_insert(0);
+                *n += 1;
+                assert_eq!(*n, 1, "{faces}: two faces in one place (a fin)");
+                let (lo, hi) = q.corners.iter().fold(
+                    (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+                    |(lo, hi), v| (lo.min(v.position_m.into()), hi.max(v.position_m.into())),
                 );
                 assert_eq!(
-                    edges.get(&(b, a)),
-                    Some(&1),
-                    "leaf {}: edge has no opposite twin",
-                    leaf.shape
+                    (hi - lo).min_element(),
+                    0.0,
+                    "{faces}: a face is flat and axis-aligned"
                 );
+                assert!((hi - lo).max_element() > 0.0, "{faces}: no zero-area faces");
             }
         }
+    }
+    // The panes of one window at one depth share an edge and no face: the window keeps the
+    // four reveals of its outline, split where the panes meet, and nothing in between.
+    let (mut doc, windows) = window_grid(-0.4);
+    let panes = doc.split(windows[0], Axis::X, &[16.0]).expect("panes");
+    let scene = Scene::from_facade(&doc);
+    let x_mid = 1.6_f32;
+    for pane in &panes {
+        let leaf = scene
+            .leaves
+            .iter()
+            .find(|l| l.shape == *pane)
+            .expect("pane");
+        assert!(
+            leaf.quads.iter().all(|q| !q
+                .corners
+                .iter()
+                .all(|v| v.position_m[0] == x_mid && v.normal[0] != 0.0)),
+            "no side face where the panes meet"
+        );
+        assert_eq!(leaf.quads.len(), 4, "front and three reveals");
     }
 }
 
