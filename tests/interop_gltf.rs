@@ -6,6 +6,8 @@
 mod photos;
 
 use std::path::{Path, PathBuf};
+
+use facade_render::glam;
 use std::process::Command;
 
 fn root() -> PathBuf {
@@ -61,6 +63,87 @@ fn assert_clean(report: &serde_json::Value, what: &str) {
     }
 }
 
+/// World-space triangles of every leaf node under the root, by node name.
+fn leaf_triangles(glb: &Path) -> Vec<(String, Vec<[glam::Vec3; 3]>)> {
+    let (gltf, buffers, _) = gltf::import(glb).expect("the gltf crate reads the GLB");
+    let root = gltf
+        .default_scene()
+        .expect("a default scene")
+        .nodes()
+        .next()
+        .expect("a root node");
+    assert_eq!(root.name(), Some("facade"));
+    root.children()
+        .map(|node| {
+            let m = glam::Mat4::from_cols_array_2d(&node.transform().matrix());
+            let mut tris = Vec::new();
+            for p in node.mesh().expect("a leaf node has a mesh").primitives() {
+                let r = p.reader(|b| Some(&buffers[b.index()]));
+                let pos: Vec<glam::Vec3> = r
+                    .read_positions()
+                    .expect("positions")
+                    .map(|p| m.transform_point3(p.into()))
+                    .collect();
+                let idx: Vec<u32> = r.read_indices().expect("indices").into_u32().collect();
+                tris.extend(idx.chunks(3).map(|t| [0, 1, 2].map(|k| pos[t[k] as usize])));
+            }
+            (node.name().expect("named").to_owned(), tris)
+        })
+        .collect()
+}
+
+/// Welds points closer than 10 µm to one id: each node's positions are stored relative to the
+/// node, so a corner two nodes share comes back from the two translations a rounding apart.
+#[derive(Default)]
+struct Weld {
+    cells: std::collections::HashMap<[i64; 3], Vec<(glam::Vec3, usize)>>,
+    count: usize,
+}
+
+impl Weld {
+    const TOLERANCE_M: f32 = 1e-5;
+
+    fn id(&mut self, p: glam::Vec3) -> usize {
+        let cell = (p / (4.0 * Self::TOLERANCE_M))
+            .floor()
+            .as_i64vec3()
+            .to_array();
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let c = [cell[0] + dx, cell[1] + dy, cell[2] + dz];
+                    if let Some(found) = self
+                        .cells
+                        .get(&c)
+                        .and_then(|v| v.iter().find(|(q, _)| q.distance(p) < Self::TOLERANCE_M))
+                    {
+                        return found.1;
+                    }
+                }
+            }
+        }
+        self.count += 1;
+        self.cells.entry(cell).or_default().push((p, self.count));
+        self.count
+    }
+}
+
+/// Every directed edge of `tris` used once and its reverse once, corners welded.
+fn is_closed_manifold(tris: &[[glam::Vec3; 3]]) -> bool {
+    let mut weld = Weld::default();
+    let mut edges = std::collections::HashMap::new();
+    for t in tris {
+        let ids = t.map(|p| weld.id(p));
+        for i in 0..3 {
+            *edges.entry((ids[i], ids[(i + 1) % 3])).or_insert(0) += 1;
+        }
+    }
+    !edges.is_empty()
+        && edges
+            .iter()
+            .all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1))
+}
+
 #[test]
 fn a_built_photo_exports_a_glb_the_khronos_validator_accepts() {
     let dir = tempfile::tempdir().unwrap();
@@ -70,8 +153,48 @@ fn a_built_photo_exports_a_glb_the_khronos_validator_accepts() {
         &["export", "photo.facade", "--gltf", "photo.glb"],
         dir.path(),
     );
-    let report = validate(&dir.path().join("photo.glb"));
+    let glb = dir.path().join("photo.glb");
+    let report = validate(&glb);
     assert_clean(&report, "the built photo's GLB");
+
+    // The GLB holds the document: one node per leaf, named after it, and the document's extent
+    // (the slab's back 0.3 m behind the deepest recess), as one closed manifold.
+    let doc = facade_core::Facade::load(dir.path().join("photo.facade")).unwrap();
+    let leaves = doc.leaf_boxes();
+    let nodes = leaf_triangles(&glb);
+    let names: Vec<String> = leaves.iter().map(|l| l.shape.to_string()).collect();
+    let node_names: Vec<String> = nodes.iter().map(|n| n.0.clone()).collect();
+    assert_eq!(node_names, names, "one node per leaf, in order");
+    let all: Vec<[glam::Vec3; 3]> = nodes.iter().flat_map(|n| n.1.clone()).collect();
+    let (lo, hi) = all.iter().flatten().fold(
+        (glam::Vec3::INFINITY, glam::Vec3::NEG_INFINITY),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let (dlo, dhi) = doc.bounds_m();
+    let back = facade_render::slab_back_z(&leaves);
+    let want_lo = glam::Vec3::new(dlo.x as f32, dlo.y as f32, back as f32);
+    let want_hi = dhi.as_vec3().max(glam::Vec3::new(f32::MIN, f32::MIN, 0.0));
+    assert!(
+        (lo - want_lo).abs().max_element() < 1e-4 && (hi - want_hi).abs().max_element() < 1e-4,
+        "GLB extent {lo}..{hi}, document {want_lo}..{want_hi}"
+    );
+    assert!(
+        leaves.iter().any(|l| l.depth_m < 0.0),
+        "the built document has recesses"
+    );
+    assert!(is_closed_manifold(&all), "the slab is one closed manifold");
+
+    // --closed: every node a closed box of its own.
+    facade(
+        &["export", "photo.facade", "--gltf", "closed.glb", "--closed"],
+        dir.path(),
+    );
+    let closed = dir.path().join("closed.glb");
+    assert_clean(&validate(&closed), "the closed boxes' GLB");
+    for (name, tris) in leaf_triangles(&closed) {
+        assert_eq!(tris.len(), 12, "{name}: a box is twelve triangles");
+        assert!(is_closed_manifold(&tris), "{name}: a closed box");
+    }
 }
 
 #[test]

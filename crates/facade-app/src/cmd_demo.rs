@@ -71,7 +71,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         exr: Some(&exr),
     };
     let stats = crate::cmd_render::render_to_files(&job)?;
-    crate::cmd_export::export_glb(&doc, &image, &photo, &glb)?;
+    crate::cmd_export::export_glb(&doc, &image, &photo, &glb, false)?;
     eprintln!("frame: {}", stats.to_json());
     for p in [&photo, &doc_path, &png, &exr, &glb] {
         eprintln!("wrote {}", p.display());

@@ -4,17 +4,24 @@ use std::path::{Path, PathBuf};
 
 use facade_core::Facade;
 use facade_render::export::glb::{EmbeddedImage, write_glb};
-use facade_render::{PhotoImage, Scene};
+use facade_render::{Faces, PhotoImage, Scene};
 
 /// Raw flags of `facade export`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct ExportArgs {
     /// The facade document to export.
     pub doc: PathBuf,
-    /// Where to write the binary glTF (.glb): one node per leaf named after its shape id, the
-    /// photo embedded as the texture, glass as its own material.
+    /// Where to write the binary glTF (.glb): a root node `facade` with one node per leaf named
+    /// after its shape id (at the centre of the leaf on the wall plane), the photo embedded as
+    /// the texture, glass as a transmissive dielectric. The facade is written as one closed slab
+    /// (no faces between leaves of one depth, a back 0.3 m behind the deepest recess).
     #[arg(long, value_name = "PATH")]
     pub gltf: PathBuf,
+    /// Write every leaf as its own closed box (front, four sides and a back on the slab's back
+    /// plane) instead of one slab: each node is then a solid of its own, and neighbours touch
+    /// with coincident faces.
+    #[arg(long)]
+    pub closed: bool,
     /// Export even if the photo's content hash differs from the document's.
     #[arg(long)]
     pub allow_changed_photo: bool,
@@ -23,13 +30,15 @@ pub struct ExportArgs {
     pub force: bool,
 }
 
-/// Writes the GLB of `doc`, whose photo (already checked) is `photo`, found at `photo_path`.
-/// PNG and JPEG photos are embedded as they are; others are re-encoded as PNG.
+/// Writes the GLB of `doc`, whose photo (already checked) is `photo`, found at `photo_path`:
+/// one closed slab, or with `closed` a closed box per leaf. PNG and JPEG photos are embedded as
+/// they are; others are re-encoded as PNG.
 pub fn export_glb(
     doc: &Facade,
     photo: &PhotoImage,
     photo_path: &Path,
     out: &Path,
+    closed: bool,
 ) -> anyhow::Result<()> {
     let embedded = match std::fs::read(photo_path)
         .ok()
@@ -38,7 +47,13 @@ pub fn export_glb(
         Some(e) => e,
         None => EmbeddedImage::png(&photo.rgba)?,
     };
-    let scene = Scene::from_facade(doc);
+    let back_z = facade_render::slab_back_z(&doc.leaf_boxes());
+    let faces = if closed {
+        Faces::Closed { back_z }
+    } else {
+        Faces::Solid { back_z }
+    };
+    let scene = Scene::from_facade_faces(doc, doc.render_settings(), faces);
     write_glb(out, &scene, &embedded)?;
     Ok(())
 }
@@ -56,5 +71,11 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
     for w in &photo.warnings {
         eprintln!("warning: {w}");
     }
-    export_glb(&doc, &photo, &doc.photo_path(&args.doc), &args.gltf)
+    export_glb(
+        &doc,
+        &photo,
+        &doc.photo_path(&args.doc),
+        &args.gltf,
+        args.closed,
+    )
 }

@@ -61,6 +61,8 @@ pub struct Scene {
     /// Photo size in pixels, for UVs.
     pub photo_px: (u32, u32),
     pub metres_per_px: f64,
+    /// How the leaves' faces were made.
+    pub faces: Faces,
 }
 
 impl Scene {
@@ -121,6 +123,7 @@ impl Scene {
             bounds_m,
             photo_px,
             metres_per_px: doc.metres_per_px(),
+            faces,
         }
     }
 

@@ -226,7 +226,7 @@ fn export_job(
     doc.set_photo(photo_ref)?;
     let image = facade_render::PhotoImage::load(&doc, Path::new("/"), true)?;
     if action == PathAction::ExportGltf {
-        return crate::cmd_export::export_glb(&doc, &image, photo_path, out);
+        return crate::cmd_export::export_glb(&doc, &image, photo_path, out, false);
     }
     let job = crate::cmd_render::RenderJob {
         doc: &doc,

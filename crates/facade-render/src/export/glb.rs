@@ -1,20 +1,30 @@
-//! Binary glTF 2.0 of a facade: one node and mesh per leaf, named after its shape id; the photo
-//! embedded once as the base-colour texture; plain and glass faces in separate materials
-//! (see-through leaves get blended variants). The ground plane is not exported.
+//! Binary glTF 2.0 of a facade, written through the gltf crate's typed JSON (`gltf-json`).
 //!
-//! Glass is a dielectric of index 1.5 (`KHR_materials_ior`) that transmits what the document
-//! does not make opaque (`KHR_materials_transmission`, factor 1 - opacity: the photo already
-//! shows what is behind a window, so an opaque document window transmits nothing), smooth
-//! (roughness 0.05, lower for a more reflective glass). Both extensions are optional
-//! (`extensionsUsed`, not required): a viewer without them shows the same smooth material,
-//! blended below opacity 1.
+//! * **Nodes.** One root node `facade` (the document's frame: x right, y up, z out of the wall
+//!   towards the viewer, metres, the origin at the photo's bottom-left corner on the wall plane)
+//!   with one child per leaf, named after its shape id (`s12`). A leaf's node sits at the centre
+//!   of the leaf's rectangle on the wall plane, and its mesh is relative to that point, so moving,
+//!   rotating or scaling a window in Blender or three.js acts about the window itself.
+//! * **Geometry.** What the scene holds (see [`crate::Faces`]): by default the facade is one
+//!   closed slab (no face between two leaves of one depth, a step face where depths differ, the
+//!   slab's rim and back), watertight and manifold, so it also looks solid from behind; with
+//!   `--closed` every leaf is its own closed box. T-junctions are joined on every edge.
+//! * **Materials.** The photo is embedded once as the base-colour texture of the `plain` and
+//!   `glass` materials (see-through leaves get blended variants); the slab's back is the untextured
+//!   `back`. Glass is a dielectric of index 1.5 (`KHR_materials_ior`) that transmits what the
+//!   document does not make opaque (`KHR_materials_transmission`, factor 1 - opacity: the photo
+//!   already shows what is behind a window, so an opaque document window transmits nothing),
+//!   smooth (roughness 0.05, lower for a more reflective glass). Both extensions are optional
+//!   (`extensionsUsed`, not required): a viewer without them shows the same smooth material,
+//!   blended below opacity 1. The ground plane is not exported.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde_json::{Value, json};
+use gltf_json as json;
+use json::validation::{Checked::Valid, USize64};
 
-use crate::scene::{Quad, Scene};
+use crate::scene::{Faces, Quad, Scene};
 use crate::t_junctions::{self, EdgePoints};
 use crate::{RenderError, RenderResult};
 
@@ -56,185 +66,336 @@ impl EmbeddedImage {
     }
 }
 
-/// Accumulates the binary chunk and the buffer views and accessors that describe it.
+/// The document being built and its binary chunk.
 #[derive(Default)]
-struct Bin {
-    bytes: Vec<u8>,
-    views: Vec<Value>,
-    accessors: Vec<Value>,
+struct Builder {
+    root: json::Root,
+    bin: Vec<u8>,
 }
 
-impl Bin {
-    fn view(&mut self, data: &[u8], target: Option<u32>) -> usize {
-        while !self.bytes.len().is_multiple_of(4) {
-            self.bytes.push(0);
+impl Builder {
+    fn view(
+        &mut self,
+        data: &[u8],
+        target: Option<json::buffer::Target>,
+    ) -> json::Index<json::buffer::View> {
+        while !self.bin.len().is_multiple_of(4) {
+            self.bin.push(0);
         }
-        let mut view =
-            json!({ "buffer": 0, "byteOffset": self.bytes.len(), "byteLength": data.len() });
-        if let Some(t) = target {
-            view["target"] = json!(t);
-        }
-        self.bytes.extend_from_slice(data);
-        self.views.push(view);
-        self.views.len() - 1
-    }
-
-    fn vec_accessor(&mut self, data: &[[f32; 3]], kind: &str, bounds: bool) -> usize {
-        let view = self.view(bytemuck::cast_slice(data), Some(34962));
-        let mut a =
-            json!({ "bufferView": view, "componentType": 5126, "count": data.len(), "type": kind });
-        if bounds {
-            let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-            for p in data {
-                for i in 0..3 {
-                    lo[i] = lo[i].min(p[i]);
-                    hi[i] = hi[i].max(p[i]);
-                }
-            }
-            a["min"] = json!(lo);
-            a["max"] = json!(hi);
-        }
-        self.accessors.push(a);
-        self.accessors.len() - 1
+        let view = json::buffer::View {
+            buffer: json::Index::new(0),
+            byte_length: USize64::from(data.len()),
+            byte_offset: Some(USize64::from(self.bin.len())),
+            byte_stride: None,
+            name: None,
+            target: target.map(Valid),
+            extensions: None,
+            extras: Default::default(),
+        };
+        self.bin.extend_from_slice(data);
+        self.root.push(view)
     }
 
     fn accessor(
         &mut self,
         data: &[u8],
-        component: u32,
+        component: json::accessor::ComponentType,
         count: usize,
-        kind: &str,
-        target: u32,
-    ) -> usize {
+        kind: json::accessor::Type,
+        target: json::buffer::Target,
+        bounds: Option<([f32; 3], [f32; 3])>,
+    ) -> json::Index<json::Accessor> {
         let view = self.view(data, Some(target));
-        self.accessors.push(
-            json!({ "bufferView": view, "componentType": component, "count": count, "type": kind }),
-        );
-        self.accessors.len() - 1
+        self.root.push(json::Accessor {
+            buffer_view: Some(view),
+            byte_offset: None,
+            count: USize64::from(count),
+            component_type: Valid(json::accessor::GenericComponentType(component)),
+            extensions: None,
+            extras: Default::default(),
+            type_: Valid(kind),
+            min: bounds.map(|b| json::Value::from(b.0.to_vec())),
+            max: bounds.map(|b| json::Value::from(b.1.to_vec())),
+            name: None,
+            normalized: false,
+            sparse: None,
+        })
     }
 }
 
-/// Material key: glass or not, opacity and reflectivity in thousandths.
-type MaterialKey = (bool, u32, u32);
+/// Material key: glass or not, opacity and reflectivity in thousandths, back face or not.
+type MaterialKey = (bool, u32, u32, bool);
 
 /// The glass extensions a material uses.
 const GLASS_EXTENSIONS: [&str; 2] = ["KHR_materials_ior", "KHR_materials_transmission"];
 
-fn material_json(key: MaterialKey) -> Value {
-    let (glass, milli, reflect_milli) = key;
-    let opacity = f64::from(milli) / 1000.0;
-    let reflectivity = f64::from(reflect_milli) / 1000.0;
-    let name = match (glass, milli) {
-        (false, 1000) => "plain".to_owned(),
-        (true, 1000) => "glass".to_owned(),
-        (false, _) => format!("plain (opacity {opacity:.3})"),
-        (true, _) => format!("glass (opacity {opacity:.3})"),
+/// Grey of the slab's untextured back (linear).
+const BACK_GREY: f32 = 0.5;
+
+fn material(key: MaterialKey) -> json::Material {
+    let (glass, milli, reflect_milli, back) = key;
+    let opacity = milli as f32 / 1000.0;
+    let reflectivity = reflect_milli as f32 / 1000.0;
+    let name = match (back, glass, milli) {
+        (true, _, 1000) => "back".to_owned(),
+        (true, _, _) => format!("back (opacity {opacity:.3})"),
+        (false, false, 1000) => "plain".to_owned(),
+        (false, true, 1000) => "glass".to_owned(),
+        (false, false, _) => format!("plain (opacity {opacity:.3})"),
+        (false, true, _) => format!("glass (opacity {opacity:.3})"),
     };
-    let (metallic, roughness) = if glass {
-        (0.0, 0.1 - 0.08 * reflectivity)
+    let roughness = if glass && !back {
+        0.1 - 0.08 * reflectivity
     } else {
-        (0.0, 0.9)
+        0.9
     };
-    let mut m = json!({
-        "name": name,
-        "pbrMetallicRoughness": {
-            "baseColorTexture": { "index": 0 },
-            "baseColorFactor": [1.0, 1.0, 1.0, opacity],
-            "metallicFactor": metallic,
-            "roughnessFactor": roughness,
-        },
+    let (base, texture) = if back {
+        ([BACK_GREY, BACK_GREY, BACK_GREY, opacity], None)
+    } else {
+        let info = json::texture::Info {
+            index: json::Index::new(0),
+            tex_coord: 0,
+            extensions: None,
+            extras: Default::default(),
+        };
+        ([1.0, 1.0, 1.0, opacity], Some(info))
+    };
+    let extensions = (glass && !back).then(|| json::extensions::material::Material {
+        ior: Some(json::extensions::material::Ior {
+            ior: json::extensions::material::IndexOfRefraction(1.5),
+            extras: Default::default(),
+        }),
+        transmission: Some(json::extensions::material::Transmission {
+            transmission_factor: json::extensions::material::TransmissionFactor(1.0 - opacity),
+            transmission_texture: None,
+            extras: Default::default(),
+        }),
+        ..Default::default()
     });
-    if milli < 1000 {
-        m["alphaMode"] = json!("BLEND");
+    json::Material {
+        name: Some(name),
+        alpha_mode: Valid(if milli < 1000 {
+            json::material::AlphaMode::Blend
+        } else {
+            json::material::AlphaMode::Opaque
+        }),
+        pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+            base_color_factor: json::material::PbrBaseColorFactor(base),
+            base_color_texture: texture,
+            metallic_factor: json::material::StrengthFactor(0.0),
+            roughness_factor: json::material::StrengthFactor(roughness),
+            ..Default::default()
+        },
+        extensions,
+        ..Default::default()
     }
-    if glass {
-        m["extensions"] = json!({
-            "KHR_materials_ior": { "ior": 1.5 },
-            "KHR_materials_transmission": { "transmissionFactor": 1.0 - opacity },
-        });
-    }
-    m
 }
 
-/// One primitive's data from a set of quads, with the wall's T-junction points on their edges
-/// so the model is watertight in other viewers too (see [`crate::t_junctions`]).
-fn primitive(bin: &mut Bin, quads: &[&Quad], wall: &EdgePoints, material: usize) -> Value {
-    let (mut pos, mut nrm, mut uv, mut idx) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::<u32>::new());
+/// One primitive from a set of quads, its positions relative to `origin`, with the T-junction
+/// points of every face on their edges so the model is watertight in other viewers too (see
+/// [`crate::t_junctions`]).
+fn primitive(
+    b: &mut Builder,
+    quads: &[&Quad],
+    points: &EdgePoints,
+    origin: glam::Vec3,
+    material: json::Index<json::Material>,
+    untextured: bool,
+) -> json::mesh::Primitive {
+    let (mut pos, mut nrm, mut uv, mut idx) = (
+        Vec::<[f32; 3]>::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::<u32>::new(),
+    );
     for q in quads {
         let base = pos.len() as u32;
-        let outline = wall.outline(q);
+        let outline = points.outline(q);
         let (centre, triangles) = t_junctions::triangulate(q, &outline);
         for v in outline.iter().chain(&centre) {
-            pos.push(v.position_m);
+            pos.push((glam::Vec3::from(v.position_m) - origin).to_array());
             nrm.push(v.normal);
             uv.push(v.uv);
         }
         idx.extend(triangles.into_iter().map(|i| base + i));
     }
-    let p = bin.vec_accessor(&pos, "VEC3", true);
-    let n = bin.vec_accessor(&nrm, "VEC3", false);
-    let t = bin.accessor(bytemuck::cast_slice(&uv), 5126, uv.len(), "VEC2", 34962);
-    let i = bin.accessor(bytemuck::cast_slice(&idx), 5125, idx.len(), "SCALAR", 34963);
-    json!({ "attributes": { "POSITION": p, "NORMAL": n, "TEXCOORD_0": t }, "indices": i, "material": material })
+    let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+    for p in &pos {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    use json::accessor::{ComponentType as C, Type as T};
+    use json::buffer::Target::{ArrayBuffer, ElementArrayBuffer};
+    let n = pos.len();
+    let p = b.accessor(
+        bytemuck::cast_slice(&pos),
+        C::F32,
+        n,
+        T::Vec3,
+        ArrayBuffer,
+        Some((lo, hi)),
+    );
+    let nr = b.accessor(
+        bytemuck::cast_slice(&nrm),
+        C::F32,
+        n,
+        T::Vec3,
+        ArrayBuffer,
+        None,
+    );
+    // The untextured back needs no texture coordinates.
+    let t = (!untextured).then(|| {
+        b.accessor(
+            bytemuck::cast_slice(&uv),
+            C::F32,
+            n,
+            T::Vec2,
+            ArrayBuffer,
+            None,
+        )
+    });
+    let i = b.accessor(
+        bytemuck::cast_slice(&idx),
+        C::U32,
+        idx.len(),
+        T::Scalar,
+        ElementArrayBuffer,
+        None,
+    );
+    use json::mesh::Semantic;
+    json::mesh::Primitive {
+        attributes: [
+            (Valid(Semantic::Positions), Some(p)),
+            (Valid(Semantic::Normals), Some(nr)),
+            (Valid(Semantic::TexCoords(0)), t),
+        ]
+        .into_iter()
+        .filter_map(|(k, v)| Some((k, v?)))
+        .collect(),
+        extensions: None,
+        extras: Default::default(),
+        indices: Some(i),
+        material: Some(material),
+        mode: Valid(json::mesh::Mode::Triangles),
+        targets: None,
+    }
+}
+
+/// Where a leaf's node sits: the centre of its rectangle on the wall plane.
+pub fn node_origin(leaf: &facade_core::LeafBox) -> glam::Vec3 {
+    let c = (leaf.min_m + leaf.max_m) / 2.0;
+    glam::Vec3::new(c.x as f32, c.y as f32, 0.0)
 }
 
 /// The GLB file contents for `scene` with `photo` embedded.
 pub fn glb_bytes(scene: &Scene, photo: &EmbeddedImage) -> Vec<u8> {
-    let mut bin = Bin::default();
-    let mut materials: BTreeMap<MaterialKey, usize> = BTreeMap::new();
-    let mut material_list = Vec::new();
-    let (mut nodes, mut meshes) = (Vec::new(), Vec::new());
-    let wall = EdgePoints::new(scene.leaves.iter().flat_map(|l| &l.quads));
+    let mut b = Builder::default();
+    let mut materials: BTreeMap<MaterialKey, json::Index<json::Material>> = BTreeMap::new();
+    let points = EdgePoints::new(scene.leaves.iter().flat_map(|l| &l.quads));
+    let mut children = Vec::new();
     for leaf in &scene.leaves {
         let milli = (leaf.leaf.opacity.clamp(0.0, 1.0) * 1000.0).round() as u32;
+        let reflect = (leaf.reflectivity.clamp(0.0, 1.0) * 1000.0).round() as u32;
+        let origin = node_origin(&leaf.leaf);
+        // Closed boxes are closed each on its own: only their own corners join their edges.
+        let own_points =
+            matches!(scene.faces, Faces::Closed { .. }).then(|| EdgePoints::new(&leaf.quads));
         let mut primitives = Vec::new();
-        for glass in [false, true] {
-            let quads: Vec<&Quad> = leaf.quads.iter().filter(|q| q.glass == glass).collect();
+        for (glass, back) in [(false, false), (true, false), (false, true)] {
+            let quads: Vec<&Quad> = leaf
+                .quads
+                .iter()
+                .filter(|q| q.glass == glass && q.back == back)
+                .collect();
             if quads.is_empty() {
                 continue;
             }
-            let reflect = if glass {
-                (leaf.reflectivity.clamp(0.0, 1.0) * 1000.0).round() as u32
-            } else {
-                0
-            };
-            let key = (glass, milli, reflect);
-            let m = *materials.entry(key).or_insert_with(|| {
-                material_list.push(material_json(key));
-                material_list.len() - 1
-            });
-            primitives.push(primitive(&mut bin, &quads, &wall, m));
+            let key = (glass, milli, if glass { reflect } else { 0 }, back);
+            let m = *materials
+                .entry(key)
+                .or_insert_with(|| b.root.push(material(key)));
+            let points = own_points.as_ref().unwrap_or(&points);
+            primitives.push(primitive(&mut b, &quads, points, origin, m, back));
         }
         let name = leaf.shape.to_string();
-        meshes.push(json!({ "name": name, "primitives": primitives }));
-        nodes.push(json!({ "name": name, "mesh": meshes.len() - 1 }));
+        let mesh = b.root.push(json::Mesh {
+            name: Some(name.clone()),
+            primitives,
+            extensions: None,
+            extras: Default::default(),
+            weights: None,
+        });
+        children.push(b.root.push(json::Node {
+            name: Some(name),
+            mesh: Some(mesh),
+            translation: Some(origin.to_array()),
+            ..Default::default()
+        }));
     }
-    let image_view = bin.view(&photo.bytes, None);
-    let any_glass = materials.keys().any(|k| k.0);
-    let mut doc = json!({
-        "asset": { "version": "2.0", "generator": "facade-render" },
-        "scene": 0,
-        "scenes": [{ "name": "facade", "nodes": (0..nodes.len()).collect::<Vec<_>>() }],
-        "nodes": nodes,
-        "meshes": meshes,
-        "materials": material_list,
-        "textures": [{ "sampler": 0, "source": 0 }],
-        "samplers": [{ "magFilter": 9729, "minFilter": 9987, "wrapS": 33071, "wrapT": 33071 }],
-        "images": [{ "name": "photo", "bufferView": image_view, "mimeType": photo.mime }],
-        "accessors": bin.accessors,
-        "bufferViews": bin.views,
-        "buffers": [{ "byteLength": bin.bytes.len() }],
+    let facade = b.root.push(json::Node {
+        name: Some("facade".into()),
+        children: Some(children),
+        ..Default::default()
     });
-    if any_glass {
-        doc["extensionsUsed"] = json!(GLASS_EXTENSIONS);
+    let image_view = b.view(&photo.bytes, None);
+    let image = b.root.push(json::Image {
+        buffer_view: Some(image_view),
+        mime_type: Some(json::image::MimeType(photo.mime.into())),
+        name: Some("photo".into()),
+        uri: None,
+        extensions: None,
+        extras: Default::default(),
+    });
+    let sampler = b.root.push(json::texture::Sampler {
+        mag_filter: Some(Valid(json::texture::MagFilter::Linear)),
+        min_filter: Some(Valid(json::texture::MinFilter::LinearMipmapLinear)),
+        wrap_s: Valid(json::texture::WrappingMode::ClampToEdge),
+        wrap_t: Valid(json::texture::WrappingMode::ClampToEdge),
+        ..Default::default()
+    });
+    b.root.push(json::Texture {
+        name: Some("photo".into()),
+        sampler: Some(sampler),
+        source: image,
+        extensions: None,
+        extras: Default::default(),
+    });
+    let scene_index = b.root.push(json::Scene {
+        name: Some("facade".into()),
+        nodes: vec![facade],
+        extensions: None,
+        extras: Default::default(),
+    });
+    b.root.scene = Some(scene_index);
+    b.root.asset = json::Asset {
+        generator: Some("facade-render".into()),
+        version: "2.0".into(),
+        copyright: None,
+        extensions: None,
+        extras: Default::default(),
+        min_version: None,
+    };
+    if materials.keys().any(|k| k.0 && !k.3) {
+        b.root.extensions_used = GLASS_EXTENSIONS.map(String::from).to_vec();
     }
-    assemble(&doc, bin.bytes)
+    while !b.bin.len().is_multiple_of(4) {
+        b.bin.push(0);
+    }
+    b.root.push(json::Buffer {
+        byte_length: USize64::from(b.bin.len()),
+        name: None,
+        uri: None,
+        extensions: None,
+        extras: Default::default(),
+    });
+    let json_bytes = b.root.to_vec().expect("a glTF root always serializes");
+    assemble(json_bytes, b.bin)
 }
 
 /// The GLB container: header, JSON chunk (space-padded), BIN chunk (zero-padded).
-fn assemble(doc: &Value, mut bin: Vec<u8>) -> Vec<u8> {
-    let mut json_bytes = serde_json::to_vec(doc).expect("JSON values always serialize");
+fn assemble(mut json_bytes: Vec<u8>, mut bin: Vec<u8>) -> Vec<u8> {
     while !json_bytes.len().is_multiple_of(4) {
         json_bytes.push(b' ');
     }

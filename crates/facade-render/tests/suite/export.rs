@@ -2,25 +2,36 @@
 
 use facade_core::{Facade, PhotoRef, content_hash_of};
 use facade_render::export::glb::{EmbeddedImage, glb_bytes};
-use facade_render::{PhotoImage, RenderError, Scene};
+use facade_render::{Faces, PhotoImage, RenderError, Scene};
 
 use crate::common;
 
 #[test]
 fn glb_reads_back_with_counts_bounds_names_and_texture() {
     let doc = common::glass_grid();
-    let scene = Scene::from_facade(&doc);
+    let back_z = facade_render::slab_back_z(&doc.leaf_boxes());
+    let scene = Scene::from_facade_faces(&doc, doc.render_settings(), Faces::Solid { back_z });
     let photo = EmbeddedImage::png(&common::test_photo()).expect("png");
     let bytes = glb_bytes(&scene, &photo);
     let (gltf, buffers, images) =
         gltf::import_slice(&bytes).expect("a conforming glTF reader loads it");
-    assert_eq!(
-        gltf.nodes().count(),
-        scene.leaves.len(),
-        "one node per leaf"
-    );
-    for (node, leaf) in gltf.nodes().zip(&scene.leaves) {
+    let roots: Vec<_> = gltf
+        .default_scene()
+        .expect("a default scene")
+        .nodes()
+        .collect();
+    assert_eq!(roots.len(), 1, "one root node");
+    assert_eq!(roots[0].name(), Some("facade"));
+    let leaves: Vec<_> = roots[0].children().collect();
+    assert_eq!(leaves.len(), scene.leaves.len(), "one node per leaf");
+    assert_eq!(gltf.nodes().count(), scene.leaves.len() + 1);
+    for (node, leaf) in leaves.into_iter().zip(&scene.leaves) {
         assert_eq!(node.name(), Some(leaf.shape.to_string().as_str()));
+        // The node sits at the centre of the leaf's rectangle on the wall plane.
+        let (t, _, _) = node.transform().decomposed();
+        let c = (leaf.leaf.min_m + leaf.leaf.max_m).as_vec3() / 2.0;
+        assert_eq!(glam::Vec3::from(t), glam::Vec3::new(c.x, c.y, 0.0));
+        let origin = glam::Vec3::from(t);
         let mesh = node.mesh().expect("mesh");
         // The triangles cover the leaf's quads exactly: their areas add up to the quads' areas
         // (faces with T-junction points on their edges are fans, the others two triangles).
@@ -57,11 +68,13 @@ fn glb_reads_back_with_counts_bounds_names_and_texture() {
         );
         for p in mesh.primitives() {
             let b = p.bounding_box();
-            let (lo, hi) = (leaf.leaf.min_m.as_vec3(), leaf.leaf.max_m.as_vec3());
+            // Inside the leaf's column of the slab: its rectangle, from the back to its front.
+            let (mut lo, hi) = (leaf.leaf.min_m.as_vec3(), leaf.leaf.max_m.as_vec3());
+            lo.z = back_z as f32;
             for a in 0..3 {
                 assert!(
-                    b.min[a] >= lo[a] - 1e-5 && b.max[a] <= hi[a] + 1e-5,
-                    "primitive inside its leaf box"
+                    b.min[a] + origin[a] >= lo[a] - 1e-5 && b.max[a] + origin[a] <= hi[a] + 1e-5,
+                    "primitive inside its leaf's column"
                 );
             }
             let reader = p.reader(|buf| Some(&buffers[buf.index()]));
@@ -85,7 +98,9 @@ fn glb_reads_back_with_counts_bounds_names_and_texture() {
         "none is required"
     );
     assert!(
-        names.contains(&"glass".to_owned()) && names.contains(&"plain".to_owned()),
+        ["glass", "plain", "back"]
+            .iter()
+            .all(|n| names.contains(&(*n).to_owned())),
         "materials {names:?}"
     );
     assert_eq!(images.len(), 1);
