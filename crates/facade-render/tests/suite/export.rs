@@ -78,9 +78,15 @@ fn glb_reads_back_with_counts_bounds_names_and_texture() {
                 );
             }
             let reader = p.reader(|buf| Some(&buffers[buf.index()]));
+            let textured = p
+                .material()
+                .pbr_metallic_roughness()
+                .base_color_texture()
+                .is_some();
+            // Textured faces have a UV per vertex; the untextured back has none.
             assert_eq!(
-                reader.read_positions().expect("positions").count(),
-                reader.read_tex_coords(0).expect("uvs").into_f32().count()
+                reader.read_tex_coords(0).map(|t| t.into_f32().count()),
+                textured.then(|| reader.read_positions().expect("positions").count())
             );
         }
     }
