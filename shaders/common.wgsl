@@ -38,7 +38,8 @@ struct VertexIn {
     @location(0) position_m: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
-    // x: opacity, y: glass reflectivity, z: 1 on the ground, w: 0.
+    // x: opacity, y: glass reflectivity, z: 1 on the ground, w: the leaf's shape id (0 on the
+    // ground).
     @location(3) params: vec4<f32>,
 };
 
@@ -59,6 +60,13 @@ fn geometry_vertex(v: VertexIn) -> GeometryOut {
     out.uv = v.uv;
     out.params = v.params;
     return out;
+}
+
+// The linear colour of a pixel as the compose pass makes it: the G-buffer's premultiplied
+// colour `c` (glass and sky drawn over it) darkened by the ambient occlusion `ao`, over the
+// background colour where nothing covers it.
+fn composed_rgb(c: vec4<f32>, ao: f32) -> vec3<f32> {
+    return c.rgb * ao + frame.background.rgb * (1.0 - c.a);
 }
 
 // A triangle covering the screen from vertex indices 0, 1, 2.

@@ -16,8 +16,7 @@ fn vs_main(@builtin(vertex_index) index: u32) -> ComposeOut {
 @fragment
 fn fs_main(in: ComposeOut) -> @location(0) vec4<f32> {
     let c = textureLoad(scene_color, vec2<i32>(in.clip.xy), 0);
-    let rgb = c.rgb + frame.background.rgb * (1.0 - c.a);
-    return vec4<f32>(clamp(rgb, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+    return vec4<f32>(clamp(composed_rgb(c, 1.0), vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
 }
 
 @fragment
@@ -25,6 +24,5 @@ fn fs_ao(in: ComposeOut) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(in.clip.xy);
     let c = textureLoad(scene_color, pixel, 0);
     let ao = textureLoad(ambient_occlusion, pixel, 0).r;
-    let rgb = c.rgb * ao + frame.background.rgb * (1.0 - c.a);
-    return vec4<f32>(clamp(rgb, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+    return vec4<f32>(clamp(composed_rgb(c, ao), vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
 }

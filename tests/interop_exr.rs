@@ -1,7 +1,8 @@
 //! Interop: the EXR `facade render --exr` writes, read by the official OpenEXR Python bindings
 //! (PyPI `openexr`, installed by scripts/setup, which the README's test command runs first):
 //! part and channel names, unique across the file, depth and normals found by channel name, the
-//! background depth a far sentinel. A missing binding fails the test: it is never skipped.
+//! background depth a far sentinel, the sky matte in alpha, half-float colour, the sky layer and
+//! the shape ids. A missing binding fails the test: it is never skipped.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -56,7 +57,47 @@ fn the_official_openexr_bindings_read_depth_and_normals_by_name() {
         .iter()
         .map(|p| p["name"].as_str().unwrap_or(""))
         .collect();
-    assert_eq!(parts, ["color", "depth", "normal", "ao"], "{report:#}");
+    assert_eq!(
+        parts,
+        ["color", "sky", "depth", "normal", "ao", "shape"],
+        "{report:#}"
+    );
+    // Colour is half float (the renderer's linear HDR target); data layers are 32-bit.
+    let dtype = |part: usize, channel: &str| {
+        report["parts"][part]["channels"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c[0] == channel)
+            .map(|c| c[1].as_str().unwrap_or("").to_owned())
+    };
+    assert_eq!(dtype(0, "R").as_deref(), Some("float16"), "{report:#}");
+    assert_eq!(
+        dtype(2, "depth.Z").as_deref(),
+        Some("float32"),
+        "{report:#}"
+    );
+    // The sky matte: alpha 0 on the background, 1 on the facade and the ground.
+    assert_eq!(report["alpha_on_background"], serde_json::json!([0.0]));
+    assert_eq!(report["alpha_on_foreground_min"], serde_json::json!(1.0));
+    // Colour premultiplied by the matte, the sky on its own layer.
+    assert_eq!(report["color_on_background_max"], serde_json::json!(0.0));
+    assert_eq!(report["sky_on_foreground_max"], serde_json::json!(0.0));
+    assert!(report["sky_on_background_min"].as_f64().unwrap() > 0.0);
+    // Shape ids are the document's leaves (and 0 for the ground), none on the sky.
+    let leaves: Vec<u64> = doc.leaf_boxes().iter().map(|l| l.shape.0).collect();
+    let ids: Vec<u64> = report["shape_ids"]
+        .as_array()
+        .expect("shape ids")
+        .iter()
+        .map(|v| v.as_u64().unwrap())
+        .collect();
+    assert!(ids.len() > 10, "many leaves in view: {ids:?}");
+    assert!(
+        ids.iter().all(|id| *id == 0 || leaves.contains(id)),
+        "ids {ids:?} are leaves {leaves:?} or the ground"
+    );
+    assert_eq!(report["shape_ids_on_background"], serde_json::json!([0.0]));
     let mut names: Vec<String> = report["parts"]
         .as_array()
         .unwrap()
@@ -73,7 +114,8 @@ fn the_official_openexr_bindings_read_depth_and_normals_by_name() {
         "channel names repeat across parts: {report:#}"
     );
     for want in [
-        "R", "G", "B", "A", "depth.Z", "normal.X", "normal.Y", "normal.Z", "ao.Y",
+        "R", "G", "B", "A", "sky.R", "sky.G", "sky.B", "depth.Z", "normal.X", "normal.Y",
+        "normal.Z", "ao.Y", "shape.id",
     ] {
         assert!(
             names.iter().any(|c| c == want),

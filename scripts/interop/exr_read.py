@@ -38,6 +38,21 @@ def main():
             n = np.stack([channels["normal.X"], channels["normal.Y"], channels["normal.Z"]], -1)
             length = np.linalg.norm(n[~background], axis=-1)
             out["normal_length_error"] = float(np.abs(length - 1).max()) if length.size else None
+        alpha = channels.get("A")
+        if alpha is not None:
+            # The sky matte: 1 where geometry was drawn, 0 where the depth is the background.
+            out["alpha_on_background"] = sorted({float(v) for v in alpha[background]})[:3]
+            out["alpha_on_foreground_min"] = float(alpha[~background].min()) if fg.size else None
+        sky = channels.get("sky.B")
+        if sky is not None and "B" in channels:
+            # Colour and sky add up to the frame: each is zero where the other is not.
+            out["sky_on_foreground_max"] = float(sky[~background].max()) if fg.size else None
+            out["color_on_background_max"] = float(channels["B"][background].max())
+            out["sky_on_background_min"] = float(sky[background].min())
+        ids = channels.get("shape.id")
+        if ids is not None:
+            out["shape_ids"] = sorted({int(v) for v in ids[~background]})
+            out["shape_ids_on_background"] = sorted({float(v) for v in ids[background]})
     ao = channels.get("ao.Y")
     if ao is not None:
         out["ao_range"] = [float(ao.min()), float(ao.max())]

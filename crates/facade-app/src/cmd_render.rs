@@ -164,7 +164,7 @@ pub fn render_to_files(job: &RenderJob<'_>) -> anyhow::Result<FrameStats> {
             .with_context(|| format!("cannot write {}", png.display()))?;
     }
     if let (Some(exr), Some(layers)) = (job.exr, &frame.layers) {
-        facade_render::export::exr::write_exr(exr, &frame.color, layers)?;
+        facade_render::export::exr::write_exr(exr, layers)?;
     }
     Ok(frame.stats)
 }

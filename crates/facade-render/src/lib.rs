@@ -48,6 +48,6 @@ pub use plan::{FramePlan, PassKind, PlanInputs};
 pub use renderer::{FrameInput, Renderer};
 pub use scene::{Faces, LeafGeometry, Quad, Scene, Vertex};
 pub use scene_faces::{SLAB_BACK_M, slab_back_z};
-pub use sky_image::{SkyCube, SkySource, cube_direction};
+pub use sky_image::{SkyCube, SkySource, cube_direction, srgb_to_linear};
 pub use stats::{FrameStats, PassTime, TimingSource};
 pub use t_junctions::{EdgePoints, triangulate};

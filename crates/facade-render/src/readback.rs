@@ -158,23 +158,30 @@ impl crate::Renderer {
         let Some(layers) = &t.layers else {
             return Ok(None);
         };
-        let full_precision = layers.texture.format() == wgpu::TextureFormat::Rgba32Float;
-        let texels: Vec<[f32; 4]> = if full_precision {
-            bytemuck::pod_collect_to_vec(&read_texture(ctx, &layers.texture, 16)?)
-        } else {
-            let halves: Vec<u16> =
-                bytemuck::pod_collect_to_vec(&read_texture(ctx, &layers.texture, 8)?);
-            halves
+        let full_precision = layers.data.texture.format() == wgpu::TextureFormat::Rgba32Float;
+        let halves = |texture: &wgpu::Texture| -> RenderResult<Vec<[f32; 4]>> {
+            let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&read_texture(ctx, texture, 8)?);
+            Ok(halves
                 .chunks_exact(4)
                 .map(|c| std::array::from_fn(|i| half::f16::from_bits(c[i]).to_f32()))
-                .collect()
+                .collect())
         };
+        let texels: Vec<[f32; 4]> = if full_precision {
+            bytemuck::pod_collect_to_vec(&read_texture(ctx, &layers.data.texture, 16)?)
+        } else {
+            halves(&layers.data.texture)?
+        };
+        let color = halves(&layers.color.texture)?;
+        let shape_id: Vec<u32> =
+            bytemuck::pod_collect_to_vec(&read_texture(ctx, &layers.id.texture, 4)?);
         Ok(Some(crate::Layers {
             width_px: t.width,
             height_px: t.height,
             ao: vec![1.0; texels.len()],
             normal_depth: texels,
             full_precision,
+            color,
+            shape_id,
         }))
     }
 }

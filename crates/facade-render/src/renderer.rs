@@ -83,6 +83,7 @@ impl Renderer {
             wireframe: wireframe::WireframePass::new(device, &layouts),
             layers: layers::LayersPass::new(
                 device,
+                &ctx.queue,
                 &layouts,
                 crate::targets::layers_format(&ctx.adapter),
             ),

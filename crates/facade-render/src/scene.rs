@@ -16,7 +16,7 @@ pub struct Vertex {
     /// Photo texture coordinates, 0..1, v down.
     pub uv: [f32; 2],
     /// x: opacity 0..1, y: glass reflectivity 0..1 (0 for plain faces), z: 1 for the ground,
-    /// w: 0.
+    /// w: the leaf's shape id (exact below 2^24; 0 for the ground).
     pub params: [f32; 4],
 }
 const _: () = assert!(size_of::<Vertex>() == 48);

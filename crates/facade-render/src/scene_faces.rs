@@ -381,7 +381,7 @@ fn make_quad(leaf: &LeafBox, f: &FaceSpec, mapper: &UvMapper, glass: Option<f32>
         position_m: p.as_vec3().to_array(),
         normal: n,
         uv: mapper.uv(leaf, f.side, f.fold, p),
-        params: [opacity, reflectivity, 0.0, 0.0],
+        params: [opacity, reflectivity, 0.0, leaf.shape.0 as f32],
     };
     Quad {
         corners: corners.map(vertex),

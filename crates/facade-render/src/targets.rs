@@ -80,7 +80,24 @@ pub struct Targets {
     /// Blurred SSAO.
     pub ao_blurred: Target,
     /// Created on the first frame that asks for data layers.
-    pub layers: Option<Target>,
+    pub layers: Option<LayerTargets>,
+}
+
+/// The linear HDR colour of the export layers: rgb the frame as composed (sky included), alpha
+/// the geometry's coverage (the sky matte).
+pub const LAYERS_COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The shape id of the export layers (an unsigned integer: renderable on every backend, GL
+/// included, where 32-bit float targets are not).
+pub const LAYERS_ID_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+
+/// The targets of the export layers.
+pub struct LayerTargets {
+    /// View normal xyz and depth in metres, in [`layers_format`].
+    pub data: Target,
+    /// In [`LAYERS_COLOR_FORMAT`].
+    pub color: Target,
+    /// In [`LAYERS_ID_FORMAT`].
+    pub id: Target,
 }
 
 impl Targets {
@@ -150,18 +167,18 @@ impl Targets {
         }
     }
 
-    /// The layers target, created when first needed.
-    pub fn layers(&mut self, device: &wgpu::Device, format: wgpu::TextureFormat) -> &Target {
+    /// The layers targets, created when first needed.
+    pub fn layers(&mut self, device: &wgpu::Device, format: wgpu::TextureFormat) -> &LayerTargets {
         let (w, h) = (self.width, self.height);
         self.layers.get_or_insert_with(|| {
-            Target::new(
-                device,
-                "layers",
-                w,
-                h,
-                format,
-                wgpu::TextureUsages::COPY_SRC,
-            )
+            let target = |label, format| {
+                Target::new(device, label, w, h, format, wgpu::TextureUsages::COPY_SRC)
+            };
+            LayerTargets {
+                data: target("layers", format),
+                color: target("layers colour", LAYERS_COLOR_FORMAT),
+                id: target("layers shape id", LAYERS_ID_FORMAT),
+            }
         })
     }
 }

@@ -1,44 +1,66 @@
-//! Multilayer OpenEXR of a frame, one part per layer: `color` (channels `R`, `G`, `B`, `A`,
-//! linear), `depth` (`depth.Z`, view depth in metres; [`BACKGROUND_DEPTH`] where nothing was
-//! drawn, as Blender writes, never 0, which compositors read as "at the camera") and `normal`
-//! (`normal.X`, `normal.Y`, `normal.Z`, the view-space unit normal, 0 where nothing was drawn)
-//! and `ao` (`ao.Y`, the ambient occlusion the compose multiplied by, 0 occluded to 1 open; 1
-//! where the frame needed no AO).
-//! Every channel name is unique across the file, so a reader that merges the parts and drops
-//! their names (Blender does) still finds each value.
+//! Multilayer OpenEXR of a frame, one part per layer, every channel name unique across the file
+//! (so a reader that merges the parts and drops their names, as Blender does, still finds each
+//! value):
+//!
+//! | part | channels | type | holds |
+//! |---|---|---|---|
+//! | `color` | `R`, `G`, `B`, `A` | half | the frame's linear HDR colour, premultiplied by `A`, the sky matte (1 on the facade and the ground, 0 on the sky) |
+//! | `sky` | `sky.R`, `sky.G`, `sky.B` | half | the sky (or background) where the matte lets it through: `color + sky` is the whole frame |
+//! | `depth` | `depth.Z` | float | view depth in metres; [`BACKGROUND_DEPTH`] where nothing was drawn, as Blender writes, never 0 (which compositors read as "at the camera") |
+//! | `normal` | `normal.X`, `normal.Y`, `normal.Z` | float | the view-space unit normal, 0 where nothing was drawn |
+//! | `ao` | `ao.Y` | float | the ambient occlusion the compose multiplied by, 0 occluded to 1 open; 1 where the frame needed no AO |
+//! | `shape` | `shape.id` | float | the shape id of the nearest opaque leaf (`s12` is 12; exact integers), 0 on the ground and the sky |
+//!
+//! The colour is the renderer's own linear output before the image's clamp and sRGB encoding,
+//! without the wireframe overlay.
 
 use std::path::Path;
 
 use exr::prelude::*;
 
-use crate::sky_image::srgb_to_linear;
 use crate::{Layers, RenderError, RenderResult};
 
 /// The depth written where nothing was drawn (metres).
 pub const BACKGROUND_DEPTH: f32 = 1e10;
 
-/// Writes `color` (sRGB RGBA8, converted to linear) and `layers` into one EXR file.
-pub fn write_exr(path: &Path, color: &image::RgbaImage, layers: &Layers) -> RenderResult<()> {
-    let (w, h) = color.dimensions();
-    if (w, h) != (layers.width_px, layers.height_px) {
+/// Writes `layers` into one EXR file.
+pub fn write_exr(path: &Path, layers: &Layers) -> RenderResult<()> {
+    let (w, h) = (layers.width_px, layers.height_px);
+    let n = w as usize * h as usize;
+    if layers.normal_depth.len() != n || layers.color.len() != n || layers.shape_id.len() != n {
         return Err(RenderError::Write {
             path: path.to_owned(),
-            detail: "colour and layers differ in size".into(),
+            detail: "the layers differ in size".into(),
         });
     }
     let size = (w as usize, h as usize);
     let channel = |name: &str, values: Vec<f32>| AnyChannel::new(name, FlatSamples::F32(values));
-    let color_channel = |c: usize| {
-        color
-            .pixels()
-            .map(|p| {
-                if c == 3 {
-                    f32::from(p.0[3]) / 255.0
-                } else {
-                    srgb_to_linear(f32::from(p.0[c]) / 255.0)
-                }
-            })
-            .collect()
+    let half_channel = |name: &str, values: Vec<f32>| {
+        let halves = values.into_iter().map(f16::from_f32).collect();
+        AnyChannel::new(name, FlatSamples::F16(halves))
+    };
+    // Finite and never negative: a half float saturates to infinity above 65504.
+    let hdr = |v: f32| {
+        if v.is_finite() {
+            v.clamp(0.0, 65504.0)
+        } else {
+            0.0
+        }
+    };
+    let matte = |p: &[f32; 4]| p[3].clamp(0.0, 1.0);
+    let premultiplied = |c: usize| {
+        layers
+            .color
+            .iter()
+            .map(|p| hdr(p[c]) * matte(p))
+            .collect::<Vec<f32>>()
+    };
+    let sky = |c: usize| {
+        layers
+            .color
+            .iter()
+            .map(|p| hdr(p[c]) * (1.0 - matte(p)))
+            .collect::<Vec<f32>>()
     };
     let data = |c: usize| {
         layers
@@ -58,10 +80,18 @@ pub fn write_exr(path: &Path, color: &image::RgbaImage, layers: &Layers) -> Rend
     let color_layer = layer(
         "color",
         vec![
-            channel("R", color_channel(0)),
-            channel("G", color_channel(1)),
-            channel("B", color_channel(2)),
-            channel("A", color_channel(3)),
+            half_channel("R", premultiplied(0)),
+            half_channel("G", premultiplied(1)),
+            half_channel("B", premultiplied(2)),
+            half_channel("A", layers.color.iter().map(matte).collect()),
+        ],
+    );
+    let sky_layer = layer(
+        "sky",
+        vec![
+            half_channel("sky.R", sky(0)),
+            half_channel("sky.G", sky(1)),
+            half_channel("sky.B", sky(2)),
         ],
     );
     let depth: Vec<f32> = data(3)
@@ -83,9 +113,18 @@ pub fn write_exr(path: &Path, color: &image::RgbaImage, layers: &Layers) -> Rend
         vec![1.0; layers.normal_depth.len()]
     };
     let ao_layer = layer("ao", vec![channel("ao.Y", ao)]);
+    let ids = layers.shape_id.iter().map(|&id| id as f32).collect();
+    let shape_layer = layer("shape", vec![channel("shape.id", ids)]);
     let image = Image::from_layers(
         ImageAttributes::new(IntegerBounds::from_dimensions(size)),
-        vec![color_layer, depth_layer, normal_layer, ao_layer],
+        vec![
+            color_layer,
+            sky_layer,
+            depth_layer,
+            normal_layer,
+            ao_layer,
+            shape_layer,
+        ],
     );
     image.write().to_file(path).map_err(|e| RenderError::Write {
         path: path.to_owned(),

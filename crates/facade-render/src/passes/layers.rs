@@ -1,25 +1,102 @@
-//! Layers pass (shaders/layers.wgsl): resolves the G-buffer depth (reverse-Z) to metres and the
-//! normals to unit vectors in one RGBA32F texture for export. Runs only when a caller asks.
+//! Layers pass (shaders/layers.wgsl), run only when a caller asks for data layers (EXR export):
+//! one full-screen draw resolves the G-buffer depth (reverse-Z) to metres and the normals to unit
+//! vectors, and makes the frame's linear HDR colour with the sky matte in alpha (the compose
+//! pass's formula, before its clamp); then the opaque geometry is drawn again, depth-tested for
+//! equality against the G-buffer depth (the vertex position is `@invariant`), writing each
+//! face's shape id. See-through leaves do not write depth, so the id is the nearest opaque one.
 
-use super::{FullscreenDraw, PassInputs, fullscreen_pipeline};
-use crate::targets::Target;
+use super::{PassInputs, PipelineSpec, clear_attachment, colour_target, depth_state};
+use crate::targets::{LAYERS_COLOR_FORMAT, LAYERS_ID_FORMAT, LayerTargets};
 
 pub struct LayersPass {
-    pipeline: wgpu::RenderPipeline,
-    /// The format of the layers target (see [`crate::targets::layers_format`]).
+    resolve: wgpu::RenderPipeline,
+    ids: wgpu::RenderPipeline,
+    /// Bound as the AO when the frame ran no SSAO.
+    white: wgpu::TextureView,
+    /// The format of the normal and depth target (see [`crate::targets::layers_format`]).
     pub format: wgpu::TextureFormat,
 }
 
 impl LayersPass {
     pub fn new(
         device: &wgpu::Device,
+        queue: &wgpu::Queue,
         layouts: &crate::layouts::Layouts,
         format: wgpu::TextureFormat,
     ) -> Self {
+        use wgpu::util::DeviceExt;
         let module = crate::shaders::module(device, "layers");
-        let layout = layouts.pipeline(device, "layers layout", &[&layouts.depth_normal]);
+        let layout = layouts.pipeline(
+            device,
+            "layers layout",
+            &[&layouts.depth_normal, &layouts.pair],
+        );
+        let resolve = PipelineSpec {
+            label: "layers",
+            layout: &layout,
+            module: &module,
+            vertices: None,
+            primitive: wgpu::PrimitiveState::default(),
+            depth: None,
+            fragment: Some((
+                "fs_main",
+                &[
+                    colour_target(format, None),
+                    colour_target(LAYERS_COLOR_FORMAT, None),
+                ],
+            )),
+        }
+        .build(device);
+        let ids_layout = layouts.pipeline(device, "layers shape id layout", &[]);
+        let ids = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("layers shape id"),
+            layout: Some(&ids_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_ids"),
+                compilation_options: Default::default(),
+                buffers: &[Some(super::geometry_vertex_layout())],
+            },
+            primitive: wgpu::PrimitiveState {
+                cull_mode: Some(wgpu::Face::Back),
+                ..Default::default()
+            },
+            depth_stencil: Some(depth_state(false, wgpu::CompareFunction::Equal)),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_ids"),
+                compilation_options: Default::default(),
+                targets: &[colour_target(LAYERS_ID_FORMAT, None)],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let white = device
+            .create_texture_with_data(
+                queue,
+                &wgpu::TextureDescriptor {
+                    label: Some("no AO"),
+                    size: wgpu::Extent3d {
+                        width: 1,
+                        height: 1,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::R8Unorm,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                &[255],
+            )
+            .create_view(&wgpu::TextureViewDescriptor::default());
         Self {
-            pipeline: fullscreen_pipeline(device, "layers", &layout, &module, format, None, None),
+            resolve,
+            ids,
+            white,
             format,
         }
     }
@@ -28,7 +105,7 @@ impl LayersPass {
         &self,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &PassInputs<'_>,
-        out: &Target,
+        out: &LayerTargets,
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let t = inputs.targets;
@@ -36,27 +113,60 @@ impl LayersPass {
             aspect: wgpu::TextureAspect::DepthOnly,
             ..Default::default()
         });
-        let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("layers inputs"),
+        let view = |binding, view| wgpu::BindGroupEntry {
+            binding,
+            resource: wgpu::BindingResource::TextureView(view),
+        };
+        let depth_normal = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("layers depth and normals"),
             layout: &inputs.layouts.depth_normal,
+            entries: &[view(0, &depth_view), view(1, &t.normal.view)],
+        });
+        let colour = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("layers colour and AO"),
+            layout: &inputs.layouts.pair,
             entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&depth_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&t.normal.view),
-                },
+                view(0, &t.color.view),
+                view(1, inputs.ao.unwrap_or(&self.white)),
             ],
         });
-        FullscreenDraw {
-            label: "layers",
-            pipeline: &self.pipeline,
-            target: &out.view,
-            clear: wgpu::Color::TRANSPARENT,
-            groups: &[&bind],
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("layers"),
+                color_attachments: &[
+                    clear_attachment(&out.data.view, wgpu::Color::TRANSPARENT),
+                    clear_attachment(&out.color.view, wgpu::Color::TRANSPARENT),
+                ],
+                depth_stencil_attachment: None,
+                timestamp_writes: timestamps,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.resolve);
+            pass.set_bind_group(0, inputs.frame_bind, &[]);
+            pass.set_bind_group(1, &depth_normal, &[]);
+            pass.set_bind_group(2, &colour, &[]);
+            pass.draw(0..3, 0..1);
         }
-        .record(encoder, inputs.frame_bind, timestamps);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("layers shape id"),
+            color_attachments: &[clear_attachment(&out.id.view, wgpu::Color::TRANSPARENT)],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &t.depth.view,
+                depth_ops: None,
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.ids);
+        pass.set_bind_group(0, inputs.frame_bind, &[]);
+        let scene = inputs.scene;
+        if !scene.opaque.is_empty() {
+            pass.set_vertex_buffer(0, scene.vertices.slice(..));
+            pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(scene.opaque.clone(), 0, 0..1);
+        }
     }
 }

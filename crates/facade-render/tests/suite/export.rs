@@ -182,7 +182,6 @@ fn photos_beyond_the_texture_limit_are_downscaled_with_a_warning() {
 fn exr_has_color_depth_and_normal_layers() {
     let dir = tempfile::tempdir().expect("tempdir");
     let path = dir.path().join("frame.exr");
-    let color = image::RgbaImage::from_pixel(4, 3, image::Rgba([255, 128, 0, 255]));
     let layers = facade_render::Layers {
         width_px: 4,
         height_px: 3,
@@ -198,8 +197,19 @@ fn exr_has_color_depth_and_normal_layers() {
             .collect(),
         full_precision: true,
         ao: (0..12).map(|i| i as f32 / 11.0).collect(),
+        // HDR values above 1 survive; the last pixel is sky (matte 0).
+        color: (0..12)
+            .map(|i| {
+                if i == 11 {
+                    [0.25, 0.5, 0.75, 0.0]
+                } else {
+                    [3.5, 0.5, 0.0, 1.0]
+                }
+            })
+            .collect(),
+        shape_id: (0..12).map(|i| if i == 11 { 0 } else { 40 + i }).collect(),
     };
-    facade_render::export::exr::write_exr(&path, &color, &layers).expect("write");
+    facade_render::export::exr::write_exr(&path, &layers).expect("write");
     let image = exr::prelude::read_all_flat_layers_from_file(&path).expect("read back");
     let names: Vec<String> = image
         .layer_data
@@ -212,12 +222,35 @@ fn exr_has_color_depth_and_normal_layers() {
                 .unwrap_or_default()
         })
         .collect();
-    assert_eq!(names, ["color", "depth", "normal", "ao"]);
-    let ao = &image.layer_data[3].channel_data.list[0];
+    assert_eq!(names, ["color", "sky", "depth", "normal", "ao", "shape"]);
+    let channel = |layer: usize, name: &str| {
+        image.layer_data[layer]
+            .channel_data
+            .list
+            .iter()
+            .find(|c| c.name.to_string() == name)
+            .unwrap_or_else(|| panic!("channel {name}"))
+    };
+    let at = |layer: usize, name: &str, i: usize| {
+        channel(layer, name)
+            .sample_data
+            .value_by_flat_index(i)
+            .to_f32()
+    };
+    assert_eq!(at(0, "R", 0), 3.5, "HDR colour is kept above 1");
+    assert_eq!((at(0, "A", 0), at(0, "A", 11)), (1.0, 0.0), "sky matte");
+    assert_eq!(at(0, "B", 11), 0.0, "colour premultiplied by the matte");
+    assert_eq!((at(1, "sky.B", 11), at(1, "sky.R", 0)), (0.75, 0.0));
+    assert!(matches!(
+        channel(0, "R").sample_data,
+        exr::prelude::FlatSamples::F16(_)
+    ));
+    assert_eq!((at(5, "shape.id", 3), at(5, "shape.id", 11)), (43.0, 0.0));
+    let ao = &image.layer_data[4].channel_data.list[0];
     assert_eq!(ao.name.to_string(), "ao.Y");
     assert_eq!(ao.sample_data.value_by_flat_index(11).to_f32(), 1.0);
     assert_eq!(ao.sample_data.value_by_flat_index(0).to_f32(), 0.0);
-    let depth = &image.layer_data[1].channel_data.list[0];
+    let depth = &image.layer_data[2].channel_data.list[0];
     assert_eq!(depth.name.to_string(), "depth.Z");
     assert_eq!(depth.sample_data.value_by_flat_index(0).to_f32(), 7.5);
     assert_eq!(

@@ -278,6 +278,24 @@ fn layers_hold_depth_in_metres_and_view_normals() {
             "normal {centre:?}"
         );
         assert_eq!(layers.normal_depth[0][3], 0.0, "sky pixels have depth 0");
+        // The shape id of the box under the centre, none on the sky; the matte likewise.
+        let root = doc.tree().root();
+        let centre_px = (24 * 64 + 32) as usize;
+        assert_ne!(root.0, 0, "0 means no shape");
+        assert_eq!(layers.shape_id[centre_px] as u64, root.0, "the box's id");
+        assert_eq!(layers.shape_id[0], 0, "no shape on the sky");
+        assert_eq!((layers.color[centre_px][3], layers.color[0][3]), (1.0, 0.0));
+        // The linear colour is the image's before its sRGB encoding.
+        let srgb = frame.color.get_pixel(32, 24).0;
+        for c in 0..3 {
+            let want = facade_render::srgb_to_linear(f32::from(srgb[c]) / 255.0);
+            assert!(
+                (layers.color[centre_px][c] - want).abs() < 0.01,
+                "{}: channel {c}: linear {} against the image's {want}",
+                ctx.describe(),
+                layers.color[centre_px][c]
+            );
+        }
     }
 }
 
