@@ -160,17 +160,21 @@ fn material(key: MaterialKey) -> json::Material {
         };
         ([1.0, 1.0, 1.0, opacity], Some(info))
     };
-    let extensions = (glass && !back).then(|| json::extensions::material::Material {
-        ior: Some(json::extensions::material::Ior {
-            ior: json::extensions::material::IndexOfRefraction(1.5),
-            extras: Default::default(),
-        }),
-        transmission: Some(json::extensions::material::Transmission {
-            transmission_factor: json::extensions::material::TransmissionFactor(1.0 - opacity),
-            transmission_texture: None,
-            extras: Default::default(),
-        }),
-        ..Default::default()
+    let extensions = (glass && !back).then(|| {
+        use json::extensions::material as ext;
+        // Every field of the extension struct is named: enabling another gltf-json extension
+        // feature is then a compile error here, not a silently empty field.
+        ext::Material {
+            ior: Some(ext::Ior {
+                ior: ext::IndexOfRefraction(1.5),
+                extras: Default::default(),
+            }),
+            transmission: Some(ext::Transmission {
+                transmission_factor: ext::TransmissionFactor(1.0 - opacity),
+                transmission_texture: None,
+                extras: Default::default(),
+            }),
+        }
     });
     json::Material {
         name: Some(name),

@@ -287,8 +287,8 @@ fn layers_hold_depth_in_metres_and_view_normals() {
         assert_eq!((layers.color[centre_px][3], layers.color[0][3]), (1.0, 0.0));
         // The linear colour is the image's before its sRGB encoding.
         let srgb = frame.color.get_pixel(32, 24).0;
-        for c in 0..3 {
-            let want = facade_render::srgb_to_linear(f32::from(srgb[c]) / 255.0);
+        for (c, &encoded) in srgb.iter().take(3).enumerate() {
+            let want = facade_render::srgb_to_linear(f32::from(encoded) / 255.0);
             assert!(
                 (layers.color[centre_px][c] - want).abs() < 0.01,
                 "{}: channel {c}: linear {} against the image's {want}",
