@@ -59,7 +59,10 @@ fn bad_documents_exit_2_and_name_the_file() {
         ("truncated", good[..good.len() / 3].to_owned(), "line"),
         (
             "future",
-            good.replace("\"format_version\": 1", "\"format_version\": 99"),
+            good.replace(
+                &format!("\"format_version\": {}", facade_core::FORMAT_VERSION),
+                "\"format_version\": 99",
+            ),
             "newer Facade",
         ),
         (

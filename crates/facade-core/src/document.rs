@@ -12,7 +12,7 @@ use crate::{
 };
 
 /// The file format version this build writes. Files with a larger version are refused.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// The source photo of a document.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

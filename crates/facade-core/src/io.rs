@@ -105,6 +105,7 @@ impl Facade {
                 Some(n) if n > u64::from(FORMAT_VERSION) => {
                     return Err(ParseError::FutureVersion(n));
                 }
+                Some(1) => return Self::from_json_v1(top),
                 Some(n) if n >= 1 => {}
                 _ => {
                     return Err(ParseError::Syntax(format!(
@@ -118,6 +119,28 @@ impl Facade {
         validate::link_tree(&mut doc.tree, doc.min_shape_px).map_err(ParseError::Invalid)?;
         validate::check(&doc).map_err(ParseError::Invalid)?;
         Ok(doc)
+    }
+
+    /// Reads a document of format 1, whose glass had a `reflectivity` (the share of the sky mixed
+    /// into the window at every angle): such glass becomes default glass (index 1.5, roughness
+    /// 0.05), whose reflectance follows Fresnel instead; everything else is unchanged.
+    fn from_json_v1(mut top: serde_json::Value) -> Result<Self, ParseError> {
+        if let Some(materials) = top.get_mut("materials").and_then(|m| m.as_array_mut()) {
+            for m in materials {
+                let glass = m.pointer_mut("/kind/glass").and_then(|g| g.as_object_mut());
+                if let Some(glass) = glass
+                    && glass.len() == 1
+                    && glass.get("reflectivity").is_some_and(|r| r.is_number())
+                {
+                    glass.clear();
+                    glass.insert("ior".into(), 1.5.into());
+                    glass.insert("roughness".into(), 0.05.into());
+                }
+            }
+        }
+        top["format_version"] = FORMAT_VERSION.into();
+        let bytes = serde_json::to_vec(&top).map_err(|e| ParseError::Syntax(e.to_string()))?;
+        Self::from_json(&bytes)
     }
 
     /// The document as pretty-printed JSON, the on-disk form.

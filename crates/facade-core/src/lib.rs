@@ -40,5 +40,7 @@ pub use io::{
 pub use material::{LeafAttrs, Material, MaterialKind};
 pub use rect::{Axis, Rect};
 pub use selection::{Selection, ShapeState};
-pub use settings::{DirectionalLight, OrbitCamera, RenderSettings, ShadowSettings, SsaoSettings};
+pub use settings::{
+    DirectionalLight, OrbitCamera, RenderSettings, ShadowSettings, SsaoSettings, ToneMap,
+};
 pub use tree::{Node, Shape, ShapeTree};

@@ -10,11 +10,24 @@ use crate::MaterialId;
 pub enum MaterialKind {
     /// The photo texture, lit diffusely.
     Plain,
-    /// Reflective glass: the photo mixed with the sky reflected about the surface normal.
+    /// Glass: a dielectric that reflects the sky (and the ground below the horizon) by its
+    /// Fresnel reflectance over the photo's window, about 4 % head-on and most of the light at
+    /// grazing angles.
     Glass {
-        /// Share of the reflected sky in the final colour, 0..=1 (default 0.6).
-        reflectivity: f32,
+        /// Index of refraction, 1..=3 (default 1.5, window glass).
+        ior: f64,
+        /// Roughness of the surface, 0 (a mirror) ..=1 (default 0.05: float glass with a slight
+        /// ripple); blurs the reflection and widens the sun's highlight.
+        roughness: f64,
     },
+}
+
+impl MaterialKind {
+    /// Glass with the default index of refraction and roughness.
+    pub const GLASS: Self = Self::Glass {
+        ior: 1.5,
+        roughness: 0.05,
+    };
 }
 
 /// A named material that leaves refer to by id.
@@ -43,7 +56,7 @@ impl Material {
             Self {
                 id: Self::GLASS,
                 name: "glass".into(),
-                kind: MaterialKind::Glass { reflectivity: 0.6 },
+                kind: MaterialKind::GLASS,
             },
         ]
     }

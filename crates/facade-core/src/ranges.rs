@@ -45,7 +45,9 @@ const fn b(what: &'static str, min: f64, max: f64) -> Bounds {
 
 pub const METRES_PER_PX: Bounds = b("metres per pixel", 1e-9, 1e6);
 pub const OPACITY: Bounds = b("opacity", 0.0, 1.0);
-pub const REFLECTIVITY: Bounds = b("reflectivity", 0.0, 1.0);
+pub const IOR: Bounds = b("index of refraction", 1.0, 3.0);
+pub const ROUGHNESS: Bounds = b("roughness", 0.0, 1.0);
+pub const EXPOSURE_EV: Bounds = b("exposure in EV", -10.0, 10.0);
 pub const LIGHT_INTENSITY: Bounds = b("light intensity", 0.0, 100.0);
 pub const AMBIENT: Bounds = b("ambient light", 0.0, 10.0);
 pub const CAMERA_TARGET_M: Bounds = b("camera target coordinate in metres", -1e7, 1e7);

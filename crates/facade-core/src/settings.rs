@@ -150,6 +150,41 @@ pub struct RenderSettings {
     pub sky: bool,
     /// Draw the ground plane. Default true.
     pub ground: bool,
+    /// Exposure in EV on top of the calibrated one (which makes a sunlit wall show its photo's
+    /// own colour), -10..=10. Default 0.
+    pub exposure_ev: f64,
+    /// The curve from the linear HDR frame to the image. Default [`ToneMap::Shoulder`].
+    pub tone_map: ToneMap,
+}
+
+/// The tone curve from the linear HDR frame to the displayed image. The photo's colours are
+/// taken through the inverse of the same curve, so a sunlit, unoccluded wall shows the photo's
+/// own colour whatever the curve; the curves differ in how shadows, AO and highlights (sky
+/// reflections, the sun's glint) come out.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ToneMap {
+    /// Linear up to 0.8, then an exponential shoulder towards 1: shading stays linear over most
+    /// of the range and only highlights are compressed.
+    #[default]
+    Shoulder,
+    /// The ACES filmic curve (Narkowicz's fit): more contrast, highlights rolled off early, so
+    /// shadows and AO show less on bright walls.
+    Aces,
+    /// A clamp to 0..1.
+    Clamp,
+}
+
+impl ToneMap {
+    pub const ALL: [Self; 3] = [Self::Shoulder, Self::Aces, Self::Clamp];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Shoulder => "shoulder",
+            Self::Aces => "ACES",
+            Self::Clamp => "clamp",
+        }
+    }
 }
 
 impl Default for RenderSettings {
@@ -178,6 +213,8 @@ impl RenderSettings {
             wireframe: false,
             sky: true,
             ground: true,
+            exposure_ev: 0.0,
+            tone_map: ToneMap::Shoulder,
         }
     }
 

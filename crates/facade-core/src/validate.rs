@@ -221,10 +221,13 @@ pub fn check(doc: &Facade) -> Result<(), Problem> {
                 format!("duplicate material id {}", m.id),
             ));
         }
-        if let MaterialKind::Glass { reflectivity } = m.kind {
-            crate::ranges::REFLECTIVITY
-                .check(f64::from(reflectivity))
-                .map_err(|e| from_edit(&format!("materials[{i}].kind.glass.reflectivity"), e))?;
+        if let MaterialKind::Glass { ior, roughness } = m.kind {
+            crate::ranges::IOR
+                .check(ior)
+                .map_err(|e| from_edit(&format!("materials[{i}].kind.glass.ior"), e))?;
+            crate::ranges::ROUGHNESS
+                .check(roughness)
+                .map_err(|e| from_edit(&format!("materials[{i}].kind.glass.roughness"), e))?;
         }
     }
 
@@ -413,5 +416,6 @@ pub fn render(r: &RenderSettings) -> EditResult<()> {
     crate::ranges::SSAO_SAMPLES.check(f64::from(a.samples))?;
     crate::ranges::SSAO_RADIUS_M.check(a.radius_m)?;
     crate::ranges::SSAO_STRENGTH.check(a.strength)?;
+    crate::ranges::EXPOSURE_EV.check(r.exposure_ev)?;
     Ok(())
 }

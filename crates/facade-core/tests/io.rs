@@ -8,7 +8,7 @@ use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use common::doc;
-use facade_core::{Axis, DocumentError, Facade, PhotoError, write_atomic_with};
+use facade_core::{Axis, DocumentError, FORMAT_VERSION, Facade, PhotoError, write_atomic_with};
 use serde_json::{Value, json};
 
 fn sample() -> Facade {
@@ -32,7 +32,7 @@ fn save_load_round_trip() {
     assert_eq!(back, d);
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(
-        text.starts_with("{\n  \"format_version\": 1,"),
+        text.starts_with(&format!("{{\n  \"format_version\": {FORMAT_VERSION},")),
         "human-readable, version first:\n{text}"
     );
     let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
@@ -227,10 +227,15 @@ fn syntax_errors_give_line_and_column() {
 fn future_version_is_refused_before_anything_else() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("new.facade");
-    std::fs::write(&path, r#"{"format_version": 2, "tree": "something new"}"#).unwrap();
+    let future = FORMAT_VERSION + 1;
+    std::fs::write(
+        &path,
+        format!(r#"{{"format_version": {future}, "tree": "something new"}}"#),
+    )
+    .unwrap();
     let err = Facade::load(&path).unwrap_err();
     assert!(
-        matches!(err, DocumentError::FutureVersion { found: 2, .. }),
+        matches!(err, DocumentError::FutureVersion { found, .. } if found == u64::from(future)),
         "{err}"
     );
     assert!(err.to_string().contains("newer Facade"), "{err}");
@@ -325,4 +330,26 @@ fn killed_during_save_loop_leaves_a_valid_file() {
         let d = Facade::load(&path).unwrap_or_else(|e| panic!("round {round}: {e}"));
         assert_eq!(d.tree().len(), sample().tree().len());
     }
+}
+
+#[test]
+fn format_1_glass_with_a_reflectivity_becomes_fresnel_glass() {
+    // A document as format 1 wrote it: glass mixed a share of the sky in at every angle.
+    let mut v: Value = serde_json::from_str(&sample().to_json_pretty()).unwrap();
+    v["format_version"] = 1.into();
+    for m in v["materials"].as_array_mut().unwrap() {
+        if m["kind"].get("glass").is_some() {
+            m["kind"] = serde_json::json!({ "glass": { "reflectivity": 0.6 } });
+        }
+    }
+    let old = serde_json::to_vec(&v).unwrap();
+    let doc = Facade::from_json(&old).expect("a format 1 document still loads");
+    assert_eq!(doc.format_version(), FORMAT_VERSION, "migrated to the current format");
+    let glass = doc.material(facade_core::Material::GLASS).expect("glass");
+    assert_eq!(glass.kind, facade_core::MaterialKind::GLASS);
+    assert_eq!(doc.tree(), sample().tree(), "the rest is unchanged");
+    // Format 2 glass with a reflectivity is not accepted: the migration is only for format 1.
+    v["format_version"] = FORMAT_VERSION.into();
+    let err = Facade::from_json(&serde_json::to_vec(&v).unwrap()).unwrap_err();
+    assert!(err.to_string().contains("reflectivity"), "{err}");
 }

@@ -94,7 +94,7 @@ pub fn write_cga(g: &Grammar) -> String {
     for m in &g.materials {
         let kind = match m.kind {
             MaterialKind::Plain => "plain".to_owned(),
-            MaterialKind::Glass { reflectivity } => format!("glass {reflectivity}"),
+            MaterialKind::Glass { ior, roughness } => format!("glass {ior} {roughness}"),
         };
         let _ = writeln!(out, "// material: {} {kind} {}", m.id.0, quote(&m.name));
     }
@@ -128,8 +128,9 @@ pub fn write_cga(g: &Grammar) -> String {
                 let material = g.materials.iter().find(|m| m.id == t.material);
                 if let Some(m) = material {
                     let _ = writeln!(out, "    set(material.name, {})", quote(&m.name));
-                    if let MaterialKind::Glass { reflectivity } = m.kind {
-                        let _ = writeln!(out, "    set(material.reflectivity, {reflectivity})");
+                    if let MaterialKind::Glass { ior, roughness } = m.kind {
+                        let _ = writeln!(out, "    set(material.ior, {ior})");
+                        let _ = writeln!(out, "    set(material.roughness, {roughness})");
                     }
                 }
                 if t.opacity < 1.0 {
@@ -440,13 +441,29 @@ fn header_line(h: &mut Header, text: &str) -> Result<(), String> {
             let (kind, name) = if let Some(r) = rest.strip_prefix("plain ") {
                 (MaterialKind::Plain, r)
             } else if let Some(r) = rest.strip_prefix("glass ") {
-                let (refl, name) = r
-                    .split_once(' ')
-                    .ok_or("material: glass needs a reflectivity")?;
-                let reflectivity: f32 = refl
-                    .parse()
-                    .map_err(|_| format!("material: {refl} is not a number"))?;
-                (MaterialKind::Glass { reflectivity }, name)
+                // `glass IOR ROUGHNESS "name"`; files of the first format wrote one number, a
+                // reflectivity of the old sky-mixing model, read as default glass.
+                let numbers: Vec<&str> = r
+                    .split(' ')
+                    .take_while(|w| !w.starts_with('"'))
+                    .collect();
+                let name = r[numbers.iter().map(|w| w.len() + 1).sum::<usize>()..].trim();
+                let parse = |w: &str| {
+                    w.parse::<f64>()
+                        .map_err(|_| format!("material: {w} is not a number"))
+                };
+                let kind = match numbers[..] {
+                    [ior, roughness] => MaterialKind::Glass {
+                        ior: parse(ior)?,
+                        roughness: parse(roughness)?,
+                    },
+                    [reflectivity] => {
+                        parse(reflectivity)?;
+                        MaterialKind::GLASS
+                    }
+                    _ => return Err("material: glass needs an ior and a roughness".into()),
+                };
+                (kind, name)
             } else {
                 return Err("material: expected plain or glass".into());
             };
@@ -601,7 +618,10 @@ fn rule_body(p: &mut Parser, header: &Header, symbol: &str) -> Result<Body, CgaE
                                 })?);
                             }
                             ("material.opacity", Some(Tok::Num(v))) => opacity = v,
-                            ("material.reflectivity", Some(Tok::Num(_))) => {}
+                            (
+                                "material.ior" | "material.roughness" | "material.reflectivity",
+                                Some(Tok::Num(_)),
+                            ) => {}
                             (w, t) => return p.err(format!("set({w}, {t:?}) is not written here")),
                         }
                     }

@@ -239,9 +239,10 @@ impl Grammar {
                     m.id
                 ));
             }
-            if let crate::MaterialKind::Glass { reflectivity } = m.kind {
-                crate::ranges::REFLECTIVITY
-                    .check(f64::from(reflectivity))
+            if let crate::MaterialKind::Glass { ior, roughness } = m.kind {
+                crate::ranges::IOR
+                    .check(ior)
+                    .and_then(|_| crate::ranges::ROUGHNESS.check(roughness))
                     .map_err(|e| RulesError::Invalid(format!("material {}: {e}", m.id)))?;
             }
         }
