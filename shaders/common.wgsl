@@ -14,10 +14,16 @@ struct Frame {
     light: vec4<f32>,
     // rgb: linear background colour where no sky is drawn.
     background: vec4<f32>,
-    // rgb: linear albedo of the ground.
+    // rgb: linear albedo of the ground; a: 1 when the scene has a ground.
     ground_albedo: vec4<f32>,
     // x, y: size in pixels; z, w: their reciprocals.
     viewport_px: vec4<f32>,
+    // rgb: the sun's light, linear.
+    sun_rgb: vec4<f32>,
+    // rgb: the sky's (ambient) light, linear.
+    ambient_rgb: vec4<f32>,
+    // rgb: exposure per channel; w: tone curve, 0 shoulder, 1 ACES, 2 clamp.
+    exposure: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -38,8 +44,8 @@ struct VertexIn {
     @location(0) position_m: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
-    // x: opacity, y: glass reflectivity, z: 1 on the ground, w: the leaf's shape id (0 on the
-    // ground).
+    // x: opacity, y: glass index of refraction (0 off glass), z: glass roughness, w: the leaf's
+    // shape id (0 on the ground).
     @location(3) params: vec4<f32>,
 };
 
@@ -67,6 +73,60 @@ fn geometry_vertex(v: VertexIn) -> GeometryOut {
 // background colour where nothing covers it.
 fn composed_rgb(c: vec4<f32>, ao: f32) -> vec3<f32> {
     return c.rgb * ao + frame.background.rgb * (1.0 - c.a);
+}
+
+// The tone curves, as facade-render's `optics` module (which the tests check) writes them; its
+// SHOULDER_KNEE and INVERSE_MAX are prepended to every module. The shoulder: linear up to
+// SHOULDER_KNEE, then an exponential approach to 1 with slope 1 at the knee. ACES: Narkowicz's
+// fit. Clamp: 0..1.
+
+fn tone_map_channel(x: f32, curve: f32) -> f32 {
+    let v = max(x, 0.0);
+    if curve < 0.5 {
+        let k = SHOULDER_KNEE;
+        return select(v, k + (1.0 - k) * (1.0 - exp(-(v - k) / (1.0 - k))), v > k);
+    }
+    if curve < 1.5 {
+        return clamp(v * (2.51 * v + 0.03) / (v * (2.43 * v + 0.59) + 0.14), 0.0, 1.0);
+    }
+    return min(v, 1.0);
+}
+
+fn tone_map(c: vec3<f32>) -> vec3<f32> {
+    let curve = frame.exposure.w;
+    return vec3<f32>(
+        tone_map_channel(c.r, curve),
+        tone_map_channel(c.g, curve),
+        tone_map_channel(c.b, curve),
+    );
+}
+
+// The inverse of the tone curve on 0..INVERSE_MAX (larger values are taken as INVERSE_MAX):
+// the photo's colours are what the curve made of the scene, so the scene is taken back through
+// it, and a sunlit wall comes out of the curve as the photo itself.
+fn inverse_tone_map_channel(y: f32, curve: f32) -> f32 {
+    let v = clamp(y, 0.0, INVERSE_MAX);
+    if curve < 0.5 {
+        let k = SHOULDER_KNEE;
+        return select(v, k - (1.0 - k) * log(1.0 - (v - k) / (1.0 - k)), v > k);
+    }
+    if curve < 1.5 {
+        // v = x (a x + b) / (x (c x + d) + e), solved for x >= 0.
+        let qa = v * 2.43 - 2.51;
+        let qb = v * 0.59 - 0.03;
+        let qc = v * 0.14;
+        return max((-qb - sqrt(max(qb * qb - 4.0 * qa * qc, 0.0))) / (2.0 * qa), 0.0);
+    }
+    return v;
+}
+
+fn inverse_tone_map(c: vec3<f32>) -> vec3<f32> {
+    let curve = frame.exposure.w;
+    return vec3<f32>(
+        inverse_tone_map_channel(c.r, curve),
+        inverse_tone_map_channel(c.g, curve),
+        inverse_tone_map_channel(c.b, curve),
+    );
 }
 
 // A triangle covering the screen from vertex indices 0, 1, 2.

@@ -1,5 +1,5 @@
-// Compose pass: the G-buffer colour over the background, into the sRGB output. `fs_main` when
-// AO is off; `fs_ao` multiplies the colour by the (blurred) ambient occlusion when it ran.
+// Compose pass: the G-buffer colour over the background, into the linear HDR frame. `fs_main`
+// when AO is off; `fs_ao` multiplies the colour by the (blurred) ambient occlusion when it ran.
 
 @group(1) @binding(0) var scene_color: texture_2d<f32>;
 @group(1) @binding(1) var ambient_occlusion: texture_2d<f32>;
@@ -16,7 +16,7 @@ fn vs_main(@builtin(vertex_index) index: u32) -> ComposeOut {
 @fragment
 fn fs_main(in: ComposeOut) -> @location(0) vec4<f32> {
     let c = textureLoad(scene_color, vec2<i32>(in.clip.xy), 0);
-    return vec4<f32>(clamp(composed_rgb(c, 1.0), vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+    return vec4<f32>(max(composed_rgb(c, 1.0), vec3<f32>(0.0)), 1.0);
 }
 
 @fragment
@@ -24,5 +24,5 @@ fn fs_ao(in: ComposeOut) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(in.clip.xy);
     let c = textureLoad(scene_color, pixel, 0);
     let ao = textureLoad(ambient_occlusion, pixel, 0).r;
-    return vec4<f32>(clamp(composed_rgb(c, ao), vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+    return vec4<f32>(max(composed_rgb(c, ao), vec3<f32>(0.0)), 1.0);
 }

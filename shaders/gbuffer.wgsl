@@ -78,10 +78,12 @@ struct GBufferOut {
 fn fs_main(in: GeometryOut) -> GBufferOut {
     let n = normalize(in.normal_world);
     let texel = textureSample(photo, photo_sampler, in.uv).rgb;
-    let albedo = select(texel, frame.ground_albedo.rgb, in.params.z > 0.5);
+    // The photo is what the tone curve made of the lit scene: taken back through the curve,
+    // it comes out again as itself on a sunlit wall (the exposure calibrates that light to 1).
+    let albedo = select(inverse_tone_map(texel), frame.ground_albedo.rgb, in.params.w < 0.5);
     let shadowed = shadow_factor(in.position_world, n);
-    let diffuse = max(dot(n, -frame.light_dir_world.xyz), 0.0) * frame.light.x * shadowed;
-    let lit = albedo * (frame.light.y + diffuse);
+    let diffuse = max(dot(n, -frame.light_dir_world.xyz), 0.0) * shadowed;
+    let lit = albedo * (frame.ambient_rgb.rgb + frame.sun_rgb.rgb * diffuse);
     let coverage = in.params.x;
     let n_view = normalize((frame.view_from_world * vec4<f32>(n, 0.0)).xyz);
     var out: GBufferOut;

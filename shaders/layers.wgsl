@@ -1,15 +1,13 @@
 // Layers pass: data for export. `fs_main` writes two targets per pixel: the view-space normal
-// and the view depth in metres (0 where no geometry was drawn), and the linear HDR colour as
-// the compose pass makes it (sky included) with the geometry's coverage in alpha (the sky
-// matte). `vs_ids` / `fs_ids` draw the opaque geometry again, depth-tested for equality against
+// and the view depth in metres (0 where no geometry was drawn), and the exposed linear HDR frame
+// (sky included, before the tone curve) with the geometry's coverage in alpha (the sky matte). `vs_ids` / `fs_ids` draw the opaque geometry again, depth-tested for equality against
 // the G-buffer depth, writing each face's shape id.
 
 // The depth buffer bound as unfilterable float (GLSL cannot texelFetch a depth sampler).
 @group(1) @binding(0) var depth: texture_2d<f32>;
 @group(1) @binding(1) var normals: texture_2d<f32>;
-@group(2) @binding(0) var scene_color: texture_2d<f32>;
-// The AO the compose multiplied by (a 1x1 white texture when the frame ran no SSAO).
-@group(2) @binding(1) var ambient_occlusion: texture_2d<f32>;
+// The composed HDR frame, glass included.
+@group(2) @binding(0) var hdr: texture_2d<f32>;
 
 struct LayersOut {
     @builtin(position) clip: vec4<f32>,
@@ -33,14 +31,12 @@ fn fs_main(in: LayersOut) -> LayersTargets {
     // Reverse-Z with an infinite far plane: d = near / depth.
     let depth_m = select(0.0, frame.light.z / max(d, 1e-30), d > 0.0);
     let normal = select(vec3<f32>(0.0), n.xyz / max(n.w, 1e-6), n.w > 0.0);
-    let c = textureLoad(scene_color, pixel, 0);
-    let ao_size = vec2<i32>(textureDimensions(ambient_occlusion));
-    let ao = textureLoad(ambient_occlusion, min(pixel, ao_size - 1), 0).r;
+    let c = textureLoad(hdr, pixel, 0).rgb;
     var out: LayersTargets;
     out.normal_depth = vec4<f32>(normal, depth_m);
     // Opaque geometry wrote depth: fully covered; elsewhere only see-through leaves cover it.
     let matte = select(clamp(n.w, 0.0, 1.0), 1.0, d > 0.0);
-    out.color = vec4<f32>(composed_rgb(c, ao), matte);
+    out.color = vec4<f32>(c * frame.exposure.rgb, matte);
     return out;
 }
 

@@ -20,7 +20,42 @@ pub enum BenchCommand {
     /// Error against cost of each lighting quality knob (SSAO samples, radius, blur, shadow map
     /// size, PCF kernel), compared with a ray-traced reference.
     Accuracy(AccuracyArgs),
+    /// How close a head-on render stays to its photo (overall, wall, glass) and how much more
+    /// the glass reflects at a grazing view; writes fidelity.md and fidelity.png (photo,
+    /// head-on, oblique).
+    Fidelity(FidelityArgs),
 }
+
+/// Raw flags of `facade bench fidelity`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct FidelityArgs {
+    /// The facade document to measure.
+    pub doc: PathBuf,
+    /// Folder for fidelity.md and fidelity.png (made if missing).
+    #[arg(long, value_name = "DIR", default_value = "facade-bench")]
+    pub out: PathBuf,
+    /// The oblique view's angle from the wall normal, degrees, 0..=85.
+    #[arg(long, default_value_t = 70.0, value_name = "DEG")]
+    pub oblique: f64,
+    /// The longer side of the frames, pixels, 16..=4096.
+    #[arg(long, default_value_t = 768, value_name = "PX")]
+    pub max_side: u32,
+    /// Print one JSON line instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Graphics backend: auto, vulkan, gl, metal or dx12 (auto honours WGPU_BACKEND).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+    /// Measure even if the photo's content hash differs from the document's.
+    #[arg(long)]
+    pub allow_changed_photo: bool,
+    /// Replace the result files already in --out.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// The files `bench fidelity` writes into its folder.
+const FIDELITY_FILES: [&str; 2] = ["fidelity.md", "fidelity.png"];
 
 /// Raw flags of `facade bench accuracy`.
 #[derive(clap::Args, Clone, Debug)]
@@ -64,23 +99,29 @@ const OUTPUT_FILES: [&str; 4] = [
 /// The output policy for the bench's folder, before any work: `--out` is a folder (made when
 /// missing) and each result file in it is a new name or, with `--force`, a regular file that is
 /// none of the inputs.
-fn check_out(args: &AccuracyArgs, inputs: &[&Path]) -> anyhow::Result<()> {
-    match std::fs::symlink_metadata(&args.out) {
+fn check_out(
+    bench: &str,
+    out: &Path,
+    files: &[&str],
+    inputs: &[&Path],
+    force: bool,
+) -> anyhow::Result<()> {
+    match std::fs::symlink_metadata(out) {
         Ok(meta) if !meta.is_dir() => {
             return Err(BadInput(format!(
-                "--out {} is not a folder: bench accuracy writes {} into a folder",
-                args.out.display(),
-                OUTPUT_FILES.join(", ")
+                "--out {} is not a folder: bench {bench} writes {} into a folder",
+                out.display(),
+                files.join(", ")
             ))
             .into());
         }
         Ok(_) => {}
-        Err(_) => std::fs::create_dir_all(&args.out)
-            .with_context(|| format!("cannot create {}", args.out.display()))?,
+        Err(_) => std::fs::create_dir_all(out)
+            .with_context(|| format!("cannot create {}", out.display()))?,
     }
-    let paths: Vec<PathBuf> = OUTPUT_FILES.iter().map(|n| args.out.join(n)).collect();
+    let paths: Vec<PathBuf> = files.iter().map(|n| out.join(n)).collect();
     let refs: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
-    facade_core::check_outputs(&refs, inputs, args.force)?;
+    facade_core::check_outputs(&refs, inputs, force)?;
     Ok(())
 }
 
@@ -88,7 +129,120 @@ fn check_out(args: &AccuracyArgs, inputs: &[&Path]) -> anyhow::Result<()> {
 pub fn run(cmd: &BenchCommand) -> anyhow::Result<()> {
     match cmd {
         BenchCommand::Accuracy(args) => run_accuracy(args),
+        BenchCommand::Fidelity(args) => run_fidelity(args),
     }
+}
+
+fn run_fidelity(args: &FidelityArgs) -> anyhow::Result<()> {
+    if !(0.0..=85.0).contains(&args.oblique) {
+        return Err(BadInput(format!(
+            "--oblique must be 0..=85 degrees, got {}",
+            args.oblique
+        ))
+        .into());
+    }
+    if !(16..=4096).contains(&args.max_side) {
+        return Err(BadInput(format!(
+            "--max-side must be 16..=4096, got {}",
+            args.max_side
+        ))
+        .into());
+    }
+    let backend: Backend = args
+        .backend
+        .parse()
+        .map_err(|e: RenderError| BadInput(e.to_string()))?;
+    let doc = Facade::load(&args.doc)?;
+    let photo_path = doc.photo_path(&args.doc);
+    let inputs = [args.doc.as_path(), photo_path.as_path()];
+    check_out("fidelity", &args.out, &FIDELITY_FILES, &inputs, args.force)?;
+    let photo = PhotoImage::load(&doc, &args.doc, args.allow_changed_photo).map_err(classify)?;
+    for w in &photo.warnings {
+        eprintln!("warning: {w}");
+    }
+    let ctx = facade_render::RenderContext::new(&facade_render::ContextOptions {
+        backend,
+        prefer_software: false,
+    })?;
+    let options = crate::fidelity::FidelityOptions {
+        max_side_px: args.max_side,
+        oblique_deg: args.oblique,
+        settings: doc.render_settings().clone(),
+    };
+    let r = crate::fidelity::measure(&ctx, &doc, &photo, &options)?;
+    let name = args
+        .doc
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let table = format!(
+        "| document | frame | overall | wall | glass | glass luma photo / head-on / {:.0} deg | reflection head-on / {:.0} deg | targets |\n\
+         |---|---|---|---|---|---|---|---|\n\
+         | {name} | {}x{} | {:.3} | {:.3} | {:.3} | {:.3} / {:.3} / {:.3} | {:+.3} / {:+.3} | {} |\n",
+        args.oblique,
+        args.oblique,
+        r.width_px,
+        r.height_px,
+        r.overall,
+        r.wall,
+        r.glass,
+        r.glass_luma_photo,
+        r.glass_luma_head_on,
+        r.glass_luma_oblique,
+        r.reflection_head_on,
+        r.reflection_oblique,
+        if r.passes() { "met" } else { "not met" },
+    );
+    let markdown = format!(
+        "Photo fidelity of {name} at its render settings ({}): mean absolute difference from the \
+         photo in sRGB 0..1, head-on ({} wall and {} glass pixels), and the glass's mean luma \
+         head-on and {:.0} degrees off the wall normal ({} glass pixels), and what the reflection \
+         adds to it (the frame minus the same frame with reflections off). Targets: glass <= {}, \
+         overall <= {}, the reflection brightening the glass more at the oblique view. Frames {:.0} and {:.0} ms on \
+         {}.\n\n{table}",
+        ctx.describe(),
+        r.wall_pixels,
+        r.glass_pixels,
+        args.oblique,
+        r.oblique_glass_pixels,
+        crate::fidelity::GLASS_TARGET,
+        crate::fidelity::OVERALL_TARGET,
+        r.head_on_ms,
+        r.oblique_ms,
+        ctx.describe(),
+    );
+    let mut png_bytes = Vec::new();
+    r.picture
+        .write_to(
+            &mut std::io::Cursor::new(&mut png_bytes),
+            image::ImageFormat::Png,
+        )
+        .context("cannot encode fidelity.png")?;
+    for (file, bytes) in FIDELITY_FILES.iter().zip([markdown.as_bytes(), &png_bytes]) {
+        let path = args.out.join(file);
+        facade_core::write_atomic(&path, bytes)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        let line = serde_json::json!({
+            "document": name,
+            "overall": r.overall,
+            "wall": r.wall,
+            "glass": r.glass,
+            "glass_pixels": r.glass_pixels,
+            "glass_luma_photo": r.glass_luma_photo,
+            "glass_luma_head_on": r.glass_luma_head_on,
+            "glass_luma_oblique": r.glass_luma_oblique,
+            "reflection_head_on": r.reflection_head_on,
+            "reflection_oblique": r.reflection_oblique,
+            "oblique_deg": args.oblique,
+            "passes": r.passes(),
+        });
+        writeln!(out, "{line}")?;
+    } else {
+        write!(out, "{table}")?;
+    }
+    Ok(())
 }
 
 /// The flags checked into the sweep's options.
@@ -132,7 +286,8 @@ fn run_accuracy(args: &AccuracyArgs) -> anyhow::Result<()> {
     let opts = options(args)?;
     let doc = Facade::load(&args.doc)?;
     let photo_path = doc.photo_path(&args.doc);
-    check_out(args, &[args.doc.as_path(), photo_path.as_path()])?;
+    let inputs = [args.doc.as_path(), photo_path.as_path()];
+    check_out("accuracy", &args.out, &OUTPUT_FILES, &inputs, args.force)?;
     let photo = PhotoImage::load(&doc, &args.doc, args.allow_changed_photo).map_err(classify)?;
     for w in &photo.warnings {
         eprintln!("warning: {w}");

@@ -23,10 +23,11 @@ pub struct RenderArgs {
     /// Image size in pixels, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size, value_name = "WxH")]
     pub size: (u32, u32),
-    /// Also write a multilayer OpenEXR: parts `color` (`R`, `G`, `B`, `A`, linear), `depth`
-    /// (`depth.Z`, metres from the eye along the view axis, 1e10 where nothing was drawn),
-    /// `normal` (`normal.X`, `normal.Y`, `normal.Z`, view space) and `ao` (`ao.Y`, 0 occluded
-    /// to 1 open).
+    /// Also write a multilayer OpenEXR: parts `color` (`R`, `G`, `B`, half float: the exposed
+    /// linear HDR frame before the tone curve, premultiplied by `A`, the sky matte), `sky`
+    /// (`sky.R`, `sky.G`, `sky.B`), `depth` (`depth.Z`, metres from the eye along the view axis,
+    /// 1e10 where nothing was drawn), `normal` (`normal.X`, `normal.Y`, `normal.Z`, view space),
+    /// `ao` (`ao.Y`, 0 occluded to 1 open) and `shape` (`shape.id`, the leaf's id number).
     #[arg(long, value_name = "PATH")]
     pub exr: Option<PathBuf>,
     /// Graphics backend: auto, vulkan, gl, metal or dx12 (auto honours WGPU_BACKEND).
@@ -56,6 +57,14 @@ pub struct RenderArgs {
     /// Draw the shape edges.
     #[arg(long)]
     pub wireframe: bool,
+    /// Exposure in EV on top of the calibrated one (a sunlit wall shows its photo's colour),
+    /// -10..=10; default: the document's.
+    #[arg(long, value_name = "EV", allow_negative_numbers = true)]
+    pub exposure: Option<f64>,
+    /// Tone curve: shoulder (linear to 0.8, then a soft shoulder), aces or clamp; default: the
+    /// document's.
+    #[arg(long, value_name = "CURVE", value_parser = parse_tone_map)]
+    pub tone_map: Option<facade_core::ToneMap>,
     /// Sky panorama (equirectangular PNG, JPEG, HDR or EXR) instead of the procedural sky.
     #[arg(long, value_name = "PATH")]
     pub sky: Option<PathBuf>,
@@ -65,6 +74,13 @@ pub struct RenderArgs {
     /// Print the frame's passes and their times as one line of JSON.
     #[arg(long)]
     pub stats: bool,
+}
+
+fn parse_tone_map(s: &str) -> Result<facade_core::ToneMap, String> {
+    facade_core::ToneMap::ALL
+        .into_iter()
+        .find(|t| t.label().eq_ignore_ascii_case(s))
+        .ok_or_else(|| format!("expected shoulder, aces or clamp, got {s:?}"))
 }
 
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -188,6 +204,15 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let photo = PhotoImage::load(&doc, &args.doc, args.allow_changed_photo)?;
     let mut settings = doc.render_settings().clone();
     settings.wireframe |= args.wireframe;
+    if let Some(ev) = args.exposure {
+        settings.exposure_ev = ev;
+    }
+    if let Some(t) = args.tone_map {
+        settings.tone_map = t;
+    }
+    if let Err(e) = facade_core::validate::render(&settings) {
+        return Err(crate::cli::BadInput(format!("--exposure: {e}")).into());
+    }
     let sky = args
         .sky
         .clone()

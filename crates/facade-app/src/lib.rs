@@ -13,6 +13,7 @@ mod cmd_resize;
 mod cmd_rules;
 mod cmd_split;
 pub mod editor;
+pub mod fidelity;
 pub mod fuzz;
 pub mod logging;
 pub mod photo;

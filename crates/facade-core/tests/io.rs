@@ -344,7 +344,11 @@ fn format_1_glass_with_a_reflectivity_becomes_fresnel_glass() {
     }
     let old = serde_json::to_vec(&v).unwrap();
     let doc = Facade::from_json(&old).expect("a format 1 document still loads");
-    assert_eq!(doc.format_version(), FORMAT_VERSION, "migrated to the current format");
+    assert_eq!(
+        doc.format_version(),
+        FORMAT_VERSION,
+        "migrated to the current format"
+    );
     let glass = doc.material(facade_core::Material::GLASS).expect("glass");
     assert_eq!(glass.kind, facade_core::MaterialKind::GLASS);
     assert_eq!(doc.tree(), sample().tree(), "the rest is unchanged");

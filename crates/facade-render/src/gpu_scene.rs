@@ -27,6 +27,9 @@ pub struct GpuScene {
     pub(crate) line_vertices: u32,
     pub(crate) photo_bind: wgpu::BindGroup,
     pub(crate) sky_bind: wgpu::BindGroup,
+    /// The sky's sun and ambient tints (see [`SkyCube`]).
+    pub(crate) sun_tint: [f32; 3],
+    pub(crate) ambient_tint: [f32; 3],
     pub bounds_m: (glam::DVec3, glam::DVec3),
     pub ground: bool,
     /// Some leaf sits off the wall (recessed or protruding): the facade has relief.
@@ -141,6 +144,8 @@ impl GpuScene {
             line_vertices: lines.len() as u32,
             photo_bind,
             sky_bind,
+            sun_tint: sky.sun_tint,
+            ambient_tint: sky.ambient_tint,
             bounds_m: scene.bounds_m,
             ground: scene.ground.is_some(),
             relief: scene.leaves.iter().any(|l| l.leaf.depth_m != 0.0),
@@ -243,6 +248,7 @@ fn upload_photo(ctx: &RenderContext, layouts: &Layouts, rgba: image::RgbaImage) 
 
 fn upload_sky(ctx: &RenderContext, layouts: &Layouts, sky: &SkyCube) -> wgpu::BindGroup {
     let size = sky.face_px;
+    let mips = sky.mips();
     let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
         label: Some("sky cubemap"),
         size: wgpu::Extent3d {
@@ -250,42 +256,44 @@ fn upload_sky(ctx: &RenderContext, layouts: &Layouts, sky: &SkyCube) -> wgpu::Bi
             height: size,
             depth_or_array_layers: 6,
         },
-        mip_level_count: 1,
+        mip_level_count: mips.len() as u32,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format: wgpu::TextureFormat::Rgba16Float,
         usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],
     });
-    for (layer, face) in sky.faces.iter().enumerate() {
-        let halves: Vec<u16> = face
-            .iter()
-            .flatten()
-            .map(|&c| half::f16::from_f32(c).to_bits())
-            .collect();
-        ctx.queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                texture: &texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d {
-                    x: 0,
-                    y: 0,
-                    z: layer as u32,
+    for (level, (n, faces)) in mips.iter().enumerate() {
+        for (layer, face) in faces.iter().enumerate() {
+            let halves: Vec<u16> = face
+                .iter()
+                .flatten()
+                .map(|&c| half::f16::from_f32(c).to_bits())
+                .collect();
+            ctx.queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: level as u32,
+                    origin: wgpu::Origin3d {
+                        x: 0,
+                        y: 0,
+                        z: layer as u32,
+                    },
+                    aspect: wgpu::TextureAspect::All,
                 },
-                aspect: wgpu::TextureAspect::All,
-            },
-            bytemuck::cast_slice(&halves),
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(8 * size),
-                rows_per_image: Some(size),
-            },
-            wgpu::Extent3d {
-                width: size,
-                height: size,
-                depth_or_array_layers: 1,
-            },
-        );
+                bytemuck::cast_slice(&halves),
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(8 * n),
+                    rows_per_image: Some(*n),
+                },
+                wgpu::Extent3d {
+                    width: *n,
+                    height: *n,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
     }
     let view = texture.create_view(&wgpu::TextureViewDescriptor {
         label: Some("sky cube view"),

@@ -8,16 +8,19 @@
 //!    hidden behind the wall, see [`wall_shadow_visible`]) and the map kept by the renderer is
 //!    stale (the light, the geometry or the shadow settings changed; a camera move reuses it).
 //! 2. [`PassKind::GBuffer`], always; its direct term samples the shadow map when shadows are on.
-//! 3. [`PassKind::Glass`], only when the scene has glass and reflections are on.
-//! 4. [`PassKind::Ssao`], only when AO is on and something can occlude (relief, or the
+//! 3. [`PassKind::Ssao`], only when AO is on and something can occlude (relief, or the
 //!    wall-ground crease); it reads the G-buffer depth and normals.
-//! 5. [`PassKind::Blur`], only when SSAO runs and its blur is on.
+//! 4. [`PassKind::Blur`], only when SSAO runs and its blur is on.
+//! 5. [`PassKind::Sky`], only when the sky is on.
+//! 6. [`PassKind::Compose`], always; multiplies by the (blurred) AO only when SSAO ran, into the
+//!    linear HDR frame.
+//! 7. [`PassKind::Glass`], only when the scene has glass and reflections are on: the reflection
+//!    mixed into the HDR frame after the AO (which darkens diffuse light only).
+//! 8. [`PassKind::ToneMap`], always: exposure and the tone curve, into the image.
+//! 9. [`PassKind::Wireframe`], only when the wireframe is on.
+//! 10. [`PassKind::Layers`], only when the caller asks for data layers (EXR export).
 //!
 //! Every pass left out is listed in [`FramePlan::skipped`] with the reason.
-//! 6. [`PassKind::Sky`], only when the sky is on.
-//! 7. [`PassKind::Compose`], always; multiplies by the (blurred) AO only when SSAO ran.
-//! 8. [`PassKind::Wireframe`], only when the wireframe is on.
-//! 9. [`PassKind::Layers`], only when the caller asks for data layers (EXR export).
 
 use facade_core::RenderSettings;
 
@@ -26,25 +29,27 @@ use facade_core::RenderSettings;
 pub enum PassKind {
     Shadow,
     GBuffer,
-    Glass,
     Ssao,
     Blur,
     Sky,
     Compose,
+    Glass,
+    ToneMap,
     Wireframe,
     Layers,
 }
 
 impl PassKind {
     /// All passes in frame order.
-    pub const ALL: [Self; 9] = [
+    pub const ALL: [Self; 10] = [
         Self::Shadow,
         Self::GBuffer,
-        Self::Glass,
         Self::Ssao,
         Self::Blur,
         Self::Sky,
         Self::Compose,
+        Self::Glass,
+        Self::ToneMap,
         Self::Wireframe,
         Self::Layers,
     ];
@@ -59,6 +64,7 @@ impl PassKind {
             Self::Blur => "blur",
             Self::Sky => "sky",
             Self::Compose => "compose",
+            Self::ToneMap => "tonemap",
             Self::Wireframe => "wireframe",
             Self::Layers => "layers",
         }
@@ -186,7 +192,7 @@ impl FramePlan {
         let i = inputs;
         let why = |p: PassKind| -> Option<&'static str> {
             match p {
-                PassKind::GBuffer | PassKind::Compose => None,
+                PassKind::GBuffer | PassKind::Compose | PassKind::ToneMap => None,
                 PassKind::Shadow if !i.shadows => Some("shadows off"),
                 PassKind::Shadow if !i.relief_or_ground => Some(FLAT_REASON),
                 PassKind::Shadow if !i.shadow_in_view => Some(HIDDEN_SHADOW_REASON),

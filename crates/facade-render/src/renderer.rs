@@ -8,7 +8,7 @@ use crate::camera::ViewProjection;
 use crate::gpu_scene::GpuScene;
 use crate::layouts::Layouts;
 use crate::passes::{
-    PassInputs, blur, compose, gbuffer, glass, layers, shadow, sky, ssao, wireframe,
+    PassInputs, blur, compose, gbuffer, glass, layers, shadow, sky, ssao, tonemap, wireframe,
 };
 use crate::plan::{FramePlan, PassKind, PlanInputs};
 use crate::stats::{FrameStats, PassTime, TimingSource};
@@ -41,6 +41,7 @@ pub struct Renderer {
     blur: blur::BlurPass,
     sky: sky::SkyPass,
     compose: compose::ComposePass,
+    tonemap: tonemap::ToneMapPass,
     wireframe: wireframe::WireframePass,
     layers: layers::LayersPass,
     pub(crate) targets: Option<Targets>,
@@ -80,10 +81,10 @@ impl Renderer {
             blur: blur::BlurPass::new(device, &layouts),
             sky: sky::SkyPass::new(device, &layouts),
             compose: compose::ComposePass::new(device, &layouts),
+            tonemap: tonemap::ToneMapPass::new(device, &layouts),
             wireframe: wireframe::WireframePass::new(device, &layouts),
             layers: layers::LayersPass::new(
                 device,
-                &ctx.queue,
                 &layouts,
                 crate::targets::layers_format(&ctx.adapter),
             ),
@@ -157,7 +158,13 @@ impl Renderer {
                 .with_shadow_map_stale(shadow_stale),
         );
         self.last_view = Some(view);
-        let uniforms = FrameUniforms::new(&view, input.light, w, h);
+        let look = crate::uniforms::FrameLook {
+            settings: input.settings,
+            sun_tint: scene.sun_tint,
+            ambient_tint: scene.ambient_tint,
+            ground: scene.ground,
+        };
+        let uniforms = FrameUniforms::new(&view, input.light, &look, w, h);
         ctx.queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniforms));
         scene.sort_translucent(&ctx.queue, view.eye_m.as_vec3());
@@ -268,6 +275,7 @@ impl Renderer {
             PassKind::Blur => self.blur.record(encoder, inputs, ts),
             PassKind::Sky => self.sky.record(encoder, inputs, ts),
             PassKind::Compose => self.compose.record(encoder, inputs, ts),
+            PassKind::ToneMap => self.tonemap.record(encoder, inputs, ts),
             PassKind::Wireframe => self.wireframe.record(encoder, inputs, ts),
             PassKind::Layers => {
                 if let Some(out) = &inputs.targets.layers {

@@ -15,8 +15,9 @@ pub struct Vertex {
     pub normal: [f32; 3],
     /// Photo texture coordinates, 0..1, v down.
     pub uv: [f32; 2],
-    /// x: opacity 0..1, y: glass reflectivity 0..1 (0 for plain faces), z: 1 for the ground,
-    /// w: the leaf's shape id (exact below 2^24; 0 for the ground).
+    /// x: opacity 0..1; y: the glass's index of refraction on glass fronts (0 on other faces);
+    /// z: the glass's roughness 0..1 on glass fronts; w: the leaf's shape id (exact below 2^24;
+    /// 0 for the ground, which is how the shaders tell it apart).
     pub params: [f32; 4],
 }
 const _: () = assert!(size_of::<Vertex>() == 48);
@@ -43,8 +44,10 @@ pub struct LeafGeometry {
     pub leaf: LeafBox,
     /// Whether the leaf's material is glass.
     pub glass: bool,
-    /// The glass material's reflectivity, 0..1 (0 for plain leaves).
-    pub reflectivity: f32,
+    /// The glass material's index of refraction (0 for plain leaves).
+    pub ior: f32,
+    /// The glass material's roughness (0 for plain leaves).
+    pub roughness: f32,
     pub quads: Vec<Quad>,
 }
 
@@ -92,11 +95,13 @@ impl Scene {
             .into_iter()
             .filter(|l| l.opacity > 0.0)
             .collect();
-        let glass: Vec<Option<f32>> = boxes
+        let glass: Vec<Option<[f32; 2]>> = boxes
             .iter()
             .map(|leaf| {
                 doc.material(leaf.material).and_then(|m| match m.kind {
-                    facade_core::MaterialKind::Glass { reflectivity } => Some(reflectivity),
+                    facade_core::MaterialKind::Glass { ior, roughness } => {
+                        Some([ior as f32, roughness as f32])
+                    }
                     facade_core::MaterialKind::Plain => None,
                 })
             })
@@ -110,7 +115,8 @@ impl Scene {
                 shape: leaf.shape,
                 leaf,
                 glass: glass.is_some(),
-                reflectivity: glass.unwrap_or(0.0),
+                ior: glass.map_or(0.0, |g| g[0]),
+                roughness: glass.map_or(0.0, |g| g[1]),
                 quads,
             });
         }
@@ -165,7 +171,7 @@ fn ground_quad(bounds_m: (DVec3, DVec3)) -> Quad {
         position_m: [x as f32, 0.0, z as f32],
         normal: [0.0, 1.0, 0.0],
         uv: [0.0, 0.0],
-        params: [1.0, 0.0, 1.0, 0.0],
+        params: [1.0, 0.0, 0.0, 0.0],
     };
     // Counter-clockwise seen from above (+y): x right, z towards the viewer.
     Quad {

@@ -237,10 +237,10 @@ struct FaceSpec {
 }
 
 /// The quads of every leaf in `leaves`, in the same order, written as `faces` says. `glass[i]`
-/// is leaf `i`'s glass reflectivity when its material is glass.
+/// is leaf `i`'s glass index of refraction and roughness when its material is glass.
 pub fn leaves_quads(
     leaves: &[LeafBox],
-    glass: &[Option<f32>],
+    glass: &[Option<[f32; 2]>],
     mapper: &UvMapper,
     faces: Faces,
 ) -> Vec<Vec<Quad>> {
@@ -368,20 +368,23 @@ fn leaf_faces(
     out
 }
 
-fn make_quad(leaf: &LeafBox, f: &FaceSpec, mapper: &UvMapper, glass: Option<f32>) -> Quad {
+fn make_quad(leaf: &LeafBox, f: &FaceSpec, mapper: &UvMapper, glass: Option<[f32; 2]>) -> Quad {
     let (mut corners, mut normal) = box_face(f.side, f.lo, f.hi);
     if f.flip {
         corners.reverse();
         normal = -normal;
     }
-    let reflectivity = if f.glass { glass.unwrap_or(0.0) } else { 0.0 };
+    let [ior, roughness] = match glass {
+        Some(g) if f.glass => g,
+        _ => [0.0; 2],
+    };
     let n = normal.as_vec3().to_array();
     let opacity = leaf.opacity as f32;
     let vertex = |p: DVec3| Vertex {
         position_m: p.as_vec3().to_array(),
         normal: n,
         uv: mapper.uv(leaf, f.side, f.fold, p),
-        params: [opacity, reflectivity, 0.0, leaf.shape.0 as f32],
+        params: [opacity, ior, roughness, leaf.shape.0 as f32],
     };
     Quad {
         corners: corners.map(vertex),

@@ -14,6 +14,7 @@ pub const PASS_SHADERS: &[(&str, &str)] = &[
     ("blur", include_str!("../../../shaders/blur.wgsl")),
     ("sky", include_str!("../../../shaders/sky.wgsl")),
     ("compose", include_str!("../../../shaders/compose.wgsl")),
+    ("tonemap", include_str!("../../../shaders/tonemap.wgsl")),
     ("wireframe", include_str!("../../../shaders/wireframe.wgsl")),
     ("layers", include_str!("../../../shaders/layers.wgsl")),
 ];
@@ -22,8 +23,11 @@ pub const PASS_SHADERS: &[(&str, &str)] = &[
 /// is defined once.
 pub fn range_constants() -> String {
     format!(
-        "const SSAO_MAX_SAMPLES: u32 = {}u;\n",
-        facade_core::ranges::SSAO_MAX_SAMPLES
+        "const SSAO_MAX_SAMPLES: u32 = {}u;\nconst SHOULDER_KNEE: f32 = {:?};\n\
+         const INVERSE_MAX: f32 = {:?};\n",
+        facade_core::ranges::SSAO_MAX_SAMPLES,
+        crate::optics::SHOULDER_KNEE as f32,
+        crate::optics::INVERSE_MAX as f32,
     )
 }
 

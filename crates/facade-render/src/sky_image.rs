@@ -24,6 +24,159 @@ pub enum SkySource {
 pub struct SkyCube {
     pub face_px: u32,
     pub faces: [Vec<[f32; 4]>; 6],
+    /// The colour of the sun's light, luminance 1 (white for a loaded sky).
+    pub sun_tint: [f32; 3],
+    /// The colour of the sky's light on the scene (the mean of the upper hemisphere), luminance
+    /// 1: bluish under a clear sky, warmer at sunset.
+    pub ambient_tint: [f32; 3],
+}
+
+/// Rec. 709 luminance of linear RGB.
+pub fn luminance(c: Vec3) -> f32 {
+    c.dot(Vec3::new(0.2126, 0.7152, 0.0722))
+}
+
+/// `c` scaled to luminance 1 (white when `c` is black or not finite).
+fn unit_luminance(c: Vec3) -> [f32; 3] {
+    let l = luminance(c);
+    if l.is_finite() && l > 1e-6 && c.is_finite() {
+        (c / l).max(Vec3::ZERO).to_array()
+    } else {
+        [1.0; 3]
+    }
+}
+
+/// The Perez sky luminance distribution, relative: `(1 + A e^(B / cos θ)) (1 + C e^(D γ) +
+/// E cos² γ)` for a view `cos_theta` from the zenith and `gamma` from the sun.
+fn perez(c: [f32; 5], cos_theta: f32, gamma: f32) -> f32 {
+    let [a, b, cc, d, e] = c;
+    (1.0 + a * (b / cos_theta.max(0.01)).exp())
+        * (1.0 + cc * (d * gamma).exp() + e * gamma.cos().powi(2))
+}
+
+/// The clear-sky model of Preetham, Shirley and Smits (SIGGRAPH 1999) at turbidity `t`, for the
+/// sun `theta_s` from the zenith (at most 90 degrees): the zenith colour (CIE xyY, Y in kcd/m²)
+/// and the Perez coefficients of Y, x and y.
+struct Preetham {
+    zenith: [f32; 3],
+    coefficients: [[f32; 5]; 3],
+    theta_s: f32,
+}
+
+impl Preetham {
+    fn new(t: f32, theta_s: f32) -> Self {
+        let theta_s = theta_s.clamp(0.0, std::f32::consts::FRAC_PI_2);
+        let chi = (4.0 / 9.0 - t / 120.0) * (std::f32::consts::PI - 2.0 * theta_s);
+        let y_z = (4.0453 * t - 4.9710) * chi.tan() - 0.2155 * t + 2.4192;
+        let cubic = |m: [[f32; 4]; 3]| {
+            let th = [theta_s.powi(3), theta_s.powi(2), theta_s, 1.0];
+            let row = |r: [f32; 4]| r.iter().zip(th).map(|(a, b)| a * b).sum::<f32>();
+            t * t * row(m[0]) + t * row(m[1]) + row(m[2])
+        };
+        let x_z = cubic([
+            [0.00166, -0.00375, 0.00209, 0.0],
+            [-0.02903, 0.06377, -0.03202, 0.00394],
+            [0.11693, -0.21196, 0.06052, 0.25886],
+        ]);
+        let yy_z = cubic([
+            [0.00275, -0.00610, 0.00317, 0.0],
+            [-0.04214, 0.08970, -0.04153, 0.00516],
+            [0.15346, -0.26756, 0.06670, 0.26688],
+        ]);
+        let lin = |a: f32, b: f32| a * t + b;
+        Self {
+            zenith: [y_z.max(0.0), x_z, yy_z],
+            coefficients: [
+                [
+                    lin(0.1787, -1.4630),
+                    lin(-0.3554, 0.4275),
+                    lin(-0.0227, 5.3251),
+                    lin(0.1206, -2.5771),
+                    lin(-0.0670, 0.3703),
+                ],
+                [
+                    lin(-0.0193, -0.2592),
+                    lin(-0.0665, 0.0008),
+                    lin(-0.0004, 0.2125),
+                    lin(-0.0641, -0.8989),
+                    lin(-0.0033, 0.0452),
+                ],
+                [
+                    lin(-0.0167, -0.2608),
+                    lin(-0.0950, 0.0092),
+                    lin(-0.0079, 0.2102),
+                    lin(-0.0441, -1.6537),
+                    lin(-0.0109, 0.0529),
+                ],
+            ],
+            theta_s,
+        }
+    }
+
+    /// Linear Rec. 709 RGB of the sky towards a view `cos_theta` from the zenith and `gamma`
+    /// from the sun, in kcd/m².
+    fn rgb(&self, cos_theta: f32, gamma: f32) -> Vec3 {
+        let v: [f32; 3] = std::array::from_fn(|i| {
+            let c = self.coefficients[i];
+            self.zenith[i] * perez(c, cos_theta, gamma) / perez(c, 1.0, self.theta_s)
+        });
+        let (yl, x, y) = (v[0].max(0.0), v[1], v[2].max(1e-4));
+        let (cx, cz) = (x * yl / y, (1.0 - x - y) * yl / y);
+        Vec3::new(
+            3.2406 * cx - 1.5372 * yl - 0.4986 * cz,
+            -0.9689 * cx + 1.8758 * yl + 0.0415 * cz,
+            0.0557 * cx - 0.2040 * yl + 1.0570 * cz,
+        )
+        .max(Vec3::ZERO)
+    }
+}
+
+/// Turbidity of the default sky (a clear day).
+pub const SKY_TURBIDITY: f32 = 3.0;
+/// The sky's luminance (kcd/m²) that is 1 in the renderer's units, where 1 is a white wall under
+/// a sun of intensity 1 falling straight on it: 90 klx of direct sunlight over pi.
+const SKY_KCD_PER_UNIT: f32 = 28.6;
+/// The sun's disc: angular radius (about twice the real sun's, to cover a texel of the
+/// procedural sky) and its radiance relative to a white wall in full sun.
+const SUN_RADIUS_RAD: f32 = 0.012;
+const SUN_RADIANCE: f32 = 40.0;
+/// Colour of the sky at night (the sun 10 degrees or more below the horizon).
+const NIGHT_SKY: Vec3 = Vec3::new(0.004, 0.006, 0.012);
+
+/// The procedural daylight towards `d` (unit): the Preetham sky for the sun towards `to_sun`
+/// (in the renderer's units, see [`SKY_KCD_PER_UNIT`]), a sun disc whose colour warms as the sun
+/// sinks, and below the horizon the horizon's colour darkening downwards (the renderer draws its
+/// own ground). The model holds for a sun above the horizon only: a sun below it fades the sky
+/// into [`NIGHT_SKY`] over ten degrees. Finite for every direction and sun.
+pub fn daylight(to_sun: Vec3, d: Vec3) -> Vec3 {
+    let model = |to_sun: Vec3| {
+        let elevation = to_sun.y.clamp(-1.0, 1.0).asin();
+        let theta_s = std::f32::consts::FRAC_PI_2 - elevation.max(0.0);
+        (Preetham::new(SKY_TURBIDITY, theta_s), elevation)
+    };
+    let (sky, elevation) = model(to_sun);
+    let scale = 1.0 / SKY_KCD_PER_UNIT;
+    // Twilight: the model at the horizon, fading to night as the sun sinks 10 degrees under it.
+    let day = ((elevation + 0.1745) / 0.1745).clamp(0.0, 1.0);
+    let up = Vec3::new(d.x, d.y.max(0.0), d.z).normalize_or(Vec3::Y);
+    let sun_dir = Vec3::new(to_sun.x, to_sun.y.max(0.0), to_sun.z).normalize_or(Vec3::Y);
+    let gamma = up.dot(sun_dir).clamp(-1.0, 1.0).acos();
+    let mut c = sky.rgb(up.y, gamma) * scale * day + NIGHT_SKY * (1.0 - day);
+    if d.y < 0.0 {
+        // Below the horizon: the horizon's colour, darker downwards.
+        c *= 1.0 - 0.6 * (-d.y * 3.0).min(1.0);
+    } else if d.dot(to_sun) > SUN_RADIUS_RAD.cos() && to_sun.y > -0.02 {
+        c += Vec3::from(sun_tint(to_sun)) * SUN_RADIANCE * day;
+    }
+    if c.is_finite() { c } else { NIGHT_SKY }
+}
+
+/// The colour of direct sunlight, luminance 1: white with the sun high, warmer as it sinks (the
+/// longer path through the air scatters the blue out).
+pub fn sun_tint(to_sun: Vec3) -> [f32; 3] {
+    let s = to_sun.y.clamp(0.0, 1.0);
+    let warm = (1.0 - s).powi(4);
+    unit_luminance(Vec3::new(1.0, 1.0 - 0.35 * warm, 1.0 - 0.75 * warm))
 }
 
 /// Face size of the procedural sky, in pixels.
@@ -45,7 +198,8 @@ pub fn cube_direction(face: usize, s: f32, t: f32) -> Vec3 {
 }
 
 impl SkyCube {
-    /// Fills each face texel from a function of the world direction.
+    /// Fills each face texel from a function of the world direction; the tints are the upper
+    /// hemisphere's mean colour and white.
     pub fn from_fn(face_px: u32, f: impl Fn(Vec3) -> Vec3) -> Self {
         let faces = std::array::from_fn(|face| {
             let mut texels = Vec::with_capacity((face_px * face_px) as usize);
@@ -60,26 +214,81 @@ impl SkyCube {
             }
             texels
         });
-        Self { face_px, faces }
+        Self::with_faces(face_px, faces)
     }
 
-    /// A clear sky: blue at the zenith, pale at the horizon, a warm grey below it, and a sun
-    /// towards `to_sun` (unit, world frame).
+    /// A cube of these faces, its ambient tint measured from them, its sun white.
+    pub fn with_faces(face_px: u32, faces: [Vec<[f32; 4]>; 6]) -> Self {
+        let mut sky = Self {
+            face_px,
+            faces,
+            sun_tint: [1.0; 3],
+            ambient_tint: [1.0; 3],
+        };
+        sky.ambient_tint = unit_luminance(sky.upper_mean());
+        sky
+    }
+
+    /// The mean colour of the texels looking up (the sky dome's light, unweighted).
+    pub fn upper_mean(&self) -> Vec3 {
+        let n = self.face_px.max(1);
+        let mut sum = glam::DVec3::ZERO;
+        let mut count = 0u64;
+        for (face, texels) in self.faces.iter().enumerate() {
+            for (i, t) in texels.iter().enumerate() {
+                let (x, y) = (i as u32 % n, i as u32 / n);
+                let d = cube_direction(
+                    face,
+                    (x as f32 + 0.5) / n as f32,
+                    (y as f32 + 0.5) / n as f32,
+                );
+                let c = Vec3::new(t[0], t[1], t[2]);
+                if d.y > 0.0 && c.is_finite() {
+                    sum += c.as_dvec3();
+                    count += 1;
+                }
+            }
+        }
+        (sum / count.max(1) as f64).as_vec3()
+    }
+
+    /// The default sky: [`daylight`] for the sun towards `to_sun` (unit, world frame), with the
+    /// sun's colour as its sun tint.
     pub fn procedural(to_sun: Vec3) -> Self {
         let to_sun = to_sun.try_normalize().unwrap_or(Vec3::Y);
-        Self::from_fn(PROCEDURAL_FACE_PX, |d| {
-            let zenith = Vec3::new(0.18, 0.36, 0.78);
-            let horizon = Vec3::new(0.70, 0.80, 0.92);
-            let below = Vec3::new(0.30, 0.28, 0.26);
-            let base = if d.y >= 0.0 {
-                horizon.lerp(zenith, d.y.sqrt())
-            } else {
-                horizon.lerp(below, (-d.y * 4.0).min(1.0))
-            };
-            let c = d.dot(to_sun).max(0.0);
-            let sun = if c > 0.9995 { 6.0 } else { 0.0 };
-            base + Vec3::new(1.0, 0.9, 0.7) * (c.powi(64) * 0.4 + sun)
-        })
+        let mut sky = Self::from_fn(PROCEDURAL_FACE_PX, |d| daylight(to_sun, d));
+        sky.sun_tint = sun_tint(to_sun);
+        sky
+    }
+
+    /// The mip chain of every face, halving with a box filter down to 1x1: level `k` holds the
+    /// sky blurred over `2^k` texels, which rough glass samples.
+    pub fn mips(&self) -> Vec<(u32, [Vec<[f32; 4]>; 6])> {
+        let mut levels = vec![(self.face_px, self.faces.clone())];
+        while levels.last().is_some_and(|l| l.0 > 1) {
+            let (n, faces) = levels.last().expect("a level");
+            let m = (n / 2).max(1);
+            let next = std::array::from_fn(|f| {
+                let src = &faces[f];
+                let mut out = Vec::with_capacity((m * m) as usize);
+                for y in 0..m {
+                    for x in 0..m {
+                        let mut acc = [0.0f32; 4];
+                        for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                            let (sx, sy) = ((2 * x + dx).min(n - 1), (2 * y + dy).min(n - 1));
+                            let t = src[(sy * n + sx) as usize];
+                            for k in 0..4 {
+                                acc[k] += t[k] / 4.0;
+                            }
+                        }
+                        out.push(acc);
+                    }
+                }
+                out
+            });
+            levels.push((m, next));
+        }
+        levels
     }
 
     /// Loads a sky.
@@ -106,10 +315,7 @@ impl SkyCube {
             size = Some(w);
             *face = img.pixels().map(|p| p.0).collect();
         }
-        Ok(Self {
-            face_px: size.unwrap_or(1),
-            faces,
-        })
+        Ok(Self::with_faces(size.unwrap_or(1), faces))
     }
 
     fn from_equirect(path: &Path) -> RenderResult<Self> {

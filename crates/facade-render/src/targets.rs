@@ -12,6 +12,8 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// Blurred ambient occlusion.
 pub const BLURRED_AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
+/// The composed linear HDR frame, before exposure and the tone curve.
+pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// The final image.
 pub const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 /// Export data: view normal xyz, depth in metres. RGBA32F where the adapter can render to it
@@ -72,6 +74,8 @@ pub struct Targets {
     pub color: Target,
     pub normal: Target,
     pub depth: Target,
+    /// The composed linear HDR frame (compose writes it, the tone map reads it).
+    pub hdr: Target,
     pub output: Target,
     /// SSAO output.
     pub ao: Target,
@@ -131,6 +135,7 @@ impl Targets {
                 DEPTH_FORMAT,
                 sampled,
             ),
+            hdr: Target::new(device, "hdr", width, height, HDR_FORMAT, sampled),
             output: Target::new(
                 device,
                 "output",

@@ -1,6 +1,7 @@
 //! The per-frame uniform block shared by all passes.
 
 use facade_core::DirectionalLight;
+use glam::Vec3;
 
 use crate::camera::ViewProjection;
 
@@ -19,12 +20,55 @@ pub struct FrameUniforms {
     pub light: [f32; 4],
     /// rgb: linear background colour; a: 0 (padding).
     pub background: [f32; 4],
-    /// rgb: linear ground albedo; a: 0 (padding).
+    /// rgb: linear ground albedo; a: 1 when the scene has a ground.
     pub ground_albedo: [f32; 4],
     /// Width, height in pixels and their reciprocals.
     pub viewport_px: [f32; 4],
+    /// rgb: the sun's light (intensity times the sky's sun tint), linear.
+    pub sun_rgb: [f32; 4],
+    /// rgb: the sky's light (ambient times the sky's ambient tint), linear.
+    pub ambient_rgb: [f32; 4],
+    /// rgb: the exposure per channel (see [`exposure`]); w: the tone curve (see
+    /// [`tone_map_id`]).
+    pub exposure: [f32; 4],
 }
-const _: () = assert!(size_of::<FrameUniforms>() == 288);
+const _: () = assert!(size_of::<FrameUniforms>() == 336);
+
+/// The tone curve's number in the shaders (`tone_map` and `inverse_tone_map` in common.wgsl).
+pub fn tone_map_id(t: facade_core::ToneMap) -> f32 {
+    match t {
+        facade_core::ToneMap::Shoulder => 0.0,
+        facade_core::ToneMap::Aces => 1.0,
+        facade_core::ToneMap::Clamp => 2.0,
+    }
+}
+
+/// The smallest light on a sunlit wall the exposure calibrates to (linear): below it (no sun on
+/// the wall and almost no sky light) the frame is left dark rather than amplified without
+/// bound.
+pub const MIN_WALL_LIGHT: f32 = 0.05;
+
+/// The exposure that makes a wall facing the viewer (+z) in full light show its photo's own
+/// colour: per channel the inverse of the light it receives, `ambient + sun * cos`, times
+/// 2^`exposure_ev`. The camera that took the photo white-balanced and exposed it for that wall;
+/// so shadows come out darker and, under a blue sky, bluer than the photo, and a sunset's warm
+/// sun does not tint a sunlit wall.
+pub fn exposure(sun_rgb: Vec3, ambient_rgb: Vec3, light_dir: Vec3, exposure_ev: f64) -> Vec3 {
+    let cos = (-light_dir).normalize_or_zero().z.max(0.0);
+    let wall = (ambient_rgb + sun_rgb * cos).max(Vec3::splat(MIN_WALL_LIGHT));
+    Vec3::splat(2f32.powf(exposure_ev as f32)) / wall
+}
+
+/// What a frame's uniforms need beyond the view and the light.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameLook<'a> {
+    pub settings: &'a facade_core::RenderSettings,
+    /// The sky's sun and ambient tints (luminance 1).
+    pub sun_tint: [f32; 3],
+    pub ambient_tint: [f32; 3],
+    /// The scene draws a ground plane (glass then reflects it below the horizon).
+    pub ground: bool,
+}
 
 /// Linear background colour when the sky is off.
 pub const BACKGROUND_LINEAR: [f32; 3] = [0.18, 0.19, 0.21];
@@ -37,10 +81,14 @@ impl FrameUniforms {
     pub fn new(
         view: &ViewProjection,
         light: &DirectionalLight,
+        look: &FrameLook<'_>,
         width_px: u32,
         height_px: u32,
     ) -> Self {
         let dir = light.direction().unwrap_or(glam::DVec3::NEG_Y).as_vec3();
+        let sun = Vec3::from(look.sun_tint) * light.intensity as f32;
+        let ambient = Vec3::from(look.ambient_tint) * light.ambient as f32;
+        let exposure = exposure(sun, ambient, dir, look.settings.exposure_ev);
         let (w, h) = (width_px as f32, height_px as f32);
         let rgb = |c: [f32; 3]| [c[0], c[1], c[2], 0.0];
         Self {
@@ -56,8 +104,18 @@ impl FrameUniforms {
                 WIRE_DEPTH_BIAS,
             ],
             background: rgb(BACKGROUND_LINEAR),
-            ground_albedo: rgb(GROUND_ALBEDO_LINEAR),
+            ground_albedo: [
+                GROUND_ALBEDO_LINEAR[0],
+                GROUND_ALBEDO_LINEAR[1],
+                GROUND_ALBEDO_LINEAR[2],
+                if look.ground { 1.0 } else { 0.0 },
+            ],
             viewport_px: [w, h, 1.0 / w, 1.0 / h],
+            sun_rgb: sun.extend(0.0).to_array(),
+            ambient_rgb: ambient.extend(0.0).to_array(),
+            exposure: exposure
+                .extend(tone_map_id(look.settings.tone_map))
+                .to_array(),
         }
     }
 }

@@ -204,12 +204,26 @@ pub fn render_settings(ui: &mut egui::Ui, current: &RenderSettings, cmds: &mut V
     ui.checkbox(&mut r.wireframe, "Wireframe");
     ui.checkbox(&mut r.sky, "Sky");
     ui.checkbox(&mut r.ground, "Ground");
+    let s = ui
+        .add(
+            egui::Slider::new(&mut r.exposure_ev, ranges::EXPOSURE_EV.f64s()).text("Exposure (EV)"),
+        )
+        .on_hover_text("On top of the calibration that shows a sunlit wall in its photo's colour");
+    end_gesture(&s, cmds);
+    egui::ComboBox::from_label("Tone curve")
+        .selected_text(r.tone_map.label())
+        .show_ui(ui, |ui| {
+            for t in facade_core::ToneMap::ALL {
+                ui.selectable_value(&mut r.tone_map, t, t.label());
+            }
+        });
     if r != *current {
         // Slider drags coalesce into one undo step; any other change is a step of its own.
         let mut sliders_only = current.clone();
         sliders_only.ssao.samples = r.ssao.samples;
         sliders_only.ssao.radius_m = r.ssao.radius_m;
         sliders_only.ssao.strength = r.ssao.strength;
+        sliders_only.exposure_ev = r.exposure_ev;
         if r != sliders_only {
             cmds.push(UiCommand::EndGesture);
         }

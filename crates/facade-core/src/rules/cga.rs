@@ -443,10 +443,7 @@ fn header_line(h: &mut Header, text: &str) -> Result<(), String> {
             } else if let Some(r) = rest.strip_prefix("glass ") {
                 // `glass IOR ROUGHNESS "name"`; files of the first format wrote one number, a
                 // reflectivity of the old sky-mixing model, read as default glass.
-                let numbers: Vec<&str> = r
-                    .split(' ')
-                    .take_while(|w| !w.starts_with('"'))
-                    .collect();
+                let numbers: Vec<&str> = r.split(' ').take_while(|w| !w.starts_with('"')).collect();
                 let name = r[numbers.iter().map(|w| w.len() + 1).sum::<usize>()..].trim();
                 let parse = |w: &str| {
                     w.parse::<f64>()

@@ -11,10 +11,10 @@
 //!   `--closed` every leaf is its own closed box. T-junctions are joined on every edge.
 //! * **Materials.** The photo is embedded once as the base-colour texture of the `plain` and
 //!   `glass` materials (see-through leaves get blended variants); the slab's back is the untextured
-//!   `back`. Glass is a dielectric of index 1.5 (`KHR_materials_ior`) that transmits what the
-//!   document does not make opaque (`KHR_materials_transmission`, factor 1 - opacity: the photo
-//!   already shows what is behind a window, so an opaque document window transmits nothing),
-//!   smooth (roughness 0.05, lower for a more reflective glass). Both extensions are optional
+//!   `back`. Glass is a dielectric with the document's index of refraction (`KHR_materials_ior`)
+//!   and roughness, that transmits what the document does not make opaque
+//!   (`KHR_materials_transmission`, factor 1 - opacity: the photo already shows what is behind a
+//!   window, so an opaque document window transmits nothing). Both extensions are optional
 //!   (`extensionsUsed`, not required): a viewer without them shows the same smooth material,
 //!   blended below opacity 1. The ground plane is not exported.
 
@@ -123,8 +123,9 @@ impl Builder {
     }
 }
 
-/// Material key: glass or not, opacity and reflectivity in thousandths, back face or not.
-type MaterialKey = (bool, u32, u32, bool);
+/// Material key: glass or not, opacity, index of refraction and roughness in thousandths, back
+/// face or not.
+type MaterialKey = (bool, u32, u32, u32, bool);
 
 /// The glass extensions a material uses.
 const GLASS_EXTENSIONS: [&str; 2] = ["KHR_materials_ior", "KHR_materials_transmission"];
@@ -133,9 +134,9 @@ const GLASS_EXTENSIONS: [&str; 2] = ["KHR_materials_ior", "KHR_materials_transmi
 const BACK_GREY: f32 = 0.5;
 
 fn material(key: MaterialKey) -> json::Material {
-    let (glass, milli, reflect_milli, back) = key;
+    let (glass, milli, ior_milli, rough_milli, back) = key;
     let opacity = milli as f32 / 1000.0;
-    let reflectivity = reflect_milli as f32 / 1000.0;
+    let ior = ior_milli as f32 / 1000.0;
     let name = match (back, glass, milli) {
         (true, _, 1000) => "back".to_owned(),
         (true, _, _) => format!("back (opacity {opacity:.3})"),
@@ -145,7 +146,7 @@ fn material(key: MaterialKey) -> json::Material {
         (false, true, _) => format!("glass (opacity {opacity:.3})"),
     };
     let roughness = if glass && !back {
-        0.1 - 0.08 * reflectivity
+        rough_milli as f32 / 1000.0
     } else {
         0.9
     };
@@ -166,7 +167,7 @@ fn material(key: MaterialKey) -> json::Material {
         // feature is then a compile error here, not a silently empty field.
         ext::Material {
             ior: Some(ext::Ior {
-                ior: ext::IndexOfRefraction(1.5),
+                ior: ext::IndexOfRefraction(ior),
                 extras: Default::default(),
             }),
             transmission: Some(ext::Transmission {
@@ -301,7 +302,8 @@ pub fn glb_bytes(scene: &Scene, photo: &EmbeddedImage) -> Vec<u8> {
     let mut children = Vec::new();
     for leaf in &scene.leaves {
         let milli = (leaf.leaf.opacity.clamp(0.0, 1.0) * 1000.0).round() as u32;
-        let reflect = (leaf.reflectivity.clamp(0.0, 1.0) * 1000.0).round() as u32;
+        let milli_of = |v: f32, max: f32| (v.clamp(0.0, max) * 1000.0).round() as u32;
+        let (ior, rough) = (milli_of(leaf.ior, 3.0), milli_of(leaf.roughness, 1.0));
         let origin = node_origin(&leaf.leaf);
         // Closed boxes are closed each on its own: only their own corners join their edges.
         let own_points =
@@ -316,7 +318,11 @@ pub fn glb_bytes(scene: &Scene, photo: &EmbeddedImage) -> Vec<u8> {
             if quads.is_empty() {
                 continue;
             }
-            let key = (glass, milli, if glass { reflect } else { 0 }, back);
+            let key = if glass {
+                (true, milli, ior, rough, back)
+            } else {
+                (false, milli, 0, 0, back)
+            };
             let m = *materials
                 .entry(key)
                 .or_insert_with(|| b.root.push(material(key)));
@@ -381,7 +387,7 @@ pub fn glb_bytes(scene: &Scene, photo: &EmbeddedImage) -> Vec<u8> {
         extras: Default::default(),
         min_version: None,
     };
-    if materials.keys().any(|k| k.0 && !k.3) {
+    if materials.keys().any(|k| k.0 && !k.4) {
         b.root.extensions_used = GLASS_EXTENSIONS.map(String::from).to_vec();
     }
     while !b.bin.len().is_multiple_of(4) {

@@ -1,10 +1,10 @@
 //! Compose pass (shaders/compose.wgsl): the G-buffer colour over the background colour into the
-//! sRGB output image. When SSAO ran, a second pipeline (`fs_ao`) multiplies the colour by the
+//! linear HDR frame (the tone-map pass makes the image of it). When SSAO ran, a second pipeline (`fs_ao`) multiplies the colour by the
 //! AO (blurred when the blur ran); when AO is off the colour is used alone, with no AO texture
 //! bound.
 
 use super::{FullscreenDraw, PassInputs, fullscreen_pipeline_at};
-use crate::targets::OUTPUT_FORMAT;
+use crate::targets::HDR_FORMAT;
 
 pub struct ComposePass {
     plain: wgpu::RenderPipeline,
@@ -18,14 +18,7 @@ impl ComposePass {
         let with_ao = layouts.pipeline(device, "compose with AO layout", &[&layouts.pair]);
         let pipeline = |label, layout, entry| {
             fullscreen_pipeline_at(
-                device,
-                label,
-                layout,
-                &module,
-                entry,
-                OUTPUT_FORMAT,
-                None,
-                None,
+                device, label, layout, &module, entry, HDR_FORMAT, None, None,
             )
         };
         Self {
@@ -72,7 +65,7 @@ impl ComposePass {
         FullscreenDraw {
             label: "compose",
             pipeline,
-            target: &t.output.view,
+            target: &t.hdr.view,
             clear: wgpu::Color::BLACK,
             groups: &[&bind],
         }

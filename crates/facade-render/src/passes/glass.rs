@@ -1,12 +1,14 @@
 //! Glass pass (shaders/glass.wgsl): the front faces of glass leaves again, at exactly the depth
-//! the G-buffer wrote (greater-or-equal, read-only depth), mixing in the reflected sky. Runs only
-//! when the scene has glass and reflections are on, so a scene without glass never samples the
-//! cubemap for its surfaces.
+//! the G-buffer wrote (greater-or-equal, read-only depth), mixing what the glass reflects into
+//! the composed HDR frame by its Fresnel reflectance. It runs after the compose, so the ambient
+//! occlusion darkens the light the wall and the window's photo receive, not the reflection.
+//! Runs only when the scene has glass and reflections are on, so a scene without glass never
+//! samples the cubemap for its surfaces.
 
 use super::{
     PassInputs, PipelineSpec, begin_over, colour_target, depth_state, geometry_vertex_layout,
 };
-use crate::targets::COLOR_FORMAT;
+use crate::targets::HDR_FORMAT;
 
 pub struct GlassPass {
     pipeline: wgpu::RenderPipeline,
@@ -42,7 +44,7 @@ impl GlassPass {
             depth: Some(depth_state(false, wgpu::CompareFunction::GreaterEqual)),
             fragment: Some((
                 "fs_main",
-                &[colour_target(COLOR_FORMAT, Some(REFLECTION_BLEND))],
+                &[colour_target(HDR_FORMAT, Some(REFLECTION_BLEND))],
             )),
         }
         .build(device);
@@ -56,7 +58,7 @@ impl GlassPass {
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let t = inputs.targets;
-        let mut pass = begin_over(encoder, "glass", &t.color.view, &t.depth.view, timestamps);
+        let mut pass = begin_over(encoder, "glass", &t.hdr.view, &t.depth.view, timestamps);
         let scene = inputs.scene;
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, inputs.frame_bind, &[]);

@@ -1,7 +1,7 @@
 //! Layers pass (shaders/layers.wgsl), run only when a caller asks for data layers (EXR export):
 //! one full-screen draw resolves the G-buffer depth (reverse-Z) to metres and the normals to unit
-//! vectors, and makes the frame's linear HDR colour with the sky matte in alpha (the compose
-//! pass's formula, before its clamp); then the opaque geometry is drawn again, depth-tested for
+//! vectors, and copies the composed HDR frame times the exposure (before the tone curve) with
+//! the sky matte in alpha; then the opaque geometry is drawn again, depth-tested for
 //! equality against the G-buffer depth (the vertex position is `@invariant`), writing each
 //! face's shape id. See-through leaves do not write depth, so the id is the nearest opaque one.
 
@@ -11,8 +11,6 @@ use crate::targets::{LAYERS_COLOR_FORMAT, LAYERS_ID_FORMAT, LayerTargets};
 pub struct LayersPass {
     resolve: wgpu::RenderPipeline,
     ids: wgpu::RenderPipeline,
-    /// Bound as the AO when the frame ran no SSAO.
-    white: wgpu::TextureView,
     /// The format of the normal and depth target (see [`crate::targets::layers_format`]).
     pub format: wgpu::TextureFormat,
 }
@@ -20,16 +18,14 @@ pub struct LayersPass {
 impl LayersPass {
     pub fn new(
         device: &wgpu::Device,
-        queue: &wgpu::Queue,
         layouts: &crate::layouts::Layouts,
         format: wgpu::TextureFormat,
     ) -> Self {
-        use wgpu::util::DeviceExt;
         let module = crate::shaders::module(device, "layers");
         let layout = layouts.pipeline(
             device,
             "layers layout",
-            &[&layouts.depth_normal, &layouts.pair],
+            &[&layouts.depth_normal, &layouts.color],
         );
         let resolve = PipelineSpec {
             label: "layers",
@@ -72,31 +68,9 @@ impl LayersPass {
             multiview_mask: None,
             cache: None,
         });
-        let white = device
-            .create_texture_with_data(
-                queue,
-                &wgpu::TextureDescriptor {
-                    label: Some("no AO"),
-                    size: wgpu::Extent3d {
-                        width: 1,
-                        height: 1,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: wgpu::TextureFormat::R8Unorm,
-                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                    view_formats: &[],
-                },
-                wgpu::util::TextureDataOrder::LayerMajor,
-                &[255],
-            )
-            .create_view(&wgpu::TextureViewDescriptor::default());
         Self {
             resolve,
             ids,
-            white,
             format,
         }
     }
@@ -123,12 +97,9 @@ impl LayersPass {
             entries: &[view(0, &depth_view), view(1, &t.normal.view)],
         });
         let colour = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("layers colour and AO"),
-            layout: &inputs.layouts.pair,
-            entries: &[
-                view(0, &t.color.view),
-                view(1, inputs.ao.unwrap_or(&self.white)),
-            ],
+            label: Some("layers HDR frame"),
+            layout: &inputs.layouts.color,
+            entries: &[view(0, &t.hdr.view)],
         });
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {

@@ -9,6 +9,7 @@ pub mod layers;
 pub mod shadow;
 pub mod sky;
 pub mod ssao;
+pub mod tonemap;
 pub mod wireframe;
 
 use crate::gpu_scene::GpuScene;

@@ -398,7 +398,8 @@ fn the_frame_plan_runs_only_what_the_scene_needs() {
             PassKind::Ssao,
             PassKind::Blur,
             PassKind::Sky,
-            PassKind::Compose
+            PassKind::Compose,
+            PassKind::ToneMap
         ]
     );
     assert_eq!(
@@ -406,11 +407,12 @@ fn the_frame_plan_runs_only_what_the_scene_needs() {
         [
             PassKind::Shadow,
             PassKind::GBuffer,
-            PassKind::Glass,
             PassKind::Ssao,
             PassKind::Blur,
             PassKind::Sky,
-            PassKind::Compose
+            PassKind::Compose,
+            PassKind::Glass,
+            PassKind::ToneMap
         ]
     );
     settings.reflections = false;
@@ -424,6 +426,7 @@ fn the_frame_plan_runs_only_what_the_scene_needs() {
             PassKind::Ssao,
             PassKind::Blur,
             PassKind::Compose,
+            PassKind::ToneMap,
             PassKind::Wireframe,
             PassKind::Layers
         ]
@@ -477,7 +480,12 @@ fn the_plan_drops_a_current_shadow_map_and_ao_when_off() {
     settings.shadows.enabled = false;
     assert_eq!(
         FramePlan::new(inputs(&settings)).passes,
-        [PassKind::GBuffer, PassKind::Sky, PassKind::Compose],
+        [
+            PassKind::GBuffer,
+            PassKind::Sky,
+            PassKind::Compose,
+            PassKind::ToneMap
+        ],
         "no shadow, SSAO or blur work when they are off, even with a stale map"
     );
     // Passes run in the order of `PassKind::ALL`.
@@ -496,7 +504,12 @@ fn a_flat_facade_without_ground_plans_no_shadow_or_ao_and_says_why() {
     let flat = plan(false, false);
     assert_eq!(
         flat.passes,
-        [PassKind::GBuffer, PassKind::Sky, PassKind::Compose]
+        [
+            PassKind::GBuffer,
+            PassKind::Sky,
+            PassKind::Compose,
+            PassKind::ToneMap
+        ]
     );
     for pass in [PassKind::Shadow, PassKind::Ssao, PassKind::Blur] {
         assert!(

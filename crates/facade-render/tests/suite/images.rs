@@ -122,6 +122,7 @@ fn single_box() {
             PassKind::Blur,
             PassKind::Sky,
             PassKind::Compose,
+            PassKind::ToneMap,
         ],
     );
 }
@@ -142,6 +143,7 @@ fn recessed_window_grid() {
             PassKind::Blur,
             PassKind::Sky,
             PassKind::Compose,
+            PassKind::ToneMap,
         ],
     );
 }
@@ -158,11 +160,12 @@ fn glass_reflects_the_sky() {
         &[
             PassKind::Shadow,
             PassKind::GBuffer,
-            PassKind::Glass,
             PassKind::Ssao,
             PassKind::Blur,
             PassKind::Sky,
             PassKind::Compose,
+            PassKind::Glass,
+            PassKind::ToneMap,
         ],
     );
 }
@@ -187,6 +190,7 @@ fn wireframe_on_and_off() {
             PassKind::Blur,
             PassKind::Sky,
             PassKind::Compose,
+            PassKind::ToneMap,
             PassKind::Wireframe,
         ],
     );
@@ -316,6 +320,7 @@ fn see_through_leaves_show_what_is_behind() {
             PassKind::Blur,
             PassKind::Sky,
             PassKind::Compose,
+            PassKind::ToneMap,
         ],
     );
 }
@@ -350,11 +355,12 @@ fn frame_stats_report_passes_with_gpu_or_cpu_times() {
     let all = [
         PassKind::Shadow,
         PassKind::GBuffer,
-        PassKind::Glass,
         PassKind::Ssao,
         PassKind::Blur,
         PassKind::Sky,
         PassKind::Compose,
+        PassKind::Glass,
+        PassKind::ToneMap,
         PassKind::Wireframe,
         PassKind::Layers,
     ];
@@ -372,5 +378,5 @@ fn frame_stats_report_passes_with_gpu_or_cpu_times() {
     );
     assert!(cpu_stats.passes.iter().all(|p| p.ms > 0.0));
     let json = cpu_stats.to_json();
-    assert_eq!(json["passes"][7]["pass"], "layers");
+    assert_eq!(json["passes"][8]["pass"], "layers");
 }

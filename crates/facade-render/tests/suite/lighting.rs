@@ -208,7 +208,12 @@ fn ao_off_removes_ssao_and_blur_and_glass_only_with_glass() {
     assert!(!ran.contains(&PassKind::Ssao) && !ran.contains(&PassKind::Blur));
     assert_eq!(
         ran,
-        [PassKind::GBuffer, PassKind::Sky, PassKind::Compose],
+        [
+            PassKind::GBuffer,
+            PassKind::Sky,
+            PassKind::Compose,
+            PassKind::ToneMap
+        ],
         "nothing but the G-buffer, sky and compose on an unchanged frame without AO"
     );
 }

@@ -8,6 +8,7 @@
 //! * `export`: glTF read back with the gltf crate, EXR read back with the exr crate.
 //! * `accuracy`: the lighting accuracy sweep at a tiny size, its CSV and plot (GPU).
 //! * `cracks`: no background shows through T-junctions of the wall (GPU).
+//! * `optics`: the photo kept head-on, glass by Fresnel, the sky and the tone curves (GPU).
 
 mod accuracy;
 mod common;
@@ -16,4 +17,5 @@ mod export;
 mod geometry;
 mod images;
 mod lighting;
+mod optics;
 mod shaders;
