@@ -21,9 +21,10 @@ pub struct Layers {
     /// The ambient occlusion the frame composed (blurred when the blur ran), 0 occluded to 1
     /// open, row-major; all 1 when the frame ran no SSAO (nothing to occlude, or AO off).
     pub ao: Vec<f32>,
-    /// rgb: the frame's linear HDR colour as composed, before the clamp and the sRGB encoding of
-    /// the image (the sky included; the wireframe overlay not); a: the geometry's coverage, 1 on
-    /// the facade and the ground, 0 on the sky (the sky matte). Half-float precision.
+    /// rgb: the frame's linear HDR colour times the exposure, before the tone curve and the sRGB
+    /// encoding of the image (the sky included; the wireframe overlay not); a: the geometry's
+    /// coverage, 1 on the facade and the ground, 0 on the sky (the sky matte). Half-float
+    /// precision.
     pub color: Vec<[f32; 4]>,
     /// The shape id of the nearest opaque leaf under each pixel (its number: `s12` is 12), 0 on
     /// the ground and the sky.

@@ -4,15 +4,16 @@
 //!
 //! | part | channels | type | holds |
 //! |---|---|---|---|
-//! | `color` | `R`, `G`, `B`, `A` | half | the frame's linear HDR colour, premultiplied by `A`, the sky matte (1 on the facade and the ground, 0 on the sky) |
+//! | `color` | `R`, `G`, `B`, `A` | half | the frame's exposed linear HDR colour (before the tone curve), premultiplied by `A`, the sky matte (1 on the facade and the ground, 0 on the sky) |
 //! | `sky` | `sky.R`, `sky.G`, `sky.B` | half | the sky (or background) where the matte lets it through: `color + sky` is the whole frame |
 //! | `depth` | `depth.Z` | float | view depth in metres; [`BACKGROUND_DEPTH`] where nothing was drawn, as Blender writes, never 0 (which compositors read as "at the camera") |
 //! | `normal` | `normal.X`, `normal.Y`, `normal.Z` | float | the view-space unit normal, 0 where nothing was drawn |
 //! | `ao` | `ao.Y` | float | the ambient occlusion the compose multiplied by, 0 occluded to 1 open; 1 where the frame needed no AO |
 //! | `shape` | `shape.id` | float | the shape id of the nearest opaque leaf (`s12` is 12; exact integers), 0 on the ground and the sky |
 //!
-//! The colour is the renderer's own linear output before the image's clamp and sRGB encoding,
-//! without the wireframe overlay.
+//! The colour is the renderer's own linear HDR frame times the exposure, before the tone curve
+//! and the sRGB encoding of the image, without the wireframe overlay: a sunlit wall holds its
+//! photo's linear colour taken back through the tone curve.
 
 use std::path::Path;
 

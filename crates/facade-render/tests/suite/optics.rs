@@ -248,12 +248,12 @@ fn the_cpu_tone_curves_are_the_gpu_ones() {
             let sky = SkyCube::procedural(-doc.light().direction().expect("dir").as_vec3());
             let ambient: [f64; 3] = sky.ambient_tint.map(|t| f64::from(t) * 0.2);
             let (x, y) = (32, 24);
-            for c in 0..3 {
-                let exposure = 2.0 / ambient[c].max(0.05);
+            for (c, &light) in ambient.iter().enumerate() {
+                let exposure = 2.0 / light.max(0.05);
                 let p = f64::from(facade_render::srgb_to_linear(
                     f32::from(photo.get_pixel(x, y).0[c]) / 255.0,
                 ));
-                let want = tone_map(inverse_tone_map(p, curve) * ambient[c] * exposure, curve);
+                let want = tone_map(inverse_tone_map(p, curve) * light * exposure, curve);
                 let got = f64::from(facade_render::srgb_to_linear(
                     f32::from(frame.color.get_pixel(x, y).0[c]) / 255.0,
                 ));
