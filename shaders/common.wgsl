@@ -129,6 +129,14 @@ fn inverse_tone_map(c: vec3<f32>) -> vec3<f32> {
     );
 }
 
+// The sRGB transfer function (IEC 61966-2-1), for the 8-bit output image.
+fn srgb_encode(c: vec3<f32>) -> vec3<f32> {
+    let v = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
+    let low = v * 12.92;
+    let high = 1.055 * pow(v, vec3<f32>(1.0 / 2.4)) - 0.055;
+    return select(high, low, v <= vec3<f32>(0.0031308));
+}
+
 // A triangle covering the screen from vertex indices 0, 1, 2.
 fn fullscreen_clip(index: u32) -> vec4<f32> {
     let corner = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));

@@ -15,5 +15,5 @@ fn vs_main(@location(0) position_m: vec3<f32>) -> LineOut {
 
 @fragment
 fn fs_main(in: LineOut) -> @location(0) vec4<f32> {
-    return vec4<f32>(0.02, 0.02, 0.03, 1.0);
+    return vec4<f32>(srgb_encode(vec3<f32>(0.02, 0.02, 0.03)), 1.0);
 }

@@ -301,7 +301,8 @@ impl Renderer {
         };
     }
 
-    /// The output texture of the last frame (RGBA8 sRGB), for display in the editor.
+    /// The output texture of the last frame (sRGB-encoded values in a plain `Rgba8Unorm`
+    /// texture, as egui expects), for display in the editor.
     pub fn output(&self) -> Option<&wgpu::Texture> {
         self.targets.as_ref().map(|t| &t.output.texture)
     }

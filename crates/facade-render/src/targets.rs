@@ -14,8 +14,11 @@ pub const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const BLURRED_AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
 /// The composed linear HDR frame, before exposure and the tone curve.
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-/// The final image.
-pub const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// The final image: sRGB-encoded values in a plain 8-bit target, encoded by the tone-map and
+/// wireframe shaders (`srgb_encode` in common.wgsl). Not an `...Srgb` format, so a UI that
+/// draws the texture (egui expects textures that are not sRGB-aware) shows the same colours as
+/// the PNG.
+pub const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Export data: view normal xyz, depth in metres. RGBA32F where the adapter can render to it
 /// (Vulkan, Metal, DX12), else RGBA16F (some GL drivers): depth then has 11 significant bits
 /// (about 5 mm at 10 m).
@@ -185,5 +188,20 @@ impl Targets {
                 id: target("layers shape id", LAYERS_ID_FORMAT),
             }
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_output_holds_encoded_values_in_a_format_egui_draws_as_they_are() {
+        // egui-wgpu samples native textures as gamma-encoded values: an sRGB format would be
+        // decoded on sampling and the editor's 3D view would show the frame too dark.
+        assert!(!super::OUTPUT_FORMAT.is_srgb());
+        assert_eq!(
+            super::OUTPUT_FORMAT.target_pixel_byte_cost(),
+            Some(4),
+            "RGBA8, as the PNG"
+        );
     }
 }
