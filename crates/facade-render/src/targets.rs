@@ -199,7 +199,7 @@ mod tests {
         // decoded on sampling and the editor's 3D view would show the frame too dark.
         assert!(!super::OUTPUT_FORMAT.is_srgb());
         assert_eq!(
-            super::OUTPUT_FORMAT.target_pixel_byte_cost(),
+            super::OUTPUT_FORMAT.block_copy_size(None),
             Some(4),
             "RGBA8, as the PNG"
         );
