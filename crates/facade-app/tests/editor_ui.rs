@@ -667,3 +667,150 @@ fn the_rules_tool_shows_the_grammar_edits_fixed_or_floating_and_applies_a_previe
         "one Ctrl+Z undoes the resize"
     );
 }
+
+/// The unsaved-changes question, as closing the window asks it.
+fn ask_to_close(h: &mut Harness<'_, EditorApp>) {
+    h.state_mut().confirm_close = true;
+    h.run();
+}
+
+#[test]
+fn discard_changes_removes_the_autosave_so_the_next_start_offers_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    h.get_by_label("Ambient occlusion").click();
+    h.run();
+    assert!(h.state().session.is_dirty());
+    facade_app::editor::write_autosave(h.state());
+    let doc_path = dir.path().join("wall.facade");
+    let autosave = facade_app::editor::autosave_path(Some(&doc_path), &dir.path().join("state"));
+    assert!(autosave.is_file(), "autosaved to {}", autosave.display());
+    ask_to_close(&mut h);
+    h.get_by_label("Discard changes").click();
+    h.run();
+    assert!(h.state().is_closing());
+    assert!(!autosave.exists(), "the discarded work's autosave is gone");
+    // A new editor on the document finds nothing to recover.
+    let doc = Facade::load(&doc_path).unwrap();
+    let app = EditorApp::new(doc, Some(doc_path), dir.path().join("wall.png"));
+    assert_eq!(app.recover_from, None);
+}
+
+#[test]
+fn save_and_close_on_an_untitled_document_asks_for_a_path_then_closes() {
+    let dir = tempfile::tempdir().unwrap();
+    let (doc, _doc_path, photo) = fixture(dir.path());
+    let mut app = EditorApp::new(doc, None, photo);
+    app.state_dir = dir.path().join("state");
+    let mut h = Harness::builder()
+        .with_size(SIZE)
+        .wgpu()
+        .build_eframe(|_cc| app);
+    h.run();
+    h.get_by_label("Ambient occlusion").click();
+    h.run();
+    ask_to_close(&mut h);
+    h.get_by_label("Save and close").click();
+    h.run();
+    assert!(!h.state().is_closing(), "no path yet: the prompt is open");
+    let field = h.get_by_label("Path");
+    assert!(
+        field.value().is_some_and(|v| v.ends_with("wall.facade")),
+        "an untitled document is proposed a name after its photo: {:?}",
+        field.value()
+    );
+    assert!(field.is_focused(), "the path field has the keyboard focus");
+    let target = dir.path().join("named.facade");
+    field.set_text_value_accesskit(target.to_str().unwrap());
+    h.run();
+    h.get_by_label("Save").click();
+    h.run();
+    assert!(target.is_file(), "saved: {}", h.state().status);
+    assert!(h.state().is_closing(), "closed once saved");
+    // Cancelling the prompt instead keeps the editor open.
+    let (doc, _, photo) = fixture(dir.path());
+    let mut app = EditorApp::new(doc, None, photo);
+    app.state_dir = dir.path().join("state");
+    let mut h = Harness::builder()
+        .with_size(SIZE)
+        .wgpu()
+        .build_eframe(|_cc| app);
+    h.run();
+    h.get_by_label("Ambient occlusion").click();
+    h.run();
+    ask_to_close(&mut h);
+    h.get_by_label("Save and close").click();
+    h.run();
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert!(!h.state().is_closing() && h.state().prompt.is_none());
+}
+
+#[test]
+fn the_light_scale_and_slope_bias_have_controls() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let before = h.state().session.doc.light().clone();
+    let elevation = |l: &facade_core::DirectionalLight| {
+        let d = l.position_m - l.look_at_m;
+        (d.y / d.length()).asin().to_degrees()
+    };
+    let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, "Sun elevation (deg)");
+    slider.focus();
+    h.run();
+    h.key_press(Key::ArrowRight);
+    h.run();
+    h.key_press(Key::ArrowRight);
+    h.run();
+    let after = h.state().session.doc.light().clone();
+    assert!(
+        elevation(&after) > elevation(&before) + 0.5,
+        "the sun rose: {} -> {}",
+        elevation(&before),
+        elevation(&after)
+    );
+    assert!(
+        ((after.position_m - after.look_at_m).length()
+            - (before.position_m - before.look_at_m).length())
+        .abs()
+            < 1e-6,
+        "at the same distance"
+    );
+    assert_eq!(h.state().session.history.undo_len(), 1, "one undo step");
+    h.key_press(Key::Escape); // the slider gives up the keyboard
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(*h.state().session.doc.light(), before, "undone in one step");
+    let mpp = h.state().session.doc.metres_per_px();
+    let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, "Metres per pixel");
+    slider.focus();
+    h.run();
+    h.key_press(Key::ArrowRight);
+    h.run();
+    assert!(
+        h.state().session.doc.metres_per_px() > mpp,
+        "the scale grew"
+    );
+    let bias = h
+        .state()
+        .session
+        .doc
+        .render_settings()
+        .shadows
+        .slope_bias_texels;
+    let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, "Slope bias (texels)");
+    slider.focus();
+    h.run();
+    h.key_press(Key::ArrowLeft);
+    h.run();
+    assert!(
+        h.state()
+            .session
+            .doc
+            .render_settings()
+            .shadows
+            .slope_bias_texels
+            < bias
+    );
+}

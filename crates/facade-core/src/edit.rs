@@ -84,6 +84,8 @@ impl Edit {
             Self::SetDepth { shapes, .. } => Some(CoalesceKey::Depth(shapes.clone())),
             Self::SetOpacity { shapes, .. } => Some(CoalesceKey::Opacity(shapes.clone())),
             Self::SetRenderSettings(_) => Some(CoalesceKey::RenderSettings),
+            Self::SetLight(_) => Some(CoalesceKey::Light),
+            Self::SetMetresPerPx(_) => Some(CoalesceKey::MetresPerPx),
             _ => None,
         }
     }

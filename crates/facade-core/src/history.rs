@@ -21,6 +21,8 @@ pub enum CoalesceKey {
     Depth(Vec<crate::ShapeId>),
     Opacity(Vec<crate::ShapeId>),
     RenderSettings,
+    Light,
+    MetresPerPx,
 }
 
 /// The undo and redo stacks.

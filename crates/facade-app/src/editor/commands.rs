@@ -296,28 +296,29 @@ impl EditorApp {
             }
             UiCommand::Prompt(action) => {
                 let text = match action {
-                    PathAction::SaveAs => self
-                        .doc_path
-                        .as_ref()
-                        .map(|p| p.display().to_string())
-                        .unwrap_or_default(),
+                    PathAction::SaveAs => self.save_as_default().display().to_string(),
                     _ => String::new(),
                 };
-                self.prompt = Some(PathPrompt { action, text });
+                self.prompt = Some(PathPrompt::new(action, text));
             }
             UiCommand::File(action, path) => self.file_action(ctx, action, path),
             UiCommand::Save => match self.doc_path.clone() {
                 Some(p) => self.file_action(ctx, PathAction::SaveAs, p),
                 None => {
-                    self.prompt = Some(PathPrompt {
-                        action: PathAction::SaveAs,
-                        text: String::new(),
-                    })
+                    self.prompt = Some(PathPrompt::new(
+                        PathAction::SaveAs,
+                        self.save_as_default().display().to_string(),
+                    ))
                 }
             },
             UiCommand::Recover(path) => self.recover(&path),
             UiCommand::SaveAndQuit => self.save_and_quit(ctx),
             UiCommand::QuitDiscarding => {
+                // The changes are thrown away on purpose: so is their autosave, or the next
+                // start would offer them again.
+                let autosave =
+                    super::files::autosave_path(self.doc_path.as_deref(), &self.state_dir);
+                let _ = std::fs::remove_file(autosave);
                 self.closing = true;
                 ctx.send_viewport_cmd(egui::ViewportCommand::Close);
             }

@@ -102,8 +102,15 @@ impl EditorApp {
                     self.view3d.reset_document();
                     ctx.request_repaint();
                 }
+                if action == PathAction::SaveAs && std::mem::take(&mut self.close_after_save) {
+                    self.closing = true;
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
             }
-            Err(e) => self.report(format!("{e:#}")),
+            Err(e) => {
+                self.close_after_save = false;
+                self.report(format!("{e:#}"));
+            }
         }
     }
 
@@ -195,13 +202,30 @@ impl EditorApp {
         self.recover_from = None;
     }
 
-    /// Saves and closes; an untitled document asks for a path first and stays open.
+    /// Where Save as proposes to save: the document's path, or for an untitled document a
+    /// `.facade` file named after the photo, beside it.
+    pub fn save_as_default(&self) -> PathBuf {
+        self.doc_path.clone().unwrap_or_else(|| {
+            std::path::absolute(&self.photo_path)
+                .unwrap_or_else(|_| self.photo_path.clone())
+                .with_extension(facade_core::DOCUMENT_EXTENSION)
+        })
+    }
+
+    /// Whether the editor is closing (its window was asked to close).
+    pub fn is_closing(&self) -> bool {
+        self.closing
+    }
+
+    /// Saves and closes; an untitled document asks for a path first and closes once it is
+    /// saved there (Cancel keeps it open).
     pub(super) fn save_and_quit(&mut self, ctx: &egui::Context) {
         let Some(path) = self.doc_path.clone() else {
-            self.prompt = Some(super::PathPrompt {
-                action: PathAction::SaveAs,
-                text: String::new(),
-            });
+            self.prompt = Some(super::PathPrompt::new(
+                PathAction::SaveAs,
+                self.save_as_default().display().to_string(),
+            ));
+            self.close_after_save = true;
             return;
         };
         self.file_action(ctx, PathAction::SaveAs, path);
@@ -278,6 +302,10 @@ pub(super) fn dialogs(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<U
                 let edit = ui
                     .text_edit_singleline(&mut prompt.text)
                     .labelled_by(label.id);
+                if !prompt.focused {
+                    edit.request_focus();
+                    prompt.focused = true;
+                }
                 let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
                 ui.horizontal(|ui| {
                     let ok = match prompt.action {
@@ -302,6 +330,8 @@ pub(super) fn dialogs(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<U
                     prompt.action,
                     PathBuf::from(prompt.text.trim()),
                 ));
+            } else {
+                app.close_after_save = false;
             }
             app.prompt = None;
         }

@@ -21,7 +21,7 @@ use std::time::Instant;
 use facade_core::{EditSession, Facade};
 
 pub use commands::{PathAction, UiCommand};
-pub use files::state_dir;
+pub use files::{autosave_path, state_dir, write_autosave};
 pub use rectify_tool::{RectifyTool, SOURCE_LABEL as RECTIFY_SOURCE_LABEL};
 pub use rules_tool::{HEIGHT_LABEL, RULES_TEXT_LABEL, RulesTool, WIDTH_LABEL};
 pub use split_view::{SplitViewState, Tool, VIEW_LABEL, screen_of_photo};
@@ -47,6 +47,18 @@ pub enum CentreLayout {
 pub struct PathPrompt {
     pub action: PathAction,
     pub text: String,
+    /// The path field has had the keyboard focus (it takes it when the prompt opens).
+    pub focused: bool,
+}
+
+impl PathPrompt {
+    pub fn new(action: PathAction, text: String) -> Self {
+        Self {
+            action,
+            text,
+            focused: false,
+        }
+    }
 }
 
 /// The editor's whole state.
@@ -80,6 +92,8 @@ pub struct EditorApp {
     pub status: String,
     last_autosave: Instant,
     closing: bool,
+    /// "Save and close" on an untitled document asked for a path: close once it is saved.
+    close_after_save: bool,
     last_title: String,
     pub splitter: autosplit::AutoSplitter,
     splitter_label: Option<String>,
@@ -122,6 +136,7 @@ impl EditorApp {
             status: String::new(),
             last_autosave: Instant::now(),
             closing: false,
+            close_after_save: false,
             last_title: String::new(),
             splitter: autosplit::AutoSplitter::default(),
             splitter_label: None,
@@ -180,6 +195,8 @@ impl EditorApp {
                     panels::properties(ui, &self.session, &mut cmds);
                     ui.separator();
                     panels::render_settings(ui, self.session.doc.render_settings(), &mut cmds);
+                    ui.separator();
+                    panels::light_and_scale(ui, &self.session.doc, &mut cmds);
                 });
             });
         egui::CentralPanel::default().show(ui, |ui| self.centre(ui, frame, &mut cmds));

@@ -180,6 +180,16 @@ pub fn render_settings(ui: &mut egui::Ui, current: &RenderSettings, cmds: &mut V
                     ui.selectable_value(&mut r.shadows.pcf_kernel, k, format!("{k}x{k}"));
                 }
             });
+        let s = ui
+            .add(
+                egui::Slider::new(
+                    &mut r.shadows.slope_bias_texels,
+                    ranges::SHADOW_SLOPE_BIAS.f64s(),
+                )
+                .text("Slope bias (texels)"),
+            )
+            .on_hover_text("How far a sloped receiver is pushed out of its own shadow");
+        end_gesture(&s, cmds);
     });
     ui.checkbox(&mut r.ssao.enabled, "Ambient occlusion");
     ui.add_enabled_ui(r.ssao.enabled, |ui| {
@@ -224,9 +234,83 @@ pub fn render_settings(ui: &mut egui::Ui, current: &RenderSettings, cmds: &mut V
         sliders_only.ssao.radius_m = r.ssao.radius_m;
         sliders_only.ssao.strength = r.ssao.strength;
         sliders_only.exposure_ev = r.exposure_ev;
+        sliders_only.shadows.slope_bias_texels = r.shadows.slope_bias_texels;
         if r != sliders_only {
             cmds.push(UiCommand::EndGesture);
         }
         cmds.push(UiCommand::Edit(Edit::SetRenderSettings(r)));
+    }
+}
+
+/// The sun's direction as azimuth and elevation in degrees: the direction from the light's
+/// target to the light, azimuth 0 in front of the wall (+z) and 90 to its right (+x).
+pub fn sun_angles(light: &facade_core::DirectionalLight) -> (f64, f64) {
+    let d = light.position_m - light.look_at_m;
+    let len = d.length();
+    if !(len.is_finite() && len > 0.0) {
+        return (0.0, 90.0);
+    }
+    (
+        d.x.atan2(d.z).to_degrees(),
+        (d.y / len).clamp(-1.0, 1.0).asin().to_degrees(),
+    )
+}
+
+/// The light moved to azimuth and elevation `angles` (degrees) about its target, at its
+/// distance.
+pub fn with_sun_angles(
+    light: &facade_core::DirectionalLight,
+    angles: (f64, f64),
+) -> facade_core::DirectionalLight {
+    let d = (light.position_m - light.look_at_m).length();
+    let d = if d.is_finite() && d > 0.0 { d } else { 40.0 };
+    let (az, el) = (angles.0.to_radians(), angles.1.to_radians());
+    let dir = facade_render::glam::DVec3::new(az.sin() * el.cos(), el.sin(), az.cos() * el.cos());
+    facade_core::DirectionalLight {
+        position_m: light.look_at_m + dir * d,
+        ..light.clone()
+    }
+}
+
+/// The sun (azimuth, elevation, strength), the sky's light and the document's scale.
+pub fn light_and_scale(ui: &mut egui::Ui, doc: &facade_core::Facade, cmds: &mut Vec<UiCommand>) {
+    ui.heading("Light and scale");
+    let light = doc.light();
+    let (mut az, mut el) = sun_angles(light);
+    let mut l = light.clone();
+    let s = ui
+        .add(egui::Slider::new(&mut az, -180.0..=180.0).text("Sun azimuth (deg)"))
+        .on_hover_text("0 in front of the wall, 90 to its right");
+    end_gesture(&s, cmds);
+    let s = ui.add(egui::Slider::new(&mut el, -10.0..=90.0).text("Sun elevation (deg)"));
+    end_gesture(&s, cmds);
+    if (az, el) != sun_angles(light) {
+        l = with_sun_angles(&l, (az, el));
+    }
+    let s = ui.add(
+        egui::Slider::new(
+            &mut l.intensity,
+            0.0..=ranges::LIGHT_INTENSITY.max.min(10.0),
+        )
+        .text("Sun strength"),
+    );
+    end_gesture(&s, cmds);
+    let s = ui.add(egui::Slider::new(&mut l.ambient, ranges::AMBIENT.f64s()).text("Sky light"));
+    end_gesture(&s, cmds);
+    if l != *light {
+        cmds.push(UiCommand::Edit(Edit::SetLight(l)));
+    }
+    let mut mpp = doc.metres_per_px();
+    let width_m = f64::from(doc.photo().width_px) * mpp;
+    let s = ui
+        .add(
+            egui::Slider::new(&mut mpp, 1e-4..=1.0)
+                .logarithmic(true)
+                .text("Metres per pixel"),
+        )
+        .on_hover_text(format!("the facade is {width_m:.2} m wide"));
+    end_gesture(&s, cmds);
+    if mpp != doc.metres_per_px() && ranges::METRES_PER_PX.check(mpp).is_ok() {
+        cmds.push(UiCommand::Edit(Edit::SetMetresPerPx(mpp)));
     }
 }
