@@ -814,3 +814,59 @@ fn the_light_scale_and_slope_bias_have_controls() {
             < bias
     );
 }
+
+#[test]
+fn delete_right_after_dragging_a_split_line_removes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let root = h.state().session.doc.tree().root();
+    let line_y = h.state().session.doc.tree().split_lines(root).unwrap()[0];
+    assert_eq!(line_y, 80.0);
+    let view = h.get_by_label(VIEW_LABEL).rect();
+    let at = |h: &Harness<'_, EditorApp>, x: f64, y: f64| {
+        let st = h.state();
+        let px = Vec2::new(
+            st.session.doc.photo().width_px as f32,
+            st.session.doc.photo().height_px as f32,
+        );
+        screen_of_photo(view, px, &st.view2d, x, y)
+    };
+    // Drag the floor line from y = 80 down to about y = 90, without clicking it first.
+    let start = at(&h, 40.0, 80.0);
+    h.hover_at(start);
+    h.run();
+    h.event(egui::Event::PointerButton {
+        pos: start,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+    let end = at(&h, 40.0, 90.0);
+    for step in 1..=5 {
+        h.hover_at(start + (end - start) * (step as f32 / 5.0));
+        h.run();
+    }
+    h.event(egui::Event::PointerButton {
+        pos: end,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+    let moved = h.state().session.doc.tree().split_lines(root).unwrap()[0];
+    assert!(moved > 84.0, "the line was dragged: {moved}");
+    h.key_press(Key::Delete);
+    h.run();
+    let root_after = h.state().session.doc.tree().root();
+    assert!(
+        h.state()
+            .session
+            .doc
+            .tree()
+            .split_lines(root_after)
+            .map_or(true, |l| l.is_empty()),
+        "the dragged line is gone: {}",
+        h.state().status
+    );
+}

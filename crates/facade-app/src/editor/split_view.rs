@@ -289,6 +289,10 @@ fn interact(
     }
     if response.drag_started_by(egui::PointerButton::Primary) && state.tool == Tool::Select {
         state.dragging = hovered_line;
+        // The dragged line is the selected one: Delete right after the drag removes it.
+        if hovered_line.is_some() {
+            state.selected_line = hovered_line;
+        }
     }
     if let (Some((shape, line)), Some(p)) = (state.dragging, response.interact_pointer_pos())
         && response.dragged_by(egui::PointerButton::Primary)
