@@ -870,3 +870,47 @@ fn delete_right_after_dragging_a_split_line_removes_it() {
         h.state().status
     );
 }
+
+#[test]
+fn many_suggestions_leave_the_groups_in_reach_and_pointing_at_one_outlines_its_tiles() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let leaves: Vec<facade_core::ShapeId> = h
+        .state()
+        .session
+        .doc
+        .tree()
+        .leaves()
+        .map(|l| l.id)
+        .collect();
+    h.state_mut()
+        .session
+        .apply(&facade_core::Edit::CreateGroup {
+            members: vec![leaves[0], leaves[1]],
+            name: "kept".into(),
+        })
+        .unwrap();
+    h.state_mut().suggested_groups = (0..25)
+        .map(|i| vec![leaves[i % leaves.len()], leaves[(i + 3) % leaves.len()]])
+        .collect();
+    h.run();
+    // The accepted group is listed first and on screen, above the suggestions.
+    let group = h.get_by_label("kept (2)").rect();
+    assert!(group.bottom() < SIZE.y, "the group is in view: {group:?}");
+    let first = h
+        .get_all_by_label("Suggested: 2 similar tiles")
+        .next()
+        .expect("a suggestion")
+        .rect();
+    assert!(group.top() < first.top(), "groups before suggestions");
+    // Pointing at a suggestion outlines its tiles in the 2D view.
+    assert!(h.state().view2d.highlighted.is_empty());
+    h.hover_at(first.center());
+    h.run();
+    h.run();
+    assert_eq!(
+        h.state().view2d.highlighted,
+        h.state().suggested_groups[0],
+        "the first suggestion's tiles"
+    );
+}

@@ -185,7 +185,11 @@ impl EditorApp {
             .resizable(true)
             .default_size(220.0)
             .show(ui, |ui| {
-                tree_panel::ui(ui, &self.session, &self.suggested_groups, &mut cmds);
+                let hovered = tree_panel::ui(ui, &self.session, &self.suggested_groups, &mut cmds);
+                self.view2d.highlighted = hovered
+                    .and_then(|i| self.suggested_groups.get(i))
+                    .cloned()
+                    .unwrap_or_default();
             });
         egui::Panel::right("properties_panel")
             .resizable(true)

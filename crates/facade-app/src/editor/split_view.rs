@@ -31,6 +31,8 @@ pub struct SplitViewState {
     /// The split line clicked last: (split shape, line index). Delete removes it.
     pub selected_line: Option<(ShapeId, usize)>,
     dragging: Option<(ShapeId, usize)>,
+    /// Shapes outlined in green: the tiles of the group suggestion under the pointer.
+    pub highlighted: Vec<ShapeId>,
 }
 
 impl Default for SplitViewState {
@@ -41,6 +43,7 @@ impl Default for SplitViewState {
             pan: Vec2::ZERO,
             selected_line: None,
             dragging: None,
+            highlighted: Vec::new(),
         }
     }
 }
@@ -199,7 +202,13 @@ pub fn ui(
         }
         None => {}
     }
-    draw_shapes(&painter, session, &m, hovered_line, state.selected_line);
+    draw_shapes(
+        &painter,
+        session,
+        &m,
+        (hovered_line, state.selected_line),
+        &state.highlighted,
+    );
     if let Some((profiles, photo_path)) = profiles {
         let tree = doc.tree();
         let shape = session
@@ -354,10 +363,14 @@ fn draw_shapes(
     painter: &egui::Painter,
     session: &EditSession,
     m: &Mapping,
-    hovered_line: Option<(ShapeId, usize)>,
-    selected_line: Option<(ShapeId, usize)>,
+    (hovered_line, selected_line): (Option<(ShapeId, usize)>, Option<(ShapeId, usize)>),
+    highlighted: &[ShapeId],
 ) {
     let doc = &session.doc;
+    let highlighted: std::collections::BTreeSet<ShapeId> = highlighted
+        .iter()
+        .flat_map(|s| doc.tree().leaves_under(*s))
+        .collect();
     // Tint the group twins of the selected or hovered shapes, so a group's reach is visible.
     let focus = session
         .selection
@@ -386,6 +399,14 @@ fn draw_shapes(
                 painter.rect_filled(r, 0.0, Color32::from_rgba_unmultiplied(255, 160, 40, 40));
             }
             ShapeState::None => {}
+        }
+        if highlighted.contains(&leaf.id) {
+            painter.rect_stroke(
+                r.shrink(2.0),
+                0.0,
+                Stroke::new(3.0, Color32::from_rgb(80, 230, 120)),
+                egui::StrokeKind::Inside,
+            );
         }
         // Modeled elements stay visible: recessed leaves are outlined, glass in cyan, other
         // recesses (doors) in magenta.
