@@ -914,3 +914,36 @@ fn many_suggestions_leave_the_groups_in_reach_and_pointing_at_one_outlines_its_t
         "the first suggestion's tiles"
     );
 }
+
+#[test]
+fn the_selection_is_outlined_in_the_3d_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    assert!(
+        h.state().view3d.selection_outline.is_empty(),
+        "nothing selected"
+    );
+    click_photo(&mut h, 120.0, 40.0, Modifiers::NONE);
+    h.run();
+    let view = h.get_by_label(facade_app::editor::VIEW_3D_LABEL).rect();
+    let flat = h.state().view3d.selection_outline.clone();
+    assert_eq!(flat.len(), 4, "a flat tile: its front face");
+    h.get_by_label("Depth").set_value_accesskit(-0.3);
+    h.run();
+    h.run();
+    let outline = h.state().view3d.selection_outline.clone();
+    assert_eq!(
+        outline.len(),
+        12,
+        "a recessed tile: front, wall outline and the edges between"
+    );
+    for [a, b] in &outline {
+        assert!(
+            view.expand(1.0).contains(*a) && view.expand(1.0).contains(*b),
+            "{a:?}-{b:?} inside the 3D view {view:?}"
+        );
+    }
+    h.state_mut().session.selection.selected.clear();
+    h.run();
+    assert!(h.state().view3d.selection_outline.is_empty());
+}

@@ -67,6 +67,9 @@ pub struct View3d {
     pub last_stats: Option<FrameStats>,
     /// A document shown instead of the edited one, with its photo (the Resize preview).
     preview: Option<(Facade, PhotoImage)>,
+    /// The screen segments of the last frame's selection outline (the selected leaves' front
+    /// faces, and where they meet the wall), in points.
+    pub selection_outline: Vec<[egui::Pos2; 2]>,
 }
 
 fn init_gpu(frame: &eframe::Frame) -> Result<Gpu, String> {
@@ -223,6 +226,21 @@ impl View3d {
             ui.painter_at(rect)
                 .image(tex, rect, uv, egui::Color32::WHITE);
         }
+        self.selection_outline = match (gpu.renderer.last_view(), self.preview.is_none()) {
+            (Some(v), true) => selection_segments(doc, session, v, rect),
+            _ => Vec::new(),
+        };
+        let painter = ui.painter_at(rect);
+        for seg in &self.selection_outline {
+            painter.line_segment(
+                *seg,
+                egui::Stroke::new(3.5, egui::Color32::from_black_alpha(150)),
+            );
+            painter.line_segment(
+                *seg,
+                egui::Stroke::new(2.0, egui::Color32::from_rgb(90, 170, 255)),
+            );
+        }
         if response.clicked()
             && self.preview.is_none()
             && let Some(pos) = response.interact_pointer_pos()
@@ -251,6 +269,62 @@ impl View3d {
             });
         }
     }
+}
+
+/// The outline of the selected leaves as seen through `view` in `rect`: each leaf's front face,
+/// and for a leaf off the wall also its rectangle on the wall and the four edges between. Edges
+/// with an end behind the eye are left out.
+fn selection_segments(
+    doc: &Facade,
+    session: &EditSession,
+    view: &facade_render::camera::ViewProjection,
+    rect: egui::Rect,
+) -> Vec<[egui::Pos2; 2]> {
+    let selected: BTreeSet<ShapeId> = session
+        .selection
+        .selected
+        .iter()
+        .flat_map(|s| doc.tree().leaves_under(*s))
+        .collect();
+    let screen = |p: DVec3| -> Option<egui::Pos2> {
+        let c = view.clip_from_world * p.extend(1.0);
+        (c.w > 1e-9).then(|| {
+            let (x, y) = (c.x / c.w, c.y / c.w);
+            egui::pos2(
+                rect.left() + ((x + 1.0) / 2.0) as f32 * rect.width(),
+                rect.top() + ((1.0 - y) / 2.0) as f32 * rect.height(),
+            )
+        })
+    };
+    let mut out = Vec::new();
+    for leaf in doc
+        .leaf_boxes()
+        .iter()
+        .filter(|l| selected.contains(&l.shape))
+    {
+        let (lo, hi) = (leaf.min_m, leaf.max_m);
+        let corners = |z: f64| {
+            [
+                DVec3::new(lo.x, lo.y, z),
+                DVec3::new(hi.x, lo.y, z),
+                DVec3::new(hi.x, hi.y, z),
+                DVec3::new(lo.x, hi.y, z),
+            ]
+        };
+        let front = corners(leaf.depth_m);
+        let mut edges: Vec<[DVec3; 2]> = (0..4).map(|i| [front[i], front[(i + 1) % 4]]).collect();
+        if leaf.depth_m != 0.0 {
+            let wall = corners(0.0);
+            edges.extend((0..4).map(|i| [wall[i], wall[(i + 1) % 4]]));
+            edges.extend((0..4).map(|i| [wall[i], front[i]]));
+        }
+        out.extend(
+            edges
+                .into_iter()
+                .filter_map(|[a, b]| Some([screen(a)?, screen(b)?])),
+        );
+    }
+    out
 }
 
 /// The accessibility label of the 3D view.
