@@ -359,11 +359,14 @@ fn interact(
     }
 }
 
+/// A split line: its split shape and the line's index.
+type LineRef = (ShapeId, usize);
+
 fn draw_shapes(
     painter: &egui::Painter,
     session: &EditSession,
     m: &Mapping,
-    (hovered_line, selected_line): (Option<(ShapeId, usize)>, Option<(ShapeId, usize)>),
+    (hovered_line, selected_line): (Option<LineRef>, Option<LineRef>),
     highlighted: &[ShapeId],
 ) {
     let doc = &session.doc;
