@@ -43,6 +43,16 @@ pub struct FidelityArgs {
     /// Print one JSON line instead of the table.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub common: BenchFlags,
+}
+
+/// The files `bench fidelity` writes into its folder.
+const FIDELITY_FILES: [&str; 2] = ["fidelity.md", "fidelity.png"];
+
+/// The flags every bench takes.
+#[derive(clap::Args, Clone, Debug)]
+pub struct BenchFlags {
     /// Graphics backend: auto, vulkan, gl, metal or dx12 (auto honours WGPU_BACKEND).
     #[arg(long, default_value = "auto")]
     pub backend: String,
@@ -53,9 +63,6 @@ pub struct FidelityArgs {
     #[arg(long)]
     pub force: bool,
 }
-
-/// The files `bench fidelity` writes into its folder.
-const FIDELITY_FILES: [&str; 2] = ["fidelity.md", "fidelity.png"];
 
 /// Raw flags of `facade bench accuracy`.
 #[derive(clap::Args, Clone, Debug)]
@@ -77,15 +84,8 @@ pub struct AccuracyArgs {
     /// Camera yaw in degrees instead of the document's (0 looks at the wall from the front).
     #[arg(long, value_name = "DEG")]
     pub yaw: Option<f64>,
-    /// Graphics backend: auto, vulkan, gl, metal or dx12 (auto honours WGPU_BACKEND).
-    #[arg(long, default_value = "auto")]
-    pub backend: String,
-    /// Measure even if the photo's content hash differs from the document's.
-    #[arg(long)]
-    pub allow_changed_photo: bool,
-    /// Replace the result files already in --out.
-    #[arg(long)]
-    pub force: bool,
+    #[command(flatten)]
+    pub common: BenchFlags,
 }
 
 /// The files `bench accuracy` writes into its folder.
@@ -125,6 +125,31 @@ fn check_out(
     Ok(())
 }
 
+/// Loads a bench's document and photo after checking its output folder (before any work);
+/// photo warnings go to stderr.
+fn load_for_bench(
+    bench: &str,
+    doc_path: &Path,
+    out: &Path,
+    files: &[&str],
+    flags: &BenchFlags,
+) -> anyhow::Result<(Facade, PhotoImage)> {
+    let doc = Facade::load(doc_path)?;
+    let photo_path = doc.photo_path(doc_path);
+    check_out(
+        bench,
+        out,
+        files,
+        &[doc_path, photo_path.as_path()],
+        flags.force,
+    )?;
+    let photo = PhotoImage::load(&doc, doc_path, flags.allow_changed_photo).map_err(classify)?;
+    for w in &photo.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok((doc, photo))
+}
+
 /// Runs `facade bench`.
 pub fn run(cmd: &BenchCommand) -> anyhow::Result<()> {
     match cmd {
@@ -149,17 +174,17 @@ fn run_fidelity(args: &FidelityArgs) -> anyhow::Result<()> {
         .into());
     }
     let backend: Backend = args
+        .common
         .backend
         .parse()
         .map_err(|e: RenderError| BadInput(e.to_string()))?;
-    let doc = Facade::load(&args.doc)?;
-    let photo_path = doc.photo_path(&args.doc);
-    let inputs = [args.doc.as_path(), photo_path.as_path()];
-    check_out("fidelity", &args.out, &FIDELITY_FILES, &inputs, args.force)?;
-    let photo = PhotoImage::load(&doc, &args.doc, args.allow_changed_photo).map_err(classify)?;
-    for w in &photo.warnings {
-        eprintln!("warning: {w}");
-    }
+    let (doc, photo) = load_for_bench(
+        "fidelity",
+        &args.doc,
+        &args.out,
+        &FIDELITY_FILES,
+        &args.common,
+    )?;
     let ctx = facade_render::RenderContext::new(&facade_render::ContextOptions {
         backend,
         prefer_software: false,
@@ -261,6 +286,7 @@ fn options(args: &AccuracyArgs) -> anyhow::Result<AccuracyOptions> {
         return Err(BadInput("--yaw must be a finite number of degrees".into()).into());
     }
     let backend: Backend = args
+        .common
         .backend
         .parse()
         .map_err(|e: RenderError| BadInput(e.to_string()))?;
@@ -284,14 +310,13 @@ fn classify(e: RenderError) -> anyhow::Error {
 
 fn run_accuracy(args: &AccuracyArgs) -> anyhow::Result<()> {
     let opts = options(args)?;
-    let doc = Facade::load(&args.doc)?;
-    let photo_path = doc.photo_path(&args.doc);
-    let inputs = [args.doc.as_path(), photo_path.as_path()];
-    check_out("accuracy", &args.out, &OUTPUT_FILES, &inputs, args.force)?;
-    let photo = PhotoImage::load(&doc, &args.doc, args.allow_changed_photo).map_err(classify)?;
-    for w in &photo.warnings {
-        eprintln!("warning: {w}");
-    }
+    let (doc, photo) = load_for_bench(
+        "accuracy",
+        &args.doc,
+        &args.out,
+        &OUTPUT_FILES,
+        &args.common,
+    )?;
     let started = std::time::Instant::now();
     let report = sweep_with_bar(&doc, &photo, &opts)?;
     let markdown = to_markdown_file(&report, &opts, started.elapsed().as_secs_f64());

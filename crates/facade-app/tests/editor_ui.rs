@@ -39,16 +39,21 @@ fn fixture(dir: &Path) -> (Facade, PathBuf, PathBuf) {
     (doc, doc_path, photo)
 }
 
-fn harness(dir: &Path) -> Harness<'static, EditorApp> {
-    let (doc, doc_path, photo) = fixture(dir);
-    let mut app = EditorApp::new(doc, Some(doc_path), photo);
-    app.state_dir = dir.join("state"); // recent files and autosaves stay in the test folder
+/// A harness running `app` at the test size on the wgpu renderer, after its first frame.
+fn harness_of(app: EditorApp) -> Harness<'static, EditorApp> {
     let mut h = Harness::builder()
         .with_size(SIZE)
         .wgpu()
         .build_eframe(|_cc| app);
     h.run();
     h
+}
+
+fn harness(dir: &Path) -> Harness<'static, EditorApp> {
+    let (doc, doc_path, photo) = fixture(dir);
+    let mut app = EditorApp::new(doc, Some(doc_path), photo);
+    app.state_dir = dir.join("state"); // recent files and autosaves stay in the test folder
+    harness_of(app)
 }
 
 /// A snapshot compared under egui_kittest's default threshold (no pixel may differ by more than
@@ -268,12 +273,7 @@ fn bare_sample(dir: &Path) -> Harness<'static, EditorApp> {
     assert_eq!(doc.tree().len(), 1);
     let mut app = EditorApp::new(doc, None, photo);
     app.state_dir = dir.join("state");
-    let mut h = Harness::builder()
-        .with_size(SIZE)
-        .wgpu()
-        .build_eframe(|_cc| app);
-    h.run();
-    h
+    harness_of(app)
 }
 
 /// Steps the harness until the background job finishes (at most a minute).
@@ -475,11 +475,7 @@ fn the_rectify_tool_drags_corners_previews_and_applies_as_one_undo_step() {
     let (doc, doc_path, photo) = street_fixture(dir.path());
     let mut app = EditorApp::new(doc, Some(doc_path), photo.clone());
     app.state_dir = dir.path().join("state");
-    let mut h = Harness::builder()
-        .with_size(SIZE)
-        .wgpu()
-        .build_eframe(|_cc| app);
-    h.run();
+    let mut h = harness_of(app);
     let before = h.state().session.doc.clone();
     h.get_by_label("Edit").click();
     h.run();
@@ -696,22 +692,24 @@ fn discard_changes_removes_the_autosave_so_the_next_start_offers_nothing() {
     assert_eq!(app.recover_from, None);
 }
 
-#[test]
-fn save_and_close_on_an_untitled_document_asks_for_a_path_then_closes() {
-    let dir = tempfile::tempdir().unwrap();
-    let (doc, _doc_path, photo) = fixture(dir.path());
+/// An untitled editor on the fixture with an unsaved change, after "Save and close".
+fn untitled_asked_to_save_and_close(dir: &Path) -> Harness<'static, EditorApp> {
+    let (doc, _doc_path, photo) = fixture(dir);
     let mut app = EditorApp::new(doc, None, photo);
-    app.state_dir = dir.path().join("state");
-    let mut h = Harness::builder()
-        .with_size(SIZE)
-        .wgpu()
-        .build_eframe(|_cc| app);
-    h.run();
+    app.state_dir = dir.join("state");
+    let mut h = harness_of(app);
     h.get_by_label("Ambient occlusion").click();
     h.run();
     ask_to_close(&mut h);
     h.get_by_label("Save and close").click();
     h.run();
+    h
+}
+
+#[test]
+fn save_and_close_on_an_untitled_document_asks_for_a_path_then_closes() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = untitled_asked_to_save_and_close(dir.path());
     assert!(!h.state().is_closing(), "no path yet: the prompt is open");
     let field = h.get_by_label("Path");
     assert!(
@@ -728,19 +726,7 @@ fn save_and_close_on_an_untitled_document_asks_for_a_path_then_closes() {
     assert!(target.is_file(), "saved: {}", h.state().status);
     assert!(h.state().is_closing(), "closed once saved");
     // Cancelling the prompt instead keeps the editor open.
-    let (doc, _, photo) = fixture(dir.path());
-    let mut app = EditorApp::new(doc, None, photo);
-    app.state_dir = dir.path().join("state");
-    let mut h = Harness::builder()
-        .with_size(SIZE)
-        .wgpu()
-        .build_eframe(|_cc| app);
-    h.run();
-    h.get_by_label("Ambient occlusion").click();
-    h.run();
-    ask_to_close(&mut h);
-    h.get_by_label("Save and close").click();
-    h.run();
+    let mut h = untitled_asked_to_save_and_close(dir.path());
     h.get_by_label("Cancel").click();
     h.run();
     assert!(!h.state().is_closing() && h.state().prompt.is_none());

@@ -49,19 +49,14 @@ pub fn write_exr(path: &Path, layers: &Layers) -> RenderResult<()> {
         }
     };
     let matte = |p: &[f32; 4]| p[3].clamp(0.0, 1.0);
-    let premultiplied = |c: usize| {
+    // Channel `c` of the frame weighted per pixel by the matte (`color`) or by what the matte
+    // lets through (`sky`): the two add up to the frame.
+    let weighted = |c: usize, sky: bool| -> Vec<f32> {
         layers
             .color
             .iter()
-            .map(|p| hdr(p[c]) * matte(p))
-            .collect::<Vec<f32>>()
-    };
-    let sky = |c: usize| {
-        layers
-            .color
-            .iter()
-            .map(|p| hdr(p[c]) * (1.0 - matte(p)))
-            .collect::<Vec<f32>>()
+            .map(|p| hdr(p[c]) * if sky { 1.0 - matte(p) } else { matte(p) })
+            .collect()
     };
     let data = |c: usize| {
         layers
@@ -81,19 +76,19 @@ pub fn write_exr(path: &Path, layers: &Layers) -> RenderResult<()> {
     let color_layer = layer(
         "color",
         vec![
-            half_channel("R", premultiplied(0)),
-            half_channel("G", premultiplied(1)),
-            half_channel("B", premultiplied(2)),
+            half_channel("R", weighted(0, false)),
+            half_channel("G", weighted(1, false)),
+            half_channel("B", weighted(2, false)),
             half_channel("A", layers.color.iter().map(matte).collect()),
         ],
     );
     let sky_layer = layer(
         "sky",
-        vec![
-            half_channel("sky.R", sky(0)),
-            half_channel("sky.G", sky(1)),
-            half_channel("sky.B", sky(2)),
-        ],
+        ["sky.R", "sky.G", "sky.B"]
+            .iter()
+            .enumerate()
+            .map(|(c, name)| half_channel(name, weighted(c, true)))
+            .collect(),
     );
     let depth: Vec<f32> = data(3)
         .into_iter()

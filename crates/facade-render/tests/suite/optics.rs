@@ -43,6 +43,21 @@ fn render(
     .expect("render")
 }
 
+/// [`render`] head-on under the procedural sky.
+fn render_head_on(
+    backend: facade_render::Backend,
+    doc: &Facade,
+    settings: &RenderSettings,
+) -> OffscreenFrame {
+    render(
+        backend,
+        doc,
+        &head_on(doc, 0.0),
+        settings,
+        &SkySource::Procedural,
+    )
+}
+
 #[test]
 fn a_flat_facade_seen_head_on_is_its_photo_under_every_tone_curve() {
     // The sun on the wall, the sky's light, the exposure and the curve all cancel on a sunlit
@@ -56,13 +71,7 @@ fn a_flat_facade_seen_head_on_is_its_photo_under_every_tone_curve() {
                 tone_map: curve,
                 ..RenderSettings::default()
             };
-            let frame = render(
-                backend,
-                &doc,
-                &head_on(&doc, 0.0),
-                &settings,
-                &SkySource::Procedural,
-            );
+            let frame = render_head_on(backend, &doc, &settings);
             let (mut sum, mut n) = (0.0, 0usize);
             for y in 2..common::PHOTO_H - 2 {
                 for x in 2..common::PHOTO_W - 2 {
@@ -156,13 +165,7 @@ fn glass_at_opacity_0_is_not_drawn() {
         ..RenderSettings::default()
     };
     for backend in common::test_backends() {
-        let frame = render(
-            backend,
-            &doc,
-            &head_on(&doc, 0.0),
-            &settings,
-            &SkySource::Procedural,
-        );
+        let frame = render_head_on(backend, &doc, &settings);
         let layers = frame.layers.expect("layers");
         // The window's centre (photo pixel 16, 24) shows what is behind the hole: nothing.
         let at = 24 * common::PHOTO_W as usize + 16;
@@ -236,13 +239,7 @@ fn the_cpu_tone_curves_are_the_gpu_ones() {
             ..RenderSettings::default()
         };
         for backend in common::test_backends() {
-            let frame = render(
-                backend,
-                &doc,
-                &head_on(&doc, 0.0),
-                &settings,
-                &SkySource::Procedural,
-            );
+            let frame = render_head_on(backend, &doc, &settings);
             // The sky's ambient tint colours the light; the exposure undoes it on a wall in full
             // light, here the wall gets 2^1 of the ambient over the calibration floor.
             let sky = SkyCube::procedural(-doc.light().direction().expect("dir").as_vec3());
