@@ -32,6 +32,10 @@ pub struct GpuScene {
     pub(crate) ambient_tint: [f32; 3],
     pub bounds_m: (glam::DVec3, glam::DVec3),
     pub ground: bool,
+    /// The ground's x and z extent (at y = 0), when there is a ground.
+    pub ground_xz: Option<(glam::DVec2, glam::DVec2)>,
+    /// The boxes of the glass leaves, for the plan's "glass on screen".
+    pub glass_boxes_m: Vec<(glam::DVec3, glam::DVec3)>,
     /// Some leaf sits off the wall (recessed or protruding): the facade has relief.
     pub relief: bool,
     /// Unique per upload: the shadow map is re-rendered when the geometry changes.
@@ -148,6 +152,20 @@ impl GpuScene {
             ambient_tint: sky.ambient_tint,
             bounds_m: scene.bounds_m,
             ground: scene.ground.is_some(),
+            ground_xz: scene.ground.as_ref().map(|g| {
+                let xz = g.corners.map(|c| {
+                    glam::DVec2::new(f64::from(c.position_m[0]), f64::from(c.position_m[2]))
+                });
+                let lo = xz.iter().fold(glam::DVec2::INFINITY, |a, b| a.min(*b));
+                let hi = xz.iter().fold(glam::DVec2::NEG_INFINITY, |a, b| a.max(*b));
+                (lo, hi)
+            }),
+            glass_boxes_m: scene
+                .leaves
+                .iter()
+                .filter(|l| l.glass)
+                .map(|l| (l.leaf.min_m, l.leaf.max_m))
+                .collect(),
             relief: scene.leaves.iter().any(|l| l.leaf.depth_m != 0.0),
             generation: NEXT_GENERATION.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             warnings,

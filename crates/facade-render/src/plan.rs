@@ -11,11 +11,13 @@
 //! 3. [`PassKind::Ssao`], only when AO is on and something can occlude (relief, or the
 //!    wall-ground crease); it reads the G-buffer depth and normals.
 //! 4. [`PassKind::Blur`], only when SSAO runs and its blur is on.
-//! 5. [`PassKind::Sky`], only when the sky is on.
+//! 5. [`PassKind::Sky`], only when the sky is on and some of it can be seen (not when the
+//!    ground covers the whole frame, see [`sky_visible`]).
 //! 6. [`PassKind::Compose`], always; multiplies by the (blurred) AO only when SSAO ran, into the
 //!    linear HDR frame.
-//! 7. [`PassKind::Glass`], only when the scene has glass and reflections are on: the reflection
-//!    mixed into the HDR frame after the AO (which darkens diffuse light only).
+//! 7. [`PassKind::Glass`], only when the scene has glass, reflections are on and some glass is on
+//!    screen ([`any_box_in_view`]): the reflection mixed into the HDR frame after the AO (which
+//!    darkens diffuse light only).
 //! 8. [`PassKind::ToneMap`], always: exposure and the tone curve, into the image.
 //! 9. [`PassKind::Wireframe`], only when the wireframe is on.
 //! 10. [`PassKind::Layers`], only when the caller asks for data layers (EXR export).
@@ -92,6 +94,10 @@ pub struct PlanInputs {
     /// Some shadow can be seen: relief on the facade, or the wall's shadow on the ground in
     /// view.
     pub shadow_in_view: bool,
+    /// Some glass lies inside the view frustum.
+    pub glass_in_view: bool,
+    /// Some sky can be seen (the ground does not cover the whole frame).
+    pub sky_in_view: bool,
 }
 
 impl PlanInputs {
@@ -104,6 +110,8 @@ impl PlanInputs {
             shadow_map_stale: true,
             relief_or_ground: true,
             shadow_in_view: true,
+            glass_in_view: true,
+            sky_in_view: true,
             has_glass,
             reflections: settings.reflections,
             sky: settings.sky,
@@ -122,6 +130,15 @@ impl PlanInputs {
         }
     }
 
+    /// The same inputs, with whether glass is on screen and whether sky can be seen.
+    pub fn with_view(self, glass_in_view: bool, sky_in_view: bool) -> Self {
+        Self {
+            glass_in_view,
+            sky_in_view,
+            ..self
+        }
+    }
+
     /// The same inputs, with whether the kept shadow map is stale.
     pub fn with_shadow_map_stale(self, stale: bool) -> Self {
         Self {
@@ -136,6 +153,74 @@ pub const FLAT_REASON: &str = "flat facade and no ground: nothing can be shadowe
 /// Why a flat facade whose ground shadow is out of sight needs no shadow map.
 pub const HIDDEN_SHADOW_REASON: &str =
     "flat facade: its shadow on the ground is behind the wall, out of sight";
+
+/// Why a frame whose glass is all off screen runs no glass pass.
+pub const NO_GLASS_IN_VIEW_REASON: &str = "no glass on screen";
+/// Why a frame that sees only the ground (and the facade) runs no sky pass.
+pub const NO_SKY_IN_VIEW_REASON: &str = "the ground fills the frame: no sky in view";
+
+/// Whether any of `boxes_m` can show in `view`: a box is out of view when all its corners lie
+/// outside one side of the frustum (left, right, bottom, top, or behind the near plane); boxes
+/// that straddle a corner of the frustum count as in view (the answer errs on running).
+pub fn any_box_in_view(
+    view: &crate::camera::ViewProjection,
+    boxes_m: &[(glam::DVec3, glam::DVec3)],
+) -> bool {
+    boxes_m.iter().any(|&(lo, hi)| {
+        let corners: Vec<glam::DVec4> = (0..8)
+            .map(|k| {
+                let p = glam::DVec3::new(
+                    if k & 1 == 0 { lo.x } else { hi.x },
+                    if k & 2 == 0 { lo.y } else { hi.y },
+                    if k & 4 == 0 { lo.z } else { hi.z },
+                );
+                view.clip_from_world * p.extend(1.0)
+            })
+            .collect();
+        let outside = |f: &dyn Fn(&glam::DVec4) -> bool| corners.iter().all(f);
+        // Reverse-Z, infinite far plane: in front of the near plane is z <= w.
+        !(outside(&|c| c.x < -c.w)
+            || outside(&|c| c.x > c.w)
+            || outside(&|c| c.y < -c.w)
+            || outside(&|c| c.y > c.w)
+            || outside(&|c| c.z > c.w || c.w <= 0.0))
+    })
+}
+
+/// Whether any sky can be seen in `view` above a ground square `ground_xz` (its x and z
+/// extent at y = 0; none without a ground): not when the rays through the four corners of the
+/// frame all reach the ground inside it, since the ground is convex and the rays between them
+/// then reach it too. The facade's own cover is not counted (the answer errs on running).
+pub fn sky_visible(
+    view: &crate::camera::ViewProjection,
+    ground_xz: Option<(glam::DVec2, glam::DVec2)>,
+) -> bool {
+    let Some((lo, hi)) = ground_xz else {
+        return true;
+    };
+    let eye = view.eye_m;
+    if !(eye.is_finite() && eye.y > 0.0) {
+        return true;
+    }
+    let corner_hits_ground = |x: f64, y: f64| {
+        let near = view
+            .world_from_clip
+            .project_point3(glam::DVec3::new(x, y, 1.0));
+        let mid = view
+            .world_from_clip
+            .project_point3(glam::DVec3::new(x, y, 0.5));
+        let d = mid - near;
+        if !(d.is_finite() && d.y < 0.0) {
+            return false;
+        }
+        let t = -eye.y / d.y;
+        let p = eye + d * t;
+        p.x >= lo.x && p.x <= hi.x && p.z >= lo.y && p.z <= hi.y
+    };
+    ![(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+        .iter()
+        .all(|&(x, y)| corner_hits_ground(x, y))
+}
 
 /// Whether the shadow that a flat wall (`bounds_m`: x and y extent, at one z, standing on the
 /// ground y = 0) casts on the ground under a light shining along `light_dir` can be seen from
@@ -202,12 +287,14 @@ impl FramePlan {
                 PassKind::Shadow => None,
                 PassKind::Glass if !i.has_glass => Some("no glass"),
                 PassKind::Glass if !i.reflections => Some("reflections off"),
+                PassKind::Glass if !i.glass_in_view => Some(NO_GLASS_IN_VIEW_REASON),
                 PassKind::Glass => None,
                 PassKind::Ssao | PassKind::Blur if !i.ssao => Some("ambient occlusion off"),
                 PassKind::Ssao | PassKind::Blur if !i.relief_or_ground => Some(FLAT_REASON),
                 PassKind::Blur if !i.ao_blur => Some("AO blur off"),
                 PassKind::Ssao | PassKind::Blur => None,
                 PassKind::Sky if !i.sky => Some("sky off"),
+                PassKind::Sky if !i.sky_in_view => Some(NO_SKY_IN_VIEW_REASON),
                 PassKind::Sky => None,
                 PassKind::Wireframe if !i.wireframe => Some("wireframe off"),
                 PassKind::Wireframe => None,

@@ -155,6 +155,10 @@ impl Renderer {
         let plan = FramePlan::new(
             PlanInputs::new(input.settings, scene.has_glass(), input.layers)
                 .with_scene(scene.relief, scene.ground, ground_shadow)
+                .with_view(
+                    crate::plan::any_box_in_view(&view, &scene.glass_boxes_m),
+                    crate::plan::sky_visible(&view, scene.ground_xz),
+                )
                 .with_shadow_map_stale(shadow_stale),
         );
         self.last_view = Some(view);

@@ -590,3 +590,91 @@ fn a_flat_facades_ground_shadow_counts_only_when_it_can_be_seen() {
         "relief shadows itself wherever the ground's shadow is"
     );
 }
+
+/// The view of `camera` at 320x180 over `doc` with its ground.
+fn view_of(doc: &Facade, camera: &OrbitCamera) -> ViewProjection {
+    ViewProjection::new(camera, 320, 180, doc.bounds_m(), true)
+}
+
+#[test]
+fn glass_and_sky_passes_run_only_when_glass_or_sky_can_be_seen() {
+    use facade_render::plan::{NO_GLASS_IN_VIEW_REASON, NO_SKY_IN_VIEW_REASON};
+    use facade_render::plan::{any_box_in_view, sky_visible};
+    let doc = common::glass_grid();
+    let scene = Scene::from_facade(&doc);
+    let glass: Vec<(DVec3, DVec3)> = scene
+        .leaves
+        .iter()
+        .filter(|l| l.glass)
+        .map(|l| (l.leaf.min_m, l.leaf.max_m))
+        .collect();
+    assert_eq!(glass.len(), 2);
+    let g = scene.ground.as_ref().expect("a ground");
+    let xs = g.corners.map(|c| f64::from(c.position_m[0]));
+    let zs = g.corners.map(|c| f64::from(c.position_m[2]));
+    let ground = Some((
+        glam::DVec2::new(
+            xs.iter().copied().fold(f64::INFINITY, f64::min),
+            zs.iter().copied().fold(f64::INFINITY, f64::min),
+        ),
+        glam::DVec2::new(
+            xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            zs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        ),
+    ));
+    let (lo, hi) = doc.bounds_m();
+    let centre = (lo + hi) / 2.0;
+    // Looking at the facade: glass on screen and sky above it.
+    let front = OrbitCamera {
+        target_m: centre,
+        yaw_deg: 0.0,
+        pitch_deg: 10.0,
+        distance_m: 12.0,
+        fov_y_deg: 45.0,
+    };
+    assert!(any_box_in_view(&view_of(&doc, &front), &glass));
+    assert!(sky_visible(&view_of(&doc, &front), ground));
+    // Turned away from the facade, looking down at the ground in front of it: neither.
+    let down = OrbitCamera {
+        target_m: DVec3::new(centre.x, 0.0, 15.0),
+        yaw_deg: 180.0,
+        pitch_deg: 60.0,
+        distance_m: 5.0,
+        fov_y_deg: 40.0,
+    };
+    let v = view_of(&doc, &down);
+    assert!(
+        !any_box_in_view(&v, &glass),
+        "the glass is behind the camera"
+    );
+    assert!(!sky_visible(&v, ground), "the ground fills the frame");
+    // The same view without a ground shows the sky below it.
+    assert!(sky_visible(&v, None));
+    // Looking just past the glass to the side: out of view; a box straddling the frame: in.
+    let side = OrbitCamera {
+        target_m: DVec3::new(hi.x + 30.0, centre.y, 0.0),
+        yaw_deg: 0.0,
+        pitch_deg: 0.0,
+        distance_m: 10.0,
+        fov_y_deg: 30.0,
+    };
+    assert!(!any_box_in_view(&view_of(&doc, &side), &glass));
+    let wide = (
+        DVec3::new(lo.x - 1e3, lo.y, -1.0),
+        DVec3::new(hi.x + 1e3, hi.y, 0.0),
+    );
+    assert!(any_box_in_view(&view_of(&doc, &front), &[wide]));
+    // The plan says why it left them out.
+    let plan = FramePlan::new(
+        PlanInputs::new(&RenderSettings::default(), true, false).with_view(false, false),
+    );
+    assert!(!plan.contains(PassKind::Glass) && !plan.contains(PassKind::Sky));
+    assert!(
+        plan.skipped
+            .contains(&(PassKind::Glass, NO_GLASS_IN_VIEW_REASON))
+    );
+    assert!(
+        plan.skipped
+            .contains(&(PassKind::Sky, NO_SKY_IN_VIEW_REASON))
+    );
+}

@@ -262,3 +262,40 @@ fn the_cpu_tone_curves_are_the_gpu_ones() {
         }
     }
 }
+
+#[test]
+fn a_frame_that_sees_no_glass_and_no_sky_skips_both_and_looks_the_same() {
+    let doc = common::glass_grid();
+    let (lo, hi) = doc.bounds_m();
+    // Turned away from the facade, looking down at the ground in front of it.
+    let down = OrbitCamera {
+        target_m: glam::DVec3::new((lo.x + hi.x) / 2.0, 0.0, 15.0),
+        yaw_deg: 180.0,
+        pitch_deg: 60.0,
+        distance_m: 5.0,
+        fov_y_deg: 40.0,
+    };
+    let settings = RenderSettings::default();
+    let off = RenderSettings {
+        reflections: false,
+        sky: false,
+        ..settings.clone()
+    };
+    for backend in common::test_backends() {
+        let frame = render(backend, &doc, &down, &settings, &SkySource::Procedural);
+        let ran = frame.stats.ran();
+        assert!(
+            !ran.contains(&facade_render::PassKind::Glass)
+                && !ran.contains(&facade_render::PassKind::Sky),
+            "{backend:?}: {ran:?}"
+        );
+        let reasons: Vec<&str> = frame.stats.skipped.iter().map(|s| s.1).collect();
+        assert!(reasons.contains(&facade_render::plan::NO_GLASS_IN_VIEW_REASON));
+        assert!(reasons.contains(&facade_render::plan::NO_SKY_IN_VIEW_REASON));
+        let same = render(backend, &doc, &down, &off, &SkySource::Procedural);
+        assert_eq!(
+            frame.color, same.color,
+            "{backend:?}: skipping changed nothing on screen"
+        );
+    }
+}
