@@ -11,8 +11,13 @@ use anyhow::Context as _;
 pub struct DemoArgs {
     /// Your own rectified facade photo: built (`facade build`), rendered and exported instead
     /// of the built-in sample.
-    #[arg(value_name = "PHOTO")]
+    #[arg(value_name = "PHOTO", conflicts_with = "scene")]
     pub photo: Option<PathBuf>,
+    /// A named test scene built on the sample instead: balconies (1.5 m slabs with hidden
+    /// undersides), loggias (1.5 m deep windows), cornice (a 0.8 m overhang) or grazing (shallow
+    /// relief under a low sun); written as NAME.facade, rendered from its first camera.
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub scene: Option<crate::scenes::SceneName>,
     /// Output folder.
     #[arg(long, short, default_value = "facade-demo")]
     pub out: PathBuf,
@@ -27,9 +32,10 @@ pub struct DemoArgs {
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let dir = &args.out;
-    let (doc, photo, doc_path) = match &args.photo {
-        Some(photo) => user_document(photo, dir)?,
-        None => sample_document(dir)?,
+    let (doc, photo, doc_path) = match (&args.photo, args.scene) {
+        (Some(photo), _) => user_document(photo, dir)?,
+        (None, Some(scene)) => sample_document(dir, Some(scene))?,
+        (None, None) => sample_document(dir, None)?,
     };
     let glass = doc
         .tree()
@@ -48,12 +54,8 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     );
     let backend: facade_render::Backend = args.backend.parse()?;
     let image = facade_render::PhotoImage::load(&doc, &doc_path, false)?;
-    let mut camera = doc.camera().clone();
-    camera.yaw_deg = -28.0;
-    camera.pitch_deg = 12.0;
-    let boxes = facade_render::Scene::from_facade(&doc).leaf_boxes_m();
     let aspect = f64::from(args.size.0) / f64::from(args.size.1.max(1));
-    facade_render::camera::focus(&mut camera, &boxes, aspect, 0.08);
+    let [camera, _] = crate::scenes::cameras(&doc, aspect);
     let (png, exr, glb) = (
         dir.join("frame.png"),
         dir.join("frame.exr"),
@@ -80,16 +82,23 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     crate::cmd_doc::write_stdout_line(&std::path::absolute(dir)?.display().to_string())
 }
 
-/// The built-in sample: its photo and document written into `dir`.
-fn sample_document(dir: &Path) -> anyhow::Result<(facade_core::Facade, PathBuf, PathBuf)> {
-    let (mut doc, photo) = crate::sample::build(dir)?;
+/// The built-in sample, or a named scene on it: its photo and document written into `dir`.
+fn sample_document(
+    dir: &Path,
+    scene: Option<crate::scenes::SceneName>,
+) -> anyhow::Result<(facade_core::Facade, PathBuf, PathBuf)> {
+    let (mut doc, photo) = match scene {
+        Some(s) => crate::scenes::build(s, dir)?,
+        None => crate::sample::build(dir)?,
+    };
     let mut photo_ref = doc.photo().clone();
     photo_ref.path = photo
         .file_name()
         .context("the sample photo has no file name")?
         .into();
     doc.set_photo(photo_ref)?;
-    let doc_path = dir.join(format!("sample.{}", facade_core::DOCUMENT_EXTENSION));
+    let stem = scene.map_or("sample", crate::scenes::SceneName::name);
+    let doc_path = dir.join(format!("{stem}.{}", facade_core::DOCUMENT_EXTENSION));
     doc.save(&doc_path)?;
     Ok((doc, photo, doc_path))
 }

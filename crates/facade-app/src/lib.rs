@@ -19,4 +19,5 @@ pub mod logging;
 pub mod photo;
 pub mod rules_service;
 pub mod sample;
+pub mod scenes;
 pub mod service;
