@@ -124,3 +124,27 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
     });
     if bad_input { 2 } else { 1 }
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser as _;
+
+    use super::{Cli, Command};
+    use crate::cmd_bench::BenchCommand;
+
+    #[test]
+    fn negative_angles_parse_as_numbers() {
+        let cli = Cli::try_parse_from(["facade", "bench", "accuracy", "d.facade", "--yaw", "-28"])
+            .expect("a negative yaw is a number, not a flag");
+        let Some(Command::Bench {
+            cmd: BenchCommand::Accuracy(args),
+        }) = cli.command
+        else {
+            panic!("bench accuracy");
+        };
+        assert_eq!(args.yaw, Some(-28.0));
+        let cli = Cli::try_parse_from(["facade", "render", "d.facade", "--exposure", "-1.5"])
+            .expect("a negative exposure is a number");
+        assert!(matches!(cli.command, Some(Command::Render(_))));
+    }
+}

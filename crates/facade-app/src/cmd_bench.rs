@@ -81,8 +81,9 @@ pub struct AccuracyArgs {
     /// Timed frames per setting (after one warm-up frame), 1..=100; times are their median.
     #[arg(long, default_value_t = 5, value_name = "N")]
     pub frames: u32,
-    /// Camera yaw in degrees instead of the document's (0 looks at the wall from the front).
-    #[arg(long, value_name = "DEG")]
+    /// Camera yaw in degrees instead of the document's (0 looks at the wall from the front;
+    /// negative values turn to the left).
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
     pub yaw: Option<f64>,
     #[command(flatten)]
     pub common: BenchFlags,
