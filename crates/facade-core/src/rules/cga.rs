@@ -6,7 +6,7 @@
 //! Sizes are metres with 4 decimals; `~` marks floating parts, `{ ... }*` repeats.
 //! `split(y)` lists parts from the bottom up (CGA's y axis points up, the photo's rows down),
 //! and texture coordinates have v up. Terminals: `t(0, 0, d)` for a recess, `extrude(d)` for a
-//! ledge, `set(material.name, ...)` (and `material.reflectivity` for glass,
+//! ledge, `set(material.name, ...)` (and `material.ior` and `material.roughness` for glass,
 //! `material.opacity` below 1), then `PhotoTile(u0, v0, u1, v1)`.
 
 use std::fmt::Write as _;
