@@ -81,6 +81,10 @@ pub struct AccuracyArgs {
     /// Timed frames per setting (after one warm-up frame), 1..=100; times are their median.
     #[arg(long, default_value_t = 5, value_name = "N")]
     pub frames: u32,
+    /// Print one JSON object (the rows with every metric, the reference's noise, the frame size
+    /// and the adapter) instead of the table.
+    #[arg(long)]
+    pub json: bool,
     /// Camera yaw in degrees instead of the document's (0 looks at the wall from the front;
     /// negative values turn to the left).
     #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
@@ -323,6 +327,16 @@ fn run_accuracy(args: &AccuracyArgs) -> anyhow::Result<()> {
     let markdown = to_markdown_file(&report, &opts, started.elapsed().as_secs_f64());
     write_outputs(&args.out, &report, &markdown)?;
     let mut out = std::io::stdout().lock();
+    if args.json {
+        let json = serde_json::json!({
+            "rows": accuracy::to_json(&report.rows),
+            "reference_noise": report.reference_noise,
+            "size": [report.size.0, report.size.1],
+            "adapter": report.adapter,
+        });
+        writeln!(out, "{json}")?;
+        return Ok(());
+    }
     write!(out, "{}", accuracy::to_markdown(&report.rows))?;
     writeln!(
         out,

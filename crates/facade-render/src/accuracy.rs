@@ -39,7 +39,7 @@ use crate::{
 
 pub use images::{ERROR_GAIN, ao_comparison_png};
 pub use plot::{PLOT_COLOURS, plot_legend, plot_png};
-pub use report::{to_csv, to_markdown};
+pub use report::{to_csv, to_json, to_markdown};
 
 /// What [`sweep`] renders.
 #[derive(Clone, Debug)]
@@ -90,6 +90,10 @@ pub struct AccuracyRow {
     pub mean_abs: f64,
     /// Median time of the passes the knob affects, milliseconds.
     pub ms: f64,
+    /// AO rows: the error over the pixels the reference has occluded.
+    pub occluded: Option<crate::reference::OccludedAo>,
+    /// Shadow rows: the shadowed pixels against the reference's, no band left out.
+    pub overlap: Option<crate::reference::ShadowOverlap>,
 }
 
 /// What [`sweep`] measured.
@@ -456,6 +460,11 @@ fn ao_rows(
             p95: Some(p95),
             mean_abs: mean_abs_error(&ao, &references[case.radius].ao),
             ms,
+            occluded: Some(crate::reference::occluded_ao(
+                &ao,
+                &references[case.radius].ao,
+            )),
+            overlap: None,
         });
         if medium_ao.is_none() && case.settings == RenderSettings::MEDIUM {
             medium_ao = Some(ao);
@@ -524,6 +533,8 @@ fn shadow_rows(
             p95: None,
             mean_abs: mean_abs_error(&factor, reference),
             ms,
+            occluded: None,
+            overlap: Some(crate::reference::shadow_overlap(&factor, reference)),
         });
     }
     Ok((rows, medium_pixels))

@@ -273,6 +273,91 @@ pub fn ao_error(gpu: &[f32], reference: &[f32]) -> (f64, f64) {
     (rmse, p95)
 }
 
+/// Reference AO below this counts a pixel as occluded.
+pub const OCCLUDED_BELOW: f32 = 0.98;
+
+/// AO measured where it matters: over the pixels the reference has occluded.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct OccludedAo {
+    /// RMSE over the occluded pixels, 0..=1.
+    pub rmse: f64,
+    /// Mean of GPU minus reference over them: positive when the GPU occludes too little.
+    pub bias: f64,
+    /// Share of the occlusion recovered, `sum(1 - gpu) / sum(1 - reference)` over them (1 is
+    /// all of it; above 1 too much).
+    pub recovered: f64,
+    /// How many pixels the reference has occluded.
+    pub pixels: usize,
+}
+
+/// [`OccludedAo`] of `gpu` against `reference` (pixels where either is not finite are left out;
+/// all zero when no pixel is occluded).
+pub fn occluded_ao(gpu: &[f32], reference: &[f32]) -> OccludedAo {
+    let (mut sq, mut sum, mut open_gpu, mut open_ref, mut n) = (0.0, 0.0, 0.0, 0.0, 0usize);
+    for (&g, &r) in gpu.iter().zip(reference) {
+        if !(g.is_finite() && r.is_finite()) || r >= OCCLUDED_BELOW {
+            continue;
+        }
+        let (g, r) = (f64::from(g.clamp(0.0, 1.0)), f64::from(r));
+        sq += (g - r) * (g - r);
+        sum += g - r;
+        open_gpu += 1.0 - g;
+        open_ref += 1.0 - r;
+        n += 1;
+    }
+    if n == 0 {
+        return OccludedAo::default();
+    }
+    OccludedAo {
+        rmse: (sq / n as f64).sqrt(),
+        bias: sum / n as f64,
+        recovered: if open_ref > 0.0 {
+            open_gpu / open_ref
+        } else {
+            1.0
+        },
+        pixels: n,
+    }
+}
+
+/// The shadowed pixels (factor below 0.5) of the GPU against the reference's, every receiving
+/// pixel compared, edges included.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ShadowOverlap {
+    /// Of the pixels the GPU shadows, the share the reference shadows too.
+    pub precision: f64,
+    /// Of the pixels the reference shadows, the share the GPU shadows too.
+    pub recall: f64,
+    /// Intersection over union of the two shadowed sets.
+    pub iou: f64,
+    /// How many pixels the reference has in shadow.
+    pub shadowed: usize,
+}
+
+/// [`ShadowOverlap`] of `gpu` against `reference` (1 for each measure when neither shadows
+/// anything).
+pub fn shadow_overlap(gpu: &[f32], reference: &[f32]) -> ShadowOverlap {
+    let (mut both, mut only_gpu, mut only_ref) = (0usize, 0usize, 0usize);
+    for (&g, &r) in gpu.iter().zip(reference) {
+        if !(g.is_finite() && r.is_finite()) {
+            continue;
+        }
+        match (g < 0.5, r < 0.5) {
+            (true, true) => both += 1,
+            (true, false) => only_gpu += 1,
+            (false, true) => only_ref += 1,
+            (false, false) => {}
+        }
+    }
+    let ratio = |a: usize, b: usize| if b == 0 { 1.0 } else { a as f64 / b as f64 };
+    ShadowOverlap {
+        precision: ratio(both, both + only_gpu),
+        recall: ratio(both, both + only_ref),
+        iou: ratio(both, both + only_gpu + only_ref),
+        shadowed: both + only_ref,
+    }
+}
+
 /// Share of receiving pixels whose GPU shadow factor (0..1) is on the other side of 0.5 from
 /// the reference, leaving out pixels within `band_px` (per pixel) of a reference shadow edge;
 /// with the number of pixels compared and how many of them the reference has in shadow.
@@ -307,4 +392,39 @@ pub fn shadow_mismatch(
         wrong as f64 / counted as f64
     };
     (share, counted, dark)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn occluded_ao_measures_only_the_occluded_pixels_and_what_is_recovered() {
+        // Two open pixels (ignored), two occluded ones where the GPU recovers half the occlusion.
+        let reference = [1.0, 0.99, 0.6, 0.8, f32::NAN];
+        let gpu = [0.5, 0.5, 0.8, 0.9, 0.0];
+        let o = occluded_ao(&gpu, &reference);
+        assert_eq!(o.pixels, 2);
+        assert!((o.bias - 0.15).abs() < 1e-6, "{o:?}");
+        assert!(
+            (o.rmse - ((0.04 + 0.01) / 2.0f64).sqrt()).abs() < 1e-6,
+            "{o:?}"
+        );
+        assert!((o.recovered - 0.3 / 0.6).abs() < 1e-6, "{o:?}");
+        assert_eq!(occluded_ao(&[1.0], &[1.0]), OccludedAo::default());
+    }
+
+    #[test]
+    fn shadow_overlap_counts_every_pixel_edges_included() {
+        // Reference shadows 4 pixels; the GPU gets 3 of them and one more.
+        let reference = [0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, f32::NAN];
+        let gpu = [0.0, 0.2, 0.4, 0.7, 0.1, 1.0, 1.0, 0.0];
+        let s = shadow_overlap(&gpu, &reference);
+        assert_eq!(s.shadowed, 4);
+        assert!((s.precision - 0.75).abs() < 1e-12);
+        assert!((s.recall - 0.75).abs() < 1e-12);
+        assert!((s.iou - 3.0 / 5.0).abs() < 1e-12);
+        let none = shadow_overlap(&[1.0], &[1.0]);
+        assert_eq!((none.precision, none.recall, none.iou), (1.0, 1.0, 1.0));
+    }
 }

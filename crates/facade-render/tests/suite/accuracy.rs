@@ -41,10 +41,29 @@ fn sweep_covers_every_knob_with_finite_errors_and_positive_times() {
         assert!(r.p95.is_none_or(|p| (0.0..=1.0).contains(&p)), "{r:?}");
         assert!((0.0..=1.0).contains(&r.mean_abs), "{r:?}");
         assert!(r.ms.is_finite() && r.ms > 0.0, "{r:?}");
+        // Every AO row measures the occluded pixels, every shadow row the overlap.
+        match r.metric {
+            "ao_rmse" => {
+                let o = r.occluded.expect("occluded-pixel AO");
+                assert!(o.pixels > 0 && (0.0..=1.0).contains(&o.rmse), "{r:?}");
+                assert!(o.bias.abs() <= 1.0 && o.recovered.is_finite() && o.recovered >= 0.0);
+                assert!(r.overlap.is_none());
+            }
+            _ => {
+                let s = r.overlap.expect("shadow overlap");
+                for v in [s.precision, s.recall, s.iou] {
+                    assert!((0.0..=1.0).contains(&v), "{r:?}");
+                }
+                assert!(s.iou <= s.precision.min(s.recall) + 1e-12, "{r:?}");
+            }
+        }
     }
     let csv = to_csv(rows);
     assert_eq!(csv.lines().count(), rows.len() + 1, "{csv}");
-    assert!(csv.starts_with("knob,setting,metric,error,p95,mean_abs,ms\n"));
+    assert!(csv.starts_with("knob,setting,metric,error,p95,mean_abs,ms,occluded_rmse,"));
+    let json = facade_render::accuracy::to_json(rows);
+    assert_eq!(json.as_array().map(Vec::len), Some(rows.len()));
+    assert!(json[0]["occluded_rmse"].is_number() || json[0]["shadow_iou"].is_number());
     let plot = plot_png(rows);
     assert_eq!(plot.width(), 2 * 520, "one panel per metric");
     // Every knob's colour appears in the plot.
