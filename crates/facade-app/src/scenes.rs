@@ -170,10 +170,12 @@ mod tests {
             let d = depths(&doc);
             match name {
                 SceneName::Balconies => {
-                    assert!(d.iter().filter(|&&v| v == BALCONY_M).count() >= 10)
+                    assert!(d.iter().filter(|&&v| (v - BALCONY_M).abs() < 1e-12).count() >= 10)
                 }
-                SceneName::Loggias => assert!(d.iter().filter(|&&v| v == LOGGIA_M).count() >= 10),
-                SceneName::Cornice => assert!(d.contains(&CORNICE_M)),
+                SceneName::Loggias => {
+                    assert!(d.iter().filter(|&&v| (v - LOGGIA_M).abs() < 1e-12).count() >= 10)
+                }
+                SceneName::Cornice => assert!(d.iter().any(|&v| (v - CORNICE_M).abs() < 1e-12)),
                 SceneName::Grazing => {
                     assert!(d.iter().all(|&v| v >= SHALLOW_M));
                     let l = doc.light();
