@@ -933,3 +933,38 @@ fn the_selection_is_outlined_in_the_3d_view() {
     h.run();
     assert!(h.state().view3d.selection_outline.is_empty());
 }
+
+#[test]
+fn the_views_keep_their_place_whatever_the_side_panels_show() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let views = |h: &Harness<'_, EditorApp>| {
+        (
+            h.get_by_label(VIEW_LABEL).rect(),
+            h.get_by_label(facade_app::editor::VIEW_3D_LABEL).rect(),
+        )
+    };
+    let start = views(&h);
+    // A tile, then two tiles grouped, then a long list of suggestions.
+    click_photo(&mut h, 120.0, 40.0, Modifiers::NONE);
+    h.run();
+    assert_eq!(views(&h), start, "selecting a tile");
+    click_photo(&mut h, 40.0, 40.0, Modifiers::SHIFT);
+    h.get_by_label("Make group").click();
+    h.run();
+    h.run();
+    assert!(!h.state().session.doc.groups().is_empty());
+    assert_eq!(views(&h), start, "a group in the panels");
+    let leaves: Vec<facade_core::ShapeId> = h
+        .state()
+        .session
+        .doc
+        .tree()
+        .leaves()
+        .map(|l| l.id)
+        .collect();
+    h.state_mut().suggested_groups = vec![leaves.clone(); 25];
+    h.run();
+    h.run();
+    assert_eq!(views(&h), start, "25 suggestions");
+}

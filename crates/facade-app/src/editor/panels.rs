@@ -15,7 +15,9 @@ pub fn properties(ui: &mut egui::Ui, session: &EditSession, cmds: &mut Vec<UiCom
     ui.heading("Properties");
     let doc = &session.doc;
     let selected: Vec<ShapeId> = session.selection.selected.iter().copied().collect();
-    ui.horizontal(|ui| {
+    // Rows wrap instead of widening the panel: a side panel grows to its widest row, and the
+    // views beside it would move whenever the selection changed what the panel shows.
+    ui.horizontal_wrapped(|ui| {
         let target = if selected.is_empty() { "the whole facade" } else { "the selected shapes" };
         if ui
             .button("Auto model")
@@ -71,7 +73,7 @@ pub fn properties(ui: &mut egui::Ui, session: &EditSession, cmds: &mut Vec<UiCom
         ));
     }
     if let Some(g) = doc.group_of(first) {
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label(format!(
                 "In group \u{201c}{}\u{201d} ({} members)",
                 g.name,
@@ -155,7 +157,7 @@ pub fn properties(ui: &mut egui::Ui, session: &EditSession, cmds: &mut Vec<UiCom
 pub fn render_settings(ui: &mut egui::Ui, current: &RenderSettings, cmds: &mut Vec<UiCommand>) {
     ui.heading("Render settings");
     let mut r = current.clone();
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         ui.label("Preset");
         for (name, preset) in RenderSettings::PRESETS {
             if ui.selectable_label(r == preset, name).clicked() {

@@ -21,7 +21,7 @@ pub fn ui(
     ui.separator();
     ui.heading("Groups");
     let two = session.selection.selected.len() >= 2;
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         if ui
             .add_enabled(two, egui::Button::new("Group selection"))
             .clicked()
@@ -47,7 +47,7 @@ pub fn ui(
                 ui.label("No groups. Select shapes (Shift-click) and group them.");
             }
             for g in session.doc.groups() {
-                ui.horizontal(|ui| {
+                ui.horizontal_wrapped(|ui| {
                     if ui
                         .selectable_label(false, format!("{} ({})", g.name, g.members.len()))
                         .clicked()
@@ -71,7 +71,7 @@ pub fn ui(
                 ));
             }
             for (i, members) in suggested.iter().enumerate() {
-                let row = ui.horizontal(|ui| {
+                let row = ui.horizontal_wrapped(|ui| {
                     ui.label(format!("Suggested: {} similar tiles", members.len()));
                     if ui.small_button("Accept").clicked() {
                         cmds.push(UiCommand::Suggestion {
