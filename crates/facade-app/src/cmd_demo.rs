@@ -37,14 +37,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         (None, Some(scene)) => sample_document(dir, Some(scene))?,
         (None, None) => sample_document(dir, None)?,
     };
-    let glass = doc
-        .tree()
-        .leaves()
-        .filter(|l| {
-            l.leaf()
-                .is_some_and(|a| a.material == facade_core::Material::GLASS)
-        })
-        .count();
+    let glass = doc.glass_leaves().len();
     eprintln!(
         "facade: {} x {} px, {} leaves ({glass} glazed windows), {} groups",
         doc.photo().width_px,

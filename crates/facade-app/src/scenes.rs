@@ -43,18 +43,6 @@ pub const CORNICE_M: f64 = 0.8;
 /// The grazing scene's shallow window recess, metres.
 pub const SHALLOW_M: f64 = -0.05;
 
-/// The glazed windows of the sample.
-fn windows(doc: &Facade) -> Vec<ShapeId> {
-    doc.tree()
-        .leaves()
-        .filter(|l| {
-            l.leaf()
-                .is_some_and(|a| a.material == facade_core::Material::GLASS)
-        })
-        .map(|l| l.id)
-        .collect()
-}
-
 /// A light shining at the facade's centre from `elevation_deg` above the horizon and
 /// `azimuth_deg` off the wall normal (towards +x), 60 m away.
 fn light_from(doc: &Facade, azimuth_deg: f64, elevation_deg: f64) -> DirectionalLight {
@@ -78,7 +66,7 @@ pub fn build(name: SceneName, dir: &Path) -> anyhow::Result<(Facade, PathBuf)> {
             // A slab across the bottom of each window, 0.2 m thick.
             // (A split of a grouped window splits its twins too: each is split once.)
             let slab_px = px(0.2).round().max(1.0);
-            let originals = windows(&doc);
+            let originals = doc.glass_leaves();
             for &w in &originals {
                 let shape = doc.tree().get(w).expect("a window");
                 let r = shape.rect;
@@ -94,7 +82,7 @@ pub fn build(name: SceneName, dir: &Path) -> anyhow::Result<(Facade, PathBuf)> {
             doc.set_depth(&slabs, BALCONY_M)?;
         }
         SceneName::Loggias => {
-            let w = windows(&doc);
+            let w = doc.glass_leaves();
             doc.set_depth(&w, LOGGIA_M)?;
         }
         SceneName::Cornice => {
@@ -123,7 +111,7 @@ pub fn build(name: SceneName, dir: &Path) -> anyhow::Result<(Facade, PathBuf)> {
             doc.set_depth(&cornice, CORNICE_M)?;
         }
         SceneName::Grazing => {
-            let w = windows(&doc);
+            let w = doc.glass_leaves();
             doc.set_depth(&w, SHALLOW_M)?;
             let light = light_from(&doc, 60.0, 25.0);
             doc.set_light(light)?;

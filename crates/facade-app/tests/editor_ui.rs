@@ -288,17 +288,6 @@ fn wait_for_job(h: &mut Harness<'_, EditorApp>) {
     assert!(h.state().splitter.job.is_none(), "the job finished");
 }
 
-fn glazed(doc: &Facade) -> Vec<facade_core::ShapeId> {
-    doc.tree()
-        .leaves()
-        .filter(|l| {
-            l.leaf()
-                .is_some_and(|a| a.material == facade_core::Material::GLASS)
-        })
-        .map(|l| l.id)
-        .collect()
-}
-
 #[test]
 fn auto_model_models_only_the_selection_as_one_undo_step() {
     let dir = tempfile::tempdir().unwrap();
@@ -314,7 +303,7 @@ fn auto_model_models_only_the_selection_as_one_undo_step() {
     h.get_by_label("Auto model").click();
     wait_for_job(&mut h);
     let doc = h.state().session.doc.clone();
-    let glass = glazed(&doc);
+    let glass = Facade::glass_leaves(&doc);
     assert_eq!(
         glass.len(),
         1,
@@ -354,7 +343,7 @@ fn auto_model_with_nothing_selected_models_the_whole_facade() {
     let mut h = bare_sample(dir.path());
     h.get_by_label("Auto model").click();
     wait_for_job(&mut h);
-    let n = glazed(&h.state().session.doc).len();
+    let n = Facade::glass_leaves(&h.state().session.doc).len();
     assert!(n >= 18, "{n} windows modeled: {}", h.state().status);
     assert!(
         h.state().status.contains("1 door(s)"),

@@ -225,6 +225,18 @@ impl Facade {
     pub fn material(&self, id: crate::MaterialId) -> Option<&Material> {
         self.materials.iter().find(|m| m.id == id)
     }
+    /// The leaves whose material is glass, in id order.
+    pub fn glass_leaves(&self) -> Vec<ShapeId> {
+        self.tree
+            .leaves()
+            .filter(|l| {
+                l.leaf()
+                    .and_then(|a| self.material(a.material))
+                    .is_some_and(Material::is_glass)
+            })
+            .map(|l| l.id)
+            .collect()
+    }
     pub fn light(&self) -> &DirectionalLight {
         &self.light
     }
