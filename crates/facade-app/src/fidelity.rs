@@ -13,7 +13,13 @@
 use std::collections::HashSet;
 
 use facade_core::{Facade, OrbitCamera, RenderSettings};
-use facade_render::{OffscreenRequest, PhotoImage, RenderContext, SkySource, render_offscreen};
+use facade_render::{FrameInput, PhotoImage, RenderContext, Renderer, SkySource};
+
+/// What the bench reads back of one frame.
+struct Frame {
+    color: image::RgbaImage,
+    shape_id: Vec<u32>,
+}
 
 /// Targets of the issue: the head-on glass and overall differences at the default settings.
 pub const GLASS_TARGET: f64 = 0.10;
@@ -60,7 +66,8 @@ pub struct FidelityReport {
     /// and shades part of the glass, which this difference leaves out).
     pub reflection_head_on: f64,
     pub reflection_oblique: f64,
-    /// Render times of the two frames, milliseconds.
+    /// Times of the two frames (rendered and waited for, the scene already uploaded),
+    /// milliseconds.
     pub head_on_ms: f64,
     pub oblique_ms: f64,
     /// The photo, the head-on frame and the oblique frame side by side.
@@ -115,36 +122,43 @@ pub fn measure(
     let scale = scale.min(1.0);
     let w = ((f64::from(pw) * scale).round() as u32).max(2);
     let h = ((f64::from(ph) * scale).round() as u32).max(2);
-    let glass: HashSet<u32> = doc
-        .leaf_boxes()
-        .iter()
-        .filter(|l| doc.material(l.material).is_some_and(|m| m.is_glass()))
-        .map(|l| l.shape.0 as u32)
-        .collect();
-    let leaves: HashSet<u32> = doc.leaf_boxes().iter().map(|l| l.shape.0 as u32).collect();
+    let boxes = doc.leaf_boxes();
+    let leaves: HashSet<u32> = boxes.iter().map(|l| l.shape.0 as u32).collect();
+    let glass: HashSet<u32> = doc.glass_leaves().iter().map(|s| s.0 as u32).collect();
     let no_reflections = RenderSettings {
         reflections: false,
         ..options.settings.clone()
     };
-    let render = |camera: &OrbitCamera,
-                  settings: &RenderSettings|
-     -> anyhow::Result<(facade_render::OffscreenFrame, f64)> {
-        let started = std::time::Instant::now();
-        let frame = render_offscreen(
-            ctx,
-            &OffscreenRequest {
-                doc,
-                photo,
-                camera,
-                settings,
-                sky: &SkySource::Procedural,
-                width_px: w,
-                height_px: h,
-                layers: true,
-            },
-        )?;
-        Ok((frame, started.elapsed().as_secs_f64() * 1e3))
-    };
+    // One upload for the four frames: they differ only in the camera and the reflections.
+    let scene = facade_render::Scene::from_facade_with(doc, &options.settings);
+    let to_sun = doc
+        .light()
+        .direction()
+        .map_or(facade_render::glam::Vec3::Y, |d| -d.as_vec3());
+    let sky = facade_render::SkyCube::load(&SkySource::Procedural, to_sun)?;
+    let mut renderer = Renderer::new(ctx)?;
+    let gpu = renderer.upload(ctx, &scene, photo, &sky)?;
+    let mut render =
+        |camera: &OrbitCamera, settings: &RenderSettings| -> anyhow::Result<(Frame, f64)> {
+            let stats = renderer.render(
+                ctx,
+                &gpu,
+                &FrameInput {
+                    camera,
+                    light: doc.light(),
+                    settings,
+                    width_px: w,
+                    height_px: h,
+                    layers: true,
+                },
+            )?;
+            let color = renderer.read_output(ctx)?;
+            let shape_id = renderer
+                .read_layers(ctx)?
+                .map(|l| l.shape_id)
+                .unwrap_or_default();
+            Ok((Frame { color, shape_id }, stats.wall_ms))
+        };
     let head_cam = head_on_camera(doc);
     let (head, head_on_ms) = render(&head_cam, &options.settings)?;
     let (head_matte, _) = render(&head_cam, &no_reflections)?;
@@ -157,24 +171,14 @@ pub fn measure(
         fov_y_deg: 30.0,
         ..head_cam.clone()
     };
-    let boxes: Vec<_> = doc
-        .leaf_boxes()
-        .iter()
-        .map(|l| (l.min_m, l.max_m))
-        .collect();
+    let boxes: Vec<_> = boxes.iter().map(|l| (l.min_m, l.max_m)).collect();
     facade_render::camera::focus(&mut oblique_cam, &boxes, f64::from(w) / f64::from(h), 0.02);
     oblique_cam.target_m.z = 0.0;
     let (oblique, oblique_ms) = render(&oblique_cam, &options.settings)?;
     let (oblique_matte, _) = render(&oblique_cam, &no_reflections)?;
     let reference =
         image::imageops::resize(&photo.rgba, w, h, image::imageops::FilterType::Triangle);
-    let ids = |f: &facade_render::OffscreenFrame| {
-        f.layers
-            .as_ref()
-            .map(|l| l.shape_id.clone())
-            .unwrap_or_default()
-    };
-    let (head_ids, oblique_ids) = (ids(&head), ids(&oblique));
+    let (head_ids, oblique_ids) = (&head.shape_id, &oblique.shape_id);
     let mut sums = [0.0f64; 3]; // overall, wall, glass
     let mut counts = [0usize; 3];
     let (mut luma_head, mut luma_photo, mut gain_head) = (0.0, 0.0, 0.0);
