@@ -10,7 +10,7 @@ use crate::{RenderError, RenderResult};
 /// Where the sky comes from.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub enum SkySource {
-    /// A clear-sky gradient with a sun disc in the light's direction.
+    /// The Preetham clear sky with a sun disc in the light's direction (see [`Daylight`]).
     #[default]
     Procedural,
     /// Six images in the order +x, -x, +y, -y, +z, -z, square and of one size.
@@ -58,9 +58,10 @@ fn perez(c: [f32; 5], cos_theta: f32, gamma: f32) -> f32 {
 /// sun `theta_s` from the zenith (at most 90 degrees): the zenith colour (CIE xyY, Y in kcd/m²)
 /// and the Perez coefficients of Y, x and y.
 struct Preetham {
-    zenith: [f32; 3],
+    /// The zenith colour divided by the Perez function at the zenith: per channel, the factor
+    /// the Perez function of a view is multiplied by.
+    zenith_over_perez: [f32; 3],
     coefficients: [[f32; 5]; 3],
-    theta_s: f32,
 }
 
 impl Preetham {
@@ -84,32 +85,35 @@ impl Preetham {
             [0.15346, -0.26756, 0.06670, 0.26688],
         ]);
         let lin = |a: f32, b: f32| a * t + b;
-        Self {
-            zenith: [y_z.max(0.0), x_z, yy_z],
-            coefficients: [
-                [
-                    lin(0.1787, -1.4630),
-                    lin(-0.3554, 0.4275),
-                    lin(-0.0227, 5.3251),
-                    lin(0.1206, -2.5771),
-                    lin(-0.0670, 0.3703),
-                ],
-                [
-                    lin(-0.0193, -0.2592),
-                    lin(-0.0665, 0.0008),
-                    lin(-0.0004, 0.2125),
-                    lin(-0.0641, -0.8989),
-                    lin(-0.0033, 0.0452),
-                ],
-                [
-                    lin(-0.0167, -0.2608),
-                    lin(-0.0950, 0.0092),
-                    lin(-0.0079, 0.2102),
-                    lin(-0.0441, -1.6537),
-                    lin(-0.0109, 0.0529),
-                ],
+        let zenith = [y_z.max(0.0), x_z, yy_z];
+        let coefficients = [
+            [
+                lin(0.1787, -1.4630),
+                lin(-0.3554, 0.4275),
+                lin(-0.0227, 5.3251),
+                lin(0.1206, -2.5771),
+                lin(-0.0670, 0.3703),
             ],
-            theta_s,
+            [
+                lin(-0.0193, -0.2592),
+                lin(-0.0665, 0.0008),
+                lin(-0.0004, 0.2125),
+                lin(-0.0641, -0.8989),
+                lin(-0.0033, 0.0452),
+            ],
+            [
+                lin(-0.0167, -0.2608),
+                lin(-0.0950, 0.0092),
+                lin(-0.0079, 0.2102),
+                lin(-0.0441, -1.6537),
+                lin(-0.0109, 0.0529),
+            ],
+        ];
+        Self {
+            zenith_over_perez: std::array::from_fn(|i| {
+                zenith[i] / perez(coefficients[i], 1.0, theta_s)
+            }),
+            coefficients,
         }
     }
 
@@ -118,7 +122,7 @@ impl Preetham {
     fn rgb(&self, cos_theta: f32, gamma: f32) -> Vec3 {
         let v: [f32; 3] = std::array::from_fn(|i| {
             let c = self.coefficients[i];
-            self.zenith[i] * perez(c, cos_theta, gamma) / perez(c, 1.0, self.theta_s)
+            self.zenith_over_perez[i] * perez(c, cos_theta, gamma)
         });
         let (yl, x, y) = (v[0].max(0.0), v[1], v[2].max(1e-4));
         let (cx, cz) = (x * yl / y, (1.0 - x - y) * yl / y);
@@ -143,32 +147,50 @@ const SUN_RADIANCE: f32 = 40.0;
 /// Colour of the sky at night (the sun 10 degrees or more below the horizon).
 const NIGHT_SKY: Vec3 = Vec3::new(0.004, 0.006, 0.012);
 
-/// The procedural daylight towards `d` (unit): the Preetham sky for the sun towards `to_sun`
-/// (in the renderer's units, see [`SKY_KCD_PER_UNIT`]), a sun disc whose colour warms as the sun
-/// sinks, and below the horizon the horizon's colour darkening downwards (the renderer draws its
-/// own ground). The model holds for a sun above the horizon only: a sun below it fades the sky
-/// into [`NIGHT_SKY`] over ten degrees. Finite for every direction and sun.
-pub fn daylight(to_sun: Vec3, d: Vec3) -> Vec3 {
-    let model = |to_sun: Vec3| {
+/// The procedural daylight for the sun towards `to_sun`: the Preetham sky (in the renderer's
+/// units, see [`SKY_KCD_PER_UNIT`]), a sun disc whose colour warms as the sun sinks, and below the
+/// horizon the horizon's colour darkening downwards (the renderer draws its own ground). The
+/// model holds for a sun above the horizon only: a sun below it fades the sky into
+/// [`NIGHT_SKY`] over ten degrees. The model and the sun's colour are worked out once, in
+/// [`Daylight::new`]; [`Daylight::radiance`] is finite for every direction and sun.
+pub struct Daylight {
+    sky: Preetham,
+    to_sun: Vec3,
+    /// The sun lifted to the horizon when it is below it (where the model is evaluated).
+    sun_dir: Vec3,
+    /// 1 by day, 0 at night, in between at twilight.
+    day: f32,
+    sun_rgb: Vec3,
+}
+
+impl Daylight {
+    pub fn new(to_sun: Vec3) -> Self {
         let elevation = to_sun.y.clamp(-1.0, 1.0).asin();
         let theta_s = std::f32::consts::FRAC_PI_2 - elevation.max(0.0);
-        (Preetham::new(SKY_TURBIDITY, theta_s), elevation)
-    };
-    let (sky, elevation) = model(to_sun);
-    let scale = 1.0 / SKY_KCD_PER_UNIT;
-    // Twilight: the model at the horizon, fading to night as the sun sinks 10 degrees under it.
-    let day = ((elevation + 0.1745) / 0.1745).clamp(0.0, 1.0);
-    let up = Vec3::new(d.x, d.y.max(0.0), d.z).normalize_or(Vec3::Y);
-    let sun_dir = Vec3::new(to_sun.x, to_sun.y.max(0.0), to_sun.z).normalize_or(Vec3::Y);
-    let gamma = up.dot(sun_dir).clamp(-1.0, 1.0).acos();
-    let mut c = sky.rgb(up.y, gamma) * scale * day + NIGHT_SKY * (1.0 - day);
-    if d.y < 0.0 {
-        // Below the horizon: the horizon's colour, darker downwards.
-        c *= 1.0 - 0.6 * (-d.y * 3.0).min(1.0);
-    } else if d.dot(to_sun) > SUN_RADIUS_RAD.cos() && to_sun.y > -0.02 {
-        c += Vec3::from(sun_tint(to_sun)) * SUN_RADIANCE * day;
+        Self {
+            sky: Preetham::new(SKY_TURBIDITY, theta_s),
+            to_sun,
+            sun_dir: Vec3::new(to_sun.x, to_sun.y.max(0.0), to_sun.z).normalize_or(Vec3::Y),
+            // Twilight: the model at the horizon, fading to night as the sun sinks 10 degrees.
+            day: ((elevation + 0.1745) / 0.1745).clamp(0.0, 1.0),
+            sun_rgb: Vec3::from(sun_tint(to_sun)) * SUN_RADIANCE,
+        }
     }
-    if c.is_finite() { c } else { NIGHT_SKY }
+
+    /// The sky's colour towards `d` (unit).
+    pub fn radiance(&self, d: Vec3) -> Vec3 {
+        let up = Vec3::new(d.x, d.y.max(0.0), d.z).normalize_or(Vec3::Y);
+        let gamma = up.dot(self.sun_dir).clamp(-1.0, 1.0).acos();
+        let day = self.day;
+        let mut c = self.sky.rgb(up.y, gamma) / SKY_KCD_PER_UNIT * day + NIGHT_SKY * (1.0 - day);
+        if d.y < 0.0 {
+            // Below the horizon: the horizon's colour, darker downwards.
+            c *= 1.0 - 0.6 * (-d.y * 3.0).min(1.0);
+        } else if d.dot(self.to_sun) > SUN_RADIUS_RAD.cos() && self.to_sun.y > -0.02 {
+            c += self.sun_rgb * day;
+        }
+        if c.is_finite() { c } else { NIGHT_SKY }
+    }
 }
 
 /// The colour of direct sunlight, luminance 1: white with the sun high, warmer as it sinks (the
@@ -252,11 +274,12 @@ impl SkyCube {
         (sum / count.max(1) as f64).as_vec3()
     }
 
-    /// The default sky: [`daylight`] for the sun towards `to_sun` (unit, world frame), with the
+    /// The default sky: [`Daylight`] for the sun towards `to_sun` (unit, world frame), with the
     /// sun's colour as its sun tint.
     pub fn procedural(to_sun: Vec3) -> Self {
         let to_sun = to_sun.try_normalize().unwrap_or(Vec3::Y);
-        let mut sky = Self::from_fn(PROCEDURAL_FACE_PX, |d| daylight(to_sun, d));
+        let daylight = Daylight::new(to_sun);
+        let mut sky = Self::from_fn(PROCEDURAL_FACE_PX, |d| daylight.radiance(d));
         sky.sun_tint = sun_tint(to_sun);
         sky
     }
