@@ -298,16 +298,23 @@ pub fn node_origin(leaf: &facade_core::LeafBox) -> glam::Vec3 {
 pub fn glb_bytes(scene: &Scene, photo: &EmbeddedImage) -> Vec<u8> {
     let mut b = Builder::default();
     let mut materials: BTreeMap<MaterialKey, json::Index<json::Material>> = BTreeMap::new();
-    let points = EdgePoints::new(scene.leaves.iter().flat_map(|l| &l.quads));
+    // Closed boxes are closed each on its own: only their own corners join their edges; the
+    // other modes join the corners of every face.
+    let closed = matches!(scene.faces, Faces::Closed { .. });
+    let shared = if closed {
+        EdgePoints::default()
+    } else {
+        EdgePoints::new(scene.leaves.iter().flat_map(|l| &l.quads))
+    };
+    let milli_of = |v: f64, max: f64| (v.clamp(0.0, max) * 1000.0).round() as u32;
     let mut children = Vec::new();
     for leaf in &scene.leaves {
-        let milli = (leaf.leaf.opacity.clamp(0.0, 1.0) * 1000.0).round() as u32;
-        let milli_of = |v: f32, max: f32| (v.clamp(0.0, max) * 1000.0).round() as u32;
-        let (ior, rough) = (milli_of(leaf.ior, 3.0), milli_of(leaf.roughness, 1.0));
+        let milli = milli_of(leaf.leaf.opacity, 1.0);
+        let ior = milli_of(f64::from(leaf.ior), 3.0);
+        let rough = milli_of(f64::from(leaf.roughness), 1.0);
         let origin = node_origin(&leaf.leaf);
-        // Closed boxes are closed each on its own: only their own corners join their edges.
-        let own_points =
-            matches!(scene.faces, Faces::Closed { .. }).then(|| EdgePoints::new(&leaf.quads));
+        let own = closed.then(|| EdgePoints::new(&leaf.quads));
+        let points = own.as_ref().unwrap_or(&shared);
         let mut primitives = Vec::new();
         for (glass, back) in [(false, false), (true, false), (false, true)] {
             let quads: Vec<&Quad> = leaf
@@ -326,7 +333,6 @@ pub fn glb_bytes(scene: &Scene, photo: &EmbeddedImage) -> Vec<u8> {
             let m = *materials
                 .entry(key)
                 .or_insert_with(|| b.root.push(material(key)));
-            let points = own_points.as_ref().unwrap_or(&points);
             primitives.push(primitive(&mut b, &quads, points, origin, m, back));
         }
         let name = leaf.shape.to_string();
