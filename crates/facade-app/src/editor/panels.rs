@@ -278,7 +278,8 @@ pub fn with_sun_angles(
 pub fn light_and_scale(ui: &mut egui::Ui, doc: &facade_core::Facade, cmds: &mut Vec<UiCommand>) {
     ui.heading("Light and scale");
     let light = doc.light();
-    let (mut az, mut el) = sun_angles(light);
+    let angles = sun_angles(light);
+    let (mut az, mut el) = angles;
     let mut l = light.clone();
     let s = ui
         .add(egui::Slider::new(&mut az, -180.0..=180.0).text("Sun azimuth (deg)"))
@@ -286,7 +287,7 @@ pub fn light_and_scale(ui: &mut egui::Ui, doc: &facade_core::Facade, cmds: &mut 
     end_gesture(&s, cmds);
     let s = ui.add(egui::Slider::new(&mut el, -10.0..=90.0).text("Sun elevation (deg)"));
     end_gesture(&s, cmds);
-    if (az, el) != sun_angles(light) {
+    if (az, el) != angles {
         l = with_sun_angles(&l, (az, el));
     }
     let s = ui.add(

@@ -286,6 +286,9 @@ fn selection_segments(
         .iter()
         .flat_map(|s| doc.tree().leaves_under(*s))
         .collect();
+    if selected.is_empty() {
+        return Vec::new();
+    }
     let screen = |p: DVec3| -> Option<egui::Pos2> {
         let c = view.clip_from_world * p.extend(1.0);
         (c.w > 1e-9).then(|| {
