@@ -268,48 +268,30 @@ fn leaf_faces(
 ) -> Vec<FaceSpec> {
     let a = leaf.depth_m;
     let (lo, hi) = (leaf.min_m, leaf.max_m);
-    let front = |lo: DVec3, hi: DVec3| FaceSpec {
-        lo: DVec3::new(lo.x, lo.y, a),
-        hi: DVec3::new(hi.x, hi.y, a),
-        side: Side::Front,
-        flip: false,
-        fold: Fold {
-            from_z: a,
-            into_leaf: true,
-        },
-        glass: is_glass,
-        back: false,
-    };
     let own = Fold {
         from_z: a,
         into_leaf: true,
     };
-    let mut out = vec![front(lo, hi)];
+    // The front at the leaf's depth, and a back face from `z` to the front.
+    let cap = |side: Side, z: f64, glass: bool, back: bool| FaceSpec {
+        lo: DVec3::new(lo.x, lo.y, z),
+        hi: DVec3::new(hi.x, hi.y, a),
+        side,
+        flip: false,
+        fold: own,
+        glass,
+        back,
+    };
+    let mut out = vec![cap(Side::Front, a, is_glass, false)];
     let back_z = match faces {
         Faces::Surface => None,
         Faces::Solid { back_z } | Faces::Closed { back_z } => Some(back_z.min(a.min(0.0))),
     };
     if let Some(z) = back_z {
-        out.push(FaceSpec {
-            lo: DVec3::new(lo.x, lo.y, z),
-            hi: DVec3::new(hi.x, hi.y, a),
-            side: Side::Back,
-            flip: false,
-            fold: own,
-            glass: false,
-            back: true,
-        });
+        out.push(cap(Side::Back, z, false, true));
     } else if a > 0.0 {
         // A protrusion on the wall is closed at the wall plane, so it is a solid box.
-        out.push(FaceSpec {
-            lo: DVec3::new(lo.x, lo.y, 0.0),
-            hi: DVec3::new(hi.x, hi.y, a),
-            side: Side::Back,
-            flip: false,
-            fold: own,
-            glass: false,
-            back: false,
-        });
+        out.push(cap(Side::Back, 0.0, false, false));
     }
     for side in SIDES {
         // The side face of `lo..hi` narrowed to `from..to` along the edge and `z0..z1` in depth.
