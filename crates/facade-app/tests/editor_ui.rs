@@ -76,15 +76,31 @@ fn leaf_at(h: &Harness<'_, EditorApp>, x: f64, y: f64) -> facade_core::ShapeId {
         .expect("a leaf there")
 }
 
-/// Clicks photo point (x, y) in the 2D view.
-fn click_photo(h: &mut Harness<'_, EditorApp>, x: f64, y: f64, modifiers: Modifiers) {
+/// Where photo point (x, y) is on screen in the 2D view.
+fn photo_on_screen(h: &Harness<'_, EditorApp>, x: f64, y: f64) -> egui::Pos2 {
     let view = h.get_by_label(VIEW_LABEL).rect();
     let st = h.state();
     let px = Vec2::new(
         st.session.doc.photo().width_px as f32,
         st.session.doc.photo().height_px as f32,
     );
-    let pos = screen_of_photo(view, px, &st.view2d, x, y);
+    screen_of_photo(view, px, &st.view2d, x, y)
+}
+
+/// The ids of the document's leaves.
+fn leaf_ids(h: &Harness<'_, EditorApp>) -> Vec<facade_core::ShapeId> {
+    h.state()
+        .session
+        .doc
+        .tree()
+        .leaves()
+        .map(|l| l.id)
+        .collect()
+}
+
+/// Clicks photo point (x, y) in the 2D view.
+fn click_photo(h: &mut Harness<'_, EditorApp>, x: f64, y: f64, modifiers: Modifiers) {
+    let pos = photo_on_screen(h, x, y);
     h.hover_at(pos);
     h.run();
     h.event_modifiers(
@@ -797,17 +813,8 @@ fn delete_right_after_dragging_a_split_line_removes_it() {
     let root = h.state().session.doc.tree().root();
     let line_y = h.state().session.doc.tree().split_lines(root).unwrap()[0];
     assert_eq!(line_y, 80.0);
-    let view = h.get_by_label(VIEW_LABEL).rect();
-    let at = |h: &Harness<'_, EditorApp>, x: f64, y: f64| {
-        let st = h.state();
-        let px = Vec2::new(
-            st.session.doc.photo().width_px as f32,
-            st.session.doc.photo().height_px as f32,
-        );
-        screen_of_photo(view, px, &st.view2d, x, y)
-    };
     // Drag the floor line from y = 80 down to about y = 90, without clicking it first.
-    let start = at(&h, 40.0, 80.0);
+    let start = photo_on_screen(&h, 40.0, 80.0);
     h.hover_at(start);
     h.run();
     h.event(egui::Event::PointerButton {
@@ -817,7 +824,7 @@ fn delete_right_after_dragging_a_split_line_removes_it() {
         modifiers: Modifiers::NONE,
     });
     h.run();
-    let end = at(&h, 40.0, 90.0);
+    let end = photo_on_screen(&h, 40.0, 90.0);
     for step in 1..=5 {
         h.hover_at(start + (end - start) * (step as f32 / 5.0));
         h.run();
@@ -850,14 +857,7 @@ fn delete_right_after_dragging_a_split_line_removes_it() {
 fn many_suggestions_leave_the_groups_in_reach_and_pointing_at_one_outlines_its_tiles() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(dir.path());
-    let leaves: Vec<facade_core::ShapeId> = h
-        .state()
-        .session
-        .doc
-        .tree()
-        .leaves()
-        .map(|l| l.id)
-        .collect();
+    let leaves = leaf_ids(&h);
     h.state_mut()
         .session
         .apply(&facade_core::Edit::CreateGroup {
@@ -944,14 +944,7 @@ fn the_views_keep_their_place_whatever_the_side_panels_show() {
     h.run();
     assert!(!h.state().session.doc.groups().is_empty());
     assert_eq!(views(&h), start, "a group in the panels");
-    let leaves: Vec<facade_core::ShapeId> = h
-        .state()
-        .session
-        .doc
-        .tree()
-        .leaves()
-        .map(|l| l.id)
-        .collect();
+    let leaves = leaf_ids(&h);
     h.state_mut().suggested_groups = vec![leaves.clone(); 25];
     h.run();
     h.run();
