@@ -113,6 +113,15 @@ pub fn read_texture(
     Ok(out)
 }
 
+/// Reads an RGBA16F texture back as f32 texels, row-major.
+fn read_rgba16f(ctx: &RenderContext, texture: &wgpu::Texture) -> RenderResult<Vec<[f32; 4]>> {
+    let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&read_texture(ctx, texture, 8)?);
+    Ok(halves
+        .chunks_exact(4)
+        .map(|c| std::array::from_fn(|i| half::f16::from_bits(c[i]).to_f32()))
+        .collect())
+}
+
 /// Reading a frame's results back to the CPU.
 impl crate::Renderer {
     /// Reads the ambient occlusion the last frame composed (blurred when the blur ran), one value
@@ -127,11 +136,9 @@ impl crate::Renderer {
                 .map(|b| f32::from(b) / 255.0)
                 .collect()
         } else {
-            let halves: Vec<u16> =
-                bytemuck::pod_collect_to_vec(&read_texture(ctx, &t.ao.texture, 8)?);
-            halves
-                .chunks_exact(4)
-                .map(|c| half::f16::from_bits(c[0]).to_f32())
+            read_rgba16f(ctx, &t.ao.texture)?
+                .into_iter()
+                .map(|texel| texel[0])
                 .collect()
         }))
     }
@@ -159,19 +166,12 @@ impl crate::Renderer {
             return Ok(None);
         };
         let full_precision = layers.data.texture.format() == wgpu::TextureFormat::Rgba32Float;
-        let halves = |texture: &wgpu::Texture| -> RenderResult<Vec<[f32; 4]>> {
-            let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&read_texture(ctx, texture, 8)?);
-            Ok(halves
-                .chunks_exact(4)
-                .map(|c| std::array::from_fn(|i| half::f16::from_bits(c[i]).to_f32()))
-                .collect())
-        };
         let texels: Vec<[f32; 4]> = if full_precision {
             bytemuck::pod_collect_to_vec(&read_texture(ctx, &layers.data.texture, 16)?)
         } else {
-            halves(&layers.data.texture)?
+            read_rgba16f(ctx, &layers.data.texture)?
         };
-        let color = halves(&layers.color.texture)?;
+        let color = read_rgba16f(ctx, &layers.color.texture)?;
         let shape_id: Vec<u32> =
             bytemuck::pod_collect_to_vec(&read_texture(ctx, &layers.id.texture, 4)?);
         Ok(Some(crate::Layers {
