@@ -152,14 +152,7 @@ impl GpuScene {
             ambient_tint: sky.ambient_tint,
             bounds_m: scene.bounds_m,
             ground: scene.ground.is_some(),
-            ground_xz: scene.ground.as_ref().map(|g| {
-                let xz = g.corners.map(|c| {
-                    glam::DVec2::new(f64::from(c.position_m[0]), f64::from(c.position_m[2]))
-                });
-                let lo = xz.iter().fold(glam::DVec2::INFINITY, |a, b| a.min(*b));
-                let hi = xz.iter().fold(glam::DVec2::NEG_INFINITY, |a, b| a.max(*b));
-                (lo, hi)
-            }),
+            ground_xz: scene.ground_xz(),
             glass_boxes_m: scene
                 .leaves
                 .iter()

@@ -133,6 +133,18 @@ impl Scene {
         }
     }
 
+    /// The ground's x and z extent (at y = 0), when there is a ground.
+    pub fn ground_xz(&self) -> Option<(glam::DVec2, glam::DVec2)> {
+        self.ground.as_ref().map(|g| {
+            let xz = g
+                .corners
+                .map(|c| glam::DVec2::new(f64::from(c.position_m[0]), f64::from(c.position_m[2])));
+            let lo = xz.iter().fold(glam::DVec2::INFINITY, |a, b| a.min(*b));
+            let hi = xz.iter().fold(glam::DVec2::NEG_INFINITY, |a, b| a.max(*b));
+            (lo, hi)
+        })
+    }
+
     /// Whether any face is glass.
     pub fn has_glass(&self) -> bool {
         self.leaves.iter().any(|l| l.glass)

@@ -609,19 +609,8 @@ fn glass_and_sky_passes_run_only_when_glass_or_sky_can_be_seen() {
         .map(|l| (l.leaf.min_m, l.leaf.max_m))
         .collect();
     assert_eq!(glass.len(), 2);
-    let g = scene.ground.as_ref().expect("a ground");
-    let xs = g.corners.map(|c| f64::from(c.position_m[0]));
-    let zs = g.corners.map(|c| f64::from(c.position_m[2]));
-    let ground = Some((
-        glam::DVec2::new(
-            xs.iter().copied().fold(f64::INFINITY, f64::min),
-            zs.iter().copied().fold(f64::INFINITY, f64::min),
-        ),
-        glam::DVec2::new(
-            xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            zs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        ),
-    ));
+    let ground = scene.ground_xz();
+    assert!(ground.is_some(), "a ground");
     let (lo, hi) = doc.bounds_m();
     let centre = (lo + hi) / 2.0;
     // Looking at the facade: glass on screen and sky above it.
