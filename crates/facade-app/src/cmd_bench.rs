@@ -37,6 +37,10 @@ pub struct FidelityArgs {
     /// The oblique view's angle from the wall normal, degrees, 0..=85.
     #[arg(long, default_value_t = 70.0, value_name = "DEG")]
     pub oblique: f64,
+    /// The oblique view's eye height above the facade's foot, metres (0..=1000; 1.6: a person
+    /// on the pavement), or `mid` for the facade's mid-height, looking level.
+    #[arg(long, default_value = "1.6", value_name = "M|mid", value_parser = parse_eye)]
+    pub eye: Eye,
     /// The longer side of the frames, pixels, 16..=4096.
     #[arg(long, default_value_t = 768, value_name = "PX")]
     pub max_side: u32,
@@ -45,6 +49,22 @@ pub struct FidelityArgs {
     pub json: bool,
     #[command(flatten)]
     pub common: BenchFlags,
+}
+
+/// The oblique view's eye height (`--eye`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Eye(pub Option<f64>);
+
+fn parse_eye(text: &str) -> Result<Eye, String> {
+    if text == "mid" {
+        return Ok(Eye(None));
+    }
+    match text.parse::<f64>() {
+        Ok(m) if (0.0..=1000.0).contains(&m) => Ok(Eye(Some(m))),
+        _ => Err(format!(
+            "expected metres in 0..=1000 or `mid`, got {text:?}"
+        )),
+    }
 }
 
 /// The files `bench fidelity` writes into its folder.
@@ -197,6 +217,7 @@ fn run_fidelity(args: &FidelityArgs) -> anyhow::Result<()> {
     let options = crate::fidelity::FidelityOptions {
         max_side_px: args.max_side,
         oblique_deg: args.oblique,
+        oblique_eye_m: args.eye.0,
         settings: doc.render_settings().clone(),
     };
     let r = crate::fidelity::measure(&ctx, &doc, &photo, &options)?;
@@ -266,6 +287,8 @@ fn run_fidelity(args: &FidelityArgs) -> anyhow::Result<()> {
             "reflection_head_on": r.reflection_head_on,
             "reflection_oblique": r.reflection_oblique,
             "oblique_deg": args.oblique,
+            "oblique_eye_m": args.eye.0,
+            "oblique_glass_pixels": r.oblique_glass_pixels,
             "passes": r.passes(),
         });
         writeln!(out, "{line}")?;

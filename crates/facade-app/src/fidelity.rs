@@ -8,7 +8,9 @@
 //! glass is every leaf whose material is glass, wall every other leaf. The oblique view turns
 //! the camera `oblique_deg` about the vertical, at the facade's mid-height with a lens that frames
 //! it whole; its mean glass luma is compared with the head-on one (the reflection must grow
-//! with the angle).
+//! with the angle). At that angle the reveals of a window's recess are in view and carry the
+//! window's shape id, so the oblique glass is the glass leaves' pixels that face the street
+//! (the panes).
 
 use std::collections::HashSet;
 
@@ -19,11 +21,17 @@ use facade_render::{FrameInput, PhotoImage, RenderContext, Renderer, SkySource};
 struct Frame {
     color: image::RgbaImage,
     shape_id: Vec<u32>,
+    /// Whether the pixel shows a face turned to the street (its world normal within 25 degrees
+    /// of +z): a window's pane, not the reveals of its recess, which carry its shape id too.
+    faces_street: Vec<bool>,
 }
 
 /// Targets of the issue: the head-on glass and overall differences at the default settings.
 pub const GLASS_TARGET: f64 = 0.10;
 pub const OVERALL_TARGET: f64 = 0.05;
+
+/// The eye height of the default oblique view: a person standing on the pavement, metres.
+pub const STREET_EYE_M: f64 = 1.6;
 
 /// What [`measure`] renders.
 #[derive(Clone, Debug)]
@@ -32,6 +40,9 @@ pub struct FidelityOptions {
     pub max_side_px: u32,
     /// The oblique view's angle from the wall normal, degrees.
     pub oblique_deg: f64,
+    /// The oblique view's eye height above the facade's foot, metres: a person on the
+    /// pavement ([`STREET_EYE_M`]); `None` puts the eye at the facade's mid-height.
+    pub oblique_eye_m: Option<f64>,
     pub settings: RenderSettings,
 }
 
@@ -40,6 +51,7 @@ impl Default for FidelityOptions {
         Self {
             max_side_px: 768,
             oblique_deg: 70.0,
+            oblique_eye_m: Some(STREET_EYE_M),
             settings: RenderSettings::default(),
         }
     }
@@ -56,7 +68,7 @@ pub struct FidelityReport {
     pub glass_pixels: usize,
     pub wall_pixels: usize,
     /// Mean Rec. 709 luma (sRGB-encoded values) of the glass pixels head-on, in the photo and in
-    /// the oblique view.
+    /// the oblique view (there of the panes only, not the reveals).
     pub glass_luma_head_on: f64,
     pub glass_luma_photo: f64,
     pub glass_luma_oblique: f64,
@@ -76,10 +88,11 @@ pub struct FidelityReport {
 
 impl FidelityReport {
     /// Whether the issue's targets hold: head-on glass and overall under their targets, and the
-    /// reflection brightening the glass more at the oblique view than head-on.
+    /// panes brighter at the oblique view than head-on, with the reflection adding more.
     pub fn passes(&self) -> bool {
         self.glass <= GLASS_TARGET
             && self.overall <= OVERALL_TARGET
+            && self.glass_luma_oblique > self.glass_luma_head_on
             && self.reflection_oblique > self.reflection_head_on
     }
 }
@@ -108,6 +121,63 @@ pub fn head_on_camera(doc: &Facade) -> OrbitCamera {
         distance_m: (half_h / (fov.to_radians() / 2.0).tan()).clamp(1e-3, 1e7),
         fov_y_deg: fov,
     }
+}
+
+/// The oblique camera: turned `yaw_deg` about the vertical from the wall normal, looking at the
+/// centre of the wall rectangle from `eye_m` above its foot (the facade's mid-height when
+/// `None`, looking level), through a 40-degree lens, as close as lets the wall's four corners
+/// fill the frame with a 2 % margin. From the pavement the windows above the eye mirror the
+/// sky; from mid-height the lower half mirrors the ground.
+pub fn oblique_camera(doc: &Facade, yaw_deg: f64, eye_m: Option<f64>, aspect: f64) -> OrbitCamera {
+    use facade_render::glam::DVec3;
+    let (lo, hi) = doc.bounds_m();
+    let target = DVec3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, 0.0);
+    let corners = [
+        DVec3::new(lo.x, lo.y, 0.0),
+        DVec3::new(hi.x, lo.y, 0.0),
+        DVec3::new(lo.x, hi.y, 0.0),
+        DVec3::new(hi.x, hi.y, 0.0),
+    ];
+    let camera_at = |distance_m: f64| {
+        let pitch_deg = eye_m.map_or(0.0, |e| {
+            ((lo.y + e - target.y) / distance_m)
+                .clamp(-1.0, 1.0)
+                .asin()
+                .to_degrees()
+        });
+        OrbitCamera {
+            target_m: target,
+            yaw_deg,
+            pitch_deg,
+            distance_m,
+            fov_y_deg: 40.0,
+        }
+    };
+    let fits = |distance_m: f64| {
+        let cam = camera_at(distance_m);
+        let w = 1000u32;
+        let h = ((1000.0 / aspect.clamp(1e-3, 1e3)).round() as u32).max(1);
+        let view = facade_render::camera::ViewProjection::new(&cam, w, h, (lo, hi), false);
+        corners.iter().all(|&p| {
+            let n = view.ndc(p);
+            view.view_depth_m(p) > 0.0 && n.x.abs() <= 0.98 && n.y.abs() <= 0.98
+        })
+    };
+    // The corners fit from far enough away; bisect (geometrically) for the nearest distance.
+    let size = (hi - lo).length().max(1e-3);
+    let (mut near, mut far) = (size * 1e-3, size * 1e3);
+    if !fits(far) {
+        return camera_at(far);
+    }
+    for _ in 0..60 {
+        let mid = (near * far).sqrt();
+        if fits(mid) {
+            far = mid;
+        } else {
+            near = mid;
+        }
+    }
+    camera_at(far)
 }
 
 /// Renders `doc` head-on and at `oblique_deg` and measures it against its photo.
@@ -153,27 +223,38 @@ pub fn measure(
                 },
             )?;
             let color = renderer.read_output(ctx)?;
-            let shape_id = renderer
-                .read_layers(ctx)?
-                .map(|l| l.shape_id)
-                .unwrap_or_default();
-            Ok((Frame { color, shape_id }, stats.wall_ms))
+            let layers = renderer.read_layers(ctx)?;
+            let (right, up, back) = facade_render::camera::camera_basis(camera);
+            let faces_street = layers.as_ref().map_or_else(Vec::new, |l| {
+                l.normal_depth
+                    .iter()
+                    .map(|n| {
+                        let z = right.z * f64::from(n[0])
+                            + up.z * f64::from(n[1])
+                            + back.z * f64::from(n[2]);
+                        z > 25f64.to_radians().cos()
+                    })
+                    .collect()
+            });
+            let shape_id = layers.map(|l| l.shape_id).unwrap_or_default();
+            Ok((
+                Frame {
+                    color,
+                    shape_id,
+                    faces_street,
+                },
+                stats.wall_ms,
+            ))
         };
     let head_cam = head_on_camera(doc);
     let (head, head_on_ms) = render(&head_cam, &options.settings)?;
     let (head_matte, _) = render(&head_cam, &no_reflections)?;
-    // The oblique view stands off to the side at the facade's mid-height, its lens wide enough
-    // to frame the whole facade: the upper windows then mirror the sky, the lower ones the
-    // ground, as seen from across a street.
-    let mut oblique_cam = OrbitCamera {
-        yaw_deg: options.oblique_deg,
-        pitch_deg: 0.0,
-        fov_y_deg: 30.0,
-        ..head_cam.clone()
-    };
-    let boxes: Vec<_> = boxes.iter().map(|l| (l.min_m, l.max_m)).collect();
-    facade_render::camera::focus(&mut oblique_cam, &boxes, f64::from(w) / f64::from(h), 0.02);
-    oblique_cam.target_m.z = 0.0;
+    let oblique_cam = oblique_camera(
+        doc,
+        options.oblique_deg,
+        options.oblique_eye_m,
+        f64::from(w) / f64::from(h),
+    );
     let (oblique, oblique_ms) = render(&oblique_cam, &options.settings)?;
     let (oblique_matte, _) = render(&oblique_cam, &no_reflections)?;
     let reference =
@@ -204,7 +285,8 @@ pub fn measure(
     }
     let (mut luma_oblique, mut gain_oblique, mut n_oblique) = (0.0, 0.0, 0usize);
     for (i, r) in oblique.color.pixels().enumerate() {
-        if oblique_ids.get(i).is_some_and(|id| glass.contains(id)) {
+        let pane = oblique.faces_street.get(i).copied().unwrap_or(false);
+        if pane && oblique_ids.get(i).is_some_and(|id| glass.contains(id)) {
             luma_oblique += luma(r.0);
             gain_oblique += luma(r.0) - luma(at(&oblique_matte.color, i));
             n_oblique += 1;
@@ -238,4 +320,69 @@ pub fn measure(
         oblique_ms,
         picture,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_oblique_camera_frames_the_wall_tightly_from_the_pavement() {
+        let dir = tempfile::tempdir().unwrap();
+        let (doc, _) = crate::sample::build(dir.path()).unwrap();
+        let (lo, hi) = doc.bounds_m();
+        for eye in [Some(STREET_EYE_M), None] {
+            let cam = oblique_camera(&doc, 70.0, eye, 0.75);
+            let eye_y = cam.eye_m().y;
+            match eye {
+                Some(e) => assert!((eye_y - (lo.y + e)).abs() < 1e-6, "{eye_y}"),
+                None => assert!((eye_y - (lo.y + hi.y) / 2.0).abs() < 1e-6, "{eye_y}"),
+            }
+            let max_ndc = |c: &OrbitCamera| {
+                let view =
+                    facade_render::camera::ViewProjection::new(c, 750, 1000, (lo, hi), false);
+                [(lo.x, lo.y), (hi.x, lo.y), (lo.x, hi.y), (hi.x, hi.y)]
+                    .iter()
+                    .map(|&(x, y)| {
+                        let n = view.ndc(facade_render::glam::DVec3::new(x, y, 0.0));
+                        n.x.abs().max(n.y.abs())
+                    })
+                    .fold(0.0, f64::max)
+            };
+            let m = max_ndc(&cam);
+            assert!((0.97..=0.98).contains(&m), "{eye:?}: {m}");
+        }
+    }
+
+    #[test]
+    fn the_sample_keeps_its_photo_head_on_and_its_glass_reflects_more_at_70_degrees() {
+        let dir = tempfile::tempdir().unwrap();
+        let (doc, _) = crate::sample::build(dir.path()).unwrap();
+        let photo = PhotoImage::load(&doc, dir.path(), false).unwrap();
+        let ctx = RenderContext::new(&facade_render::ContextOptions::default()).unwrap();
+        let options = FidelityOptions {
+            max_side_px: 320,
+            ..FidelityOptions::default()
+        };
+        let r = measure(&ctx, &doc, &photo, &options).unwrap();
+        assert!(
+            r.glass_pixels > 1000 && r.oblique_glass_pixels > 100,
+            "{r:?}"
+        );
+        assert!(r.overall <= OVERALL_TARGET, "overall {}", r.overall);
+        assert!(r.glass <= GLASS_TARGET, "glass {}", r.glass);
+        assert!(
+            r.glass_luma_oblique > r.glass_luma_head_on + 0.02,
+            "glass luma {} head-on, {} at 70 degrees",
+            r.glass_luma_head_on,
+            r.glass_luma_oblique
+        );
+        assert!(r.passes());
+        assert!(
+            r.reflection_oblique > r.reflection_head_on * 1.5,
+            "reflection {} head-on, {} at 70 degrees",
+            r.reflection_head_on,
+            r.reflection_oblique
+        );
+    }
 }
