@@ -24,7 +24,17 @@ struct Frame {
     ambient_rgb: vec4<f32>,
     // rgb: exposure per channel; w: tone curve, 0 shoulder, 1 ACES, 2 clamp.
     exposure: vec4<f32>,
+    // x, y: the view-to-clip scale of x and y (clip_from_view[0][0], [1][1]); z: the AO radius in
+    // metres; w: 0.
+    projection: vec4<f32>,
 };
+
+// The view-space position seen at the centre of `pixel` at view depth `depth_m`.
+fn view_position_at(pixel: vec2<i32>, depth_m: f32) -> vec3<f32> {
+    let centre = vec2<f32>(pixel) + 0.5;
+    let ndc = vec2<f32>(centre.x * frame.viewport_px.z * 2.0 - 1.0, 1.0 - centre.y * frame.viewport_px.w * 2.0);
+    return vec3<f32>(ndc.x * depth_m / frame.projection.x, ndc.y * depth_m / frame.projection.y, -depth_m);
+}
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 

@@ -1,22 +1,21 @@
-// SSAO pass: bounded-radius ambient occlusion from the G-buffer depth (reverse-Z, bound as
-// unfilterable float) and view normals, estimating the same quantity as the CPU reference
+// SSAO pass: bounded-radius ambient occlusion, estimating the same quantity as the CPU reference
 // (crates/facade-render/src/reference.rs): the share of cosine-weighted rays from the surface
 // that travel `radius_m` without meeting geometry.
 //
+// The surface points come from the G-buffer (depth, reverse-Z, bound as unfilterable float, and
+// view normals); the occluders do not. A facade is a height field over its wall plane (see
+// crates/facade-render/src/relief.rs): a point is inside the solid when it lies behind the
+// front face of the leaf it is in front of. So each ray is marched in world space through that
+// height field, and finds what a depth buffer does not hold: the underside of a balcony slab
+// seen from above, the near side of a loggia, occluders off screen or hidden behind others.
+// The ground plane is tested analytically. Rays start a little off the surface along the normal
+// (more than the half texel by which the field may place an edge), so no surface occludes
+// itself.
+//
 // Per pixel, `samples` cosine-weighted directions of a stratified kernel (a Fibonacci spiral on
 // the unit disk lifted to the hemisphere), rotated about the normal by a tiled 4x4 noise
-// texture, are each marched in STEPS screen-space steps out to the radius (step offsets jittered
-// by the same texture). A ray is blocked at a step when the surface seen at that step's pixel
-//   * is in front of the step point (depth test, with a bias),
-//   * lies above the pixel's tangent plane (so a flat surface never occludes itself, however
-//     grazing the view: the classic SSAO acne on the ground), and
-//   * hides at most `radius_m` of depth behind it (a foreground object far in front of the ray
-//     does not block it: no dark halo behind silhouettes).
-// The ground plane is known exactly, so each ray is also tested against it analytically: it
-// occludes even where it is off screen or too close for the steps to find (a facade smaller than
-// the radius, the contact line at the facade's foot). Otherwise rays leaving the screen or
-// passing behind the camera count as open. Writes the AO, the view depth and the normal, so the
-// blur reads one texture.
+// texture, are each marched in STEPS steps out to the radius (step offsets jittered by the same
+// texture). Writes the AO, the view depth and the normal, so the blur reads one texture.
 
 // Mirrors `SsaoUniforms` in crates/facade-render/src/passes/ssao.rs.
 struct Ssao {
@@ -24,19 +23,24 @@ struct Ssao {
     kernel: array<vec4<f32>, SSAO_MAX_SAMPLES>,
     // x: sample count, y: radius in metres, z: strength (exponent), w: 0.
     params: vec4<f32>,
-    // x, y: the view-to-clip scale of x and y (clip_from_view[0][0], [1][1]); z, w: 0.
-    projection: vec4<f32>,
-    // The ground plane in view space: height of p above it is dot(xyz, p) + w; zero: no ground.
-    ground: vec4<f32>,
+    world_from_view: mat4x4<f32>,
+    // x, y: the relief's lower-left corner, world metres; z: texels per metre; w: the rays'
+    // start off the surface, metres.
+    relief: vec4<f32>,
+    // x, y: the relief's size in texels; z: 1 when the scene has the ground plane y = 0; w: z of
+    // the relief's back (the deepest recess), metres.
+    relief_size: vec4<f32>,
 };
 
 @group(1) @binding(0) var depth: texture_2d<f32>;
 @group(1) @binding(1) var normals: texture_2d<f32>;
+// z of the facade's front face over the wall plane, world metres (see relief.rs).
+@group(1) @binding(2) var relief: texture_2d<f32>;
 @group(2) @binding(0) var<uniform> ssao: Ssao;
 @group(2) @binding(1) var noise: texture_2d<f32>;
 
-// Steps per ray: the pass reads `samples * STEPS` depth texels per pixel.
-const STEPS: u32 = 4u;
+// Steps per ray: the pass reads `samples * STEPS` relief texels per pixel.
+const STEPS: u32 = 8u;
 
 struct SsaoOut {
     @builtin(position) clip: vec4<f32>,
@@ -54,16 +58,25 @@ fn view_position(pixel: vec2<i32>) -> vec4<f32> {
     if d <= 0.0 {
         return vec4<f32>(0.0);
     }
-    let depth_m = frame.light.z / d;
-    let centre = vec2<f32>(pixel) + 0.5;
-    let ndc = vec2<f32>(centre.x * frame.viewport_px.z * 2.0 - 1.0, 1.0 - centre.y * frame.viewport_px.w * 2.0);
-    return vec4<f32>(ndc.x * depth_m / ssao.projection.x, ndc.y * depth_m / ssao.projection.y, -depth_m, 1.0);
+    return vec4<f32>(view_position_at(pixel, frame.light.z / d), 1.0);
 }
+
+const PI: f32 = 3.14159265;
 
 // A unit vector perpendicular to the unit vector `n`.
 fn any_perpendicular(n: vec3<f32>) -> vec3<f32> {
     let helper = select(vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(1.0, 0.0, 0.0), abs(n.x) < 0.9);
     return normalize(cross(n, helper));
+}
+
+// Whether the world point `s` lies inside the facade's solid: behind its front face, not behind
+// the deepest recess.
+fn in_relief(s: vec3<f32>) -> bool {
+    let uv = (s.xy - ssao.relief.xy) * ssao.relief.z;
+    if any(uv < vec2<f32>(0.0)) || any(uv >= ssao.relief_size.xy) {
+        return false;
+    }
+    return s.z >= ssao.relief_size.w && s.z < textureLoad(relief, vec2<i32>(uv), 0).r;
 }
 
 @fragment
@@ -74,58 +87,43 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
     if p4.w <= 0.0 || nc.w <= 0.0 {
         return vec4<f32>(1.0, 0.0, 0.0, 0.0);
     }
-    let p = p4.xyz;
-    let depth_m = -p.z;
-    let n = normalize(nc.xyz / nc.w);
+    let depth_m = -p4.z;
+    let n_view = normalize(nc.xyz / nc.w);
+    let n = normalize((ssao.world_from_view * vec4<f32>(n_view, 0.0)).xyz);
+    let radius_m = ssao.params.y;
+    // Float error of the reconstruction, growing with depth, and the relief's placement error.
+    let lift_m = ssao.relief.w + 2e-5 * depth_m + 1e-3 * radius_m;
+    let start = (ssao.world_from_view * vec4<f32>(p4.xyz, 1.0)).xyz + n * lift_m;
     let rnd = textureLoad(noise, pixel % vec2<i32>(4), 0);
-    // The pixel's rotation about the normal, applied to a fixed tangent frame (a rotation vector
-    // projected onto the tangent plane would collapse for normals near the view plane).
-    let rotation = rnd.xy * 2.0 - 1.0;
+    // The pixel's rotation about the normal, applied to a fixed tangent frame.
+    let turn = rnd.x * 2.0 * PI;
     let t_fixed = any_perpendicular(n);
     let b_fixed = cross(n, t_fixed);
-    let t = t_fixed * rotation.x + b_fixed * rotation.y;
+    let t = t_fixed * cos(turn) + b_fixed * sin(turn);
     let b = cross(n, t);
     let jitter = rnd.w;
-    let radius_m = ssao.params.y;
-    // Float error of the reconstruction, growing with depth, and a small share of the radius.
-    // No more is needed: the tangent-plane test, not the bias, keeps flat surfaces from
-    // occluding themselves, and a larger share of the radius hides occluders in scenes smaller
-    // than the radius.
-    let bias_m = 2e-5 * depth_m + 1e-3 * radius_m;
-    let size = vec2<i32>(frame.viewport_px.xy);
     let count = min(u32(ssao.params.x), SSAO_MAX_SAMPLES);
-    let has_ground = any(ssao.ground != vec4<f32>(0.0));
-    let height_m = dot(ssao.ground.xyz, p) + ssao.ground.w;
+    let has_ground = ssao.relief_size.z > 0.5;
+    let height_m = start.y;
     var blocked = 0.0;
     for (var i = 0u; i < count; i++) {
         let k = ssao.kernel[i].xyz;
         let dir = t * k.x + b * k.y + n * k.z;
-        let descent = dot(ssao.ground.xyz, dir);
-        if has_ground && height_m > bias_m && descent < 0.0 && height_m < -descent * radius_m {
+        if has_ground && height_m > 0.0 && dir.y < 0.0 && height_m < -dir.y * radius_m {
             blocked += 1.0;
             continue;
         }
         for (var j = 0u; j < STEPS; j++) {
-            let s = p + dir * (radius_m * (f32(j) + jitter) / f32(STEPS));
-            let s_depth_m = -s.z;
-            if s_depth_m <= frame.light.z {
-                break;
-            }
-            let s_ndc = vec2<f32>(ssao.projection.x * s.x, ssao.projection.y * s.y) / s_depth_m;
-            let s_px = vec2<i32>(floor(vec2<f32>(s_ndc.x + 1.0, 1.0 - s_ndc.y) * 0.5 * frame.viewport_px.xy));
-            if any(s_px < vec2<i32>(0)) || any(s_px >= size) {
-                break;
-            }
-            let q = view_position(s_px);
-            let in_front = -q.z < s_depth_m - bias_m && s_depth_m + q.z < radius_m;
-            let above = dot(q.xyz - p, n) > bias_m;
-            if q.w > 0.0 && in_front && above {
+            let f = (f32(j) + jitter) / f32(STEPS);
+            let s = start + dir * (radius_m * f);
+            if in_relief(s) {
                 blocked += 1.0;
                 break;
             }
         }
     }
     let ao = pow(clamp(1.0 - blocked / f32(max(count, 1u)), 0.0, 1.0), ssao.params.z);
-    // r: AO; g: view depth in metres (0 where nothing was drawn); b, a: the normal, for the blur.
-    return vec4<f32>(ao, depth_m, oct_encode(n));
+    // r: AO; g: view depth in metres (0 where nothing was drawn); b, a: the view normal, for the
+    // blur.
+    return vec4<f32>(ao, depth_m, oct_encode(n_view));
 }

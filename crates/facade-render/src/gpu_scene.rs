@@ -37,7 +37,10 @@ pub struct GpuScene {
     /// The boxes of the glass leaves, for the plan's "glass on screen".
     pub glass_boxes_m: Vec<(glam::DVec3, glam::DVec3)>,
     /// Some leaf sits off the wall (recessed or protruding): the facade has relief.
-    pub relief: bool,
+    pub has_relief: bool,
+    /// The facade's height field, for the AO's rays, and its texture.
+    pub relief: crate::relief::Relief,
+    pub(crate) relief_view: wgpu::TextureView,
     /// Unique per upload: the shadow map is re-rendered when the geometry changes.
     pub generation: u64,
     /// What the upload noticed (a photo downscaled to the texture limit).
@@ -125,6 +128,8 @@ impl GpuScene {
         let warnings = warning.into_iter().collect();
         let photo_bind = upload_photo(ctx, layouts, photo_rgba);
         let sky_bind = upload_sky(ctx, layouts, sky);
+        let relief = crate::relief::Relief::new(scene);
+        let relief_view = upload_relief(ctx, &relief);
         Self {
             vertices: buffer(
                 "scene vertices",
@@ -159,7 +164,9 @@ impl GpuScene {
                 .filter(|l| l.glass)
                 .map(|l| (l.leaf.min_m, l.leaf.max_m))
                 .collect(),
-            relief: scene.leaves.iter().any(|l| l.leaf.depth_m != 0.0),
+            relief_view,
+            relief,
+            has_relief: scene.leaves.iter().any(|l| l.leaf.depth_m != 0.0),
             generation: NEXT_GENERATION.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             warnings,
         }
@@ -255,6 +262,30 @@ fn upload_photo(ctx: &RenderContext, layouts: &Layouts, rgba: image::RgbaImage) 
             },
         ],
     })
+}
+
+fn upload_relief(ctx: &RenderContext, relief: &crate::relief::Relief) -> wgpu::TextureView {
+    ctx.device
+        .create_texture_with_data(
+            &ctx.queue,
+            &wgpu::TextureDescriptor {
+                label: Some("relief"),
+                size: wgpu::Extent3d {
+                    width: relief.width,
+                    height: relief.height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::R32Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(&relief.heights),
+        )
+        .create_view(&wgpu::TextureViewDescriptor::default())
 }
 
 fn upload_sky(ctx: &RenderContext, layouts: &Layouts, sky: &SkyCube) -> wgpu::BindGroup {

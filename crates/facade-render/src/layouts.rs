@@ -20,6 +20,8 @@ pub struct Layouts {
     pub shadow_sample: wgpu::BindGroupLayout,
     /// The SSAO uniforms (kernel) and the rotation noise texture (SSAO pass).
     pub ssao: wgpu::BindGroupLayout,
+    /// The SSAO pass's depth, normals and the scene's relief.
+    pub ssao_inputs: wgpu::BindGroupLayout,
 }
 
 fn uniform_entry(binding: u32, size: usize) -> wgpu::BindGroupLayoutEntry {
@@ -107,6 +109,14 @@ impl Layouts {
                 texture_entry(1, unfiltered, d2),
             ],
         );
+        let ssao_inputs = layout(
+            "ssao inputs layout",
+            &[
+                texture_entry(0, unfiltered, d2),
+                texture_entry(1, unfiltered, d2),
+                texture_entry(2, unfiltered, d2),
+            ],
+        );
         let pair = layout(
             "texture pair layout",
             &[
@@ -142,6 +152,7 @@ impl Layouts {
             sky,
             color,
             depth_normal,
+            ssao_inputs,
             pair,
             shadow_uniform,
             shadow_sample,

@@ -27,6 +27,7 @@ mod photo;
 pub mod plan;
 mod readback;
 pub mod reference;
+pub mod relief;
 mod renderer;
 mod scene;
 mod scene_faces;

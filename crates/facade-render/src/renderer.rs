@@ -147,14 +147,14 @@ impl Renderer {
                 view.eye_m,
             );
         let mut shadow_settings = input.settings.shadows.clone();
-        shadow_settings.enabled &= scene.relief || ground_shadow;
+        shadow_settings.enabled &= scene.has_relief || ground_shadow;
         let shadow_frame = shadow::ShadowFrame::new(input.light, scene, &shadow_settings);
         let shadow_stale = self
             .shadow
             .prepare(device, &ctx.queue, &self.layouts, &shadow_frame);
         let plan = FramePlan::new(
             PlanInputs::new(input.settings, scene.has_glass(), input.layers)
-                .with_scene(scene.relief, scene.ground, ground_shadow)
+                .with_scene(scene.has_relief, scene.ground, ground_shadow)
                 .with_view(
                     crate::plan::any_box_in_view(&view, &scene.glass_boxes_m),
                     crate::plan::sky_visible(&view, scene.ground_xz),
@@ -175,7 +175,7 @@ impl Renderer {
         if plan.contains(PassKind::Ssao) {
             self.ssao.prepare(
                 &ctx.queue,
-                &ssao::SsaoUniforms::new(&input.settings.ssao, &view, scene.ground),
+                &ssao::SsaoUniforms::new(&input.settings.ssao, &view, &scene.relief, scene.ground),
             );
         }
         let start = Instant::now();

@@ -31,8 +31,11 @@ pub struct FrameUniforms {
     /// rgb: the exposure per channel (see [`exposure`]); w: the tone curve (see
     /// [`tone_map_id`]).
     pub exposure: [f32; 4],
+    /// x, y: the view-to-clip scale of x and y (`clip_from_view[0][0]`, `[1][1]`), to rebuild
+    /// view positions from depth; z: the AO radius, metres; w: 0 (padding).
+    pub projection: [f32; 4],
 }
-const _: () = assert!(size_of::<FrameUniforms>() == 336);
+const _: () = assert!(size_of::<FrameUniforms>() == 352);
 
 /// The tone curve's number in the shaders (`tone_map` and `inverse_tone_map` in common.wgsl).
 pub fn tone_map_id(t: facade_core::ToneMap) -> f32 {
@@ -116,6 +119,12 @@ impl FrameUniforms {
             exposure: exposure
                 .extend(tone_map_id(look.settings.tone_map))
                 .to_array(),
+            projection: [
+                view.clip_from_view.x_axis.x as f32,
+                view.clip_from_view.y_axis.y as f32,
+                look.settings.ssao.radius_m.clamp(0.01, 10.0) as f32,
+                0.0,
+            ],
         }
     }
 }

@@ -1,10 +1,12 @@
-//! SSAO pass (shaders/ssao.wgsl): bounded-radius ambient occlusion from the G-buffer depth and
-//! view normals into the AO target. `samples` cosine-weighted rays (4..=64) per pixel, each
-//! marched in 4 screen-space steps out to `radius_m`, rotated and jittered per pixel by a tiled
-//! 4x4 texture (the blur pass is 4x4 so the pattern averages out). It estimates what the CPU
-//! reference traces exactly (the share of rays that leave the radius unblocked), so its error
-//! against the reference is sampling and screen-space error, not a different definition.
-//! Runs only when AO is on.
+//! SSAO pass (shaders/ssao.wgsl): bounded-radius ambient occlusion of the G-buffer's surface
+//! points into the AO target. `samples` cosine-weighted rays (4..=64) per pixel, rotated and
+//! jittered per pixel by a tiled 4x4 texture (the blur pass is 4x4 so the pattern averages out),
+//! each marched in 8 steps out to `radius_m` in world space through the facade's height field
+//! ([`crate::relief::Relief`]) and tested against the ground plane analytically. It estimates
+//! what the CPU reference traces exactly (the share of rays that leave the radius unblocked);
+//! since the occluders are the scene's own geometry, not the depth buffer, what the camera does
+//! not see (a slab's underside, a loggia's near wall, anything off screen) still occludes.
+//! Runs only when AO is on and something can occlude.
 
 use facade_core::SsaoSettings;
 
@@ -15,6 +17,9 @@ use crate::targets::AO_FORMAT;
 
 /// Most kernel samples (the WGSL array length).
 pub const MAX_SAMPLES: usize = facade_core::ranges::SSAO_MAX_SAMPLES;
+/// How far rays start off the surface, in relief texels: more than the half texel by which the
+/// relief may place an edge, so no surface occludes itself.
+pub const START_TEXELS: f32 = 0.75;
 /// Side of the tiled rotation texture, texels.
 pub const NOISE_SIDE: u32 = 4;
 
@@ -26,13 +31,17 @@ pub struct SsaoUniforms {
     pub kernel: [[f32; 4]; MAX_SAMPLES],
     /// x: sample count, y: radius in metres, z: strength (exponent), w: 0 (padding).
     pub params: [f32; 4],
-    /// x, y: `clip_from_view[0][0]`, `[1][1]`; z, w: 0 (padding).
-    pub projection: [f32; 4],
-    /// The ground plane y = 0 in view space: height above it of a view-space point `p` is
-    /// `dot(xyz, p) + w` (the world-from-view matrix's y row); all zero when there is no ground.
-    pub ground: [f32; 4],
+    /// View space to world space (rays march in world space, through the relief).
+    pub world_from_view: [[f32; 4]; 4],
+    /// The relief ([`crate::relief::Relief`]): x, y, its lower-left corner in world metres;
+    /// z, texels per metre; w, how far rays start off the surface along the normal, metres.
+    pub relief: [f32; 4],
+    /// x, y: the relief's size in texels; z: 1 when the scene has the ground plane y = 0;
+    /// w: z of the solid's back, metres: the relief's back less the radius, so a ray cannot step
+    /// over the wall (the reference's wall is a surface, which blocks from either side).
+    pub relief_size: [f32; 4],
 }
-const _: () = assert!(size_of::<SsaoUniforms>() == 1072);
+const _: () = assert!(size_of::<SsaoUniforms>() == 1136);
 
 /// A small deterministic generator (xorshift), so kernels and noise are the same every run.
 struct Rng(u32);
@@ -64,33 +73,40 @@ pub fn cosine_kernel(samples: u32) -> [[f32; 4]; MAX_SAMPLES] {
 }
 
 impl SsaoUniforms {
-    /// The uniforms of a frame seen through `view`; `ground` when the scene has the ground plane.
-    pub fn new(settings: &SsaoSettings, view: &ViewProjection, ground: bool) -> Self {
-        let m = &view.world_from_view;
-        let height_row = [m.x_axis.y, m.y_axis.y, m.z_axis.y, m.w_axis.y];
+    /// The uniforms of a frame seen through `view`, over the scene's `relief`; `ground` when
+    /// the scene has the ground plane.
+    pub fn new(
+        settings: &SsaoSettings,
+        view: &ViewProjection,
+        relief: &crate::relief::Relief,
+        ground: bool,
+    ) -> Self {
         let samples = settings.samples.clamp(
             facade_core::ranges::SSAO_SAMPLES.min as u32,
             MAX_SAMPLES as u32,
         );
+        let radius_m = settings.radius_m.clamp(0.01, 10.0) as f32;
         Self {
             kernel: cosine_kernel(samples),
             params: [
                 samples as f32,
-                settings.radius_m.clamp(0.01, 10.0) as f32,
+                radius_m,
                 settings.strength.clamp(0.0, 4.0) as f32,
                 0.0,
             ],
-            projection: [
-                view.clip_from_view.x_axis.x as f32,
-                view.clip_from_view.y_axis.y as f32,
-                0.0,
-                0.0,
+            world_from_view: view.world_from_view.as_mat4().to_cols_array_2d(),
+            relief: [
+                relief.origin_m[0],
+                relief.origin_m[1],
+                1.0 / relief.texel_m,
+                START_TEXELS * relief.texel_m,
             ],
-            ground: if ground {
-                height_row.map(|v| v as f32)
-            } else {
-                [0.0; 4]
-            },
+            relief_size: [
+                relief.width as f32,
+                relief.height as f32,
+                if ground { 1.0 } else { 0.0 },
+                relief.back_m - radius_m,
+            ],
         }
     }
 }
@@ -107,7 +123,7 @@ impl SsaoPass {
         let layout = layouts.pipeline(
             device,
             "ssao layout",
-            &[&layouts.depth_normal, &layouts.ssao],
+            &[&layouts.ssao_inputs, &layouts.ssao],
         );
         let pipeline = fullscreen_pipeline(device, "ssao", &layout, &module, AO_FORMAT, None, None);
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
@@ -138,7 +154,7 @@ impl SsaoPass {
         }
     }
 
-    /// Uploads the kernel and projection of this frame.
+    /// Uploads the kernel and the view of this frame.
     pub fn prepare(&self, queue: &wgpu::Queue, uniforms: &SsaoUniforms) {
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(uniforms));
     }
@@ -151,8 +167,8 @@ impl SsaoPass {
     ) {
         let t = inputs.targets;
         let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("ssao depth and normals"),
-            layout: &inputs.layouts.depth_normal,
+            label: Some("ssao depth, normals and relief"),
+            layout: &inputs.layouts.ssao_inputs,
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
@@ -161,6 +177,10 @@ impl SsaoPass {
                 wgpu::BindGroupEntry {
                     binding: 1,
                     resource: wgpu::BindingResource::TextureView(&t.normal.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&inputs.scene.relief_view),
                 },
             ],
         });
@@ -176,9 +196,9 @@ impl SsaoPass {
 }
 
 /// The 4x4 rotation texture, stratified so the 16 texels a blur tile averages cover every
-/// stratum once: rg, the rotation about the normal as a unit vector `(cos, sin) * 0.5 + 0.5`
-/// (angles `(k + 0.5) / 16` of a turn, shuffled); b, 0.5; a, the ray-march step offset, 0..1
-/// (`(m + 0.5) / 16`, shuffled independently).
+/// stratum once: r, the rotation about the normal as a share of a turn (`(k + 0.5) / 16`,
+/// shuffled); g, b, 0; a, the ray-march step offset, 0..1 (`(m + 0.5) / 16`, shuffled
+/// independently).
 fn noise_view(device: &wgpu::Device, queue: &wgpu::Queue) -> wgpu::TextureView {
     use wgpu::util::DeviceExt;
     let cells = (NOISE_SIDE * NOISE_SIDE) as usize;
@@ -195,13 +215,11 @@ fn noise_view(device: &wgpu::Device, queue: &wgpu::Queue) -> wgpu::TextureView {
         .iter()
         .zip(&offsets)
         .flat_map(|(&a, &m)| {
-            let a = (a as f32 + 0.5) / cells as f32 * std::f32::consts::TAU;
             let unorm = |v: f32| (v * 255.0).round() as u8;
-            let enc = |v: f32| unorm(v * 0.5 + 0.5);
             [
-                enc(a.cos()),
-                enc(a.sin()),
-                128,
+                unorm((a as f32 + 0.5) / cells as f32),
+                0,
+                0,
                 unorm((m as f32 + 0.5) / cells as f32),
             ]
         })

@@ -1,7 +1,7 @@
 //! Shadows, SSAO and blur: what the frame plan runs over several frames, and numerical stability
 //! of the light's projection and of whole frames at extreme lights, sizes and cameras.
 
-use facade_core::{DirectionalLight, Facade, OrbitCamera, RenderSettings};
+use facade_core::{Axis, DirectionalLight, Facade, OrbitCamera, RenderSettings};
 use facade_render::light_view::LightProjection;
 use facade_render::{FrameInput, FrameStats, PassKind, Renderer, Scene, SkyCube};
 use glam::{DVec3, DVec4};
@@ -79,6 +79,8 @@ struct Bench {
     ctx: &'static facade_render::RenderContext,
     renderer: Renderer,
     gpu: facade_render::GpuScene,
+    /// The frame's size, pixels (48 x 32 unless a test sets it).
+    size_px: (u32, u32),
 }
 
 impl Bench {
@@ -94,7 +96,12 @@ impl Bench {
         let gpu = renderer
             .upload(ctx, &scene, &common::photo_image(), &sky)
             .expect("upload");
-        Self { ctx, renderer, gpu }
+        Self {
+            ctx,
+            renderer,
+            gpu,
+            size_px: (48, 32),
+        }
     }
 
     fn frame(
@@ -108,8 +115,8 @@ impl Bench {
             camera,
             light,
             settings,
-            width_px: 48,
-            height_px: 32,
+            width_px: self.size_px.0,
+            height_px: self.size_px.1,
             layers,
         };
         self.renderer
@@ -453,25 +460,25 @@ fn shadows_and_ao_match_the_ray_traced_reference_within_bounds() {
 /// front-left under an ordinary light, against the reference at the default 0.5 m AO radius: AO
 /// in 0..=1 everywhere, and an error bounded per scene (bounds, then measured RMSE / mean bias on
 /// lavapipe):
-/// * flat facade and 10 km facade: RMSE 0.06, bias 0.02 (0.024 / 0.000 and 0.000 / 0.000);
-/// * 1 cm facade and 1 mm leaf: RMSE 0.3, bias 0.2 (0.120 / 0.061 and 0.248 / 0.162). The
-///   radius is 50 to 500 times the scene, so the screen-space steps (radius / 4 apart) leave the
-///   screen before they meet the facade: its occlusion of the ground around it is missed (the
-///   ground's own occlusion is exact, tested analytically). A radius in proportion to the scene
-///   is the cure; the documented settings range starts at 1 cm.
+/// * flat facade and 10 km facade: RMSE 0.06, bias 0.02 (0.035 / 0.002 and 0.000 / 0.000);
+/// * 1 cm facade and 1 mm leaf: RMSE 0.2, bias 0.1 (0.107 / 0.043 and 0.130 / 0.068; 0.120 /
+///   0.061 and 0.248 / 0.162 with the screen-space march, whose steps left the screen before
+///   they met the facade). The radius is 50 to 500 times the scene, so the 8 steps of a ray are
+///   16 to 160 times longer than the facade is deep and step over most of it; a radius in
+///   proportion to the scene is the cure (the documented settings range starts at 1 cm).
 #[test]
 fn extreme_scenes_keep_a_bounded_ao_error_against_the_reference() {
     use facade_render::reference::ao_error;
     let docs = [
         ("flat facade", common::flat_doc(), 0.06, 0.02),
-        ("1 cm facade", tiny_photo_doc(0.01 / 64.0, 0.002), 0.3, 0.2),
+        ("1 cm facade", tiny_photo_doc(0.01 / 64.0, 0.002), 0.2, 0.1),
         (
             "10 km facade",
             tiny_photo_doc(10_000.0 / 64.0, 50.0),
             0.06,
             0.02,
         ),
-        ("1 mm leaf", tiny_photo_doc(1e-3 / 64.0, 1e-3), 0.3, 0.2),
+        ("1 mm leaf", tiny_photo_doc(1e-3 / 64.0, 1e-3), 0.2, 0.1),
     ];
     let settings = RenderSettings::default();
     for (name, doc, max_rmse, max_bias) in &docs {
@@ -494,6 +501,64 @@ fn extreme_scenes_keep_a_bounded_ao_error_against_the_reference() {
         assert!(
             rmse <= *max_rmse && bias.abs() <= *max_bias,
             "{name}: AO RMSE {rmse:.3}, bias {bias:.3}"
+        );
+    }
+}
+
+/// The AO finds occluders the camera does not see: a 1.5 m slab along a wall hides its
+/// underside from above and its top from below, and a 1.5 m deep loggia seen from the side hides
+/// its near wall. Over the pixels the reference finds occluded (160 x 120 frames, 32 rays, no
+/// blur), the GPU AO recovers at least 95 % of the occlusion with a bias of at most 0.015, from
+/// each of three cameras per scene. Measured on lavapipe: recovered 0.962-0.995, bias +0.001 to
+/// +0.009. The screen-space march that this replaced measured 0.70-0.93 and +0.015 to +0.078
+/// (loggia from the side and below: 0.70 / +0.078).
+#[test]
+fn ao_finds_occluders_hidden_from_the_camera() {
+    use facade_render::reference::occluded_ao;
+    let slab = {
+        let mut doc = common::flat_doc();
+        let root = doc.tree().root();
+        let rows = doc.split(root, Axis::Y, &[20.0, 24.0]).expect("rows");
+        doc.set_depth(&[rows[1]], 1.5).expect("depth");
+        doc
+    };
+    let loggia = {
+        let mut doc = common::flat_doc();
+        let root = doc.tree().root();
+        let rows = doc.split(root, Axis::Y, &[12.0, 36.0]).expect("rows");
+        let cols = doc.split(rows[1], Axis::X, &[16.0, 48.0]).expect("cols");
+        doc.set_depth(&[cols[1]], -1.5).expect("depth");
+        doc
+    };
+    let mut settings = RenderSettings::default();
+    settings.ssao.blur = false;
+    settings.ssao.samples = 32;
+    for (name, doc, yaw, pitch) in [
+        ("slab", &slab, 10.0, 35.0),
+        ("slab", &slab, 30.0, -10.0),
+        ("slab", &slab, 50.0, 10.0),
+        ("loggia", &loggia, 45.0, 5.0),
+        ("loggia", &loggia, -28.0, 12.0),
+        ("loggia", &loggia, 60.0, -8.0),
+    ] {
+        let mut bench = Bench::new(doc, &settings);
+        bench.size_px = (160, 120);
+        let (lo, hi) = doc.bounds_m();
+        let mut cam = OrbitCamera {
+            yaw_deg: yaw,
+            pitch_deg: pitch,
+            ..doc.camera().clone()
+        };
+        facade_render::camera::focus(&mut cam, &[(lo, hi)], 1.5, 0.05);
+        let light = doc.light().clone();
+        let (_, gpu_ao, reference) = frame_and_reference(&mut bench, doc, &cam, &light, &settings);
+        let o = occluded_ao(&gpu_ao, &reference.ao);
+        assert!(o.pixels > 50, "{name}: {o:?}");
+        assert!(
+            o.recovered >= 0.95 && o.bias.abs() <= 0.015,
+            "{name} from yaw {yaw}, pitch {pitch}: recovered {:.3}, bias {:+.3}",
+            o.recovered,
+            o.bias
         );
     }
 }
