@@ -12,8 +12,12 @@
 // same centre-relative plane and normal.
 
 // r: AO; g: view depth in metres, 0 where nothing was drawn; b, a: octahedral view normal
-// (written by ssao.wgsl, and passed through by the first pass).
+// (written by ssao.wgsl, and passed through by the first pass). At 1 / frame.projection.w of the
+// frame's size.
 @group(1) @binding(0) var ao_depth: texture_2d<f32>;
+// The second pass's full-size centres: the G-buffer's depth (reverse-Z) and view normal.
+@group(1) @binding(1) var gbuffer_depth: texture_2d<f32>;
+@group(1) @binding(2) var gbuffer_normal: texture_2d<f32>;
 
 struct BlurOut {
     @builtin(position) clip: vec4<f32>,
@@ -29,44 +33,62 @@ fn vs_main(@builtin(vertex_index) index: u32) -> BlurOut {
 const SIGMA_SHARE_OF_RADIUS: f32 = 0.05;
 const SIGMA_SHARE_OF_DEPTH: f32 = 1e-3;
 
-// The AO at `pixel` blurred over five pixels along `axis`, with the centre's depth and normal.
-fn blur_along(pixel: vec2<i32>, axis: vec2<i32>) -> vec4<f32> {
-    let centre = textureLoad(ao_depth, pixel, 0);
-    if centre.g <= 0.0 {
-        return vec4<f32>(1.0, 0.0, 0.0, 0.0);
-    }
-    let last = vec2<i32>(frame.viewport_px.xy) - 1;
-    let sigma_m = max(SIGMA_SHARE_OF_RADIUS * frame.projection.z, SIGMA_SHARE_OF_DEPTH * centre.g);
+// The AO texels around `texel` along `axis` (five taps) averaged with weights relative to a
+// centre surface at view position `p` with unit view normal `n` (depth `depth_m`); the AO of
+// `texel` itself when no tap lies on that surface.
+fn blur_along(texel: vec2<i32>, axis: vec2<i32>, p: vec3<f32>, n: vec3<f32>, depth_m: f32) -> f32 {
+    let last = vec2<i32>(textureDimensions(ao_depth)) - 1;
+    let scale = i32(frame.projection.w);
+    let sigma_m = max(SIGMA_SHARE_OF_RADIUS * frame.projection.z, SIGMA_SHARE_OF_DEPTH * depth_m);
     let inv_sigma_m = 1.0 / sigma_m;
-    let n = oct_decode(centre.ba);
-    let p = view_position_at(pixel, centre.g);
     var sum = 0.0;
     var weights = 0.0;
     for (var k = -2; k <= 2; k++) {
-        let q_px = clamp(pixel + axis * k, vec2<i32>(0), last);
+        let q_px = clamp(texel + axis * k, vec2<i32>(0), last);
         let q = textureLoad(ao_depth, q_px, 0);
         // The neighbour's distance from the centre's tangent plane: 0 along a surface however
         // steeply it recedes, the recess's depth between a wall and its recess floor.
-        let rel = dot(view_position_at(q_px, q.g) - p, n) * inv_sigma_m;
+        let rel = dot(view_position_at(q_px * scale, q.g) - p, n) * inv_sigma_m;
         // Background neighbours (depth 0) lie off the plane or face no way: weight 0.
         let facing = max(dot(n, oct_decode(q.ba)), 0.0);
         let facing2 = facing * facing;
         let facing4 = facing2 * facing2;
         let ring = select(1.0, 0.5, abs(k) == 2);
-        let w = ring * exp(-rel * rel) * facing4 * facing4;
+        let w = select(ring * exp(-rel * rel) * facing4 * facing4, 0.0, q.g <= 0.0);
         sum += q.r * w;
         weights += w;
     }
-    return vec4<f32>(select(centre.r, sum / weights, weights > 1e-6), centre.gba);
+    let own = textureLoad(ao_depth, clamp(texel, vec2<i32>(0), last), 0).r;
+    return select(own, sum / weights, weights > 1e-6);
 }
 
+// First pass, at the AO's size: along x, about each texel's own surface.
 @fragment
 fn fs_along_x(in: BlurOut) -> @location(0) vec4<f32> {
-    return blur_along(vec2<i32>(in.clip.xy), vec2<i32>(1, 0));
+    let texel = vec2<i32>(in.clip.xy);
+    let centre = textureLoad(ao_depth, texel, 0);
+    if centre.g <= 0.0 {
+        return vec4<f32>(1.0, 0.0, 0.0, 0.0);
+    }
+    let n = oct_decode(centre.ba);
+    let p = view_position_at(texel * i32(frame.projection.w), centre.g);
+    return vec4<f32>(blur_along(texel, vec2<i32>(1, 0), p, n, centre.g), centre.gba);
 }
 
+// Second pass, at the frame's size: along y, about each frame pixel's own surface from the
+// G-buffer, so at half resolution it also brings the AO to full size without bleeding across
+// edges (a joint bilateral upsample).
 @fragment
 fn fs_along_y(in: BlurOut) -> @location(0) vec4<f32> {
-    let ao = blur_along(vec2<i32>(in.clip.xy), vec2<i32>(0, 1)).r;
+    let pixel = vec2<i32>(in.clip.xy);
+    let d = textureLoad(gbuffer_depth, pixel, 0).r;
+    let nc = textureLoad(gbuffer_normal, pixel, 0);
+    if d <= 0.0 || nc.w <= 0.0 {
+        return vec4<f32>(1.0);
+    }
+    let depth_m = frame.light.z / d;
+    let n = normalize(nc.xyz / nc.w);
+    let p = view_position_at(pixel, depth_m);
+    let ao = blur_along(pixel / i32(frame.projection.w), vec2<i32>(0, 1), p, n, depth_m);
     return vec4<f32>(ao, ao, ao, 1.0);
 }

@@ -25,7 +25,7 @@ struct Frame {
     // rgb: exposure per channel; w: tone curve, 0 shoulder, 1 ACES, 2 clamp.
     exposure: vec4<f32>,
     // x, y: the view-to-clip scale of x and y (clip_from_view[0][0], [1][1]); z: the AO radius in
-    // metres; w: 0.
+    // metres; w: how many frame pixels one SSAO texel spans along each axis (1 or 2).
     projection: vec4<f32>,
 };
 

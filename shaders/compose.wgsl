@@ -23,6 +23,9 @@ fn fs_main(in: ComposeOut) -> @location(0) vec4<f32> {
 fn fs_ao(in: ComposeOut) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(in.clip.xy);
     let c = textureLoad(scene_color, pixel, 0);
-    let ao = textureLoad(ambient_occlusion, pixel, 0).r;
+    // The blurred AO is full size; the raw SSAO output (blur off) may be half size: nearest.
+    let small = textureDimensions(ambient_occlusion).x < textureDimensions(scene_color).x;
+    let ao_px = pixel / select(1, i32(frame.projection.w), small);
+    let ao = textureLoad(ambient_occlusion, ao_px, 0).r;
     return vec4<f32>(max(composed_rgb(c, ao), vec3<f32>(0.0)), 1.0);
 }

@@ -15,7 +15,9 @@
 // Per pixel, `samples` cosine-weighted directions of a stratified kernel (a Fibonacci spiral on
 // the unit disk lifted to the hemisphere), rotated about the normal by a tiled 4x4 noise
 // texture, are each marched in STEPS steps out to the radius (step offsets jittered by the same
-// texture). Writes the AO, the view depth and the normal, so the blur reads one texture.
+// texture). Writes the AO, the view depth and the normal, so the blur reads one texture. At half
+// resolution (frame.projection.w = 2) each output texel is the frame pixel at the corner of its
+// 2x2 block, and the noise tiles the output.
 
 // Mirrors `SsaoUniforms` in crates/facade-render/src/passes/ssao.rs.
 struct Ssao {
@@ -81,7 +83,10 @@ fn in_relief(s: vec3<f32>) -> bool {
 
 @fragment
 fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
-    let pixel = vec2<i32>(in.clip.xy);
+    // At half resolution each AO texel stands for the frame pixel at its 2x2 block's corner.
+    let texel = vec2<i32>(in.clip.xy);
+    let scale = i32(frame.projection.w);
+    let pixel = min(texel * scale, vec2<i32>(frame.viewport_px.xy) - 1);
     let nc = textureLoad(normals, pixel, 0);
     let p4 = view_position(pixel);
     if p4.w <= 0.0 || nc.w <= 0.0 {
@@ -94,7 +99,7 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
     // Float error of the reconstruction, growing with depth, and the relief's placement error.
     let lift_m = ssao.relief.w + 2e-5 * depth_m + 1e-3 * radius_m;
     let start = (ssao.world_from_view * vec4<f32>(p4.xyz, 1.0)).xyz + n * lift_m;
-    let rnd = textureLoad(noise, pixel % vec2<i32>(4), 0);
+    let rnd = textureLoad(noise, texel % vec2<i32>(4), 0);
     // The pixel's rotation about the normal, applied to a fixed tangent frame.
     let turn = rnd.x * 2.0 * PI;
     let t_fixed = any_perpendicular(n);

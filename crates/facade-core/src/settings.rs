@@ -112,9 +112,9 @@ impl Default for ShadowSettings {
 pub struct SsaoSettings {
     /// Whether SSAO runs. Default true.
     pub enabled: bool,
-    /// Cosine-weighted rays per pixel, each marched in 4 screen-space steps, 4..=64. Default 8
-    /// (with the blur on, more rays barely lower the error on the demo scene; see the README's
-    /// accuracy table).
+    /// Cosine-weighted rays per pixel, each marched in 8 steps through the facade's relief,
+    /// 4..=64. Default 8 (with the blur on, more rays barely lower the error; see
+    /// docs/accuracy.md).
     pub samples: u32,
     /// Sampling radius in metres, 0.01..=10. Default 0.5.
     pub radius_m: f64,
@@ -122,6 +122,11 @@ pub struct SsaoSettings {
     pub blur: bool,
     /// Strength of the darkening, 0..=4. Default 1.
     pub strength: f64,
+    /// Whether the AO is computed at half the frame's width and height (a quarter of the
+    /// pixels) and brought to full size by the blur's second pass, which weighs the half-size
+    /// values by their distance from each full-size pixel's plane. Default false; the `low`
+    /// preset turns it on (docs/accuracy.md has what it saves in time and costs in accuracy).
+    pub half_resolution: bool,
 }
 
 impl Default for SsaoSettings {
@@ -132,6 +137,7 @@ impl Default for SsaoSettings {
             radius_m: 0.5,
             blur: true,
             strength: 1.0,
+            half_resolution: false,
         }
     }
 }
@@ -194,7 +200,7 @@ impl Default for RenderSettings {
 }
 
 impl RenderSettings {
-    const fn preset(map_size_px: u32, pcf_kernel: u32, samples: u32) -> Self {
+    const fn preset(map_size_px: u32, pcf_kernel: u32, samples: u32, half_ao: bool) -> Self {
         Self {
             shadows: ShadowSettings {
                 enabled: true,
@@ -208,6 +214,7 @@ impl RenderSettings {
                 radius_m: 0.5,
                 blur: true,
                 strength: 1.0,
+                half_resolution: half_ao,
             },
             reflections: true,
             wireframe: false,
@@ -218,14 +225,14 @@ impl RenderSettings {
         }
     }
 
-    /// Fast: 1024 px shadows, a single hard PCF tap, 4 AO rays.
-    pub const LOW: Self = Self::preset(1024, 1, 4);
-    /// The default: 2048 px shadows, 3x3 PCF, 8 AO rays.
-    pub const MEDIUM: Self = Self::preset(2048, 3, 8);
-    /// 4096 px shadows, 5x5 PCF, 16 AO rays.
-    pub const HIGH: Self = Self::preset(4096, 5, 16);
-    /// The most the renderer does: 8192 px shadows, 9x9 PCF, 64 AO rays.
-    pub const REFERENCE: Self = Self::preset(8192, 9, 64);
+    /// Fast: 1024 px shadows, a single hard PCF tap, 4 AO rays at half resolution.
+    pub const LOW: Self = Self::preset(1024, 1, 4, true);
+    /// The default: 2048 px shadows, 3x3 PCF, 8 AO rays at full resolution.
+    pub const MEDIUM: Self = Self::preset(2048, 3, 8, false);
+    /// 4096 px shadows, 5x5 PCF, 16 AO rays at full resolution.
+    pub const HIGH: Self = Self::preset(4096, 5, 16, false);
+    /// The most the renderer does: 8192 px shadows, 9x9 PCF, 64 AO rays at full resolution.
+    pub const REFERENCE: Self = Self::preset(8192, 9, 64, false);
 
     /// The named presets, for menus.
     pub const PRESETS: [(&'static str, Self); 4] = [

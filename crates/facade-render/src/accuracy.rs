@@ -75,7 +75,8 @@ impl Default for AccuracyOptions {
 #[derive(Clone, Debug, PartialEq)]
 pub struct AccuracyRow {
     /// The knob varied: `ssao_samples`, `ssao_radius_m`, `ssao_blur`, `ssao_samples_unblurred`
-    /// (sample counts with the blur off), `shadow_map_px` or `pcf_kernel`.
+    /// (sample counts with the blur off), `ssao_resolution` (`half` or `full`), `shadow_map_px`
+    /// or `pcf_kernel`.
     pub knob: String,
     /// Its value in this row (the other knobs keep their `MEDIUM` values).
     pub setting: String,
@@ -169,11 +170,18 @@ fn ao_cases() -> Vec<Case> {
             },
         )
     });
+    let resolution = [true, false].map(|half| {
+        let name = if half { "half" } else { "full" };
+        case("ssao_resolution", name.to_owned(), MEDIUM_RADIUS, |s| {
+            s.ssao.half_resolution = half
+        })
+    });
     samples
         .into_iter()
         .chain(radii)
         .chain(blur)
         .chain(unblurred)
+        .chain(resolution)
         .collect()
 }
 

@@ -20,7 +20,8 @@ pub struct Layouts {
     pub shadow_sample: wgpu::BindGroupLayout,
     /// The SSAO uniforms (kernel) and the rotation noise texture (SSAO pass).
     pub ssao: wgpu::BindGroupLayout,
-    /// The SSAO pass's depth, normals and the scene's relief.
+    /// Three unfilterable textures: the SSAO pass's depth, normals and the scene's relief; the
+    /// blur's AO, depth and normals.
     pub ssao_inputs: wgpu::BindGroupLayout,
 }
 

@@ -136,9 +136,15 @@ impl crate::Renderer {
                 .map(|b| f32::from(b) / 255.0)
                 .collect()
         } else {
-            read_rgba16f(ctx, &t.ao.texture)?
-                .into_iter()
-                .map(|texel| texel[0])
+            // The raw SSAO output, brought to the frame's size as the compose reads it.
+            let raw = read_rgba16f(ctx, &t.ao.texture)?;
+            let (w, h, s) = (t.width as usize, t.height as usize, t.ao_scale as usize);
+            let aw = w.div_ceil(s);
+            (0..w * h)
+                .map(|i| {
+                    let (x, y) = (i % w / s, i / w / s);
+                    raw.get(y * aw + x).map_or(1.0, |texel| texel[0])
+                })
                 .collect()
         }))
     }

@@ -125,12 +125,17 @@ impl Renderer {
         let (w, h) = (input.width_px, input.height_px);
         ctx.check_size(w, h)?;
         let device = &ctx.device;
+        let ao_scale = if input.settings.ssao.half_resolution {
+            2
+        } else {
+            1
+        };
         if self
             .targets
             .as_ref()
-            .is_none_or(|t| (t.width, t.height) != (w, h))
+            .is_none_or(|t| (t.width, t.height, t.ao_scale) != (w, h, ao_scale))
         {
-            self.targets = Some(Targets::new(device, w, h));
+            self.targets = Some(Targets::new(device, w, h, ao_scale));
         }
         let targets = self.targets.as_mut().expect("targets were just made");
         if input.layers {
@@ -168,7 +173,7 @@ impl Renderer {
             ambient_tint: scene.ambient_tint,
             ground: scene.ground,
         };
-        let uniforms = FrameUniforms::new(&view, input.light, &look, w, h);
+        let uniforms = FrameUniforms::new(&view, input.light, &look, w, h, ao_scale);
         ctx.queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniforms));
         scene.sort_translucent(&ctx.queue, view.eye_m.as_vec3());

@@ -80,12 +80,14 @@ pub struct Targets {
     /// The composed linear HDR frame (compose writes it, the tone map reads it).
     pub hdr: Target,
     pub output: Target,
-    /// SSAO output.
+    /// SSAO output, at `1 / ao_scale` of the frame's size.
     pub ao: Target,
-    /// SSAO blurred along x (the blur's first pass), in [`AO_FORMAT`].
+    /// SSAO blurred along x (the blur's first pass), in [`AO_FORMAT`], the size of `ao`.
     pub ao_half: Target,
-    /// Blurred SSAO.
+    /// Blurred SSAO, full size (the blur's second pass also brings it to full size).
     pub ao_blurred: Target,
+    /// How many frame pixels one AO texel spans along each axis: 1 or 2.
+    pub ao_scale: u32,
     /// Created on the first frame that asks for data layers.
     pub layers: Option<LayerTargets>,
 }
@@ -108,12 +110,17 @@ pub struct LayerTargets {
 }
 
 impl Targets {
-    pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
+    /// The targets of a `width` x `height` frame whose SSAO runs at `1 / ao_scale` of its size
+    /// (1 or 2; the blurred AO is always full size).
+    pub fn new(device: &wgpu::Device, width: u32, height: u32, ao_scale: u32) -> Self {
         use wgpu::TextureUsages as U;
         let sampled = U::TEXTURE_BINDING;
+        let ao_scale = ao_scale.clamp(1, 2);
+        let (aw, ah) = (width.div_ceil(ao_scale), height.div_ceil(ao_scale));
         Self {
             width,
             height,
+            ao_scale,
             color: Target::new(
                 device,
                 "gbuffer color",
@@ -147,22 +154,8 @@ impl Targets {
                 OUTPUT_FORMAT,
                 sampled | U::COPY_SRC,
             ),
-            ao: Target::new(
-                device,
-                "ao",
-                width,
-                height,
-                AO_FORMAT,
-                sampled | U::COPY_SRC,
-            ),
-            ao_half: Target::new(
-                device,
-                "ao blurred along x",
-                width,
-                height,
-                AO_FORMAT,
-                sampled,
-            ),
+            ao: Target::new(device, "ao", aw, ah, AO_FORMAT, sampled | U::COPY_SRC),
+            ao_half: Target::new(device, "ao blurred along x", aw, ah, AO_FORMAT, sampled),
             ao_blurred: Target::new(
                 device,
                 "ao blurred",

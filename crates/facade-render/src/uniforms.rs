@@ -32,7 +32,8 @@ pub struct FrameUniforms {
     /// [`tone_map_id`]).
     pub exposure: [f32; 4],
     /// x, y: the view-to-clip scale of x and y (`clip_from_view[0][0]`, `[1][1]`), to rebuild
-    /// view positions from depth; z: the AO radius, metres; w: 0 (padding).
+    /// view positions from depth; z: the AO radius, metres; w: how many frame pixels one SSAO
+    /// texel spans along each axis (1 or 2).
     pub projection: [f32; 4],
 }
 const _: () = assert!(size_of::<FrameUniforms>() == 352);
@@ -87,6 +88,7 @@ impl FrameUniforms {
         look: &FrameLook<'_>,
         width_px: u32,
         height_px: u32,
+        ao_scale: u32,
     ) -> Self {
         let dir = light.direction().unwrap_or(glam::DVec3::NEG_Y).as_vec3();
         let sun = Vec3::from(look.sun_tint) * light.intensity as f32;
@@ -123,7 +125,7 @@ impl FrameUniforms {
                 view.clip_from_view.x_axis.x as f32,
                 view.clip_from_view.y_axis.y as f32,
                 look.settings.ssao.radius_m.clamp(0.01, 10.0) as f32,
-                0.0,
+                ao_scale as f32,
             ],
         }
     }

@@ -211,6 +211,11 @@ pub fn render_settings(ui: &mut egui::Ui, current: &RenderSettings, cmds: &mut V
         );
         end_gesture(&s, cmds);
         ui.checkbox(&mut r.ssao.blur, "AO blur");
+        ui.checkbox(&mut r.ssao.half_resolution, "AO at half resolution")
+            .on_hover_text(
+                "A quarter of the AO's cost; the blur brings it to full size (without the blur \
+                 each AO value covers 2x2 pixels)",
+            );
     });
     ui.checkbox(&mut r.reflections, "Reflections");
     ui.checkbox(&mut r.wireframe, "Wireframe");

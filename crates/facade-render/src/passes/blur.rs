@@ -3,7 +3,10 @@
 //! as two passes of five taps (along x into an intermediate target, then along y) instead of
 //! one of 25. Neighbours across a depth discontinuity or a crease get (almost) no weight, so the
 //! AO does not bleed from a window reveal onto the wall in front or from the facade onto the
-//! ground behind it. Runs only when AO and its blur are on; its time covers both passes.
+//! ground behind it. The first pass runs at the AO's size, the second at the frame's, weighing
+//! the AO texels by their distance from each frame pixel's own plane in the G-buffer: at half
+//! resolution that brings the AO to full size without bleeding across edges. Runs only when AO
+//! and its blur are on; its time covers both passes.
 
 use super::{FullscreenDraw, PassInputs, fullscreen_pipeline_at};
 use crate::targets::{AO_FORMAT, BLURRED_AO_FORMAT};
@@ -16,7 +19,7 @@ pub struct BlurPass {
 impl BlurPass {
     pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
         let module = crate::shaders::module(device, "blur");
-        let layout = layouts.pipeline(device, "blur layout", &[&layouts.color]);
+        let layout = layouts.pipeline(device, "blur layout", &[&layouts.ssao_inputs]);
         let pipeline = |label, entry, format| {
             fullscreen_pipeline_at(device, label, &layout, &module, entry, format, None, None)
         };
@@ -65,13 +68,18 @@ impl BlurPass {
             ),
         ];
         for (pipeline, source, target, timestamps, label) in steps {
+            let view = |binding, v| wgpu::BindGroupEntry {
+                binding,
+                resource: wgpu::BindingResource::TextureView(v),
+            };
             let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some(label),
-                layout: &inputs.layouts.color,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(source),
-                }],
+                layout: &inputs.layouts.ssao_inputs,
+                entries: &[
+                    view(0, source),
+                    view(1, &t.depth.view),
+                    view(2, &t.normal.view),
+                ],
             });
             FullscreenDraw {
                 label,

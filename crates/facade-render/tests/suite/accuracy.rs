@@ -5,11 +5,12 @@ use facade_render::accuracy::{AccuracyOptions, ao_comparison_png, plot_png, swee
 
 use crate::common;
 
-const KNOBS: [&str; 6] = [
+const KNOBS: [&str; 7] = [
     "ssao_samples",
     "ssao_radius_m",
     "ssao_blur",
     "ssao_samples_unblurred",
+    "ssao_resolution",
     "shadow_map_px",
     "pcf_kernel",
 ];
