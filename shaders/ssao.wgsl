@@ -109,6 +109,15 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
     let jitter = rnd.w;
     let count = min(u32(ssao.params.x), SSAO_MAX_SAMPLES);
     let has_ground = ssao.relief_size.z > 0.5;
+    // A surface in view cannot lie inside the solid; where one seems to (the ground just behind
+    // the wall, inside the slab the field assumes there), or lies behind the slab (more than the
+    // radius behind the deepest recess, so nothing of the facade is in reach) or beside the
+    // facade behind its wall (where the slab's sides would be, but the wall ends), the field
+    // says nothing about it.
+    let uv = (start.xy - ssao.relief.xy) * ssao.relief.z;
+    let over_facade = all(uv >= vec2<f32>(0.0)) && all(uv < ssao.relief_size.xy);
+    let relief_applies = !in_relief(start) && start.z >= ssao.relief_size.w
+        && (over_facade || start.z >= 0.0);
     let height_m = start.y;
     var blocked = 0.0;
     for (var i = 0u; i < count; i++) {
@@ -118,7 +127,7 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
             blocked += 1.0;
             continue;
         }
-        for (var j = 0u; j < STEPS; j++) {
+        for (var j = 0u; j < select(0u, STEPS, relief_applies); j++) {
             let f = (f32(j) + jitter) / f32(STEPS);
             let s = start + dir * (radius_m * f);
             if in_relief(s) {

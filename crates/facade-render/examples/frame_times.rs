@@ -5,7 +5,9 @@
 //! last orbit frame to `frame_times.png` in the current folder.
 //!
 //! `PRESET=low|medium|high|reference` picks the settings (default: the document's), `SHADOWS=0`
-//! and `AO=0` turn shadows and ambient occlusion off.
+//! and `AO=0` turn shadows and ambient occlusion off, `AO_HALF=1` (or `0`) computes the AO at
+//! half (or full) resolution. Each frame is also rendered with shadows and AO off, interleaved,
+//! and the ratio of the two medians is printed (the target: at most 2).
 //!
 //! `WGPU_BACKEND=vulkan cargo run -p facade-render --example frame_times` (the dev profile optimises
 //! dependencies; the time is spent in the driver)
@@ -63,27 +65,37 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let off = |var: &str| std::env::var(var).is_ok_and(|v| v == "0");
     settings.shadows.enabled &= !off("SHADOWS");
     settings.ssao.enabled &= !off("AO");
+    if let Ok(v) = std::env::var("AO_HALF") {
+        settings.ssao.half_resolution = v == "1";
+    }
+    // The baseline of the same run: the same frames with shadows and AO off, interleaved.
+    let mut baseline = settings.clone();
+    (baseline.shadows.enabled, baseline.ssao.enabled) = (false, false);
     let mut per_pass: BTreeMap<PassKind, Vec<f64>> = BTreeMap::new();
-    let (mut walls, mut timing) = (Vec::new(), None);
+    let (mut walls, mut base_walls, mut timing) = (Vec::new(), Vec::new(), None);
     for i in 0..frames {
         camera.yaw_deg = -30.0 + 4.0 * i as f64;
-        let input = FrameInput {
-            camera: &camera,
-            light: doc.light(),
-            settings: &settings,
-            width_px: width,
-            height_px: height,
-            layers: false,
-        };
-        let stats = renderer.render(&ctx, &gpu, &input)?;
-        if i > 0 {
-            // The first frame includes pipeline and driver warm-up.
-            for p in &stats.passes {
-                per_pass.entry(p.pass).or_default().push(p.ms);
+        for (s, walls) in [(&baseline, &mut base_walls), (&settings, &mut walls)] {
+            let input = FrameInput {
+                camera: &camera,
+                light: doc.light(),
+                settings: s,
+                width_px: width,
+                height_px: height,
+                layers: false,
+            };
+            let stats = renderer.render(&ctx, &gpu, &input)?;
+            if i > 0 {
+                // The first frame includes pipeline and driver warm-up.
+                if std::ptr::eq(s, &settings) {
+                    for p in &stats.passes {
+                        per_pass.entry(p.pass).or_default().push(p.ms);
+                    }
+                }
+                walls.push(stats.wall_ms);
             }
-            walls.push(stats.wall_ms);
+            timing = Some(stats.timing);
         }
-        timing = Some(stats.timing);
     }
     renderer.read_output(&ctx)?.save("frame_times.png")?;
     let mut light = doc.light().clone();
@@ -123,11 +135,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             median(times)
         )?;
     }
+    let (wall, base) = (median(walls), median(base_walls));
+    writeln!(out, "  {:<10} median {wall:8.2} ms", "frame wall")?;
     writeln!(
         out,
-        "  {:<10} median {:8.2} ms",
-        "frame wall",
-        median(walls)
+        "  the same frames with shadows and AO off: median {base:8.2} ms; ratio {:.2}",
+        wall / base.max(1e-9)
     )?;
     if !shadow_times.is_empty() {
         writeln!(
