@@ -81,6 +81,7 @@ fn fs_along_x(in: BlurOut) -> @location(0) vec4<f32> {
 @fragment
 fn fs_along_y(in: BlurOut) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(in.clip.xy);
+    let texel = pixel / i32(frame.projection.w);
     let d = textureLoad(gbuffer_depth, pixel, 0).r;
     let nc = textureLoad(gbuffer_normal, pixel, 0);
     if d <= 0.0 || nc.w <= 0.0 {
@@ -89,6 +90,6 @@ fn fs_along_y(in: BlurOut) -> @location(0) vec4<f32> {
     let depth_m = frame.light.z / d;
     let n = normalize(nc.xyz / nc.w);
     let p = view_position_at(pixel, depth_m);
-    let ao = blur_along(pixel / i32(frame.projection.w), vec2<i32>(0, 1), p, n, depth_m);
+    let ao = blur_along(texel, vec2<i32>(0, 1), p, n, depth_m);
     return vec4<f32>(ao, ao, ao, 1.0);
 }

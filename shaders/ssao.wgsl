@@ -23,14 +23,15 @@
 struct Ssao {
     // xyz: unit cosine-weighted direction in tangent space (z along the normal); w: 0.
     kernel: array<vec4<f32>, SSAO_MAX_SAMPLES>,
-    // x: sample count, y: radius in metres, z: strength (exponent), w: 0.
+    // x: sample count, y: radius in metres, z: strength (exponent), w: z of the relief's highest
+    // front face, metres.
     params: vec4<f32>,
     world_from_view: mat4x4<f32>,
     // x, y: the relief's lower-left corner, world metres; z: texels per metre; w: the rays'
     // start off the surface, metres.
     relief: vec4<f32>,
     // x, y: the relief's size in texels; z: 1 when the scene has the ground plane y = 0; w: z of
-    // the relief's back (the deepest recess), metres.
+    // the solid's back (the deepest recess less the radius), metres.
     relief_size: vec4<f32>,
 };
 
@@ -81,6 +82,21 @@ fn in_relief(s: vec3<f32>) -> bool {
     return s.z >= ssao.relief_size.w && s.z < textureLoad(relief, vec2<i32>(uv), 0).r;
 }
 
+// Where the segment from `o` along the unit `d` to `length_m` lies inside the box `lo..hi` (the
+// solid's bounding box: the relief's rectangle, from the slab's back to the highest front
+// face): x..y in metres along the ray, x > y when it misses.
+fn box_span(o: vec3<f32>, d: vec3<f32>, length_m: f32, lo: vec3<f32>, hi: vec3<f32>) -> vec2<f32> {
+    let safe = select(vec3<f32>(1e-12), d, abs(d) > vec3<f32>(1e-12));
+    let inv = 1.0 / safe;
+    let a = (lo - o) * inv;
+    let c = (hi - o) * inv;
+    let near = min(a, c);
+    let far = max(a, c);
+    let t0 = max(max(near.x, near.y), max(near.z, 0.0));
+    let t1 = min(min(far.x, far.y), min(far.z, length_m));
+    return vec2<f32>(t0, t1);
+}
+
 @fragment
 fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
     // At half resolution each AO texel stands for the frame pixel at its 2x2 block's corner.
@@ -119,6 +135,19 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
     let relief_applies = !in_relief(start) && start.z >= ssao.relief_size.w
         && (over_facade || start.z >= 0.0);
     let height_m = start.y;
+    // Nothing in reach at all, decided once for the pixel: no ray of the hemisphere can reach the
+    // ground within the radius, and the solid's bounding box is farther than the radius or wholly
+    // behind the pixel's tangent plane (a wall with nothing standing out of it).
+    let box_lo = vec3<f32>(ssao.relief.xy, ssao.relief_size.w);
+    let box_hi = vec3<f32>(ssao.relief.xy + ssao.relief_size.xy / ssao.relief.z, ssao.params.w);
+    let ahead = dot((box_lo + box_hi) * 0.5 - start, n) + dot((box_hi - box_lo) * 0.5, abs(n));
+    let box_m = length(max(box_lo - start, vec3<f32>(0.0)) + max(start - box_hi, vec3<f32>(0.0)));
+    // The steepest descent a ray of the hemisphere about n can take.
+    let descent = select(sqrt(max(1.0 - n.y * n.y, 0.0)), 1.0, n.y <= 0.0);
+    let ground_far = !has_ground || height_m >= radius_m * descent;
+    if ground_far && (!relief_applies || ahead <= 0.0 || box_m >= radius_m) {
+        return vec4<f32>(1.0, depth_m, oct_encode(n_view));
+    }
     var blocked = 0.0;
     for (var i = 0u; i < count; i++) {
         let k = ssao.kernel[i].xyz;
@@ -127,10 +156,15 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
             blocked += 1.0;
             continue;
         }
-        for (var j = 0u; j < select(0u, STEPS, relief_applies); j++) {
-            let f = (f32(j) + jitter) / f32(STEPS);
-            let s = start + dir * (radius_m * f);
-            if in_relief(s) {
+        // Only the steps inside the solid's bounding box can be blocked: a ray from a wall with
+        // nothing standing out of it leaves the box at once and reads nothing.
+        let span = box_span(start, dir, radius_m, box_lo, box_hi);
+        for (var j = 0u; j < select(0u, STEPS, relief_applies && span.x <= span.y); j++) {
+            let t_m = radius_m * (f32(j) + jitter) / f32(STEPS);
+            if t_m > span.y {
+                break;
+            }
+            if t_m >= span.x && in_relief(start + dir * t_m) {
                 blocked += 1.0;
                 break;
             }

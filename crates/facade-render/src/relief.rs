@@ -37,6 +37,9 @@ pub struct Relief {
     /// z of the solid's back, metres: the deepest recess's back. The renderer draws surfaces,
     /// not a building, so the solid ends there; the ground behind the wall stays open.
     pub back_m: f32,
+    /// z of the highest front face, metres: with the back and the rectangle, the solid's
+    /// bounding box, outside which no ray needs to read the field.
+    pub top_m: f32,
 }
 
 impl Relief {
@@ -54,6 +57,7 @@ impl Relief {
                 height: 1,
                 heights: vec![OPEN],
                 back_m: 0.0,
+                top_m: OPEN,
             };
         }
         let texel = longest / f64::from(MAX_SIDE);
@@ -84,6 +88,7 @@ impl Relief {
             texel_m: texel as f32,
             width,
             height,
+            top_m: heights.iter().copied().fold(OPEN, f32::max),
             heights,
             back_m: lo.z as f32,
         }
@@ -154,6 +159,7 @@ mod tests {
         assert_eq!(r.at(hi.x + 0.01, lo.y + 0.5), OPEN);
         assert_eq!(r.at(lo.x + 0.5, hi.y + 0.01), OPEN);
         assert!(r.heights.iter().all(|h| h.is_finite()));
+        assert_eq!(r.top_m, 0.3);
         // Behind the wall: solid down to the deepest recess's back, open beyond it.
         let mid = glam::DVec3::new((lo.x + hi.x) / 2.0, lo.y + 0.05, -0.2);
         assert_eq!(r.back_m, -0.4);

@@ -29,7 +29,8 @@ pub const NOISE_SIDE: u32 = 4;
 pub struct SsaoUniforms {
     /// xyz: unit tangent-space ray direction (z along the normal); w: 0 (padding).
     pub kernel: [[f32; 4]; MAX_SAMPLES],
-    /// x: sample count, y: radius in metres, z: strength (exponent), w: 0 (padding).
+    /// x: sample count, y: radius in metres, z: strength (exponent), w: z of the relief's
+    /// highest front face ([`crate::relief::Relief::top_m`]), metres.
     pub params: [f32; 4],
     /// View space to world space (rays march in world space, through the relief).
     pub world_from_view: [[f32; 4]; 4],
@@ -92,7 +93,7 @@ impl SsaoUniforms {
                 samples as f32,
                 radius_m,
                 settings.strength.clamp(0.0, 4.0) as f32,
-                0.0,
+                relief.top_m,
             ],
             world_from_view: view.world_from_view.as_mat4().to_cols_array_2d(),
             relief: [
