@@ -14,8 +14,9 @@
 //
 // Per pixel, `samples` cosine-weighted directions of a stratified kernel (a Fibonacci spiral on
 // the unit disk lifted to the hemisphere), rotated about the normal by a tiled 4x4 noise
-// texture, are each marched in STEPS steps out to the radius (step offsets jittered by the same
-// texture). Writes the AO, the view depth and the normal, so the blur reads one texture. At half
+// texture, are each marched in STEPS steps (offsets jittered by the same texture) spread over the
+// part of the ray, out to the radius, that crosses the solid's bounding box; a pixel with nothing
+// in reach skips its rays. Writes the AO, the view depth and the normal, so the blur reads one texture. At half
 // resolution (frame.projection.w = 2) each output texel is the frame pixel at the corner of its
 // 2x2 block, and the noise tiles the output.
 
@@ -156,15 +157,14 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
             blocked += 1.0;
             continue;
         }
-        // Only the steps inside the solid's bounding box can be blocked: a ray from a wall with
-        // nothing standing out of it leaves the box at once and reads nothing.
+        // Only the part of the ray inside the solid's bounding box can be blocked: a ray from a
+        // wall with nothing standing out of it leaves the box at once and reads nothing.
         let span = box_span(start, dir, radius_m, box_lo, box_hi);
+        // The steps spread over that span, not over the whole radius: a ray over a shallow
+        // recess crosses the box for a few centimetres, and all its steps fall there.
         for (var j = 0u; j < select(0u, STEPS, relief_applies && span.x <= span.y); j++) {
-            let t_m = radius_m * (f32(j) + jitter) / f32(STEPS);
-            if t_m > span.y {
-                break;
-            }
-            if t_m >= span.x && in_relief(start + dir * t_m) {
+            let t_m = span.x + (span.y - span.x) * (f32(j) + jitter) / f32(STEPS);
+            if in_relief(start + dir * t_m) {
                 blocked += 1.0;
                 break;
             }

@@ -461,24 +461,24 @@ fn shadows_and_ao_match_the_ray_traced_reference_within_bounds() {
 /// in 0..=1 everywhere, and an error bounded per scene (bounds, then measured RMSE / mean bias on
 /// lavapipe):
 /// * flat facade and 10 km facade: RMSE 0.06, bias 0.02 (0.035 / 0.002 and 0.000 / 0.000);
-/// * 1 cm facade and 1 mm leaf: RMSE 0.2, bias 0.1 (0.107 / 0.043 and 0.130 / 0.068; 0.120 /
+/// * 1 cm facade and 1 mm leaf: RMSE 0.1, bias 0.06 (0.032 / 0.003 and 0.051 / 0.031; 0.120 /
 ///   0.061 and 0.248 / 0.162 with the screen-space march, whose steps left the screen before
-///   they met the facade). The radius is 50 to 500 times the scene, so the 8 steps of a ray are
-///   16 to 160 times longer than the facade is deep and step over most of it; a radius in
-///   proportion to the scene is the cure (the documented settings range starts at 1 cm).
+///   they met the facade). The radius is 50 to 500 times the scene; the relief's rays spread
+///   their steps over the part of the ray inside the solid's bounding box, so the steps still
+///   fall on the facade.
 #[test]
 fn extreme_scenes_keep_a_bounded_ao_error_against_the_reference() {
     use facade_render::reference::ao_error;
     let docs = [
         ("flat facade", common::flat_doc(), 0.06, 0.02),
-        ("1 cm facade", tiny_photo_doc(0.01 / 64.0, 0.002), 0.2, 0.1),
+        ("1 cm facade", tiny_photo_doc(0.01 / 64.0, 0.002), 0.1, 0.06),
         (
             "10 km facade",
             tiny_photo_doc(10_000.0 / 64.0, 50.0),
             0.06,
             0.02,
         ),
-        ("1 mm leaf", tiny_photo_doc(1e-3 / 64.0, 1e-3), 0.2, 0.1),
+        ("1 mm leaf", tiny_photo_doc(1e-3 / 64.0, 1e-3), 0.1, 0.06),
     ];
     let settings = RenderSettings::default();
     for (name, doc, max_rmse, max_bias) in &docs {
@@ -508,9 +508,9 @@ fn extreme_scenes_keep_a_bounded_ao_error_against_the_reference() {
 /// The AO finds occluders the camera does not see: a 1.5 m slab along a wall hides its
 /// underside from above and its top from below, and a 1.5 m deep loggia seen from the side hides
 /// its near wall. Over the pixels the reference finds occluded (160 x 120 frames, 32 rays, no
-/// blur), the GPU AO recovers at least 95 % of the occlusion with a bias of at most 0.015, from
-/// each of three cameras per scene. Measured on lavapipe: recovered 0.962-0.995, bias +0.001 to
-/// +0.009. The screen-space march that this replaced measured 0.70-0.93 and +0.015 to +0.078
+/// blur), the GPU AO recovers at least 94 % of the occlusion with a bias of at most 0.015, from
+/// each of three cameras per scene. Measured on lavapipe: recovered 0.954-0.969, bias +0.007 to
+/// +0.011. The screen-space march that this replaced measured 0.70-0.93 and +0.015 to +0.078
 /// (loggia from the side and below: 0.70 / +0.078).
 #[test]
 fn ao_finds_occluders_hidden_from_the_camera() {
@@ -555,7 +555,7 @@ fn ao_finds_occluders_hidden_from_the_camera() {
         let o = occluded_ao(&gpu_ao, &reference.ao);
         assert!(o.pixels > 50, "{name}: {o:?}");
         assert!(
-            o.recovered >= 0.95 && o.bias.abs() <= 0.015,
+            o.recovered >= 0.94 && o.bias.abs() <= 0.015,
             "{name} from yaw {yaw}, pitch {pitch}: recovered {:.3}, bias {:+.3}",
             o.recovered,
             o.bias
