@@ -48,13 +48,12 @@ pub const SHALLOW_M: f64 = -0.05;
 fn light_from(doc: &Facade, azimuth_deg: f64, elevation_deg: f64) -> DirectionalLight {
     let (lo, hi) = doc.bounds_m();
     let centre = (lo + hi) / 2.0;
-    let (az, el) = (azimuth_deg.to_radians(), elevation_deg.to_radians());
-    let dir = facade_render::glam::DVec3::new(az.sin() * el.cos(), el.sin(), az.cos() * el.cos());
     DirectionalLight {
-        position_m: centre + dir * 60.0,
+        position_m: centre + facade_render::glam::DVec3::Z * 60.0,
         look_at_m: centre,
         ..doc.light().clone()
     }
+    .with_sun_angles_deg((azimuth_deg, elevation_deg))
 }
 
 /// The scene's document over the sample photo written into `dir`, and the photo's path.

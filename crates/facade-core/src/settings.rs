@@ -37,6 +37,34 @@ impl DirectionalLight {
     pub fn direction(&self) -> Option<DVec3> {
         (self.look_at_m - self.position_m).try_normalize()
     }
+
+    /// The sun's place as azimuth and elevation in degrees: the direction from the light's
+    /// target to the light, azimuth 0 in front of the wall (+z) and 90 to its right (+x);
+    /// (0, 90) when the light sits on its target.
+    pub fn sun_angles_deg(&self) -> (f64, f64) {
+        let d = self.position_m - self.look_at_m;
+        let len = d.length();
+        if !(len.is_finite() && len > 0.0) {
+            return (0.0, 90.0);
+        }
+        (
+            d.x.atan2(d.z).to_degrees(),
+            (d.y / len).clamp(-1.0, 1.0).asin().to_degrees(),
+        )
+    }
+
+    /// The light moved to azimuth and elevation `angles` (degrees, as
+    /// [`Self::sun_angles_deg`]) about its target, at its distance (40 m when it has none).
+    pub fn with_sun_angles_deg(&self, angles: (f64, f64)) -> Self {
+        let d = (self.position_m - self.look_at_m).length();
+        let d = if d.is_finite() && d > 0.0 { d } else { 40.0 };
+        let (az, el) = (angles.0.to_radians(), angles.1.to_radians());
+        let dir = DVec3::new(az.sin() * el.cos(), el.sin(), az.cos() * el.cos());
+        Self {
+            position_m: self.look_at_m + dir * d,
+            ..self.clone()
+        }
+    }
 }
 
 /// An orbit camera around `target_m`.
@@ -241,4 +269,31 @@ impl RenderSettings {
         ("high", Self::HIGH),
         ("reference", Self::REFERENCE),
     ];
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sun_angles_round_trip_and_keep_the_distance() {
+        let light = DirectionalLight::default();
+        let d = (light.position_m - light.look_at_m).length();
+        for angles in [(0.0, 45.0), (60.0, 25.0), (-120.0, -5.0), (179.0, 1.0)] {
+            let moved = light.with_sun_angles_deg(angles);
+            let (az, el) = moved.sun_angles_deg();
+            assert!(
+                (az - angles.0).abs() < 1e-9 && (el - angles.1).abs() < 1e-9,
+                "{angles:?}"
+            );
+            assert!(((moved.position_m - moved.look_at_m).length() - d).abs() < 1e-9);
+            assert_eq!(moved.look_at_m, light.look_at_m);
+        }
+        let on_target = DirectionalLight {
+            position_m: DVec3::ONE,
+            look_at_m: DVec3::ONE,
+            ..light
+        };
+        assert_eq!(on_target.sun_angles_deg(), (0.0, 90.0));
+    }
 }

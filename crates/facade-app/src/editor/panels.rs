@@ -249,41 +249,11 @@ pub fn render_settings(ui: &mut egui::Ui, current: &RenderSettings, cmds: &mut V
     }
 }
 
-/// The sun's direction as azimuth and elevation in degrees: the direction from the light's
-/// target to the light, azimuth 0 in front of the wall (+z) and 90 to its right (+x).
-pub fn sun_angles(light: &facade_core::DirectionalLight) -> (f64, f64) {
-    let d = light.position_m - light.look_at_m;
-    let len = d.length();
-    if !(len.is_finite() && len > 0.0) {
-        return (0.0, 90.0);
-    }
-    (
-        d.x.atan2(d.z).to_degrees(),
-        (d.y / len).clamp(-1.0, 1.0).asin().to_degrees(),
-    )
-}
-
-/// The light moved to azimuth and elevation `angles` (degrees) about its target, at its
-/// distance.
-pub fn with_sun_angles(
-    light: &facade_core::DirectionalLight,
-    angles: (f64, f64),
-) -> facade_core::DirectionalLight {
-    let d = (light.position_m - light.look_at_m).length();
-    let d = if d.is_finite() && d > 0.0 { d } else { 40.0 };
-    let (az, el) = (angles.0.to_radians(), angles.1.to_radians());
-    let dir = facade_render::glam::DVec3::new(az.sin() * el.cos(), el.sin(), az.cos() * el.cos());
-    facade_core::DirectionalLight {
-        position_m: light.look_at_m + dir * d,
-        ..light.clone()
-    }
-}
-
 /// The sun (azimuth, elevation, strength), the sky's light and the document's scale.
 pub fn light_and_scale(ui: &mut egui::Ui, doc: &facade_core::Facade, cmds: &mut Vec<UiCommand>) {
     ui.heading("Light and scale");
     let light = doc.light();
-    let angles = sun_angles(light);
+    let angles = light.sun_angles_deg();
     let (mut az, mut el) = angles;
     let mut l = light.clone();
     let s = ui
@@ -293,7 +263,7 @@ pub fn light_and_scale(ui: &mut egui::Ui, doc: &facade_core::Facade, cmds: &mut 
     let s = ui.add(egui::Slider::new(&mut el, -10.0..=90.0).text("Sun elevation (deg)"));
     end_gesture(&s, cmds);
     if (az, el) != angles {
-        l = with_sun_angles(&l, (az, el));
+        l = l.with_sun_angles_deg((az, el));
     }
     let s = ui.add(
         egui::Slider::new(
