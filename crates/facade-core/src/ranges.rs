@@ -20,6 +20,17 @@ impl Bounds {
         in_range(self.what, value, self.min, self.max)
     }
 
+    /// `value` brought into the bounds, for renderers that must stay finite whatever they are
+    /// given (NaN stays NaN, as with `f64::clamp`).
+    pub fn clamp(&self, value: f64) -> f64 {
+        value.clamp(self.min, self.max)
+    }
+
+    /// [`Self::clamp`] for whole-number quantities.
+    pub fn clamp_u32(&self, value: u32) -> u32 {
+        value.clamp(self.min as u32, self.max as u32)
+    }
+
     pub fn f64s(&self) -> RangeInclusive<f64> {
         self.min..=self.max
     }
@@ -80,6 +91,8 @@ mod tests {
         assert!(SSAO_SAMPLES.check(f64::NAN).is_err());
         assert_eq!(SSAO_SAMPLES.u32s(), 4..=64);
         assert_eq!(SSAO_MAX_SAMPLES, 64);
+        assert_eq!((SSAO_SAMPLES.clamp_u32(100), SSAO_SAMPLES.clamp_u32(0)), (64, 4));
+        assert_eq!((SSAO_RADIUS_M.clamp(0.0), SSAO_RADIUS_M.clamp(99.0)), (0.01, 10.0));
         assert_eq!(CAMERA_PITCH_DEG.text(), "-90..=90");
     }
 }

@@ -65,7 +65,9 @@ impl ViewProjection {
         );
         let view_from_world = world_from_view.inverse();
         let aspect = f64::from(width_px.max(1)) / f64::from(height_px.max(1));
-        let fov_y_rad = camera.fov_y_deg.clamp(1.0, 170.0).to_radians();
+        let fov_y_rad = facade_core::ranges::CAMERA_FOV_DEG
+            .clamp(camera.fov_y_deg)
+            .to_radians();
         let near_m = fit_near_m(&view_from_world, fov_y_rad, aspect, bounds_m, ground);
         let clip_from_view = infinite_reverse_z(fov_y_rad, aspect, near_m);
         let clip_from_world = clip_from_view * view_from_world;
@@ -164,7 +166,8 @@ pub fn pan(camera: &mut OrbitCamera, dx_px: f64, dy_px: f64, height_px: f64) {
 /// Multiplies the orbit distance by `factor` (< 1 zooms in), within the document's range.
 pub fn zoom(camera: &mut OrbitCamera, factor: f64) {
     if factor.is_finite() && factor > 0.0 {
-        camera.distance_m = (camera.distance_m * factor).clamp(1e-4, 1e7);
+        camera.distance_m =
+            facade_core::ranges::CAMERA_DISTANCE_M.clamp(camera.distance_m * factor);
     }
 }
 
@@ -183,5 +186,5 @@ pub fn focus(camera: &mut OrbitCamera, boxes_m: &[(DVec3, DVec3)], aspect: f64, 
     let half_x = (half_y.tan() * aspect.max(1e-3)).atan();
     let half = half_y.min(half_x) / (1.0 + margin.max(0.0));
     camera.target_m = (lo + hi) / 2.0;
-    camera.distance_m = (radius / half.sin()).clamp(1e-4, 1e7);
+    camera.distance_m = facade_core::ranges::CAMERA_DISTANCE_M.clamp(radius / half.sin());
 }

@@ -124,7 +124,7 @@ impl FrameUniforms {
             projection: [
                 view.clip_from_view.x_axis.x as f32,
                 view.clip_from_view.y_axis.y as f32,
-                look.settings.ssao.radius_m.clamp(0.01, 10.0) as f32,
+                facade_core::ranges::SSAO_RADIUS_M.clamp(look.settings.ssao.radius_m) as f32,
                 ao_scale as f32,
             ],
         }

@@ -52,7 +52,7 @@ impl ShadowFrame {
         let size = settings
             .map_size_px
             .clamp(1, facade_core::ranges::SHADOW_MAP_MAX_PX);
-        let radius = settings.pcf_kernel.clamp(1, 9) / 2;
+        let radius = facade_core::ranges::PCF_KERNEL.clamp_u32(settings.pcf_kernel) / 2;
         let direction = light.look_at_m - light.position_m;
         let projection = LightProjection::fit(direction, scene.bounds_m, size, radius + 2);
         let texel_m = projection.texel_m(size);
@@ -66,7 +66,7 @@ impl ShadowFrame {
             ],
             bias: [
                 texel_m as f32,
-                settings.slope_bias_texels.clamp(0.0, 16.0) as f32,
+                facade_core::ranges::SHADOW_SLOPE_BIAS.clamp(settings.slope_bias_texels) as f32,
                 projection.depth_range_m as f32,
                 0.0,
             ],

@@ -10,7 +10,7 @@
 //! not see (a slab's underside, a loggia's near wall, anything off screen) still occludes.
 //! Runs only when AO is on and something can occlude.
 
-use facade_core::SsaoSettings;
+use facade_core::{SsaoSettings, ranges};
 
 use super::{FullscreenDraw, PassInputs, fullscreen_pipeline};
 use crate::camera::ViewProjection;
@@ -18,7 +18,7 @@ use crate::layouts::Layouts;
 use crate::targets::AO_FORMAT;
 
 /// Most kernel samples (the WGSL array length).
-pub const MAX_SAMPLES: usize = facade_core::ranges::SSAO_MAX_SAMPLES;
+pub const MAX_SAMPLES: usize = ranges::SSAO_MAX_SAMPLES;
 /// How far rays start off the surface, in relief texels: more than the half texel by which the
 /// relief may place an edge, so no surface occludes itself.
 pub const START_TEXELS: f32 = 0.75;
@@ -84,17 +84,14 @@ impl SsaoUniforms {
         relief: &crate::relief::Relief,
         ground: bool,
     ) -> Self {
-        let samples = settings.samples.clamp(
-            facade_core::ranges::SSAO_SAMPLES.min as u32,
-            MAX_SAMPLES as u32,
-        );
-        let radius_m = settings.radius_m.clamp(0.01, 10.0) as f32;
+        let samples = ranges::SSAO_SAMPLES.clamp_u32(settings.samples);
+        let radius_m = ranges::SSAO_RADIUS_M.clamp(settings.radius_m) as f32;
         Self {
             kernel: cosine_kernel(samples),
             params: [
                 samples as f32,
                 radius_m,
-                settings.strength.clamp(0.0, 4.0) as f32,
+                ranges::SSAO_STRENGTH.clamp(settings.strength) as f32,
                 relief.top_m,
             ],
             world_from_view: view.world_from_view.as_mat4().to_cols_array_2d(),
