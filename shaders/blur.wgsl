@@ -87,8 +87,8 @@ fn fs_along_y(in: BlurOut) -> @location(0) vec4<f32> {
     if d <= 0.0 || nc.w <= 0.0 {
         return vec4<f32>(1.0);
     }
-    let depth_m = frame.light.z / d;
-    let n = normalize(nc.xyz / nc.w);
+    let depth_m = view_depth_of(d);
+    let n = gbuffer_view_normal(nc);
     let p = view_position_at(pixel, depth_m);
     let ao = blur_along(texel, vec2<i32>(0, 1), p, n, depth_m);
     return vec4<f32>(ao, ao, ao, 1.0);

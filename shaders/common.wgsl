@@ -29,6 +29,17 @@ struct Frame {
     projection: vec4<f32>,
 };
 
+// The view depth in metres of a G-buffer depth value `d` > 0: reverse-Z with an infinite far
+// plane, d = near / depth.
+fn view_depth_of(d: f32) -> f32 {
+    return frame.light.z / d;
+}
+
+// The unit view normal of a G-buffer normal texel (the normal times coverage, coverage in w > 0).
+fn gbuffer_view_normal(nc: vec4<f32>) -> vec3<f32> {
+    return normalize(nc.xyz / nc.w);
+}
+
 // The view-space position seen at the centre of `pixel` at view depth `depth_m`.
 fn view_position_at(pixel: vec2<i32>, depth_m: f32) -> vec3<f32> {
     let centre = vec2<f32>(pixel) + 0.5;

@@ -28,8 +28,7 @@ fn fs_main(in: LayersOut) -> LayersTargets {
     let pixel = vec2<i32>(in.clip.xy);
     let d = textureLoad(depth, pixel, 0).r;
     let n = textureLoad(normals, pixel, 0);
-    // Reverse-Z with an infinite far plane: d = near / depth.
-    let depth_m = select(0.0, frame.light.z / max(d, 1e-30), d > 0.0);
+    let depth_m = select(0.0, view_depth_of(max(d, 1e-30)), d > 0.0);
     let normal = select(vec3<f32>(0.0), n.xyz / max(n.w, 1e-6), n.w > 0.0);
     let c = textureLoad(hdr, pixel, 0).rgb;
     var out: LayersTargets;

@@ -62,7 +62,7 @@ fn view_position(pixel: vec2<i32>) -> vec4<f32> {
     if d <= 0.0 {
         return vec4<f32>(0.0);
     }
-    return vec4<f32>(view_position_at(pixel, frame.light.z / d), 1.0);
+    return vec4<f32>(view_position_at(pixel, view_depth_of(d)), 1.0);
 }
 
 const PI: f32 = 3.14159265;
@@ -110,7 +110,7 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
         return vec4<f32>(1.0, 0.0, 0.0, 0.0);
     }
     let depth_m = -p4.z;
-    let n_view = normalize(nc.xyz / nc.w);
+    let n_view = gbuffer_view_normal(nc);
     let n = normalize((ssao.world_from_view * vec4<f32>(n_view, 0.0)).xyz);
     let radius_m = ssao.params.y;
     // Float error of the reconstruction, growing with depth, and the relief's placement error.
