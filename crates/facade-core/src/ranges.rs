@@ -91,8 +91,14 @@ mod tests {
         assert!(SSAO_SAMPLES.check(f64::NAN).is_err());
         assert_eq!(SSAO_SAMPLES.u32s(), 4..=64);
         assert_eq!(SSAO_MAX_SAMPLES, 64);
-        assert_eq!((SSAO_SAMPLES.clamp_u32(100), SSAO_SAMPLES.clamp_u32(0)), (64, 4));
-        assert_eq!((SSAO_RADIUS_M.clamp(0.0), SSAO_RADIUS_M.clamp(99.0)), (0.01, 10.0));
+        assert_eq!(
+            (SSAO_SAMPLES.clamp_u32(100), SSAO_SAMPLES.clamp_u32(0)),
+            (64, 4)
+        );
+        assert_eq!(
+            (SSAO_RADIUS_M.clamp(0.0), SSAO_RADIUS_M.clamp(99.0)),
+            (0.01, 10.0)
+        );
         assert_eq!(CAMERA_PITCH_DEG.text(), "-90..=90");
     }
 }

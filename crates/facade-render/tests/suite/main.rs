@@ -9,6 +9,7 @@
 //! * `accuracy`: the lighting accuracy sweep at a tiny size, its CSV and plot (GPU).
 //! * `cracks`: no background shows through T-junctions of the wall (GPU).
 //! * `optics`: the photo kept head-on, glass by Fresnel, the sky and the tone curves (GPU).
+//! * `relief`: the AO's height field of the facade (no GPU).
 
 mod accuracy;
 mod common;
@@ -18,4 +19,5 @@ mod geometry;
 mod images;
 mod lighting;
 mod optics;
+mod relief;
 mod shaders;
