@@ -6,9 +6,9 @@
 //! the photo is resized to the frame and both are compared in sRGB (0..1), the mean over
 //! channels of the absolute difference. Pixels are told apart by the frame's shape-id layer:
 //! glass is every leaf whose material is glass, wall every other leaf. The oblique view turns
-//! the camera `oblique_deg` about the vertical, at the facade's mid-height with a lens that frames
-//! it whole; its mean glass luma is compared with the head-on one (the reflection must grow
-//! with the angle). At that angle the reveals of a window's recess are in view and carry the
+//! the camera `oblique_deg` about the vertical and looks from the pavement (or the facade's
+//! mid-height), as close as frames the wall ([`oblique_camera`]); its mean glass luma is compared
+//! with the head-on one (the reflection must grow with the angle). At that angle the reveals of a window's recess are in view and carry the
 //! window's shape id, so the oblique glass is the glass leaves' pixels that face the street
 //! (the panes).
 
@@ -21,9 +21,25 @@ use facade_render::{FrameInput, PhotoImage, RenderContext, Renderer, SkySource};
 struct Frame {
     color: image::RgbaImage,
     shape_id: Vec<u32>,
-    /// Whether the pixel shows a face turned to the street (its world normal within 25 degrees
-    /// of +z): a window's pane, not the reveals of its recess, which carry its shape id too.
-    faces_street: Vec<bool>,
+    /// View normal xyz and depth per pixel (the data layer).
+    normal_depth: Vec<[f32; 4]>,
+}
+
+/// The largest angle between a pane's world normal and the street (+z), degrees: a window's
+/// pane faces the street, the reveals of its recess (which carry its shape id too) do not.
+const PANE_DEG: f64 = 25.0;
+
+/// Whether each pixel of `frame`, seen through `camera`, shows a face turned to the street.
+fn faces_street(frame: &Frame, camera: &OrbitCamera) -> Vec<bool> {
+    let (right, up, back) = facade_render::camera::camera_basis(camera);
+    let min_cos = PANE_DEG.to_radians().cos();
+    frame
+        .normal_depth
+        .iter()
+        .map(|n| {
+            right.z * f64::from(n[0]) + up.z * f64::from(n[1]) + back.z * f64::from(n[2]) > min_cos
+        })
+        .collect()
 }
 
 /// Targets of the issue: the head-on glass and overall differences at the default settings.
@@ -223,25 +239,15 @@ pub fn measure(
                 },
             )?;
             let color = renderer.read_output(ctx)?;
-            let layers = renderer.read_layers(ctx)?;
-            let (right, up, back) = facade_render::camera::camera_basis(camera);
-            let faces_street = layers.as_ref().map_or_else(Vec::new, |l| {
-                l.normal_depth
-                    .iter()
-                    .map(|n| {
-                        let z = right.z * f64::from(n[0])
-                            + up.z * f64::from(n[1])
-                            + back.z * f64::from(n[2]);
-                        z > 25f64.to_radians().cos()
-                    })
-                    .collect()
-            });
-            let shape_id = layers.map(|l| l.shape_id).unwrap_or_default();
+            let (shape_id, normal_depth) = renderer
+                .read_layers(ctx)?
+                .map(|l| (l.shape_id, l.normal_depth))
+                .unwrap_or_default();
             Ok((
                 Frame {
                     color,
                     shape_id,
-                    faces_street,
+                    normal_depth,
                 },
                 stats.wall_ms,
             ))
@@ -284,8 +290,9 @@ pub fn measure(
         }
     }
     let (mut luma_oblique, mut gain_oblique, mut n_oblique) = (0.0, 0.0, 0usize);
+    let panes = faces_street(&oblique, &oblique_cam);
     for (i, r) in oblique.color.pixels().enumerate() {
-        let pane = oblique.faces_street.get(i).copied().unwrap_or(false);
+        let pane = panes.get(i).copied().unwrap_or(false);
         if pane && oblique_ids.get(i).is_some_and(|id| glass.contains(id)) {
             luma_oblique += luma(r.0);
             gain_oblique += luma(r.0) - luma(at(&oblique_matte.color, i));
