@@ -22,7 +22,7 @@ pub struct Layouts {
     pub ssao: wgpu::BindGroupLayout,
     /// Three unfilterable textures: the SSAO pass's depth, normals and the scene's relief; the
     /// blur's AO, depth and normals.
-    pub ssao_inputs: wgpu::BindGroupLayout,
+    pub three_textures: wgpu::BindGroupLayout,
 }
 
 fn uniform_entry(binding: u32, size: usize) -> wgpu::BindGroupLayoutEntry {
@@ -110,8 +110,8 @@ impl Layouts {
                 texture_entry(1, unfiltered, d2),
             ],
         );
-        let ssao_inputs = layout(
-            "ssao inputs layout",
+        let three_textures = layout(
+            "three textures layout",
             &[
                 texture_entry(0, unfiltered, d2),
                 texture_entry(1, unfiltered, d2),
@@ -153,7 +153,7 @@ impl Layouts {
             sky,
             color,
             depth_normal,
-            ssao_inputs,
+            three_textures,
             pair,
             shadow_uniform,
             shadow_sample,

@@ -19,7 +19,7 @@ pub struct BlurPass {
 impl BlurPass {
     pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
         let module = crate::shaders::module(device, "blur");
-        let layout = layouts.pipeline(device, "blur layout", &[&layouts.ssao_inputs]);
+        let layout = layouts.pipeline(device, "blur layout", &[&layouts.three_textures]);
         let pipeline = |label, entry, format| {
             fullscreen_pipeline_at(device, label, &layout, &module, entry, format, None, None)
         };
@@ -74,7 +74,7 @@ impl BlurPass {
             };
             let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some(label),
-                layout: &inputs.layouts.ssao_inputs,
+                layout: &inputs.layouts.three_textures,
                 entries: &[
                     view(0, source),
                     view(1, &t.depth.view),

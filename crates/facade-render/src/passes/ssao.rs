@@ -123,7 +123,7 @@ impl SsaoPass {
         let layout = layouts.pipeline(
             device,
             "ssao layout",
-            &[&layouts.ssao_inputs, &layouts.ssao],
+            &[&layouts.three_textures, &layouts.ssao],
         );
         let pipeline = fullscreen_pipeline(device, "ssao", &layout, &module, AO_FORMAT, None, None);
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
@@ -168,7 +168,7 @@ impl SsaoPass {
         let t = inputs.targets;
         let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ssao depth, normals and relief"),
-            layout: &inputs.layouts.ssao_inputs,
+            layout: &inputs.layouts.three_textures,
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
