@@ -73,11 +73,21 @@ fn any_perpendicular(n: vec3<f32>) -> vec3<f32> {
     return normalize(cross(n, helper));
 }
 
-// Whether the world point `s` lies inside the facade's solid: behind its front face, not behind
-// the deepest recess.
+// The relief's texel coordinates of the world point `s`, and whether they lie in the field (over
+// the facade's rectangle).
+fn relief_uv(s: vec3<f32>) -> vec2<f32> {
+    return (s.xy - ssao.relief.xy) * ssao.relief.z;
+}
+
+fn over_relief(uv: vec2<f32>) -> bool {
+    return all(uv >= vec2<f32>(0.0)) && all(uv < ssao.relief_size.xy);
+}
+
+// Whether the world point `s` lies inside the facade's solid: behind its front face, and not
+// more than the radius behind the deepest recess (`Relief::solid` in relief.rs).
 fn in_relief(s: vec3<f32>) -> bool {
-    let uv = (s.xy - ssao.relief.xy) * ssao.relief.z;
-    if any(uv < vec2<f32>(0.0)) || any(uv >= ssao.relief_size.xy) {
+    let uv = relief_uv(s);
+    if !over_relief(uv) {
         return false;
     }
     return s.z >= ssao.relief_size.w && s.z < textureLoad(relief, vec2<i32>(uv), 0).r;
@@ -131,10 +141,8 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
     // radius behind the deepest recess, so nothing of the facade is in reach) or beside the
     // facade behind its wall (where the slab's sides would be, but the wall ends), the field
     // says nothing about it.
-    let uv = (start.xy - ssao.relief.xy) * ssao.relief.z;
-    let over_facade = all(uv >= vec2<f32>(0.0)) && all(uv < ssao.relief_size.xy);
     let relief_applies = !in_relief(start) && start.z >= ssao.relief_size.w
-        && (over_facade || start.z >= 0.0);
+        && (over_relief(relief_uv(start)) || start.z >= 0.0);
     let height_m = start.y;
     // Nothing in reach at all, decided once for the pixel: no ray of the hemisphere can reach the
     // ground within the radius, and the solid's bounding box is farther than the radius or wholly
