@@ -75,7 +75,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut walls, mut base_walls, mut timing) = (Vec::new(), Vec::new(), None);
     for i in 0..frames {
         camera.yaw_deg = -30.0 + 4.0 * i as f64;
-        for (s, walls) in [(&baseline, &mut base_walls), (&settings, &mut walls)] {
+        for (s, walls, measured) in [
+            (&baseline, &mut base_walls, false),
+            (&settings, &mut walls, true),
+        ] {
             let input = FrameInput {
                 camera: &camera,
                 light: doc.light(),
@@ -87,7 +90,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let stats = renderer.render(&ctx, &gpu, &input)?;
             if i > 0 {
                 // The first frame includes pipeline and driver warm-up.
-                if std::ptr::eq(s, &settings) {
+                if measured {
                     for p in &stats.passes {
                         per_pass.entry(p.pass).or_default().push(p.ms);
                     }
