@@ -20,6 +20,10 @@ pub enum EditError {
         min: f64,
         max: f64,
     },
+    #[error(
+        "render setting {pass:?}.{key:?}: pass and setting names are lowercase identifiers (a-z, 0-9, _)"
+    )]
+    BadSettingName { pass: String, key: String },
     #[error("shape {0} is already split; only leaves can be split (remove its split lines first)")]
     NotALeaf(ShapeId),
     #[error("shape {0} is a leaf and has no split lines")]

@@ -41,6 +41,7 @@ pub use material::{LeafAttrs, Material, MaterialKind};
 pub use rect::{Axis, Rect};
 pub use selection::{Selection, ShapeState};
 pub use settings::{
-    DirectionalLight, OrbitCamera, RenderSettings, ShadowSettings, SsaoSettings, ToneMap,
+    DirectionalLight, EffectValue, OrbitCamera, RenderSettings, ShadowSettings, SsaoSettings,
+    ToneMap,
 };
 pub use tree::{Node, Shape, ShapeTree};

@@ -2,6 +2,8 @@
 //! facade-render reads these. Every field documents its unit, range and default, and
 //! [`crate::validate`] enforces the ranges when a document is loaded or a setting is edited.
 
+use std::collections::BTreeMap;
+
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -189,6 +191,45 @@ pub struct RenderSettings {
     pub exposure_ev: f64,
     /// The curve from the linear HDR frame to the image. Default [`ToneMap::Shoulder`].
     pub tone_map: ToneMap,
+    /// The settings of passes that the document format does not name itself, by pass and
+    /// setting (`{"fxaa": {"enabled": true}}`). Each pass declares its own settings, their
+    /// ranges and defaults in the renderer (facade-render's pass descriptors), which checks
+    /// these against them; a setting left out takes its pass's default. Empty by default.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub effects: BTreeMap<String, BTreeMap<String, EffectValue>>,
+}
+
+/// The value of one setting in [`RenderSettings::effects`]: a switch or a number.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum EffectValue {
+    Switch(bool),
+    Number(f64),
+}
+
+impl EffectValue {
+    /// The value as a number: a switch is 1 when on, 0 when off.
+    pub fn as_f64(self) -> f64 {
+        match self {
+            Self::Switch(on) => f64::from(u8::from(on)),
+            Self::Number(v) => v,
+        }
+    }
+}
+
+impl RenderSettings {
+    /// The value of `pass`'s setting `key` in [`Self::effects`], if the document sets it.
+    pub fn effect(&self, pass: &str, key: &str) -> Option<EffectValue> {
+        self.effects.get(pass).and_then(|m| m.get(key)).copied()
+    }
+
+    /// Sets `pass`'s setting `key` in [`Self::effects`].
+    pub fn set_effect(&mut self, pass: &str, key: &str, value: EffectValue) {
+        self.effects
+            .entry(pass.to_owned())
+            .or_default()
+            .insert(key.to_owned(), value);
+    }
 }
 
 /// The tone curve from the linear HDR frame to the displayed image. The photo's colours are
@@ -212,7 +253,7 @@ pub enum ToneMap {
 impl ToneMap {
     pub const ALL: [Self; 3] = [Self::Shoulder, Self::Aces, Self::Clamp];
 
-    pub fn label(self) -> &'static str {
+    pub const fn label(self) -> &'static str {
         match self {
             Self::Shoulder => "shoulder",
             Self::Aces => "ACES",
@@ -250,6 +291,7 @@ impl RenderSettings {
             ground: true,
             exposure_ev: 0.0,
             tone_map: ToneMap::Shoulder,
+            effects: BTreeMap::new(),
         }
     }
 
@@ -274,6 +316,38 @@ impl RenderSettings {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pass_settings_round_trip_by_name_and_bad_names_are_refused() {
+        let json = r#"{"effects": {"fxaa": {"enabled": true, "edge_threshold": 0.2}}}"#;
+        let s: RenderSettings = serde_json::from_str(json).unwrap();
+        assert_eq!(s.effect("fxaa", "enabled"), Some(EffectValue::Switch(true)));
+        assert_eq!(
+            s.effect("fxaa", "edge_threshold").map(EffectValue::as_f64),
+            Some(0.2)
+        );
+        assert_eq!(s.effect("fxaa", "missing"), None);
+        assert!(crate::validate::render(&s).is_ok());
+        let back: RenderSettings =
+            serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
+        assert_eq!(back, s);
+        // No effects: the field is left out, so documents without new passes are unchanged.
+        let plain = serde_json::to_value(RenderSettings::default()).unwrap();
+        assert!(plain.get("effects").is_none());
+        for (pass, key) in [
+            ("FXAA", "enabled"),
+            ("fxaa", "edge threshold"),
+            ("", "x"),
+            ("9a", "x"),
+        ] {
+            let mut bad = RenderSettings::default();
+            bad.set_effect(pass, key, EffectValue::Switch(true));
+            assert!(crate::validate::render(&bad).is_err(), "{pass:?}.{key:?}");
+        }
+        let mut nan = RenderSettings::default();
+        nan.set_effect("fxaa", "edge_threshold", EffectValue::Number(f64::NAN));
+        assert!(crate::validate::render(&nan).is_err());
+    }
 
     #[test]
     fn sun_angles_round_trip_and_keep_the_distance() {

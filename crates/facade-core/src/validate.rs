@@ -417,5 +417,37 @@ pub fn render(r: &RenderSettings) -> EditResult<()> {
     crate::ranges::SSAO_RADIUS_M.check(a.radius_m)?;
     crate::ranges::SSAO_STRENGTH.check(a.strength)?;
     crate::ranges::EXPOSURE_EV.check(r.exposure_ev)?;
+    effects(&r.effects)
+}
+
+/// The pass settings the document format does not name (see
+/// [`RenderSettings::effects`]): names are lowercase identifiers and numbers finite. Their
+/// ranges belong to the passes that declare them and are checked by the renderer.
+fn effects(effects: &BTreeMap<String, BTreeMap<String, crate::EffectValue>>) -> EditResult<()> {
+    let identifier = |name: &str| {
+        name.len() <= 64
+            && name.starts_with(|c: char| c.is_ascii_lowercase())
+            && name
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+    };
+    for (pass, settings) in effects {
+        for (key, value) in settings {
+            if !(identifier(pass) && identifier(key)) {
+                return Err(EditError::BadSettingName {
+                    pass: pass.clone(),
+                    key: key.clone(),
+                });
+            }
+            if let crate::EffectValue::Number(v) = value
+                && !v.is_finite()
+            {
+                return Err(EditError::NotFinite {
+                    what: "render setting",
+                    value: *v,
+                });
+            }
+        }
+    }
     Ok(())
 }

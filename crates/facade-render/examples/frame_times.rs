@@ -118,7 +118,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             stats
                 .passes
                 .iter()
-                .filter(|p| p.pass == PassKind::Shadow)
+                .filter(|p| p.pass == PassKind::SHADOW)
                 .map(|p| p.ms),
         );
     }

@@ -452,7 +452,7 @@ fn ao_rows(
             &case.settings,
             frames,
             false,
-            &[PassKind::Ssao, PassKind::Blur],
+            &[PassKind::SSAO, PassKind::BLUR],
             steps,
         )?;
         let ao = gpu
@@ -507,7 +507,7 @@ fn shadow_rows(
             &unlit(&case.settings),
             frames,
             true,
-            &[PassKind::Shadow, PassKind::GBuffer],
+            &[PassKind::SHADOW, PassKind::GBUFFER],
             steps,
         )?;
         let shadowed = gpu.linear()?;

@@ -45,8 +45,13 @@ pub use context::{Backend, ContextOptions, RenderContext};
 pub use error::{RenderError, RenderResult};
 pub use gpu_scene::GpuScene;
 pub use offscreen::{Layers, OffscreenFrame, OffscreenRequest, render_offscreen};
+pub use passes::descriptor::{check_settings, switch_on};
+pub use passes::{
+    PassDescriptor, REGISTRY, Resource, SettingError, SettingKind, SettingSpec, Storage,
+    descriptor_of,
+};
 pub use photo::PhotoImage;
-pub use plan::{FramePlan, PassKind, PlanInputs};
+pub use plan::{ComposedAo, FramePlan, PassKind, PlanInputs};
 pub use renderer::{FrameInput, Renderer};
 pub use scene::{Faces, LeafGeometry, Quad, Scene, Vertex};
 pub use scene_faces::{SLAB_BACK_M, slab_back_z};

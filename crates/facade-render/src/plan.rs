@@ -1,92 +1,100 @@
 //! The frame plan: which passes a frame runs, in order, decided from the scene and the settings
 //! so a frame only does the work the scene calls for.
 //!
-//! Order and conditions (this issue):
+//! The order is the registry's ([`crate::passes::REGISTRY`]); each pass's descriptor holds
+//! its run condition, next to the pass. Today's passes and when they run:
 //!
-//! 1. [`PassKind::Shadow`], only when shadows are on, something in view can be shadowed
-//!    (relief on the facade; for a flat facade, its shadow on the ground when that is not
-//!    hidden behind the wall, see [`wall_shadow_visible`]) and the map kept by the renderer is
-//!    stale (the light, the geometry or the shadow settings changed; a camera move reuses it).
-//! 2. [`PassKind::GBuffer`], always; its direct term samples the shadow map when shadows are on.
-//! 3. [`PassKind::Ssao`], only when AO is on and something can occlude (relief, or the
-//!    wall-ground crease); it reads the G-buffer depth and normals.
-//! 4. [`PassKind::Blur`], only when SSAO runs and its blur is on.
-//! 5. [`PassKind::Sky`], only when the sky is on and some of it can be seen (not when the
-//!    ground covers the whole frame, see [`sky_visible`]).
-//! 6. [`PassKind::Compose`], always; multiplies by the (blurred) AO only when SSAO ran, into the
-//!    linear HDR frame.
-//! 7. [`PassKind::Glass`], only when the scene has glass, reflections are on and some glass is on
-//!    screen ([`any_box_in_view`]): the reflection mixed into the HDR frame after the AO (which
+//! 1. `shadow`, only when shadows are on, something in view can be shadowed (relief on the
+//!    facade; for a flat facade, its shadow on the ground when that is not hidden behind the
+//!    wall, see [`wall_shadow_visible`]) and the map kept by the renderer is stale (the light,
+//!    the geometry or the shadow settings changed; a camera move reuses it).
+//! 2. `gbuffer`, always; its direct term samples the shadow map when shadows are on.
+//! 3. `ssao`, only when AO is on and something can occlude (relief, or the wall-ground
+//!    crease); it reads the G-buffer depth and normals.
+//! 4. `blur`, only when SSAO runs and its blur is on.
+//! 5. `sky`, only when the sky is on and some of it can be seen (not when the ground covers
+//!    the whole frame, see [`sky_visible`]).
+//! 6. `compose`, always; multiplies by the (blurred) AO only when SSAO ran
+//!    ([`FramePlan::composed_ao`]), into the linear HDR frame.
+//! 7. `glass`, only when the scene has glass, reflections are on and some glass is on screen
+//!    ([`any_box_in_view`]): the reflection mixed into the HDR frame after the AO (which
 //!    darkens diffuse light only).
-//! 8. [`PassKind::ToneMap`], always: exposure and the tone curve, into the image.
-//! 9. [`PassKind::Wireframe`], only when the wireframe is on.
-//! 10. [`PassKind::Layers`], only when the caller asks for data layers (EXR export).
+//! 8. `tonemap`, always: exposure and the tone curve, into the image.
+//! 9. `wireframe`, only when the wireframe is on.
+//! 10. `fxaa`, only when its switch is on: edge anti-aliasing of the image.
+//! 11. `layers`, only when the caller asks for data layers (EXR export).
 //!
 //! Every pass left out is listed in [`FramePlan::skipped`] with the reason.
 
 use facade_core::RenderSettings;
 
-/// The passes, in the order a frame runs them.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum PassKind {
-    Shadow,
-    GBuffer,
-    Ssao,
-    Blur,
-    Sky,
-    Compose,
-    Glass,
-    ToneMap,
-    Wireframe,
-    Layers,
-}
+use crate::passes::{REGISTRY, descriptor_of};
+
+/// A pass, by its name (the label of its descriptor, its file in `passes/` and its WGSL file's
+/// stem). Passes order as the registry lists them, which is the order a frame runs them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PassKind(&'static str);
 
 impl PassKind {
-    /// All passes in frame order.
-    pub const ALL: [Self; 10] = [
-        Self::Shadow,
-        Self::GBuffer,
-        Self::Ssao,
-        Self::Blur,
-        Self::Sky,
-        Self::Compose,
-        Self::Glass,
-        Self::ToneMap,
-        Self::Wireframe,
-        Self::Layers,
-    ];
+    /// The pass named `label`; [`Self::is_registered`] says whether the registry has it.
+    pub const fn named(label: &'static str) -> Self {
+        Self(label)
+    }
+
+    pub const SHADOW: Self = Self("shadow");
+    pub const GBUFFER: Self = Self("gbuffer");
+    pub const SSAO: Self = Self("ssao");
+    pub const BLUR: Self = Self("blur");
+    pub const SKY: Self = Self("sky");
+    pub const COMPOSE: Self = Self("compose");
+    pub const GLASS: Self = Self("glass");
+    pub const TONEMAP: Self = Self("tonemap");
+    pub const WIREFRAME: Self = Self("wireframe");
+    pub const LAYERS: Self = Self("layers");
+
+    /// Every registered pass, in frame order.
+    pub fn all() -> impl Iterator<Item = Self> {
+        REGISTRY.iter().map(|d| d.kind)
+    }
 
     /// The debug label of the pass (also its file name and WGSL file stem).
     pub fn label(self) -> &'static str {
-        match self {
-            Self::Shadow => "shadow",
-            Self::GBuffer => "gbuffer",
-            Self::Glass => "glass",
-            Self::Ssao => "ssao",
-            Self::Blur => "blur",
-            Self::Sky => "sky",
-            Self::Compose => "compose",
-            Self::ToneMap => "tonemap",
-            Self::Wireframe => "wireframe",
-            Self::Layers => "layers",
-        }
+        self.0
+    }
+
+    /// Whether the registry has this pass.
+    pub fn is_registered(self) -> bool {
+        descriptor_of(self).is_some()
+    }
+
+    /// The pass's place in the frame (passes not registered come last).
+    fn order(self) -> usize {
+        REGISTRY
+            .iter()
+            .position(|d| d.kind == self)
+            .unwrap_or(usize::MAX)
     }
 }
 
-/// What the plan depends on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PlanInputs {
+impl PartialOrd for PassKind {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for PassKind {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        (self.order(), self.0).cmp(&(other.order(), other.0))
+    }
+}
+
+/// What the plan depends on: the settings, and what the scene and the view hold.
+#[derive(Clone, Copy, Debug)]
+pub struct PlanInputs<'a> {
+    pub settings: &'a RenderSettings,
     pub has_glass: bool,
-    pub reflections: bool,
-    pub sky: bool,
-    pub wireframe: bool,
+    /// The caller asks for the data layers (EXR export).
     pub layers: bool,
-    /// Shadows are on.
-    pub shadows: bool,
-    /// SSAO is on.
-    pub ssao: bool,
-    /// The bilateral blur of the AO is on.
-    pub ao_blur: bool,
     /// The kept shadow map does not hold this frame's light, geometry and shadow settings.
     pub shadow_map_stale: bool,
     /// Something in the scene can be shadowed or occluded: relief on the facade, or a ground.
@@ -100,24 +108,24 @@ pub struct PlanInputs {
     pub sky_in_view: bool,
 }
 
-impl PlanInputs {
+impl<'a> PlanInputs<'a> {
     /// The inputs of a frame with no shadow map kept yet (see [`Self::with_shadow_map_stale`]).
-    pub fn new(settings: &RenderSettings, has_glass: bool, layers: bool) -> Self {
+    pub fn new(settings: &'a RenderSettings, has_glass: bool, layers: bool) -> Self {
         Self {
-            shadows: settings.shadows.enabled,
-            ssao: settings.ssao.enabled,
-            ao_blur: settings.ssao.blur,
+            settings,
             shadow_map_stale: true,
             relief_or_ground: true,
             shadow_in_view: true,
             glass_in_view: true,
             sky_in_view: true,
             has_glass,
-            reflections: settings.reflections,
-            sky: settings.sky,
-            wireframe: settings.wireframe,
             layers,
         }
+    }
+
+    /// Whether the switch `key` of `pass` is on in these settings.
+    pub fn switch(&self, pass: PassKind, key: &str) -> bool {
+        crate::passes::descriptor::switch_on(self.settings, pass, key)
     }
 
     /// The same inputs, with whether the scene has relief (a leaf off the wall) or a ground,
@@ -272,41 +280,25 @@ pub struct FramePlan {
     pub skipped: Vec<(PassKind, &'static str)>,
 }
 
+/// Which AO the compose pass multiplies in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ComposedAo {
+    /// SSAO did not run: no AO.
+    None,
+    /// SSAO ran without its blur.
+    Raw,
+    /// SSAO and its blur ran.
+    Blurred,
+}
+
 impl FramePlan {
-    pub fn new(inputs: PlanInputs) -> Self {
-        let i = inputs;
-        let why = |p: PassKind| -> Option<&'static str> {
-            match p {
-                PassKind::GBuffer | PassKind::Compose | PassKind::ToneMap => None,
-                PassKind::Shadow if !i.shadows => Some("shadows off"),
-                PassKind::Shadow if !i.relief_or_ground => Some(FLAT_REASON),
-                PassKind::Shadow if !i.shadow_in_view => Some(HIDDEN_SHADOW_REASON),
-                PassKind::Shadow if !i.shadow_map_stale => {
-                    Some("shadow map reused: light, geometry and settings unchanged")
-                }
-                PassKind::Shadow => None,
-                PassKind::Glass if !i.has_glass => Some("no glass"),
-                PassKind::Glass if !i.reflections => Some("reflections off"),
-                PassKind::Glass if !i.glass_in_view => Some(NO_GLASS_IN_VIEW_REASON),
-                PassKind::Glass => None,
-                PassKind::Ssao | PassKind::Blur if !i.ssao => Some("ambient occlusion off"),
-                PassKind::Ssao | PassKind::Blur if !i.relief_or_ground => Some(FLAT_REASON),
-                PassKind::Blur if !i.ao_blur => Some("AO blur off"),
-                PassKind::Ssao | PassKind::Blur => None,
-                PassKind::Sky if !i.sky => Some("sky off"),
-                PassKind::Sky if !i.sky_in_view => Some(NO_SKY_IN_VIEW_REASON),
-                PassKind::Sky => None,
-                PassKind::Wireframe if !i.wireframe => Some("wireframe off"),
-                PassKind::Wireframe => None,
-                PassKind::Layers if !i.layers => Some("no data layers asked for"),
-                PassKind::Layers => None,
-            }
-        };
+    /// Asks each registered pass's run condition, in frame order.
+    pub fn new(inputs: PlanInputs<'_>) -> Self {
         let (mut passes, mut skipped) = (Vec::new(), Vec::new());
-        for p in PassKind::ALL {
-            match why(p) {
-                None => passes.push(p),
-                Some(reason) => skipped.push((p, reason)),
+        for d in REGISTRY {
+            match (d.skip)(&inputs) {
+                None => passes.push(d.kind),
+                Some(reason) => skipped.push((d.kind, reason)),
             }
         }
         Self { passes, skipped }
@@ -314,5 +306,14 @@ impl FramePlan {
 
     pub fn contains(&self, pass: PassKind) -> bool {
         self.passes.contains(&pass)
+    }
+
+    /// The AO the compose pass reads, from the passes that run.
+    pub fn composed_ao(&self) -> ComposedAo {
+        match (self.contains(PassKind::SSAO), self.contains(PassKind::BLUR)) {
+            (false, _) => ComposedAo::None,
+            (true, false) => ComposedAo::Raw,
+            (true, true) => ComposedAo::Blurred,
+        }
     }
 }

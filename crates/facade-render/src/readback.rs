@@ -127,10 +127,13 @@ impl crate::Renderer {
     /// Reads the ambient occlusion the last frame composed (blurred when the blur ran), one value
     /// per pixel row-major, 0 occluded to 1 open; none when AO was off.
     pub fn read_ao(&self, ctx: &RenderContext) -> RenderResult<Option<Vec<f32>>> {
-        let (Some(t), Some(blurred)) = (self.targets.as_ref(), self.last_ao_blurred) else {
+        let Some(t) = self.targets.as_ref() else {
             return Ok(None);
         };
-        Ok(Some(if blurred {
+        if self.last_ao == crate::ComposedAo::None {
+            return Ok(None);
+        }
+        Ok(Some(if self.last_ao == crate::ComposedAo::Blurred {
             read_texture(ctx, &t.ao_blurred.texture, 1)?
                 .into_iter()
                 .map(|b| f32::from(b) / 255.0)

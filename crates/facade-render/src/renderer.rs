@@ -7,10 +7,8 @@ use facade_core::{DirectionalLight, OrbitCamera, RenderSettings};
 use crate::camera::ViewProjection;
 use crate::gpu_scene::GpuScene;
 use crate::layouts::Layouts;
-use crate::passes::{
-    PassInputs, blur, compose, gbuffer, glass, layers, shadow, sky, ssao, tonemap, wireframe,
-};
-use crate::plan::{FramePlan, PassKind, PlanInputs};
+use crate::passes::{Pass, PassInputs, PassSetup, REGISTRY, shadow};
+use crate::plan::{ComposedAo, FramePlan, PassKind, PlanInputs};
 use crate::stats::{FrameStats, PassTime, TimingSource};
 use crate::targets::Targets;
 use crate::timing::GpuTimer;
@@ -34,22 +32,18 @@ pub struct Renderer {
     layouts: Layouts,
     frame_buffer: wgpu::Buffer,
     frame_bind: wgpu::BindGroup,
-    shadow: shadow::ShadowPass,
-    gbuffer: gbuffer::GBufferPass,
-    glass: glass::GlassPass,
-    ssao: ssao::SsaoPass,
-    blur: blur::BlurPass,
-    sky: sky::SkyPass,
-    compose: compose::ComposePass,
-    tonemap: tonemap::ToneMapPass,
-    wireframe: wireframe::WireframePass,
-    layers: layers::LayersPass,
+    /// The shadow map the shadow pass renders, kept across frames.
+    shadow: shadow::ShadowMap,
+    /// One pass object per registered pass, in [`REGISTRY`]'s order.
+    passes: Vec<Box<dyn Pass>>,
+    /// The format of the export layers' normal and depth target.
+    layers_format: wgpu::TextureFormat,
     pub(crate) targets: Option<Targets>,
     timer: Option<GpuTimer>,
     last_view: Option<ViewProjection>,
     last_light: Option<crate::light_view::LightProjection>,
-    /// Which AO the last frame composed: `Some(true)` blurred, `Some(false)` raw, none when off.
-    pub(crate) last_ao_blurred: Option<bool>,
+    /// Which AO the last frame composed.
+    pub(crate) last_ao: ComposedAo,
 }
 
 impl Renderer {
@@ -73,29 +67,26 @@ impl Renderer {
                 resource: frame_buffer.as_entire_binding(),
             }],
         });
+        let layers_format = crate::targets::layers_format(&ctx.adapter);
+        let setup = PassSetup {
+            device,
+            queue: &ctx.queue,
+            layouts: &layouts,
+            layers_format,
+        };
+        let passes = REGISTRY.iter().map(|d| (d.create)(&setup)).collect();
         let renderer = Self {
-            shadow: shadow::ShadowPass::new(device, &layouts),
-            gbuffer: gbuffer::GBufferPass::new(device, &layouts),
-            glass: glass::GlassPass::new(device, &layouts),
-            ssao: ssao::SsaoPass::new(device, &ctx.queue, &layouts),
-            blur: blur::BlurPass::new(device, &layouts),
-            sky: sky::SkyPass::new(device, &layouts),
-            compose: compose::ComposePass::new(device, &layouts),
-            tonemap: tonemap::ToneMapPass::new(device, &layouts),
-            wireframe: wireframe::WireframePass::new(device, &layouts),
-            layers: layers::LayersPass::new(
-                device,
-                &layouts,
-                crate::targets::layers_format(&ctx.adapter),
-            ),
+            shadow: shadow::ShadowMap::new(device, &layouts),
+            passes,
+            layers_format,
             layouts,
             frame_buffer,
             frame_bind,
             targets: None,
-            timer: GpuTimer::new(ctx, PassKind::ALL.len() as u32),
+            timer: GpuTimer::new(ctx, REGISTRY.len() as u32),
             last_view: None,
             last_light: None,
-            last_ao_blurred: None,
+            last_ao: ComposedAo::None,
         };
         gpu_check(scope, "creating the render passes")?;
         Ok(renderer)
@@ -139,7 +130,7 @@ impl Renderer {
         }
         let targets = self.targets.as_mut().expect("targets were just made");
         if input.layers {
-            targets.layers(device, self.layers.format);
+            targets.layers(device, self.layers_format);
         }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         // A flat facade shows a shadow only on the ground, and only where the wall does not hide
@@ -177,35 +168,41 @@ impl Renderer {
         ctx.queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniforms));
         scene.sort_translucent(&ctx.queue, view.eye_m.as_vec3());
-        if plan.contains(PassKind::Ssao) {
-            self.ssao.prepare(
-                &ctx.queue,
-                &ssao::SsaoUniforms::new(&input.settings.ssao, &view, &scene.relief, scene.ground),
-            );
+        if plan
+            .passes
+            .iter()
+            .any(|&p| crate::passes::descriptor_of(p).is_some_and(|d| d.filters_output()))
+        {
+            self.targets
+                .as_mut()
+                .expect("targets were just made")
+                .output_source(device);
         }
         let start = Instant::now();
         let targets = self.targets.as_ref().expect("targets were just made");
+        let composed_ao = plan.composed_ao();
         let inputs = PassInputs {
             device,
             layouts: &self.layouts,
             frame_bind: &self.frame_bind,
             targets,
             scene,
-            shadow_bind: &self.shadow.sample_bind,
-            ao: if plan.contains(PassKind::Blur) {
-                Some(&targets.ao_blurred.view)
-            } else if plan.contains(PassKind::Ssao) {
-                Some(&targets.ao.view)
-            } else {
-                None
+            settings: input.settings,
+            view: &view,
+            shadow: &self.shadow,
+            ao: match composed_ao {
+                ComposedAo::Blurred => Some(&targets.ao_blurred.view),
+                ComposedAo::Raw => Some(&targets.ao.view),
+                ComposedAo::None => None,
             },
         };
+        for &pass in &plan.passes {
+            self.pass(pass).prepare(&ctx.queue, &inputs);
+        }
         let (timing, times) = self.run_passes(ctx, &plan, &inputs)?;
         self.last_light = Some(shadow_frame.projection);
-        self.last_ao_blurred = plan
-            .contains(PassKind::Ssao)
-            .then(|| plan.contains(PassKind::Blur));
-        if plan.contains(PassKind::Shadow) {
+        self.last_ao = composed_ao;
+        if plan.contains(PassKind::SHADOW) {
             self.shadow.mark_rendered(shadow_frame.key);
         }
         crate::readback::wait(ctx, "rendering a frame")?;
@@ -269,6 +266,16 @@ impl Renderer {
         }
     }
 
+    /// The pass object of a registered pass.
+    fn pass(&self, pass: PassKind) -> &dyn Pass {
+        let index = REGISTRY
+            .iter()
+            .position(|d| d.kind == pass)
+            .expect("the plan lists registered passes only");
+        self.passes[index].as_ref()
+    }
+
+    /// Records one pass; a pass that filters the image first gets a copy of it to read.
     fn record(
         &self,
         pass: PassKind,
@@ -276,22 +283,16 @@ impl Renderer {
         inputs: &PassInputs<'_>,
         ts: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
-        match pass {
-            PassKind::Shadow => self.shadow.record(encoder, inputs, ts),
-            PassKind::GBuffer => self.gbuffer.record(encoder, inputs, ts),
-            PassKind::Glass => self.glass.record(encoder, inputs, ts),
-            PassKind::Ssao => self.ssao.record(encoder, inputs, ts),
-            PassKind::Blur => self.blur.record(encoder, inputs, ts),
-            PassKind::Sky => self.sky.record(encoder, inputs, ts),
-            PassKind::Compose => self.compose.record(encoder, inputs, ts),
-            PassKind::ToneMap => self.tonemap.record(encoder, inputs, ts),
-            PassKind::Wireframe => self.wireframe.record(encoder, inputs, ts),
-            PassKind::Layers => {
-                if let Some(out) = &inputs.targets.layers {
-                    self.layers.record(encoder, inputs, out, ts);
-                }
-            }
+        let filters = crate::passes::descriptor_of(pass).is_some_and(|d| d.filters_output());
+        if filters && let Some(source) = &inputs.targets.output_source {
+            let t = inputs.targets;
+            encoder.copy_texture_to_texture(
+                t.output.texture.as_image_copy(),
+                source.texture.as_image_copy(),
+                t.output.texture.size(),
+            );
         }
+        self.pass(pass).record(encoder, inputs, ts);
     }
 
     /// Makes the next frame render the shadow map again even if nothing it depends on changed
@@ -304,7 +305,7 @@ impl Renderer {
     /// [`TimingSource::CpuWait`]) or back on where the device supports them.
     pub fn set_gpu_timestamps(&mut self, ctx: &RenderContext, on: bool) {
         self.timer = if on {
-            GpuTimer::new(ctx, PassKind::ALL.len() as u32)
+            GpuTimer::new(ctx, REGISTRY.len() as u32)
         } else {
             None
         };

@@ -5,19 +5,13 @@
 /// Declarations shared by every pass.
 pub const COMMON: &str = include_str!("../../../shaders/common.wgsl");
 
-/// Every pass shader, by file stem.
-pub const PASS_SHADERS: &[(&str, &str)] = &[
-    ("shadow", include_str!("../../../shaders/shadow.wgsl")),
-    ("gbuffer", include_str!("../../../shaders/gbuffer.wgsl")),
-    ("glass", include_str!("../../../shaders/glass.wgsl")),
-    ("ssao", include_str!("../../../shaders/ssao.wgsl")),
-    ("blur", include_str!("../../../shaders/blur.wgsl")),
-    ("sky", include_str!("../../../shaders/sky.wgsl")),
-    ("compose", include_str!("../../../shaders/compose.wgsl")),
-    ("tonemap", include_str!("../../../shaders/tonemap.wgsl")),
-    ("wireframe", include_str!("../../../shaders/wireframe.wgsl")),
-    ("layers", include_str!("../../../shaders/layers.wgsl")),
-];
+/// Every pass shader, by file stem (its pass's name), in frame order: each pass's descriptor
+/// holds its source.
+pub fn pass_shaders() -> impl Iterator<Item = (&'static str, &'static str)> {
+    crate::passes::REGISTRY
+        .iter()
+        .map(|d| (d.kind.label(), d.shader))
+}
 
 /// Constants the shaders share with the document's ranges (`facade_core::ranges`), so a limit
 /// is defined once.
@@ -31,20 +25,18 @@ pub fn range_constants() -> String {
     )
 }
 
-/// The full source of a pass module: the shared range constants, the common part, then the pass.
-pub fn source(name: &str) -> String {
-    let pass = PASS_SHADERS
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, s)| *s)
-        .unwrap_or_else(|| panic!("no shader named {name}"));
-    format!("{}{COMMON}\n{pass}", range_constants())
+/// The full source of a pass module: the shared range constants, the common part, then the
+/// pass's own file. Panics for a pass that is not registered (a programming error).
+pub fn source(pass: crate::PassKind) -> String {
+    let d = crate::passes::descriptor_of(pass)
+        .unwrap_or_else(|| panic!("no pass named {} is registered", pass.label()));
+    format!("{}{COMMON}\n{}", range_constants(), d.shader)
 }
 
 /// Compiles a pass module.
-pub fn module(device: &wgpu::Device, name: &str) -> wgpu::ShaderModule {
+pub fn module(device: &wgpu::Device, pass: crate::PassKind) -> wgpu::ShaderModule {
     device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(name),
-        source: wgpu::ShaderSource::Wgsl(source(name).into()),
+        label: Some(pass.label()),
+        source: wgpu::ShaderSource::Wgsl(source(pass).into()),
     })
 }

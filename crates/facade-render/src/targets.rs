@@ -90,6 +90,10 @@ pub struct Targets {
     pub ao_scale: u32,
     /// Created on the first frame that asks for data layers.
     pub layers: Option<LayerTargets>,
+    /// A copy of the image for a pass that filters it (reads and writes
+    /// [`crate::passes::Resource::Output`]): the renderer copies the image here before the
+    /// pass, which reads this and writes the image. Created on the first frame with such a pass.
+    pub output_source: Option<Target>,
 }
 
 /// The linear HDR colour of the export layers: rgb the frame as composed (sky included), alpha
@@ -165,7 +169,23 @@ impl Targets {
                 sampled | U::COPY_SRC,
             ),
             layers: None,
+            output_source: None,
         }
+    }
+
+    /// The copy of the image a filtering pass reads, created when first needed.
+    pub fn output_source(&mut self, device: &wgpu::Device) -> &Target {
+        let (w, h) = (self.width, self.height);
+        self.output_source.get_or_insert_with(|| {
+            Target::new(
+                device,
+                "output source",
+                w,
+                h,
+                OUTPUT_FORMAT,
+                wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            )
+        })
     }
 
     /// The layers targets, created when first needed.

@@ -8,8 +8,21 @@
 //! resolution that brings the AO to full size without bleeding across edges. Runs only when AO
 //! and its blur are on; its time covers both passes.
 
-use super::{FullscreenDraw, PassInputs, fullscreen_pipeline_at};
+use super::{FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, fullscreen_pipeline_at};
+use crate::plan::PassKind;
+use crate::switch_field;
 use crate::targets::{AO_FORMAT, BLURRED_AO_FORMAT};
+
+pub static PASS: PassDescriptor = PassDescriptor {
+    kind: PassKind::BLUR,
+    summary: "depth- and normal-aware bilateral blur of the AO, to full size",
+    shader: include_str!("../../../../shaders/blur.wgsl"),
+    reads: &[Resource::Ao, Resource::GBuffer],
+    writes: &[Resource::BlurredAo],
+    settings: &[switch_field!("ssao.blur", "AO blur", "", ssao.blur, needs: super::ssao::NEEDS_AO)],
+    skip: |i| super::ssao::PASS_SKIP(i).or((!i.settings.ssao.blur).then_some("AO blur off")),
+    create: |s| Box::new(BlurPass::new(s.device, s.layouts)),
+};
 
 pub struct BlurPass {
     along_x: wgpu::RenderPipeline,
@@ -18,7 +31,7 @@ pub struct BlurPass {
 
 impl BlurPass {
     pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
-        let module = crate::shaders::module(device, "blur");
+        let module = crate::shaders::module(device, PASS.kind);
         let layout = layouts.pipeline(device, "blur layout", &[&layouts.three_textures]);
         let pipeline = |label, entry, format| {
             fullscreen_pipeline_at(device, label, &layout, &module, entry, format, None, None)
@@ -28,10 +41,12 @@ impl BlurPass {
             along_y: pipeline("blur along y", "fs_along_y", BLURRED_AO_FORMAT),
         }
     }
+}
 
+impl Pass for BlurPass {
     /// Records both passes; `timestamps` brackets the pair (the first pass writes the beginning,
     /// the second the end).
-    pub fn record(
+    fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &PassInputs<'_>,

@@ -3,8 +3,20 @@
 //! AO (blurred when the blur ran); when AO is off the colour is used alone, with no AO texture
 //! bound.
 
-use super::{FullscreenDraw, PassInputs, fullscreen_pipeline_at};
+use super::{FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, fullscreen_pipeline_at};
+use crate::plan::PassKind;
 use crate::targets::HDR_FORMAT;
+
+pub static PASS: PassDescriptor = PassDescriptor {
+    kind: PassKind::COMPOSE,
+    summary: "the G-buffer colour times the AO, into the linear HDR frame",
+    shader: include_str!("../../../../shaders/compose.wgsl"),
+    reads: &[Resource::GBuffer, Resource::Ao, Resource::BlurredAo],
+    writes: &[Resource::Hdr],
+    settings: &[],
+    skip: |_| None,
+    create: |s| Box::new(ComposePass::new(s.device, s.layouts)),
+};
 
 pub struct ComposePass {
     plain: wgpu::RenderPipeline,
@@ -13,7 +25,7 @@ pub struct ComposePass {
 
 impl ComposePass {
     pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
-        let module = crate::shaders::module(device, "compose");
+        let module = crate::shaders::module(device, PASS.kind);
         let plain = layouts.pipeline(device, "compose layout", &[&layouts.color]);
         let with_ao = layouts.pipeline(device, "compose with AO layout", &[&layouts.pair]);
         let pipeline = |label, layout, entry| {
@@ -26,8 +38,10 @@ impl ComposePass {
             with_ao: pipeline("compose with AO", &with_ao, "fs_ao"),
         }
     }
+}
 
-    pub fn record(
+impl Pass for ComposePass {
+    fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &PassInputs<'_>,

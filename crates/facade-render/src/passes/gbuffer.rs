@@ -4,11 +4,21 @@
 //! The direct term is attenuated by the shadow map (PCF with a comparison sampler), the ground
 //! included.
 
-use super::{
-    PREMULTIPLIED_OVER, PassInputs, PipelineSpec, clear_attachment, colour_target, depth_state,
-    geometry_vertex_layout,
-};
+use super::{PREMULTIPLIED_OVER, Pass, PassDescriptor, PassInputs, PipelineSpec, Resource, clear_attachment, colour_target, depth_state, geometry_vertex_layout};
+use crate::plan::PassKind;
+use crate::switch_field;
 use crate::targets::{COLOR_FORMAT, NORMAL_FORMAT};
+
+pub static PASS: PassDescriptor = PassDescriptor {
+    kind: PassKind::GBUFFER,
+    summary: "the ground and the leaves, lit and shadowed, into colour, normals and depth",
+    shader: include_str!("../../../../shaders/gbuffer.wgsl"),
+    reads: &[Resource::Scene, Resource::ShadowMap],
+    writes: &[Resource::GBuffer],
+    settings: &[switch_field!("ground", "Ground", "", ground, needs: &[])],
+    skip: |_| None,
+    create: |s| Box::new(GBufferPass::new(s.device, s.layouts)),
+};
 
 pub struct GBufferPass {
     opaque: wgpu::RenderPipeline,
@@ -17,7 +27,7 @@ pub struct GBufferPass {
 
 impl GBufferPass {
     pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
-        let module = crate::shaders::module(device, "gbuffer");
+        let module = crate::shaders::module(device, PASS.kind);
         let layout = layouts.pipeline(
             device,
             "gbuffer layout",
@@ -49,8 +59,10 @@ impl GBufferPass {
             translucent: pipeline("gbuffer translucent", Some(PREMULTIPLIED_OVER), false),
         }
     }
+}
 
-    pub fn record(
+impl Pass for GBufferPass {
+    fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &PassInputs<'_>,
@@ -79,7 +91,7 @@ impl GBufferPass {
         let scene = inputs.scene;
         pass.set_bind_group(0, inputs.frame_bind, &[]);
         pass.set_bind_group(1, &scene.photo_bind, &[]);
-        pass.set_bind_group(2, inputs.shadow_bind, &[]);
+        pass.set_bind_group(2, &inputs.shadow.sample_bind, &[]);
         pass.set_vertex_buffer(0, scene.vertices.slice(..));
         pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
         if !scene.opaque.is_empty() {

@@ -5,10 +5,32 @@
 //! Runs only when the scene has glass and reflections are on, so a scene without glass never
 //! samples the cubemap for its surfaces.
 
-use super::{
-    PassInputs, PipelineSpec, begin_over, colour_target, depth_state, geometry_vertex_layout,
-};
+use super::{Pass, PassDescriptor, PassInputs, PipelineSpec, Resource, begin_over, colour_target, depth_state, geometry_vertex_layout};
+use crate::plan::PassKind;
+use crate::plan::NO_GLASS_IN_VIEW_REASON;
+use crate::switch_field;
 use crate::targets::HDR_FORMAT;
+
+pub static PASS: PassDescriptor = PassDescriptor {
+    kind: PassKind::GLASS,
+    summary: "what the glass reflects, mixed into the HDR frame by its Fresnel reflectance",
+    shader: include_str!("../../../../shaders/glass.wgsl"),
+    reads: &[Resource::Scene, Resource::GBuffer],
+    writes: &[Resource::Hdr],
+    settings: &[switch_field!("reflections", "Reflections", "", reflections, needs: &[])],
+    skip: |i| {
+        if !i.has_glass {
+            Some("no glass")
+        } else if !i.settings.reflections {
+            Some("reflections off")
+        } else if !i.glass_in_view {
+            Some(NO_GLASS_IN_VIEW_REASON)
+        } else {
+            None
+        }
+    },
+    create: |s| Box::new(GlassPass::new(s.device, s.layouts)),
+};
 
 pub struct GlassPass {
     pipeline: wgpu::RenderPipeline,
@@ -30,7 +52,7 @@ const REFLECTION_BLEND: wgpu::BlendState = wgpu::BlendState {
 
 impl GlassPass {
     pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
-        let module = crate::shaders::module(device, "glass");
+        let module = crate::shaders::module(device, PASS.kind);
         let layout = layouts.pipeline(device, "glass layout", &[&layouts.sky]);
         let pipeline = PipelineSpec {
             label: "glass",
@@ -50,8 +72,10 @@ impl GlassPass {
         .build(device);
         Self { pipeline }
     }
+}
 
-    pub fn record(
+impl Pass for GlassPass {
+    fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &PassInputs<'_>,

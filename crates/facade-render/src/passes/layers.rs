@@ -5,14 +5,24 @@
 //! equality against the G-buffer depth (the vertex position is `@invariant`), writing each
 //! face's shape id. See-through leaves do not write depth, so the id is the nearest opaque one.
 
-use super::{PassInputs, PipelineSpec, clear_attachment, colour_target, depth_state};
-use crate::targets::{LAYERS_COLOR_FORMAT, LAYERS_ID_FORMAT, LayerTargets};
+use super::{Pass, PassDescriptor, PassInputs, Resource, PipelineSpec, clear_attachment, colour_target, depth_state};
+use crate::plan::PassKind;
+use crate::targets::{LAYERS_COLOR_FORMAT, LAYERS_ID_FORMAT};
+
+pub static PASS: PassDescriptor = PassDescriptor {
+    kind: PassKind::LAYERS,
+    summary: "depth, normals, HDR colour and shape ids for export",
+    shader: include_str!("../../../../shaders/layers.wgsl"),
+    reads: &[Resource::GBuffer, Resource::Hdr, Resource::Scene],
+    writes: &[Resource::Layers],
+    settings: &[],
+    skip: |i| (!i.layers).then_some("no data layers asked for"),
+    create: |s| Box::new(LayersPass::new(s.device, s.layouts, s.layers_format)),
+};
 
 pub struct LayersPass {
     resolve: wgpu::RenderPipeline,
     ids: wgpu::RenderPipeline,
-    /// The format of the normal and depth target (see [`crate::targets::layers_format`]).
-    pub format: wgpu::TextureFormat,
 }
 
 impl LayersPass {
@@ -21,7 +31,7 @@ impl LayersPass {
         layouts: &crate::layouts::Layouts,
         format: wgpu::TextureFormat,
     ) -> Self {
-        let module = crate::shaders::module(device, "layers");
+        let module = crate::shaders::module(device, PASS.kind);
         let layout = layouts.pipeline(
             device,
             "layers layout",
@@ -71,18 +81,22 @@ impl LayersPass {
         Self {
             resolve,
             ids,
-            format,
         }
     }
 
-    pub fn record(
+}
+
+impl Pass for LayersPass {
+    fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &PassInputs<'_>,
-        out: &LayerTargets,
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let t = inputs.targets;
+        let Some(out) = &t.layers else {
+            return;
+        };
         let depth_view = t.depth.texture.create_view(&wgpu::TextureViewDescriptor {
             aspect: wgpu::TextureAspect::DepthOnly,
             ..Default::default()

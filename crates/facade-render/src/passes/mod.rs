@@ -1,20 +1,64 @@
 //! The render passes, one file each, each with its WGSL file of the same name in `shaders/`.
-//! A pass object is long-lived and owns its pipelines; what a frame gives it is [`PassInputs`].
+//! A pass declares itself in a [`PassDescriptor`] (a `static PASS` in its file: name, shader,
+//! what it reads and writes, when it runs, its settings) and is listed once in [`REGISTRY`]
+//! by the `passes!` line below; the plan, the renderer, the shader list, the editor's panel and
+//! the settings check all go through the registry. A pass object is long-lived and owns its
+//! pipelines; what a frame gives it is [`PassInputs`].
 
-pub mod blur;
-pub mod compose;
-pub mod gbuffer;
-pub mod glass;
-pub mod layers;
-pub mod shadow;
-pub mod sky;
-pub mod ssao;
-pub mod tonemap;
-pub mod wireframe;
+pub mod descriptor;
 
+pub use descriptor::{PassDescriptor, Resource, SettingError, SettingKind, SettingSpec, Storage};
+
+/// Declares the pass modules and lists their descriptors in frame order.
+macro_rules! passes {
+    ($($name:ident),+ $(,)?) => {
+        $(pub mod $name;)+
+        /// Every pass, in the order a frame runs them.
+        pub static REGISTRY: &[&PassDescriptor] = &[$(&$name::PASS),+];
+    };
+}
+
+passes![
+    shadow, gbuffer, ssao, blur, sky, compose, glass, tonemap, wireframe, layers
+];
+
+use facade_core::RenderSettings;
+
+use crate::camera::ViewProjection;
 use crate::gpu_scene::GpuScene;
 use crate::layouts::Layouts;
+use crate::plan::PassKind;
 use crate::targets::Targets;
+
+/// The descriptor of `pass`, if it is registered.
+pub fn descriptor_of(pass: PassKind) -> Option<&'static PassDescriptor> {
+    REGISTRY.iter().copied().find(|d| d.kind == pass)
+}
+
+/// What a pass is created from.
+pub struct PassSetup<'a> {
+    pub device: &'a wgpu::Device,
+    pub queue: &'a wgpu::Queue,
+    pub layouts: &'a Layouts,
+    /// The format of the export layers' normal and depth target (see
+    /// [`crate::targets::layers_format`]).
+    pub layers_format: wgpu::TextureFormat,
+}
+
+/// A pass: prepares its own uniforms and records its commands.
+pub trait Pass {
+    /// Writes what the pass's shaders read from this frame's settings and view (uniform
+    /// buffers), before any pass is recorded. Runs only in frames that run the pass.
+    fn prepare(&self, _queue: &wgpu::Queue, _inputs: &PassInputs<'_>) {}
+
+    /// Records the pass; `timestamps` brackets it when the device has GPU timestamps.
+    fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &PassInputs<'_>,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    );
+}
 
 /// What every pass reads in a frame.
 pub struct PassInputs<'a> {
@@ -23,10 +67,12 @@ pub struct PassInputs<'a> {
     pub frame_bind: &'a wgpu::BindGroup,
     pub targets: &'a Targets,
     pub scene: &'a GpuScene,
-    /// Group 2 of the G-buffer pass: the shadow map and how to sample it.
-    pub shadow_bind: &'a wgpu::BindGroup,
+    pub settings: &'a RenderSettings,
+    pub view: &'a ViewProjection,
+    /// The shadow map the shadow pass renders and the G-buffer pass samples.
+    pub shadow: &'a shadow::ShadowMap,
     /// The AO compose multiplies in: blurred when the blur ran, raw when only SSAO ran, none
-    /// when AO is off.
+    /// when AO is off ([`crate::plan::FramePlan::composed_ao`]).
     pub ao: Option<&'a wgpu::TextureView>,
 }
 

@@ -10,7 +10,12 @@
 use facade_core::{DirectionalLight, ShadowSettings};
 use glam::DVec3;
 
-use super::{PassInputs, PipelineSpec, geometry_vertex_layout};
+use super::{
+    Pass, PassDescriptor, PassInputs, PipelineSpec, Resource, SettingKind, SettingSpec,
+    geometry_vertex_layout,
+};
+use crate::plan::{FLAT_REASON, HIDDEN_SHADOW_REASON, PassKind};
+use crate::{field, switch_field};
 use crate::gpu_scene::GpuScene;
 use crate::layouts::Layouts;
 use crate::light_view::LightProjection;
@@ -84,9 +89,79 @@ impl ShadowFrame {
     }
 }
 
-/// The pipeline, the map and what it holds.
+/// The pass: settings, run condition, pipeline (see [`ShadowMap`] for the map it renders).
+pub static PASS: PassDescriptor = PassDescriptor {
+    kind: PassKind::SHADOW,
+    summary: "depth of the leaves from the sun into the shadow map",
+    shader: include_str!("../../../../shaders/shadow.wgsl"),
+    reads: &[Resource::Scene],
+    writes: &[Resource::ShadowMap],
+    settings: &[
+        switch_field!("shadows.enabled", "Shadows", "", shadows.enabled, needs: &[]),
+        SettingSpec {
+            key: "shadows.map_size_px",
+            label: "Shadow map size",
+            help: "",
+            kind: SettingKind::Choice {
+                options: &[
+                    (256.0, "256 px"),
+                    (512.0, "512 px"),
+                    (1024.0, "1024 px"),
+                    (2048.0, "2048 px"),
+                    (4096.0, "4096 px"),
+                    (8192.0, "8192 px"),
+                ],
+            },
+            storage: field!(|s| f64::from(s.shadows.map_size_px), |s, v| s.shadows.map_size_px = v as u32),
+            needs: NEEDS_SHADOWS,
+        },
+        SettingSpec {
+            key: "shadows.pcf_kernel",
+            label: "PCF kernel",
+            help: "",
+            kind: SettingKind::Choice {
+                options: &[(1.0, "1x1"), (3.0, "3x3"), (5.0, "5x5"), (7.0, "7x7"), (9.0, "9x9")],
+            },
+            storage: field!(|s| f64::from(s.shadows.pcf_kernel), |s, v| s.shadows.pcf_kernel = v as u32),
+            needs: NEEDS_SHADOWS,
+        },
+        SettingSpec {
+            key: "shadows.slope_bias_texels",
+            label: "Slope bias (texels)",
+            help: "How far a sloped receiver is pushed out of its own shadow",
+            kind: SettingKind::Number {
+                bounds: facade_core::ranges::SHADOW_SLOPE_BIAS,
+                logarithmic: false,
+            },
+            storage: field!(|s| s.shadows.slope_bias_texels, |s, v| s.shadows.slope_bias_texels = v),
+            needs: NEEDS_SHADOWS,
+        },
+    ],
+    skip: |i| {
+        if !i.settings.shadows.enabled {
+            Some("shadows off")
+        } else if !i.relief_or_ground {
+            Some(FLAT_REASON)
+        } else if !i.shadow_in_view {
+            Some(HIDDEN_SHADOW_REASON)
+        } else if !i.shadow_map_stale {
+            Some("shadow map reused: light, geometry and settings unchanged")
+        } else {
+            None
+        }
+    },
+    create: |s| Box::new(ShadowPass::new(s.device, s.layouts)),
+};
+
+const NEEDS_SHADOWS: &[(PassKind, &str)] = &[(PassKind::SHADOW, "shadows.enabled")];
+
+/// The pipeline.
 pub struct ShadowPass {
     pipeline: wgpu::RenderPipeline,
+}
+
+/// The map, its uniforms and what it holds, kept by the renderer across frames.
+pub struct ShadowMap {
     uniforms: wgpu::Buffer,
     uniform_bind: wgpu::BindGroup,
     sampler: wgpu::Sampler,
@@ -100,7 +175,7 @@ pub struct ShadowPass {
 
 impl ShadowPass {
     pub fn new(device: &wgpu::Device, layouts: &Layouts) -> Self {
-        let module = crate::shaders::module(device, "shadow");
+        let module = crate::shaders::module(device, PASS.kind);
         let layout = layouts.pipeline(device, "shadow layout", &[&layouts.shadow_uniform]);
         let pipeline = PipelineSpec {
             label: "shadow",
@@ -124,6 +199,12 @@ impl ShadowPass {
             fragment: None,
         }
         .build(device);
+        Self { pipeline }
+    }
+}
+
+impl ShadowMap {
+    pub fn new(device: &wgpu::Device, layouts: &Layouts) -> Self {
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shadow uniforms"),
             size: size_of::<ShadowUniforms>() as u64,
@@ -146,7 +227,6 @@ impl ShadowPass {
         let map_view = map_view(device, 1);
         let sample_bind = sample_bind(device, layouts, &uniforms, &map_view, &sampler);
         Self {
-            pipeline,
             uniforms,
             uniform_bind,
             sampler,
@@ -198,8 +278,10 @@ impl ShadowPass {
     pub fn mark_rendered(&mut self, key: ShadowKey) {
         self.rendered = Some(key);
     }
+}
 
-    pub fn record(
+impl Pass for ShadowPass {
+    fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &PassInputs<'_>,
@@ -209,7 +291,7 @@ impl ShadowPass {
             label: Some("shadow"),
             color_attachments: &[],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &self.map_view,
+                view: &inputs.shadow.map_view,
                 depth_ops: Some(wgpu::Operations {
                     load: wgpu::LoadOp::Clear(1.0),
                     store: wgpu::StoreOp::Store,
@@ -230,7 +312,7 @@ impl ShadowPass {
         }
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, inputs.frame_bind, &[]);
-        pass.set_bind_group(1, &self.uniform_bind, &[]);
+        pass.set_bind_group(1, &inputs.shadow.uniform_bind, &[]);
         pass.set_vertex_buffer(0, scene.vertices.slice(..));
         pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
         pass.draw_indexed(casters, 0, 0..1);

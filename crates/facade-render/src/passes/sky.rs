@@ -5,8 +5,30 @@
 //! only pixels where no opaque face was drawn run the fragment shader (see-through faces do not
 //! write depth and so still get the sky behind them).
 
-use super::{PassInputs, begin_over, depth_state, fullscreen_pipeline};
+use super::{Pass, PassDescriptor, PassInputs, Resource, begin_over, depth_state, fullscreen_pipeline};
+use crate::plan::PassKind;
+use crate::plan::NO_SKY_IN_VIEW_REASON;
+use crate::switch_field;
 use crate::targets::COLOR_FORMAT;
+
+pub static PASS: PassDescriptor = PassDescriptor {
+    kind: PassKind::SKY,
+    summary: "the sky cubemap behind the facade",
+    shader: include_str!("../../../../shaders/sky.wgsl"),
+    reads: &[Resource::Scene, Resource::GBuffer],
+    writes: &[Resource::GBuffer],
+    settings: &[switch_field!("sky", "Sky", "", sky, needs: &[])],
+    skip: |i| {
+        if !i.settings.sky {
+            Some("sky off")
+        } else if !i.sky_in_view {
+            Some(NO_SKY_IN_VIEW_REASON)
+        } else {
+            None
+        }
+    },
+    create: |s| Box::new(SkyPass::new(s.device, s.layouts)),
+};
 
 pub struct SkyPass {
     pipeline: wgpu::RenderPipeline,
@@ -20,7 +42,7 @@ const UNDER: wgpu::BlendComponent = wgpu::BlendComponent {
 
 impl SkyPass {
     pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
-        let module = crate::shaders::module(device, "sky");
+        let module = crate::shaders::module(device, PASS.kind);
         let layout = layouts.pipeline(device, "sky layout", &[&layouts.sky]);
         let blend = wgpu::BlendState {
             color: UNDER,
@@ -38,8 +60,10 @@ impl SkyPass {
             ),
         }
     }
+}
 
-    pub fn record(
+impl Pass for SkyPass {
+    fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &PassInputs<'_>,

@@ -12,7 +12,12 @@
 
 use facade_core::{SsaoSettings, ranges};
 
-use super::{FullscreenDraw, PassInputs, fullscreen_pipeline};
+use super::{
+    FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, SettingKind, SettingSpec,
+    fullscreen_pipeline,
+};
+use crate::plan::{FLAT_REASON, PassKind, PlanInputs};
+use crate::{field, switch_field};
 use crate::camera::ViewProjection;
 use crate::layouts::Layouts;
 use crate::targets::AO_FORMAT;
@@ -111,6 +116,73 @@ impl SsaoUniforms {
     }
 }
 
+/// The pass: settings, run condition, pipeline.
+pub static PASS: PassDescriptor = PassDescriptor {
+    kind: PassKind::SSAO,
+    summary: "ambient occlusion of the G-buffer's points, rays marched through the relief",
+    shader: include_str!("../../../../shaders/ssao.wgsl"),
+    reads: &[Resource::GBuffer, Resource::Scene],
+    writes: &[Resource::Ao],
+    settings: &[
+        switch_field!("ssao.enabled", "Ambient occlusion", "", ssao.enabled, needs: &[]),
+        SettingSpec {
+            key: "ssao.samples",
+            label: "AO samples",
+            help: "Rays per pixel",
+            kind: SettingKind::Whole {
+                bounds: ranges::SSAO_SAMPLES,
+            },
+            storage: field!(|s| f64::from(s.ssao.samples), |s, v| s.ssao.samples = v as u32),
+            needs: NEEDS_AO,
+        },
+        SettingSpec {
+            key: "ssao.radius_m",
+            label: "AO radius (m)",
+            help: "How far an occluder darkens a point",
+            kind: SettingKind::Number {
+                bounds: ranges::SSAO_RADIUS_M,
+                logarithmic: true,
+            },
+            storage: field!(|s| s.ssao.radius_m, |s, v| s.ssao.radius_m = v),
+            needs: NEEDS_AO,
+        },
+        SettingSpec {
+            key: "ssao.strength",
+            label: "AO strength",
+            help: "",
+            kind: SettingKind::Number {
+                bounds: ranges::SSAO_STRENGTH,
+                logarithmic: false,
+            },
+            storage: field!(|s| s.ssao.strength, |s, v| s.ssao.strength = v),
+            needs: NEEDS_AO,
+        },
+        switch_field!(
+            "ssao.half_resolution",
+            "AO at half resolution",
+            "A quarter of the AO's cost; the blur brings it to full size (without the blur each AO value covers 2x2 pixels)",
+            ssao.half_resolution,
+            needs: NEEDS_AO
+        ),
+    ],
+    skip: PASS_SKIP,
+    create: |s| Box::new(SsaoPass::new(s.device, s.queue, s.layouts)),
+};
+
+/// Why SSAO (and so its blur) does not run.
+pub const PASS_SKIP: fn(&PlanInputs<'_>) -> Option<&'static str> = |i| {
+    if !i.settings.ssao.enabled {
+        Some("ambient occlusion off")
+    } else if !i.relief_or_ground {
+        Some(FLAT_REASON)
+    } else {
+        None
+    }
+};
+
+/// The AO switch, which the AO settings (and the blur's) need on.
+pub const NEEDS_AO: &[(PassKind, &str)] = &[(PassKind::SSAO, "ssao.enabled")];
+
 pub struct SsaoPass {
     pipeline: wgpu::RenderPipeline,
     uniforms: wgpu::Buffer,
@@ -119,7 +191,7 @@ pub struct SsaoPass {
 
 impl SsaoPass {
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, layouts: &Layouts) -> Self {
-        let module = crate::shaders::module(device, "ssao");
+        let module = crate::shaders::module(device, PASS.kind);
         let layout = layouts.pipeline(
             device,
             "ssao layout",
@@ -154,12 +226,18 @@ impl SsaoPass {
         }
     }
 
+}
+
+impl Pass for SsaoPass {
     /// Uploads the kernel and the view of this frame.
-    pub fn prepare(&self, queue: &wgpu::Queue, uniforms: &SsaoUniforms) {
-        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(uniforms));
+    fn prepare(&self, queue: &wgpu::Queue, inputs: &PassInputs<'_>) {
+        let scene = inputs.scene;
+        let uniforms =
+            SsaoUniforms::new(&inputs.settings.ssao, inputs.view, &scene.relief, scene.ground);
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
     }
 
-    pub fn record(
+    fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &PassInputs<'_>,

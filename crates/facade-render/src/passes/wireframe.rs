@@ -1,8 +1,21 @@
 //! Wireframe pass (shaders/wireframe.wgsl): the real edges of the shapes (box outlines, not
 //! triangle edges) as lines over the output, hidden where the G-buffer depth is nearer.
 
-use super::{PassInputs, PipelineSpec, begin_over, colour_target, depth_state};
+use super::{Pass, PassDescriptor, PassInputs, PipelineSpec, Resource, begin_over, colour_target, depth_state};
+use crate::plan::PassKind;
+use crate::switch_field;
 use crate::targets::OUTPUT_FORMAT;
+
+pub static PASS: PassDescriptor = PassDescriptor {
+    kind: PassKind::WIREFRAME,
+    summary: "the shapes' edges as lines over the image",
+    shader: include_str!("../../../../shaders/wireframe.wgsl"),
+    reads: &[Resource::Scene, Resource::GBuffer],
+    writes: &[Resource::Output],
+    settings: &[switch_field!("wireframe", "Wireframe", "", wireframe, needs: &[])],
+    skip: |i| (!i.settings.wireframe).then_some("wireframe off"),
+    create: |s| Box::new(WireframePass::new(s.device, s.layouts)),
+};
 
 pub struct WireframePass {
     pipeline: wgpu::RenderPipeline,
@@ -12,7 +25,7 @@ const LINE_ATTRIBUTES: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 =
 
 impl WireframePass {
     pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
-        let module = crate::shaders::module(device, "wireframe");
+        let module = crate::shaders::module(device, PASS.kind);
         let layout = layouts.pipeline(device, "wireframe layout", &[]);
         let pipeline = PipelineSpec {
             label: "wireframe",
@@ -33,8 +46,10 @@ impl WireframePass {
         .build(device);
         Self { pipeline }
     }
+}
 
-    pub fn record(
+impl Pass for WireframePass {
+    fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &PassInputs<'_>,

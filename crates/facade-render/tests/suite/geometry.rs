@@ -393,26 +393,26 @@ fn the_frame_plan_runs_only_what_the_scene_needs() {
     assert_eq!(
         plan(&settings, false, false),
         [
-            PassKind::Shadow,
-            PassKind::GBuffer,
-            PassKind::Ssao,
-            PassKind::Blur,
-            PassKind::Sky,
-            PassKind::Compose,
-            PassKind::ToneMap
+            PassKind::SHADOW,
+            PassKind::GBUFFER,
+            PassKind::SSAO,
+            PassKind::BLUR,
+            PassKind::SKY,
+            PassKind::COMPOSE,
+            PassKind::TONEMAP
         ]
     );
     assert_eq!(
         plan(&settings, true, false),
         [
-            PassKind::Shadow,
-            PassKind::GBuffer,
-            PassKind::Ssao,
-            PassKind::Blur,
-            PassKind::Sky,
-            PassKind::Compose,
-            PassKind::Glass,
-            PassKind::ToneMap
+            PassKind::SHADOW,
+            PassKind::GBUFFER,
+            PassKind::SSAO,
+            PassKind::BLUR,
+            PassKind::SKY,
+            PassKind::COMPOSE,
+            PassKind::GLASS,
+            PassKind::TONEMAP
         ]
     );
     settings.reflections = false;
@@ -421,14 +421,14 @@ fn the_frame_plan_runs_only_what_the_scene_needs() {
     assert_eq!(
         plan(&settings, true, true),
         [
-            PassKind::Shadow,
-            PassKind::GBuffer,
-            PassKind::Ssao,
-            PassKind::Blur,
-            PassKind::Compose,
-            PassKind::ToneMap,
-            PassKind::Wireframe,
-            PassKind::Layers
+            PassKind::SHADOW,
+            PassKind::GBUFFER,
+            PassKind::SSAO,
+            PassKind::BLUR,
+            PassKind::COMPOSE,
+            PassKind::TONEMAP,
+            PassKind::WIREFRAME,
+            PassKind::LAYERS
         ]
     );
 }
@@ -465,30 +465,32 @@ fn orbit_pan_and_zoom_move_the_camera_as_dragged() {
 #[test]
 fn the_plan_drops_a_current_shadow_map_and_ao_when_off() {
     let mut settings = RenderSettings::default();
-    let inputs = |s: &RenderSettings| PlanInputs::new(s, false, false);
+    fn inputs(s: &RenderSettings) -> PlanInputs<'_> {
+        PlanInputs::new(s, false, false)
+    }
     let reused = FramePlan::new(inputs(&settings).with_shadow_map_stale(false));
     assert!(
-        !reused.contains(PassKind::Shadow),
+        !reused.contains(PassKind::SHADOW),
         "a current map is reused"
     );
-    assert!(FramePlan::new(inputs(&settings)).contains(PassKind::Shadow));
+    assert!(FramePlan::new(inputs(&settings)).contains(PassKind::SHADOW));
     settings.ssao.blur = false;
     let plan = FramePlan::new(inputs(&settings));
-    assert!(plan.contains(PassKind::Ssao) && !plan.contains(PassKind::Blur));
+    assert!(plan.contains(PassKind::SSAO) && !plan.contains(PassKind::BLUR));
     settings.ssao.enabled = false;
     settings.ssao.blur = true;
     settings.shadows.enabled = false;
     assert_eq!(
         FramePlan::new(inputs(&settings)).passes,
         [
-            PassKind::GBuffer,
-            PassKind::Sky,
-            PassKind::Compose,
-            PassKind::ToneMap
+            PassKind::GBUFFER,
+            PassKind::SKY,
+            PassKind::COMPOSE,
+            PassKind::TONEMAP
         ],
         "no shadow, SSAO or blur work when they are off, even with a stale map"
     );
-    // Passes run in the order of `PassKind::ALL`.
+    // Passes run in the order of `PassKind::all()`.
     let all = FramePlan::new(PlanInputs::new(&RenderSettings::default(), true, true));
     let mut sorted = all.passes.clone();
     sorted.sort();
@@ -505,13 +507,13 @@ fn a_flat_facade_without_ground_plans_no_shadow_or_ao_and_says_why() {
     assert_eq!(
         flat.passes,
         [
-            PassKind::GBuffer,
-            PassKind::Sky,
-            PassKind::Compose,
-            PassKind::ToneMap
+            PassKind::GBUFFER,
+            PassKind::SKY,
+            PassKind::COMPOSE,
+            PassKind::TONEMAP
         ]
     );
-    for pass in [PassKind::Shadow, PassKind::Ssao, PassKind::Blur] {
+    for pass in [PassKind::SHADOW, PassKind::SSAO, PassKind::BLUR] {
         assert!(
             flat.skipped
                 .contains(&(pass, facade_render::plan::FLAT_REASON)),
@@ -522,13 +524,13 @@ fn a_flat_facade_without_ground_plans_no_shadow_or_ao_and_says_why() {
     // The wall shadows the ground, and the wall-ground crease is occluded: both run.
     for (relief, ground) in [(false, true), (true, false), (true, true)] {
         let p = plan(relief, ground);
-        for pass in [PassKind::Shadow, PassKind::Ssao, PassKind::Blur] {
+        for pass in [PassKind::SHADOW, PassKind::SSAO, PassKind::BLUR] {
             assert!(p.contains(pass), "{relief} {ground}: {pass:?}");
         }
     }
     // Every pass is either run or skipped with a reason, never both.
     for p in [flat, plan(true, true)] {
-        assert_eq!(p.passes.len() + p.skipped.len(), PassKind::ALL.len());
+        assert_eq!(p.passes.len() + p.skipped.len(), PassKind::all().count());
         assert!(
             p.skipped
                 .iter()
@@ -540,7 +542,7 @@ fn a_flat_facade_without_ground_plans_no_shadow_or_ao_and_says_why() {
         s.shadows.enabled = false;
         FramePlan::new(PlanInputs::new(&s, false, false))
     };
-    assert!(off.skipped.contains(&(PassKind::Shadow, "shadows off")));
+    assert!(off.skipped.contains(&(PassKind::SHADOW, "shadows off")));
 }
 
 #[test]
@@ -577,16 +579,16 @@ fn a_flat_facades_ground_shadow_counts_only_when_it_can_be_seen() {
     assert!(
         hidden
             .skipped
-            .contains(&(PassKind::Shadow, HIDDEN_SHADOW_REASON))
+            .contains(&(PassKind::SHADOW, HIDDEN_SHADOW_REASON))
     );
     assert!(
-        hidden.contains(PassKind::Ssao),
+        hidden.contains(PassKind::SSAO),
         "the wall-ground crease still needs AO"
     );
     let relief =
         FramePlan::new(PlanInputs::new(&settings, false, false).with_scene(true, true, false));
     assert!(
-        relief.contains(PassKind::Shadow),
+        relief.contains(PassKind::SHADOW),
         "relief shadows itself wherever the ground's shadow is"
     );
 }
@@ -657,13 +659,13 @@ fn glass_and_sky_passes_run_only_when_glass_or_sky_can_be_seen() {
     let plan = FramePlan::new(
         PlanInputs::new(&RenderSettings::default(), true, false).with_view(false, false),
     );
-    assert!(!plan.contains(PassKind::Glass) && !plan.contains(PassKind::Sky));
+    assert!(!plan.contains(PassKind::GLASS) && !plan.contains(PassKind::SKY));
     assert!(
         plan.skipped
-            .contains(&(PassKind::Glass, NO_GLASS_IN_VIEW_REASON))
+            .contains(&(PassKind::GLASS, NO_GLASS_IN_VIEW_REASON))
     );
     assert!(
         plan.skipped
-            .contains(&(PassKind::Sky, NO_SKY_IN_VIEW_REASON))
+            .contains(&(PassKind::SKY, NO_SKY_IN_VIEW_REASON))
     );
 }

@@ -116,13 +116,13 @@ fn single_box() {
         &cam,
         &plain_settings(),
         &[
-            PassKind::Shadow,
-            PassKind::GBuffer,
-            PassKind::Ssao,
-            PassKind::Blur,
-            PassKind::Sky,
-            PassKind::Compose,
-            PassKind::ToneMap,
+            PassKind::SHADOW,
+            PassKind::GBUFFER,
+            PassKind::SSAO,
+            PassKind::BLUR,
+            PassKind::SKY,
+            PassKind::COMPOSE,
+            PassKind::TONEMAP,
         ],
     );
 }
@@ -137,13 +137,13 @@ fn recessed_window_grid() {
         &cam,
         &plain_settings(),
         &[
-            PassKind::Shadow,
-            PassKind::GBuffer,
-            PassKind::Ssao,
-            PassKind::Blur,
-            PassKind::Sky,
-            PassKind::Compose,
-            PassKind::ToneMap,
+            PassKind::SHADOW,
+            PassKind::GBUFFER,
+            PassKind::SSAO,
+            PassKind::BLUR,
+            PassKind::SKY,
+            PassKind::COMPOSE,
+            PassKind::TONEMAP,
         ],
     );
 }
@@ -158,14 +158,14 @@ fn glass_reflects_the_sky() {
         &cam,
         &plain_settings(),
         &[
-            PassKind::Shadow,
-            PassKind::GBuffer,
-            PassKind::Ssao,
-            PassKind::Blur,
-            PassKind::Sky,
-            PassKind::Compose,
-            PassKind::Glass,
-            PassKind::ToneMap,
+            PassKind::SHADOW,
+            PassKind::GBUFFER,
+            PassKind::SSAO,
+            PassKind::BLUR,
+            PassKind::SKY,
+            PassKind::COMPOSE,
+            PassKind::GLASS,
+            PassKind::TONEMAP,
         ],
     );
 }
@@ -184,14 +184,14 @@ fn wireframe_on_and_off() {
         &cam,
         &on,
         &[
-            PassKind::Shadow,
-            PassKind::GBuffer,
-            PassKind::Ssao,
-            PassKind::Blur,
-            PassKind::Sky,
-            PassKind::Compose,
-            PassKind::ToneMap,
-            PassKind::Wireframe,
+            PassKind::SHADOW,
+            PassKind::GBUFFER,
+            PassKind::SSAO,
+            PassKind::BLUR,
+            PassKind::SKY,
+            PassKind::COMPOSE,
+            PassKind::TONEMAP,
+            PassKind::WIREFRAME,
         ],
     );
     // Off is the recessed_window_grid image (same document and camera): the lines must show.
@@ -261,7 +261,7 @@ fn layers_hold_depth_in_metres_and_view_normals() {
             layers: true,
         };
         let frame = render_offscreen(ctx, &req).expect("render");
-        assert_eq!(frame.stats.ran().last(), Some(&PassKind::Layers));
+        assert_eq!(frame.stats.ran().last(), Some(&PassKind::LAYERS));
         let layers = frame.layers.expect("layers");
         let centre = layers.normal_depth[(24 * 64 + 32) as usize];
         // Eye at z = 0.4 + 10, front face at z = 0.8: depth 9.6 m, normal towards the eye.
@@ -314,13 +314,13 @@ fn see_through_leaves_show_what_is_behind() {
         &cam,
         &plain_settings(),
         &[
-            PassKind::Shadow,
-            PassKind::GBuffer,
-            PassKind::Ssao,
-            PassKind::Blur,
-            PassKind::Sky,
-            PassKind::Compose,
-            PassKind::ToneMap,
+            PassKind::SHADOW,
+            PassKind::GBUFFER,
+            PassKind::SSAO,
+            PassKind::BLUR,
+            PassKind::SKY,
+            PassKind::COMPOSE,
+            PassKind::TONEMAP,
         ],
     );
 }
@@ -353,16 +353,16 @@ fn frame_stats_report_passes_with_gpu_or_cpu_times() {
         layers: true,
     };
     let all = [
-        PassKind::Shadow,
-        PassKind::GBuffer,
-        PassKind::Ssao,
-        PassKind::Blur,
-        PassKind::Sky,
-        PassKind::Compose,
-        PassKind::Glass,
-        PassKind::ToneMap,
-        PassKind::Wireframe,
-        PassKind::Layers,
+        PassKind::SHADOW,
+        PassKind::GBUFFER,
+        PassKind::SSAO,
+        PassKind::BLUR,
+        PassKind::SKY,
+        PassKind::COMPOSE,
+        PassKind::GLASS,
+        PassKind::TONEMAP,
+        PassKind::WIREFRAME,
+        PassKind::LAYERS,
     ];
     let gpu_stats = renderer.render(ctx, &gpu, &input).expect("frame");
     assert_eq!(gpu_stats.ran(), all);

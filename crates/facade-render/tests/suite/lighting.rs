@@ -126,7 +126,7 @@ impl Bench {
 }
 
 fn shadow_renders(stats: &FrameStats) -> usize {
-    usize::from(stats.ran().contains(&PassKind::Shadow))
+    usize::from(stats.ran().contains(&PassKind::SHADOW))
 }
 
 #[test]
@@ -201,25 +201,25 @@ fn ao_off_removes_ssao_and_blur_and_glass_only_with_glass() {
     let mut bench = Bench::new(&doc, &settings);
     let (cam, light) = (doc.camera().clone(), doc.light().clone());
     let ran = bench.frame(&cam, &light, &settings, false).ran();
-    assert!(ran.contains(&PassKind::Ssao) && ran.contains(&PassKind::Blur));
+    assert!(ran.contains(&PassKind::SSAO) && ran.contains(&PassKind::BLUR));
     assert!(
-        !ran.contains(&PassKind::Glass),
+        !ran.contains(&PassKind::GLASS),
         "no glass in the scene: {ran:?}"
     );
     settings.ssao.blur = false;
     let ran = bench.frame(&cam, &light, &settings, false).ran();
-    assert!(ran.contains(&PassKind::Ssao) && !ran.contains(&PassKind::Blur));
+    assert!(ran.contains(&PassKind::SSAO) && !ran.contains(&PassKind::BLUR));
     settings.ssao.enabled = false;
     settings.ssao.blur = true;
     let ran = bench.frame(&cam, &light, &settings, false).ran();
-    assert!(!ran.contains(&PassKind::Ssao) && !ran.contains(&PassKind::Blur));
+    assert!(!ran.contains(&PassKind::SSAO) && !ran.contains(&PassKind::BLUR));
     assert_eq!(
         ran,
         [
-            PassKind::GBuffer,
-            PassKind::Sky,
-            PassKind::Compose,
-            PassKind::ToneMap
+            PassKind::GBUFFER,
+            PassKind::SKY,
+            PassKind::COMPOSE,
+            PassKind::TONEMAP
         ],
         "nothing but the G-buffer, sky and compose on an unchanged frame without AO"
     );
@@ -259,7 +259,7 @@ fn extreme_lights_sizes_and_cameras_give_finite_frames() {
         for d in DIRECTIONS {
             for camera in [&cam, &at_centre] {
                 let stats = bench.frame(camera, &light_along(d, centre), &settings, true);
-                assert!(stats.ran().contains(&PassKind::Ssao), "{name}");
+                assert!(stats.ran().contains(&PassKind::SSAO), "{name}");
                 let r = &bench.renderer;
                 let view = r.last_view().expect("view");
                 assert!(
@@ -587,7 +587,7 @@ fn half_resolution_ao_comes_back_full_size_and_close_to_full_resolution() {
         b.ssao.half_resolution = true;
         let mut ao = |settings: &RenderSettings| {
             let stats = bench.frame(&cam, &light, settings, false);
-            assert!(stats.ran().contains(&PassKind::Ssao));
+            assert!(stats.ran().contains(&PassKind::SSAO));
             bench
                 .renderer
                 .read_ao(bench.ctx)
@@ -722,7 +722,7 @@ fn a_flat_facade_without_ground_renders_without_shadow_or_ao_passes() {
     let mut bench = Bench::new(&doc, &settings);
     let stats = bench.frame(doc.camera(), doc.light(), &settings, false);
     let ran = stats.ran();
-    for pass in [PassKind::Shadow, PassKind::Ssao, PassKind::Blur] {
+    for pass in [PassKind::SHADOW, PassKind::SSAO, PassKind::BLUR] {
         assert!(!ran.contains(&pass), "{pass:?} ran: {ran:?}");
         assert!(
             stats
@@ -746,7 +746,7 @@ fn a_flat_facade_without_ground_renders_without_shadow_or_ao_passes() {
         .frame(doc.camera(), doc.light(), &settings, false)
         .ran();
     assert!(
-        ran.contains(&PassKind::Shadow) && ran.contains(&PassKind::Ssao),
+        ran.contains(&PassKind::SHADOW) && ran.contains(&PassKind::SSAO),
         "{ran:?}"
     );
 }

@@ -285,8 +285,8 @@ fn a_frame_that_sees_no_glass_and_no_sky_skips_both_and_looks_the_same() {
         let frame = render(backend, &doc, &down, &settings, &SkySource::Procedural);
         let ran = frame.stats.ran();
         assert!(
-            !ran.contains(&facade_render::PassKind::Glass)
-                && !ran.contains(&facade_render::PassKind::Sky),
+            !ran.contains(&facade_render::PassKind::GLASS)
+                && !ran.contains(&facade_render::PassKind::SKY),
             "{backend:?}: {ran:?}"
         );
         let reasons: Vec<&str> = frame.stats.skipped.iter().map(|s| s.1).collect();

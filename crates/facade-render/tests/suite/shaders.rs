@@ -55,9 +55,7 @@ fn every_wgsl_file_validates() {
     );
     for stem in seen.iter().filter(|s| *s != "common") {
         assert!(
-            facade_render::shaders::PASS_SHADERS
-                .iter()
-                .any(|(n, _)| n == stem),
+            facade_render::shaders::pass_shaders().any(|(n, _)| n == stem),
             "shaders/{stem}.wgsl is not used by any pass"
         );
     }
@@ -66,7 +64,7 @@ fn every_wgsl_file_validates() {
 #[test]
 fn every_pass_has_a_shader_and_a_file_of_its_name() {
     let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src/passes");
-    for pass in facade_render::PassKind::ALL {
+    for pass in facade_render::PassKind::all() {
         let name = pass.label();
         assert!(
             shader_dir().join(format!("{name}.wgsl")).is_file(),
@@ -76,7 +74,13 @@ fn every_pass_has_a_shader_and_a_file_of_its_name() {
             src.join(format!("{name}.rs")).is_file(),
             "src/passes/{name}.rs is missing"
         );
-        // The source the renderer compiles is the common part plus the pass file.
-        validate(name, &facade_render::shaders::source(name));
+        // The descriptor holds this very file, and the source the renderer compiles is the
+        // common part plus it.
+        let file = std::fs::read_to_string(shader_dir().join(format!("{name}.wgsl"))).unwrap();
+        let d = facade_render::descriptor_of(pass).unwrap();
+        assert_eq!(d.shader, file, "{name}'s descriptor holds another WGSL file");
+        let source = facade_render::shaders::source(pass);
+        assert!(source.ends_with(&file));
+        validate(name, &source);
     }
 }
