@@ -159,7 +159,7 @@ fn load_for_bench(
     files: &[&str],
     flags: &BenchFlags,
 ) -> anyhow::Result<(Facade, PhotoImage)> {
-    let doc = Facade::load(doc_path)?;
+    let doc = crate::service::load_document(doc_path)?;
     let photo_path = doc.photo_path(doc_path);
     check_out(
         bench,

@@ -111,7 +111,7 @@ pub fn new(args: &NewArgs) -> anyhow::Result<()> {
 }
 
 pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
-    let doc = Facade::load(&args.document)?;
+    let doc = crate::service::load_document(&args.document)?;
     match doc.verify_photo(&args.document) {
         Ok(_) => {}
         Err(e @ facade_core::PhotoError::Changed { .. }) if args.allow_changed_photo => {

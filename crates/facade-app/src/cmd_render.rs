@@ -191,7 +191,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         anyhow::bail!(facade_render::RenderError::NoOutput);
     }
     let backend: Backend = args.backend.parse()?;
-    let doc = Facade::load(&args.doc)?;
+    let doc = crate::service::load_document(&args.doc)?;
     let photo_path = doc.photo_path(&args.doc);
     let mut inputs = vec![args.doc.as_path(), photo_path.as_path()];
     inputs.extend(args.sky.as_deref());

@@ -70,6 +70,16 @@ pub struct Pixels {
     pub exif_focal_px: Option<f64>,
 }
 
+/// Loads a document and checks its render settings against the passes' declarations (a
+/// setting of a pass this build does not have, or outside its pass's range, is bad input
+/// naming the file), so every command that renders reads a document the renderer takes as is.
+pub fn load_document(path: &Path) -> anyhow::Result<facade_core::Facade> {
+    let doc = facade_core::Facade::load(path)?;
+    facade_render::check_settings(doc.render_settings())
+        .map_err(|e| BadInput(format!("{}: {e}", path.display())))?;
+    Ok(doc)
+}
+
 /// The bytes of `path`, read only when it is a regular file of at most `max_bytes` (special
 /// files are refused before anything blocks on them).
 pub fn read_input(path: &Path, max_bytes: u64) -> anyhow::Result<Vec<u8>> {

@@ -1,28 +1,15 @@
 //! The frame plan: which passes a frame runs, in order, decided from the scene and the settings
 //! so a frame only does the work the scene calls for.
 //!
-//! The order is the registry's ([`crate::passes::REGISTRY`]); each pass's descriptor holds
-//! its run condition, next to the pass. Today's passes and when they run:
-//!
-//! 1. `shadow`, only when shadows are on, something in view can be shadowed (relief on the
-//!    facade; for a flat facade, its shadow on the ground when that is not hidden behind the
-//!    wall, see [`wall_shadow_visible`]) and the map kept by the renderer is stale (the light,
-//!    the geometry or the shadow settings changed; a camera move reuses it).
-//! 2. `gbuffer`, always; its direct term samples the shadow map when shadows are on.
-//! 3. `ssao`, only when AO is on and something can occlude (relief, or the wall-ground
-//!    crease); it reads the G-buffer depth and normals.
-//! 4. `blur`, only when SSAO runs and its blur is on.
-//! 5. `sky`, only when the sky is on and some of it can be seen (not when the ground covers
-//!    the whole frame, see [`sky_visible`]).
-//! 6. `compose`, always; multiplies by the (blurred) AO only when SSAO ran
-//!    ([`FramePlan::composed_ao`]), into the linear HDR frame.
-//! 7. `glass`, only when the scene has glass, reflections are on and some glass is on screen
-//!    ([`any_box_in_view`]): the reflection mixed into the HDR frame after the AO (which
-//!    darkens diffuse light only).
-//! 8. `tonemap`, always: exposure and the tone curve, into the image.
-//! 9. `wireframe`, only when the wireframe is on.
-//! 10. `fxaa`, only when its switch is on: edge anti-aliasing of the image.
-//! 11. `layers`, only when the caller asks for data layers (EXR export).
+//! The order is the registry's ([`crate::passes::REGISTRY`]) and each pass's run condition
+//! is in its descriptor, next to the pass: `facade render --stats` lists what ran and what was
+//! left out. The conditions read the settings and what the scene and the view hold
+//! ([`PlanInputs`]): the shadow map runs only when something in view can be shadowed (relief
+//! on the facade; for a flat facade, its shadow on the ground when that is not hidden behind
+//! the wall, see [`wall_shadow_visible`]) and the kept map is stale (a camera move reuses it);
+//! SSAO and its blur only when something can occlude; the sky only when some of it can be
+//! seen ([`sky_visible`]); the glass only when some glass is on screen ([`any_box_in_view`]);
+//! the compose pass multiplies in the AO the plan says ran ([`FramePlan::composed_ao`]).
 //!
 //! Every pass left out is listed in [`FramePlan::skipped`] with the reason.
 

@@ -115,7 +115,7 @@ impl EditorApp {
     }
 
     fn open(&mut self, path: &Path) -> anyhow::Result<String> {
-        let doc = Facade::load(path)?;
+        let doc = crate::service::load_document(path)?;
         let photo_path = match doc.verify_photo(path) {
             Ok(p) => p,
             Err(e @ facade_core::PhotoError::Changed { .. }) => {

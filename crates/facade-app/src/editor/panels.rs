@@ -154,98 +154,117 @@ pub fn properties(ui: &mut egui::Ui, session: &EditSession, cmds: &mut Vec<UiCom
     }
 }
 
+/// The render settings, one widget per setting that a pass declares (its descriptor in
+/// facade-render's registry gives the label, the kind of widget, the range and the switches it
+/// needs on), in frame order.
 pub fn render_settings(ui: &mut egui::Ui, current: &RenderSettings, cmds: &mut Vec<UiCommand>) {
     ui.heading("Render settings");
     let mut r = current.clone();
+    // A preset, a switch or a choice is an undo step of its own; slider drags coalesce.
+    let mut discrete = false;
     ui.horizontal_wrapped(|ui| {
         ui.label("Preset");
         for (name, preset) in RenderSettings::PRESETS {
             if ui.selectable_label(r == preset, name).clicked() {
                 r = preset;
+                discrete = true;
             }
         }
     });
-    ui.checkbox(&mut r.shadows.enabled, "Shadows");
-    ui.add_enabled_ui(r.shadows.enabled, |ui| {
-        egui::ComboBox::from_label("Shadow map size")
-            .selected_text(format!("{} px", r.shadows.map_size_px))
-            .show_ui(ui, |ui| {
-                let sizes = ranges::SHADOW_MAP_PX.u32s();
-                for size in (0..14).map(|k| 1u32 << k).filter(|s| sizes.contains(s)) {
-                    ui.selectable_value(&mut r.shadows.map_size_px, size, format!("{size} px"));
-                }
+    for d in facade_render::REGISTRY {
+        for spec in d.settings {
+            let needed = spec
+                .needs
+                .iter()
+                .all(|&(pass, key)| facade_render::switch_on(&r, pass, key));
+            ui.add_enabled_ui(needed, |ui| {
+                discrete |= setting_widget(ui, d.kind, spec, &mut r, cmds);
             });
-        egui::ComboBox::from_label("PCF kernel")
-            .selected_text(format!("{0}x{0}", r.shadows.pcf_kernel))
-            .show_ui(ui, |ui| {
-                for k in ranges::PCF_KERNEL.u32s().step_by(2) {
-                    ui.selectable_value(&mut r.shadows.pcf_kernel, k, format!("{k}x{k}"));
-                }
-            });
-        let s = ui
-            .add(
-                egui::Slider::new(
-                    &mut r.shadows.slope_bias_texels,
-                    ranges::SHADOW_SLOPE_BIAS.f64s(),
-                )
-                .text("Slope bias (texels)"),
-            )
-            .on_hover_text("How far a sloped receiver is pushed out of its own shadow");
-        end_gesture(&s, cmds);
-    });
-    ui.checkbox(&mut r.ssao.enabled, "Ambient occlusion");
-    ui.add_enabled_ui(r.ssao.enabled, |ui| {
-        let s = ui.add(
-            egui::Slider::new(&mut r.ssao.samples, ranges::SSAO_SAMPLES.u32s()).text("AO samples"),
-        );
-        end_gesture(&s, cmds);
-        let s = ui.add(
-            egui::Slider::new(&mut r.ssao.radius_m, ranges::SSAO_RADIUS_M.f64s())
-                .logarithmic(true)
-                .text("AO radius (m)"),
-        );
-        end_gesture(&s, cmds);
-        let s = ui.add(
-            egui::Slider::new(&mut r.ssao.strength, ranges::SSAO_STRENGTH.f64s())
-                .text("AO strength"),
-        );
-        end_gesture(&s, cmds);
-        ui.checkbox(&mut r.ssao.blur, "AO blur");
-        ui.checkbox(&mut r.ssao.half_resolution, "AO at half resolution")
-            .on_hover_text(
-                "A quarter of the AO's cost; the blur brings it to full size (without the blur \
-                 each AO value covers 2x2 pixels)",
-            );
-    });
-    ui.checkbox(&mut r.reflections, "Reflections");
-    ui.checkbox(&mut r.wireframe, "Wireframe");
-    ui.checkbox(&mut r.sky, "Sky");
-    ui.checkbox(&mut r.ground, "Ground");
-    let s = ui
-        .add(
-            egui::Slider::new(&mut r.exposure_ev, ranges::EXPOSURE_EV.f64s()).text("Exposure (EV)"),
-        )
-        .on_hover_text("On top of the calibration that shows a sunlit wall in its photo's colour");
-    end_gesture(&s, cmds);
-    egui::ComboBox::from_label("Tone curve")
-        .selected_text(r.tone_map.label())
-        .show_ui(ui, |ui| {
-            for t in facade_core::ToneMap::ALL {
-                ui.selectable_value(&mut r.tone_map, t, t.label());
-            }
-        });
+        }
+    }
     if r != *current {
-        // Slider drags coalesce into one undo step; any other change is a step of its own.
-        let mut sliders_only = current.clone();
-        sliders_only.ssao.samples = r.ssao.samples;
-        sliders_only.ssao.radius_m = r.ssao.radius_m;
-        sliders_only.ssao.strength = r.ssao.strength;
-        sliders_only.exposure_ev = r.exposure_ev;
-        sliders_only.shadows.slope_bias_texels = r.shadows.slope_bias_texels;
-        if r != sliders_only {
+        if discrete {
             cmds.push(UiCommand::EndGesture);
         }
         cmds.push(UiCommand::Edit(Edit::SetRenderSettings(r)));
+    }
+}
+
+/// The widget of one pass setting; returns whether a switch or a choice changed (a slider's
+/// change is not discrete: its drag coalesces into one undo step).
+fn setting_widget(
+    ui: &mut egui::Ui,
+    pass: facade_render::PassKind,
+    spec: &facade_render::SettingSpec,
+    r: &mut RenderSettings,
+    cmds: &mut Vec<UiCommand>,
+) -> bool {
+    use facade_render::SettingKind;
+    let value = spec.get(pass, r);
+    let mut changed_to = None;
+    let response = match spec.kind {
+        SettingKind::Switch => {
+            let mut on = value != 0.0;
+            let response = ui.checkbox(&mut on, spec.label);
+            if response.changed() {
+                changed_to = Some(f64::from(u8::from(on)));
+            }
+            response
+        }
+        SettingKind::Number {
+            bounds,
+            logarithmic,
+        } => {
+            let mut v = value;
+            let response = ui.add(
+                egui::Slider::new(&mut v, bounds.f64s())
+                    .logarithmic(logarithmic)
+                    .text(spec.label),
+            );
+            end_gesture(&response, cmds);
+            if v != value {
+                changed_to = Some(v);
+            }
+            response
+        }
+        SettingKind::Whole { bounds } => {
+            let mut v = value as u32;
+            let response = ui.add(egui::Slider::new(&mut v, bounds.u32s()).text(spec.label));
+            end_gesture(&response, cmds);
+            if f64::from(v) != value {
+                changed_to = Some(f64::from(v));
+            }
+            response
+        }
+        SettingKind::Choice { options } => {
+            let shown = options
+                .iter()
+                .find(|&&(v, _)| v == value)
+                .map_or("", |&(_, label)| label);
+            let mut v = value;
+            let response = egui::ComboBox::from_label(spec.label)
+                .selected_text(shown)
+                .show_ui(ui, |ui| {
+                    for &(option, label) in options {
+                        ui.selectable_value(&mut v, option, label);
+                    }
+                })
+                .response;
+            if v != value {
+                changed_to = Some(v);
+            }
+            response
+        }
+    };
+    if !spec.help.is_empty() {
+        response.on_hover_text(spec.help);
+    }
+    match changed_to {
+        Some(v) => {
+            spec.set(pass, r, v);
+            !spec.is_slider()
+        }
+        None => false,
     }
 }
 

@@ -18,9 +18,19 @@ macro_rules! passes {
     };
 }
 
-passes![
-    shadow, gbuffer, ssao, blur, sky, compose, glass, tonemap, wireframe, layers
-];
+// One name per line, in frame order.
+passes! {
+    shadow,
+    gbuffer,
+    ssao,
+    blur,
+    sky,
+    compose,
+    glass,
+    tonemap,
+    wireframe,
+    layers,
+}
 
 use facade_core::RenderSettings;
 

@@ -78,7 +78,10 @@ fn every_pass_has_a_shader_and_a_file_of_its_name() {
         // common part plus it.
         let file = std::fs::read_to_string(shader_dir().join(format!("{name}.wgsl"))).unwrap();
         let d = facade_render::descriptor_of(pass).unwrap();
-        assert_eq!(d.shader, file, "{name}'s descriptor holds another WGSL file");
+        assert_eq!(
+            d.shader, file,
+            "{name}'s descriptor holds another WGSL file"
+        );
         let source = facade_render::shaders::source(pass);
         assert!(source.ends_with(&file));
         validate(name, &source);
