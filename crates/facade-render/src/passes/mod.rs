@@ -29,6 +29,7 @@ passes! {
     glass,
     tonemap,
     wireframe,
+    fxaa,
     layers,
 }
 
