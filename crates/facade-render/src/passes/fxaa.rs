@@ -45,7 +45,7 @@ pub static PASS: PassDescriptor = PassDescriptor {
         },
         SettingSpec {
             key: "edge_threshold",
-            label: "FXAA edge threshold",
+            label: "FXAA threshold",
             help: "Lower finds fainter edges (and softens more of the photo)",
             kind: SettingKind::Number {
                 bounds: EDGE_THRESHOLD,
