@@ -391,3 +391,86 @@ fn render_help_states_the_document_ranges() {
         );
     }
 }
+
+#[test]
+fn pass_settings_in_a_document_are_checked_and_run_the_pass() {
+    let (dir, doc_path) = setup();
+    assert!(facade(&["new", "wall.png"], dir.path()).status.success());
+    let with_effect = |name: &str, pass: &str, key: &str, value: facade_core::EffectValue| {
+        let mut doc = facade_core::Facade::load(&doc_path).unwrap();
+        let mut r = doc.render_settings().clone();
+        r.set_effect(pass, key, value);
+        doc.set_render_settings(r).unwrap();
+        let path = dir.path().join(format!("{name}.facade"));
+        doc.save(&path).unwrap();
+        path
+    };
+    use facade_core::EffectValue::{Number, Switch};
+    let on = with_effect("fxaa", "fxaa", "enabled", Switch(true));
+    let o = facade(
+        &[
+            "render",
+            on.to_str().unwrap(),
+            "--out",
+            "f.png",
+            "--size",
+            "64x48",
+            "--stats",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stats: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let ran: Vec<&str> = stats["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|p| p["pass"].as_str())
+        .collect();
+    assert!(ran.contains(&"fxaa"), "{ran:?}");
+    for (name, pass, key, value, expect) in [
+        (
+            "unknown_pass",
+            "bloom",
+            "enabled",
+            Switch(true),
+            "no pass is named",
+        ),
+        (
+            "unknown_key",
+            "fxaa",
+            "strength",
+            Number(1.0),
+            "no such setting",
+        ),
+        (
+            "out_of_range",
+            "fxaa",
+            "edge_threshold",
+            Number(0.9),
+            "edge threshold",
+        ),
+        (
+            "wrong_kind",
+            "fxaa",
+            "enabled",
+            Number(1.0),
+            "true or false",
+        ),
+    ] {
+        let path = with_effect(name, pass, key, value);
+        for command in ["check", "render"] {
+            let o = facade(
+                &[command, path.to_str().unwrap(), "--out", "x.png"]
+                    [..if command == "check" { 2 } else { 4 }],
+                dir.path(),
+            );
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{command} {name}: {err}");
+            assert!(
+                err.contains(&format!("{name}.facade")) && err.contains(expect),
+                "{command} {name}: {err}"
+            );
+        }
+    }
+}

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use egui::{Key, Modifiers, Vec2};
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable as _;
+use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use facade_app::editor::{EditorApp, VIEW_LABEL, screen_of_photo};
 use facade_core::{Axis, Facade, PhotoRef};
 
@@ -949,4 +949,40 @@ fn the_views_keep_their_place_whatever_the_side_panels_show() {
     h.run();
     h.run();
     assert_eq!(views(&h), start, "25 suggestions");
+}
+
+#[test]
+fn a_pass_added_through_the_registry_gets_its_widgets_and_edits_as_one_undo_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let fxaa = facade_render::PassKind::named("fxaa");
+    let spec = |key| {
+        facade_render::descriptor_of(fxaa)
+            .and_then(|d| d.setting(key))
+            .expect("declared")
+    };
+    let threshold = |h: &Harness<'_, EditorApp>| {
+        spec("edge_threshold").get(fxaa, h.state().session.doc.render_settings())
+    };
+    assert!(
+        h.get_by_role_and_label(egui::accesskit::Role::Slider, "FXAA threshold")
+            .accesskit_node()
+            .is_disabled(),
+        "greyed out while FXAA is off"
+    );
+    h.get_by_label("FXAA").click();
+    h.run();
+    assert!(spec("enabled").is_on(fxaa, h.state().session.doc.render_settings()));
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "FXAA threshold")
+        .set_value_accesskit(0.3);
+    h.run();
+    assert!((threshold(&h) - 0.3).abs() < 1e-9, "{}", threshold(&h));
+    // The slider's value goes back first, then the switch: each was its own step.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(threshold(&h), 0.125);
+    assert!(spec("enabled").is_on(fxaa, h.state().session.doc.render_settings()));
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert!(h.state().session.doc.render_settings().effects.is_empty());
 }

@@ -183,10 +183,15 @@ pub fn render_settings(ui: &mut egui::Ui, current: &RenderSettings, cmds: &mut V
         }
     }
     if r != *current {
+        // A discrete change is sealed on both sides, so neither the drag before it nor the
+        // one after it joins its step.
         if discrete {
             cmds.push(UiCommand::EndGesture);
         }
         cmds.push(UiCommand::Edit(Edit::SetRenderSettings(r)));
+        if discrete {
+            cmds.push(UiCommand::EndGesture);
+        }
     }
 }
 

@@ -10,6 +10,8 @@
 //! * `cracks`: no background shows through T-junctions of the wall (GPU).
 //! * `optics`: the photo kept head-on, glass by Fresnel, the sky and the tone curves (GPU).
 //! * `relief`: the AO's height field of the facade (no GPU).
+//! * `passes`: the pass registry and the pass settings check (no GPU), FXAA against a
+//!   supersampled frame (GPU).
 
 mod accuracy;
 mod common;
@@ -19,5 +21,6 @@ mod geometry;
 mod images;
 mod lighting;
 mod optics;
+mod passes;
 mod relief;
 mod shaders;
