@@ -70,7 +70,7 @@ fn snapshot(h: &mut Harness<'_, EditorApp>, name: &str) {
 fn leaf_at(h: &Harness<'_, EditorApp>, x: f64, y: f64) -> facade_core::ShapeId {
     h.state()
         .session
-        .doc
+        .doc()
         .tree()
         .leaf_at(x, y)
         .expect("a leaf there")
@@ -81,8 +81,8 @@ fn photo_on_screen(h: &Harness<'_, EditorApp>, x: f64, y: f64) -> egui::Pos2 {
     let view = h.get_by_label(VIEW_LABEL).rect();
     let st = h.state();
     let px = Vec2::new(
-        st.session.doc.photo().width_px as f32,
-        st.session.doc.photo().height_px as f32,
+        st.session.doc().photo().width_px as f32,
+        st.session.doc().photo().height_px as f32,
     );
     screen_of_photo(view, px, &st.view2d, x, y)
 }
@@ -91,7 +91,7 @@ fn photo_on_screen(h: &Harness<'_, EditorApp>, x: f64, y: f64) -> egui::Pos2 {
 fn leaf_ids(h: &Harness<'_, EditorApp>) -> Vec<facade_core::ShapeId> {
     h.state()
         .session
-        .doc
+        .doc()
         .tree()
         .leaves()
         .map(|l| l.id)
@@ -139,7 +139,7 @@ fn select_change_depth_undo_redo() {
     let depth = |h: &Harness<'_, EditorApp>| {
         h.state()
             .session
-            .doc
+            .doc()
             .tree()
             .get(tile)
             .unwrap()
@@ -176,14 +176,14 @@ fn group_and_split_in_sync() {
     assert!(
         h.state()
             .session
-            .doc
+            .doc()
             .group_of(a)
             .is_some_and(|g| g.members.contains(&b))
     );
     h.get_by_label("Split X").click();
     h.run();
     click_photo(&mut h, 20.0, 40.0, Modifiers::NONE); // a quarter into tile a
-    let doc = &h.state().session.doc;
+    let doc = &h.state().session.doc();
     assert_eq!(doc.tree().split_lines(a).unwrap(), vec![20.0]);
     assert_eq!(
         doc.tree().split_lines(b).unwrap(),
@@ -199,7 +199,7 @@ fn save_and_reopen_and_toggle_ao() {
     let mut h = harness(dir.path());
     h.get_by_label("Ambient occlusion").click();
     h.run();
-    assert!(!h.state().session.doc.render_settings().ssao.enabled);
+    assert!(!h.state().session.doc().render_settings().ssao.enabled);
     let other = dir.path().join("copy.facade");
     h.key_press_modifiers(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::S);
     h.run();
@@ -214,7 +214,7 @@ fn save_and_reopen_and_toggle_ao() {
     h.run();
     assert!(!h.state().session.is_dirty(), "saved: {}", h.state().status);
     let saved = Facade::load(&other).unwrap();
-    assert_eq!(saved, h.state().session.doc);
+    assert_eq!(saved, *h.state().session.doc());
     assert!(!saved.render_settings().ssao.enabled);
     // Reopen the original through the prompt: AO is back on there.
     h.key_press_modifiers(Modifiers::COMMAND, Key::O);
@@ -226,7 +226,7 @@ fn save_and_reopen_and_toggle_ao() {
     h.get_by_label("Open").click();
     h.run();
     assert!(
-        h.state().session.doc.render_settings().ssao.enabled,
+        h.state().session.doc().render_settings().ssao.enabled,
         "{}",
         h.state().status
     );
@@ -240,10 +240,10 @@ fn save_and_reopen_and_toggle_ao() {
 fn open_the_sample_and_auto_subdivide_in_the_background() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = bare_sample(dir.path());
-    let before = h.state().session.doc.clone();
+    let before = h.state().session.doc().clone();
     h.get_by_label("Auto-subdivide").click();
     wait_for_job(&mut h);
-    let doc = &h.state().session.doc;
+    let doc = &h.state().session.doc();
     assert!(
         doc.tree().leaves().count() >= 20,
         "floors and tiles were found: {}",
@@ -263,7 +263,7 @@ fn open_the_sample_and_auto_subdivide_in_the_background() {
     let g = h
         .state()
         .session
-        .doc
+        .doc()
         .group_of(suggested[0][0])
         .expect("accepted into a group");
     assert_eq!(g.members, suggested[0]);
@@ -272,7 +272,7 @@ fn open_the_sample_and_auto_subdivide_in_the_background() {
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
     assert_eq!(
-        h.state().session.doc,
+        *h.state().session.doc(),
         before,
         "two undo steps restore the old tree"
     );
@@ -315,10 +315,10 @@ fn auto_model_models_only_the_selection_as_one_undo_step() {
     h.run();
     let tile = leaf_at(&h, 40.0, 40.0);
     click_photo(&mut h, 40.0, 40.0, Modifiers::NONE);
-    let before = h.state().session.doc.clone();
+    let before = h.state().session.doc().clone();
     h.get_by_label("Auto model").click();
     wait_for_job(&mut h);
-    let doc = h.state().session.doc.clone();
+    let doc = h.state().session.doc().clone();
     let glass = Facade::glass_leaves(&doc);
     assert_eq!(
         glass.len(),
@@ -347,7 +347,7 @@ fn auto_model_models_only_the_selection_as_one_undo_step() {
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
     assert_eq!(
-        h.state().session.doc,
+        *h.state().session.doc(),
         before,
         "one Ctrl+Z undoes the whole auto model"
     );
@@ -359,7 +359,7 @@ fn auto_model_with_nothing_selected_models_the_whole_facade() {
     let mut h = bare_sample(dir.path());
     h.get_by_label("Auto model").click();
     wait_for_job(&mut h);
-    let n = Facade::glass_leaves(&h.state().session.doc).len();
+    let n = Facade::glass_leaves(h.state().session.doc()).len();
     assert!(n >= 18, "{n} windows modeled: {}", h.state().status);
     assert!(
         h.state().status.contains("1 door(s)"),
@@ -375,10 +375,10 @@ fn auto_subdivide_with_a_selection_splits_only_the_selection() {
     let mut h = harness(dir.path());
     let tile = leaf_at(&h, 120.0, 120.0);
     click_photo(&mut h, 120.0, 120.0, Modifiers::NONE);
-    let before = h.state().session.doc.clone();
+    let before = h.state().session.doc().clone();
     h.get_by_label("Auto-subdivide").click();
     wait_for_job(&mut h);
-    let doc = h.state().session.doc.clone();
+    let doc = h.state().session.doc().clone();
     let new_leaves: Vec<_> = doc
         .tree()
         .leaves()
@@ -405,14 +405,14 @@ fn auto_subdivide_with_a_selection_splits_only_the_selection() {
     }
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
-    assert_eq!(h.state().session.doc, before, "one Ctrl+Z undoes it");
+    assert_eq!(*h.state().session.doc(), before, "one Ctrl+Z undoes it");
 }
 
 #[test]
 fn auto_subdivide_of_the_whole_facade_asks_before_replacing_it() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(dir.path());
-    let before = h.state().session.doc.clone();
+    let before = h.state().session.doc().clone();
     assert!(before.tree().len() > 1, "the fixture has splits to lose");
     // Nothing selected: the whole document would be replaced, so the editor asks first.
     h.get_by_label("Auto-subdivide").click();
@@ -429,17 +429,29 @@ fn auto_subdivide_of_the_whole_facade_asks_before_replacing_it() {
     h.run();
     assert!(h.state().confirm_replace.is_none());
     assert!(h.state().splitter.job.is_none(), "Cancel starts nothing");
-    assert_eq!(h.state().session.doc, before, "Cancel keeps the document");
+    assert_eq!(
+        *h.state().session.doc(),
+        before,
+        "Cancel keeps the document"
+    );
     // Asked again and confirmed: the document is replaced, as one undo step.
     h.get_by_label("Auto-subdivide").click();
     h.run();
     h.get_by_label("Replace the document").click();
     wait_for_job(&mut h);
     assert!(h.state().confirm_replace.is_none());
-    assert_ne!(h.state().session.doc, before, "the document was replaced");
+    assert_ne!(
+        *h.state().session.doc(),
+        before,
+        "the document was replaced"
+    );
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
-    assert_eq!(h.state().session.doc, before, "one Ctrl+Z brings it back");
+    assert_eq!(
+        *h.state().session.doc(),
+        before,
+        "one Ctrl+Z brings it back"
+    );
 }
 
 /// A generated facade seen by a turned camera, and a plain document over it.
@@ -481,7 +493,7 @@ fn the_rectify_tool_drags_corners_previews_and_applies_as_one_undo_step() {
     let mut app = EditorApp::new(doc, Some(doc_path), photo.clone());
     app.state_dir = dir.path().join("state");
     let mut h = harness_of(app);
-    let before = h.state().session.doc.clone();
+    let before = h.state().session.doc().clone();
     h.get_by_label("Edit").click();
     h.run();
     h.get_by_label("Rectify photo\u{2026}").click();
@@ -527,7 +539,7 @@ fn the_rectify_tool_drags_corners_previews_and_applies_as_one_undo_step() {
     h.run();
     h.run();
     assert!(h.state().rectify.is_none(), "{}", h.state().status);
-    let doc = h.state().session.doc.clone();
+    let doc = h.state().session.doc().clone();
     let from = doc.rectified_from().expect("the source is recorded");
     assert!(from.path.ends_with("street.png"));
     assert!(
@@ -552,7 +564,7 @@ fn the_rectify_tool_drags_corners_previews_and_applies_as_one_undo_step() {
     h.run();
     h.run();
     assert_eq!(
-        h.state().session.doc,
+        *h.state().session.doc(),
         before,
         "one Ctrl+Z undoes the rectification"
     );
@@ -604,11 +616,11 @@ fn the_rules_tool_shows_the_grammar_edits_fixed_or_floating_and_applies_a_previe
     h.run();
     h.run();
     assert_eq!(
-        h.state().session.doc.sizing_override(tile),
+        h.state().session.doc().sizing_override(tile),
         Some(facade_core::rules::Sizing::Fixed)
     );
     assert_eq!(
-        h.state().session.history.undo_label(),
+        h.state().session.history().undo_label(),
         Some("set fixed or floating")
     );
     let decided = h
@@ -629,7 +641,7 @@ fn the_rules_tool_shows_the_grammar_edits_fixed_or_floating_and_applies_a_previe
         "the rules follow the edit"
     );
     // Twice the width: the preview is 480 px wide; Apply replaces the document in one step.
-    let before = h.state().session.doc.clone();
+    let before = h.state().session.doc().clone();
     h.state_mut().rules.as_mut().unwrap().set_size(24.0, 8.0);
     h.run();
     let preview_w = h
@@ -646,7 +658,7 @@ fn the_rules_tool_shows_the_grammar_edits_fixed_or_floating_and_applies_a_previe
     loaded.verify_photo(&saved).expect("with its photo");
     assert_eq!(loaded.photo().width_px, 480);
     assert_eq!(
-        h.state().session.doc,
+        *h.state().session.doc(),
         before,
         "Save as leaves the document as it was"
     );
@@ -655,7 +667,7 @@ fn the_rules_tool_shows_the_grammar_edits_fixed_or_floating_and_applies_a_previe
     h.run();
     assert!(h.state().rules.is_none(), "{}", h.state().status);
     assert!(!h.state().view3d.has_preview());
-    let doc = h.state().session.doc.clone();
+    let doc = h.state().session.doc().clone();
     assert_eq!(doc.photo().width_px, 480);
     let img = image::open(doc.photo_path(h.state().doc_path.as_deref().unwrap())).expect("photo");
     assert_eq!(img.width(), 480);
@@ -663,7 +675,7 @@ fn the_rules_tool_shows_the_grammar_edits_fixed_or_floating_and_applies_a_previe
     h.run();
     h.run();
     assert_eq!(
-        h.state().session.doc,
+        *h.state().session.doc(),
         before,
         "one Ctrl+Z undoes the resize"
     );
@@ -741,7 +753,7 @@ fn save_and_close_on_an_untitled_document_asks_for_a_path_then_closes() {
 fn the_light_scale_and_slope_bias_have_controls() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(dir.path());
-    let before = h.state().session.doc.light().clone();
+    let before = h.state().session.doc().light().clone();
     let elevation = |l: &facade_core::DirectionalLight| {
         let d = l.position_m - l.look_at_m;
         (d.y / d.length()).asin().to_degrees()
@@ -753,7 +765,7 @@ fn the_light_scale_and_slope_bias_have_controls() {
     h.run();
     h.key_press(Key::ArrowRight);
     h.run();
-    let after = h.state().session.doc.light().clone();
+    let after = h.state().session.doc().light().clone();
     assert!(
         elevation(&after) > elevation(&before) + 0.5,
         "the sun rose: {} -> {}",
@@ -767,26 +779,30 @@ fn the_light_scale_and_slope_bias_have_controls() {
             < 1e-6,
         "at the same distance"
     );
-    assert_eq!(h.state().session.history.undo_len(), 1, "one undo step");
+    assert_eq!(h.state().session.history().undo_len(), 1, "one undo step");
     h.key_press(Key::Escape); // the slider gives up the keyboard
     h.run();
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
-    assert_eq!(*h.state().session.doc.light(), before, "undone in one step");
-    let mpp = h.state().session.doc.metres_per_px();
+    assert_eq!(
+        *h.state().session.doc().light(),
+        before,
+        "undone in one step"
+    );
+    let mpp = h.state().session.doc().metres_per_px();
     let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, "Metres per pixel");
     slider.focus();
     h.run();
     h.key_press(Key::ArrowRight);
     h.run();
     assert!(
-        h.state().session.doc.metres_per_px() > mpp,
+        h.state().session.doc().metres_per_px() > mpp,
         "the scale grew"
     );
     let bias = h
         .state()
         .session
-        .doc
+        .doc()
         .render_settings()
         .shadows
         .slope_bias_texels;
@@ -798,7 +814,7 @@ fn the_light_scale_and_slope_bias_have_controls() {
     assert!(
         h.state()
             .session
-            .doc
+            .doc()
             .render_settings()
             .shadows
             .slope_bias_texels
@@ -810,8 +826,8 @@ fn the_light_scale_and_slope_bias_have_controls() {
 fn delete_right_after_dragging_a_split_line_removes_it() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(dir.path());
-    let root = h.state().session.doc.tree().root();
-    let line_y = h.state().session.doc.tree().split_lines(root).unwrap()[0];
+    let root = h.state().session.doc().tree().root();
+    let line_y = h.state().session.doc().tree().split_lines(root).unwrap()[0];
     assert_eq!(line_y, 80.0);
     // Drag the floor line from y = 80 down to about y = 90, without clicking it first.
     let start = photo_on_screen(&h, 40.0, 80.0);
@@ -836,15 +852,15 @@ fn delete_right_after_dragging_a_split_line_removes_it() {
         modifiers: Modifiers::NONE,
     });
     h.run();
-    let moved = h.state().session.doc.tree().split_lines(root).unwrap()[0];
+    let moved = h.state().session.doc().tree().split_lines(root).unwrap()[0];
     assert!(moved > 84.0, "the line was dragged: {moved}");
     h.key_press(Key::Delete);
     h.run();
-    let root_after = h.state().session.doc.tree().root();
+    let root_after = h.state().session.doc().tree().root();
     assert!(
         h.state()
             .session
-            .doc
+            .doc()
             .tree()
             .split_lines(root_after)
             .map_or(true, |l| l.is_empty()),
@@ -942,7 +958,7 @@ fn the_views_keep_their_place_whatever_the_side_panels_show() {
     h.get_by_label("Make group").click();
     h.run();
     h.run();
-    assert!(!h.state().session.doc.groups().is_empty());
+    assert!(!h.state().session.doc().groups().is_empty());
     assert_eq!(views(&h), start, "a group in the panels");
     let leaves = leaf_ids(&h);
     h.state_mut().suggested_groups = vec![leaves.clone(); 25];
@@ -962,7 +978,7 @@ fn a_pass_added_through_the_registry_gets_its_widgets_and_edits_as_one_undo_step
             .expect("declared")
     };
     let threshold = |h: &Harness<'_, EditorApp>| {
-        spec("edge_threshold").get(fxaa, h.state().session.doc.render_settings())
+        spec("edge_threshold").get(fxaa, h.state().session.doc().render_settings())
     };
     assert!(
         h.get_by_role_and_label(egui::accesskit::Role::Slider, "FXAA threshold")
@@ -972,7 +988,7 @@ fn a_pass_added_through_the_registry_gets_its_widgets_and_edits_as_one_undo_step
     );
     h.get_by_label("FXAA").click();
     h.run();
-    assert!(spec("enabled").is_on(fxaa, h.state().session.doc.render_settings()));
+    assert!(spec("enabled").is_on(fxaa, h.state().session.doc().render_settings()));
     h.get_by_role_and_label(egui::accesskit::Role::Slider, "FXAA threshold")
         .set_value_accesskit(0.3);
     h.run();
@@ -981,8 +997,8 @@ fn a_pass_added_through_the_registry_gets_its_widgets_and_edits_as_one_undo_step
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
     assert_eq!(threshold(&h), 0.125);
-    assert!(spec("enabled").is_on(fxaa, h.state().session.doc.render_settings()));
+    assert!(spec("enabled").is_on(fxaa, h.state().session.doc().render_settings()));
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
-    assert!(h.state().session.doc.render_settings().effects.is_empty());
+    assert!(h.state().session.doc().render_settings().effects.is_empty());
 }

@@ -617,8 +617,8 @@ mod tests {
         bad.next_id = 1;
         let r = s.replace_document(bad, "auto-subdivide");
         assert!(matches!(r, Err(EditError::Invalid { .. })), "{r:?}");
-        assert_eq!(s.doc, d);
-        assert!(!s.history.can_undo(), "nothing was recorded");
+        assert_eq!(*s.doc(), d);
+        assert!(!s.history().can_undo(), "nothing was recorded");
         assert!(!s.is_dirty());
         // A valid one is one undo step.
         let mut other = doc();
@@ -626,8 +626,8 @@ mod tests {
         other.split(leaf, Axis::X, &[50.0]).expect("a split");
         s.replace_document(other.clone(), "auto-subdivide")
             .expect("a valid document replaces");
-        assert_eq!(s.doc, other);
+        assert_eq!(*s.doc(), other);
         assert!(s.undo());
-        assert_eq!(s.doc, d);
+        assert_eq!(*s.doc(), d);
     }
 }

@@ -117,14 +117,82 @@ impl Edit {
     }
 }
 
-/// A document with its undo history and selection.
+/// Counters that move when a part of a session's document changes, so a viewer re-uploads
+/// only what changed instead of comparing copies of the document every frame. Each value is
+/// unique across sessions (one counter for the process): a new document never reuses the
+/// revisions of an old one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Revisions {
+    /// The shape tree and the scale (what the boxes are).
+    pub geometry: u64,
+    pub materials: u64,
+    /// The photo reference (path, size, hash).
+    pub photo: u64,
+    pub light: u64,
+    pub render: u64,
+    pub camera: u64,
+    /// Groups, rules and everything else that is not drawn.
+    pub other: u64,
+}
+
+static NEXT_REVISION: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
+fn next_revision() -> u64 {
+    NEXT_REVISION.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
+
+impl Revisions {
+    /// Every part new.
+    fn fresh() -> Self {
+        let r = next_revision();
+        Self {
+            geometry: r,
+            materials: r,
+            photo: r,
+            light: r,
+            render: r,
+            camera: r,
+            other: r,
+        }
+    }
+
+    /// Moves the counters of the parts in which `after` differs from `before` (run once per
+    /// change, not per frame).
+    fn note(&mut self, before: &Facade, after: &Facade) {
+        let r = next_revision();
+        let bump = |changed: bool, counter: &mut u64| {
+            if changed {
+                *counter = r;
+            }
+        };
+        bump(
+            before.tree() != after.tree() || before.metres_per_px() != after.metres_per_px(),
+            &mut self.geometry,
+        );
+        bump(before.materials() != after.materials(), &mut self.materials);
+        bump(before.photo() != after.photo(), &mut self.photo);
+        bump(before.light() != after.light(), &mut self.light);
+        bump(
+            before.render_settings() != after.render_settings(),
+            &mut self.render,
+        );
+        bump(before.camera() != after.camera(), &mut self.camera);
+        bump(before != after, &mut self.other);
+    }
+}
+
+/// A document with its undo history and selection. The document changes only through
+/// [`Self::apply`], [`Self::replace_document`], undo and redo (and [`Self::rebase`] for a
+/// save under another name), each of which records the step and moves the [`Revisions`] of
+/// the parts it changed.
 #[derive(Clone, Debug)]
 pub struct EditSession {
-    pub doc: Facade,
-    pub history: History,
+    doc: Facade,
+    history: History,
     pub selection: Selection,
     /// Edits since the last save (or load).
     dirty: bool,
+    revisions: Revisions,
 }
 
 impl EditSession {
@@ -134,7 +202,31 @@ impl EditSession {
             history: History::default(),
             selection: Selection::default(),
             dirty: false,
+            revisions: Revisions::fresh(),
         }
+    }
+
+    /// A session whose history keeps to `history`'s limits.
+    pub fn with_history(doc: Facade, history: History) -> Self {
+        Self {
+            history,
+            ..Self::new(doc)
+        }
+    }
+
+    /// The document.
+    pub fn doc(&self) -> &Facade {
+        &self.doc
+    }
+
+    /// The undo history.
+    pub fn history(&self) -> &History {
+        &self.history
+    }
+
+    /// The revisions of the document's parts.
+    pub fn revisions(&self) -> Revisions {
+        self.revisions
     }
 
     /// Applies an edit and records it for undo. A failed edit changes nothing and records nothing.
@@ -145,7 +237,21 @@ impl EditSession {
             .record(&before, &self.selection, edit.label(), edit.coalesce_key());
         self.selection.retain_existing(self.doc.tree());
         self.dirty = true;
+        self.revisions.note(&before, &self.doc);
         Ok(())
+    }
+
+    /// Ends the current coalescing gesture: the next edit starts an undo step of its own.
+    pub fn end_gesture(&mut self) {
+        self.history.end_gesture();
+    }
+
+    /// Replaces the document by `doc`, the same document saved under another name (its photo
+    /// path rebased), without an undo step; the document is marked saved.
+    pub fn rebase(&mut self, doc: Facade) {
+        self.revisions.note(&self.doc, &doc);
+        self.doc = doc;
+        self.dirty = false;
     }
 
     /// Replaces the whole document as one undoable step (for example with the result of an
@@ -154,6 +260,7 @@ impl EditSession {
     pub fn replace_document(&mut self, doc: Facade, label: &str) -> EditResult<()> {
         crate::validate::check(&doc)?;
         self.history.record(&self.doc, &self.selection, label, None);
+        self.revisions.note(&self.doc, &doc);
         self.doc = doc;
         self.selection.retain_existing(self.doc.tree());
         self.dirty = true;
@@ -177,6 +284,7 @@ impl EditSession {
         let Some((doc, mut selection)) = f(&mut self.history, &self.doc, &self.selection) else {
             return false;
         };
+        self.revisions.note(&self.doc, &doc);
         self.doc = doc;
         selection.retain_existing(self.doc.tree());
         self.selection = selection;

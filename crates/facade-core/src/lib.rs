@@ -24,7 +24,7 @@ pub mod validate;
 
 pub mod ranges;
 pub use document::{FORMAT_VERSION, Facade, Group, PhotoRef, RectifiedFrom, SizingOverride};
-pub use edit::{Edit, EditSession};
+pub use edit::{Edit, EditSession, Revisions};
 pub use error::{EditError, EditResult};
 pub use files::{
     InputError, MAX_PHOTO_DECODED_BYTES, MAX_PHOTO_SIDE_PX, OutputError, OutputState,

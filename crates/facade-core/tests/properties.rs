@@ -162,25 +162,25 @@ proptest! {
                 Op::Undo => { s.undo(); }
                 Op::Redo => { s.redo(); }
                 _ => {
-                    let Some(edit) = to_edit(&s.doc, op) else { continue };
-                    let before = s.doc.clone();
+                    let Some(edit) = to_edit(s.doc(), op) else { continue };
+                    let before = s.doc().clone();
                     if s.apply(&edit).is_err() {
-                        prop_assert_eq!(&s.doc, &before, "failed edit {:?} changed the document", edit);
+                        prop_assert_eq!(s.doc(), &before, "failed edit {:?} changed the document", edit);
                     } else {
                         steps += 1;
                     }
                 }
             }
-            check_invariants(&s.doc)?;
+            check_invariants(s.doc())?;
         }
-        let fin = s.doc.clone();
+        let fin = s.doc().clone();
         let back = Facade::from_json(fin.to_json_pretty().as_bytes()).map_err(|e| TestCaseError::fail(e.to_string()))?;
         prop_assert_eq!(&back, &fin, "save -> load changed the document");
         while s.redo() {}
-        let tip = s.doc.clone();
+        let tip = s.doc().clone();
         while s.undo() {}
-        prop_assert_eq!(&s.doc, &initial, "undoing everything after {} edits", steps);
+        prop_assert_eq!(s.doc(), &initial, "undoing everything after {} edits", steps);
         while s.redo() {}
-        prop_assert_eq!(&s.doc, &tip, "redoing everything returns the newest state");
+        prop_assert_eq!(s.doc(), &tip, "redoing everything returns the newest state");
     }
 }

@@ -385,10 +385,10 @@ fn the_users_decision_overrides_and_is_saved_and_undone() {
         sizing: Some(Sizing::Fixed),
     })
     .expect("override");
-    assert_eq!(s.doc.sizing_override(floor), Some(Sizing::Fixed));
-    let json = s.doc.to_json_pretty();
-    assert_eq!(Facade::from_json(json.as_bytes()).expect("loads"), s.doc);
-    let e = rules_of(&s.doc);
+    assert_eq!(s.doc().sizing_override(floor), Some(Sizing::Fixed));
+    let json = s.doc().to_json_pretty();
+    assert_eq!(Facade::from_json(json.as_bytes()).expect("loads"), *s.doc());
+    let e = rules_of(s.doc());
     assert_eq!(e.sizing_of[&floor], (Sizing::Fixed, SizingReason::Override));
     let Body::Split { parts, .. } = &e.grammar.rule("Facade").expect("axiom").body else {
         panic!()
@@ -405,8 +405,8 @@ fn the_users_decision_overrides_and_is_saved_and_undone() {
     let r = e.resize(10.0, Some(6.5), "o.png".into());
     assert!(matches!(r, Err(RulesError::NothingFloats { .. })), "{r:?}");
     assert!(s.undo());
-    assert_eq!(s.doc.sizing_override(floor), None);
-    d = s.doc.clone();
+    assert_eq!(s.doc().sizing_override(floor), None);
+    d = s.doc().clone();
     assert!(rules_of(&d).resize(10.0, Some(6.5), "o.png".into()).is_ok());
     // Removing the shape drops its decision.
     assert!(s.redo());
@@ -416,10 +416,10 @@ fn the_users_decision_overrides_and_is_saved_and_undone() {
     })
     .expect("merge the ledge into the first floor");
     assert!(
-        s.doc
+        s.doc()
             .sizing_overrides()
             .iter()
-            .all(|o| s.doc.tree().get(o.shape).is_some())
+            .all(|o| s.doc().tree().get(o.shape).is_some())
     );
 }
 

@@ -107,16 +107,16 @@ impl EditorApp {
                     self.report(format!("cannot {}: {e}", edit.label()));
                 }
             }
-            UiCommand::EndGesture => s.history.end_gesture(),
+            UiCommand::EndGesture => s.end_gesture(),
             UiCommand::Undo => {
-                let label = s.history.undo_label().map(str::to_owned);
+                let label = s.history().undo_label().map(str::to_owned);
                 self.status = match (s.undo(), label) {
                     (true, Some(l)) => format!("undid {l}"),
                     _ => "nothing to undo".into(),
                 };
             }
             UiCommand::Redo => {
-                let label = s.history.redo_label().map(str::to_owned);
+                let label = s.history().redo_label().map(str::to_owned);
                 self.status = match (s.redo(), label) {
                     (true, Some(l)) => format!("redid {l}"),
                     _ => "nothing to redo".into(),
@@ -144,7 +144,7 @@ impl EditorApp {
                             s.selection
                                 .selected
                                 .iter()
-                                .flat_map(|&id| s.doc.tree().leaves_under(id))
+                                .flat_map(|&id| s.doc().tree().leaves_under(id))
                                 .collect(),
                         )
                     }
@@ -169,7 +169,7 @@ impl EditorApp {
                 self.start_job(super::autosplit::AutoSplitKind::Model(selected));
             }
             UiCommand::OpenRectify => {
-                match super::rectify_tool::open(&s.doc, self.doc_path.as_deref(), &self.photo_path)
+                match super::rectify_tool::open(s.doc(), self.doc_path.as_deref(), &self.photo_path)
                 {
                     Ok(tool) => {
                         self.status = format!("rectify {}", tool.source_path.display());
@@ -180,7 +180,11 @@ impl EditorApp {
             }
             UiCommand::ApplyRectify => {
                 let Some(tool) = &self.rectify else { return };
-                match tool.apply(&self.session.doc, self.doc_path.as_deref(), &self.state_dir) {
+                match tool.apply(
+                    self.session.doc(),
+                    self.doc_path.as_deref(),
+                    &self.state_dir,
+                ) {
                     Ok((doc, png)) => match self.session.replace_document(doc, "rectify photo") {
                         Ok(()) => {
                             self.rectify = None;
@@ -194,7 +198,7 @@ impl EditorApp {
             }
             UiCommand::CloseRectify => self.rectify = None,
             UiCommand::OpenRules => {
-                match super::rules_tool::open(&s.doc, self.doc_path.as_deref(), &self.photo_path) {
+                match super::rules_tool::open(s.doc(), self.doc_path.as_deref(), &self.photo_path) {
                     Ok(tool) => {
                         self.status = crate::cmd_rules::summary(&tool.extraction.grammar);
                         self.rules = Some(tool);
@@ -253,7 +257,7 @@ impl EditorApp {
                 if sel.is_empty() {
                     self.status = "select shapes to focus on".into();
                 } else {
-                    self.view3d.focus_on(&self.session.doc, &sel, 16.0 / 9.0);
+                    self.view3d.focus_on(self.session.doc(), &sel, 16.0 / 9.0);
                 }
             }
             UiCommand::LeaveFocus => self.view3d.leave_focus(),
@@ -290,7 +294,7 @@ impl EditorApp {
                 }
             }
             UiCommand::SelectGroup(g) => {
-                if let Some(group) = s.doc.group(g) {
+                if let Some(group) = s.doc().group(g) {
                     s.selection.selected = group.members.iter().copied().collect();
                 }
             }
@@ -330,7 +334,7 @@ impl EditorApp {
     fn start_job(&mut self, kind: super::autosplit::AutoSplitKind) {
         match self
             .splitter
-            .start(&self.session.doc, self.photo_path.clone(), kind)
+            .start(self.session.doc(), self.photo_path.clone(), kind)
         {
             Ok(()) => self.splitter_label = self.splitter.job.as_ref().map(|j| j.label.clone()),
             Err(e) => self.report(e),
@@ -347,14 +351,14 @@ impl EditorApp {
 /// What auto-subdividing the whole photo would replace, when there is anything: splits (made by
 /// hand or earlier), groups, edited leaves, or undo steps of this session.
 fn replace_warning(s: &facade_core::EditSession) -> Option<String> {
-    let tree = s.doc.tree();
+    let tree = s.doc().tree();
     let shapes = tree.len();
-    let groups = s.doc.groups().len();
+    let groups = s.doc().groups().len();
     let edited = tree
         .leaves()
         .filter(|l| l.leaf().is_some_and(facade_core::LeafAttrs::is_edited))
         .count();
-    if shapes <= 1 && groups == 0 && edited == 0 && !s.history.can_undo() {
+    if shapes <= 1 && groups == 0 && edited == 0 && !s.history().can_undo() {
         return None;
     }
     Some(format!(

@@ -144,10 +144,9 @@ impl EditorApp {
     }
 
     fn save_as(&mut self, path: &Path) -> anyhow::Result<String> {
-        let doc = rebased(&self.session.doc, &self.photo_path, path);
+        let doc = rebased(self.session.doc(), &self.photo_path, path);
         doc.save(path)?;
-        self.session.doc = doc;
-        self.session.mark_saved();
+        self.session.rebase(doc);
         let _ = std::fs::remove_file(autosave_path(self.doc_path.as_deref(), &self.state_dir));
         self.doc_path = Some(path.to_owned());
         remember_recent(&mut self.recent, path, &self.state_dir);
@@ -160,7 +159,7 @@ impl EditorApp {
         if self.export.is_some() {
             anyhow::bail!("an export is already running");
         }
-        let doc = self.session.doc.clone();
+        let doc = self.session.doc().clone();
         let photo_path = self.photo_path.clone();
         let camera = self
             .view3d
@@ -279,7 +278,7 @@ pub(super) fn autosave_tick(app: &mut EditorApp) {
 pub fn write_autosave(app: &EditorApp) {
     let path = autosave_path(app.doc_path.as_deref(), &app.state_dir);
     let photo = std::path::absolute(&app.photo_path).unwrap_or_else(|_| app.photo_path.clone());
-    let doc = rebased(&app.session.doc, &photo, Path::new("/"));
+    let doc = rebased(app.session.doc(), &photo, Path::new("/"));
     let result = path
         .parent()
         .map_or(Ok(()), std::fs::create_dir_all)

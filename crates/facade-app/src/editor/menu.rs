@@ -123,7 +123,7 @@ pub fn menu_bar(ui: &mut egui::Ui, app: &EditorApp, cmds: &mut Vec<UiCommand>) {
             }
         });
         ui.menu_button("Edit", |ui| {
-            let h = &app.session.history;
+            let h = &app.session.history();
             let undo = h
                 .undo_label()
                 .map_or_else(|| "Undo".to_owned(), |l| format!("Undo {l}"));

@@ -198,9 +198,9 @@ impl EditorApp {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     panels::properties(ui, &self.session, &mut cmds);
                     ui.separator();
-                    panels::render_settings(ui, self.session.doc.render_settings(), &mut cmds);
+                    panels::render_settings(ui, self.session.doc().render_settings(), &mut cmds);
                     ui.separator();
-                    panels::light_and_scale(ui, &self.session.doc, &mut cmds);
+                    panels::light_and_scale(ui, self.session.doc(), &mut cmds);
                 });
             });
         egui::CentralPanel::default().show(ui, |ui| self.centre(ui, frame, &mut cmds));
@@ -231,7 +231,7 @@ impl EditorApp {
                 .on_hover_text("projection profiles of the selection");
         });
         let ctx = ui.ctx().clone();
-        let current = self.session.doc.photo();
+        let current = self.session.doc().photo();
         match &self.shown_photo {
             Some(shown) if shown != current => {
                 let base = self.doc_path.as_deref().and_then(std::path::Path::parent);
@@ -290,7 +290,7 @@ impl EditorApp {
 
     fn status_line(&self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
-            let d = &self.session.doc;
+            let d = self.session.doc();
             ui.label(format!(
                 "{} shapes, {} leaves, {} groups",
                 d.tree().len(),
@@ -368,7 +368,7 @@ impl EditorApp {
                         return;
                     }
                     // Suggestions name shapes of the old tree: drop those that are gone.
-                    let tree = self.session.doc.tree();
+                    let tree = self.session.doc().tree();
                     self.suggested_groups
                         .retain(|g| g.iter().all(|s| tree.get(*s).is_some_and(|x| x.is_leaf())));
                 }

@@ -13,7 +13,7 @@ fn end_gesture(r: &egui::Response, cmds: &mut Vec<UiCommand>) {
 
 pub fn properties(ui: &mut egui::Ui, session: &EditSession, cmds: &mut Vec<UiCommand>) {
     ui.heading("Properties");
-    let doc = &session.doc;
+    let doc = &session.doc();
     let selected: Vec<ShapeId> = session.selection.selected.iter().copied().collect();
     // Rows wrap instead of widening the panel: a side panel grows to its widest row, and the
     // views beside it would move whenever the selection changed what the panel shows.

@@ -210,7 +210,7 @@ impl RulesTool {
         photo_path: &Path,
         cmds: &mut Vec<UiCommand>,
     ) {
-        self.sync(&session.doc, photo_path);
+        self.sync(session.doc(), photo_path);
         self.refresh();
         let mut open = true;
         egui::Window::new("Rules and resize")

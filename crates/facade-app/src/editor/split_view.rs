@@ -130,7 +130,7 @@ impl Mapping {
 
 /// The split line under `pos` (within 5 points), preferring the innermost shape.
 fn line_at(session: &EditSession, m: &Mapping, pos: Pos2) -> Option<(ShapeId, usize)> {
-    let tree = session.doc.tree();
+    let tree = session.doc().tree();
     let mut best: Option<((ShapeId, usize), f64)> = None;
     for s in tree.shapes() {
         let Some(axis) = s.split_axis() else { continue };
@@ -167,7 +167,7 @@ pub fn ui(
 ) {
     let (view, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
     response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, VIEW_LABEL));
-    let doc = &session.doc;
+    let doc = &session.doc();
     let photo_px = Vec2::new(doc.photo().width_px as f32, doc.photo().height_px as f32);
     navigate(ui, state, &response, view, photo_px);
     let m = Mapping::new(view, photo_px, state);
@@ -288,7 +288,7 @@ fn interact(
     hovered_line: Option<(ShapeId, usize)>,
     cmds: &mut Vec<UiCommand>,
 ) {
-    let tree = session.doc.tree();
+    let tree = session.doc().tree();
     let under = response.hover_pos().and_then(|p| {
         let (x, y) = m.photo(p);
         tree.leaf_at(x, y)
@@ -369,7 +369,7 @@ fn draw_shapes(
     (hovered_line, selected_line): (Option<LineRef>, Option<LineRef>),
     highlighted: &[ShapeId],
 ) {
-    let doc = &session.doc;
+    let doc = &session.doc();
     let highlighted: std::collections::BTreeSet<ShapeId> = highlighted
         .iter()
         .flat_map(|s| doc.tree().leaves_under(*s))

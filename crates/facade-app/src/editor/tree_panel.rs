@@ -16,7 +16,7 @@ pub fn ui(
         .id_salt("tree_scroll")
         .max_height(ui.available_height() * 0.55)
         .show(ui, |ui| {
-            node(ui, session, session.doc.tree().root(), cmds);
+            node(ui, session, session.doc().tree().root(), cmds);
         });
     ui.separator();
     ui.heading("Groups");
@@ -43,10 +43,10 @@ pub fn ui(
         .id_salt("groups_scroll")
         .auto_shrink([false, true])
         .show(ui, |ui| {
-            if session.doc.groups().is_empty() {
+            if session.doc().groups().is_empty() {
                 ui.label("No groups. Select shapes (Shift-click) and group them.");
             }
-            for g in session.doc.groups() {
+            for g in session.doc().groups() {
                 ui.horizontal_wrapped(|ui| {
                     if ui
                         .selectable_label(false, format!("{} ({})", g.name, g.members.len()))
@@ -95,7 +95,7 @@ pub fn ui(
 }
 
 fn node(ui: &mut egui::Ui, session: &EditSession, id: ShapeId, cmds: &mut Vec<UiCommand>) {
-    let tree = session.doc.tree();
+    let tree = session.doc().tree();
     let Some(shape) = tree.get(id) else { return };
     let selected = session.selection.selected.contains(&id);
     let label = match shape.split_axis() {
@@ -103,7 +103,7 @@ fn node(ui: &mut egui::Ui, session: &EditSession, id: ShapeId, cmds: &mut Vec<Ui
         None => {
             let a = shape.leaf().expect("leaf");
             let glass = session
-                .doc
+                .doc()
                 .material(a.material)
                 .is_some_and(facade_core::Material::is_glass);
             format!(

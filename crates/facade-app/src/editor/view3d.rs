@@ -172,7 +172,7 @@ impl View3d {
         doc_path: &Path,
         cmds: &mut Vec<UiCommand>,
     ) {
-        let doc = self.preview.as_ref().map_or(&session.doc, |(d, _)| d);
+        let doc = self.preview.as_ref().map_or(session.doc(), |(d, _)| d);
         let (rect, response) =
             ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
         response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, VIEW_3D_LABEL));
