@@ -142,8 +142,9 @@ fn next_revision() -> u64 {
 }
 
 impl Revisions {
-    /// Every part new.
-    fn fresh() -> Self {
+    /// Every part new: the revisions of a document that is not edited through a session (a
+    /// preview), unique like any other.
+    pub fn fresh() -> Self {
         let r = next_revision();
         Self {
             geometry: r,

@@ -9,6 +9,13 @@
 //! half (or full) resolution. Each frame is also rendered with shadows and AO off, interleaved,
 //! and the ratio of the two medians is printed (the target: at most 2).
 //!
+//! `frame_times --json` measures instead what an editor's frame costs after each kind of edit,
+//! through the live scene (facade_render::live, which uploads only the parts whose revision
+//! moved): one JSON line per case, `{"case", "ms", "passes", "uploads"}`, the median over
+//! `FRAMES` frames of the whole update (uploads, frame, waiting for the GPU), for the cases
+//! nothing_changed, camera_move, depth_step (the windows' depth), ao_radius_step and
+//! light_move (the sun's azimuth).
+//!
 //! `WGPU_BACKEND=vulkan cargo run -p facade-render --example frame_times` (the dev profile optimises
 //! dependencies; the time is spent in the driver)
 
@@ -46,6 +53,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         backend: Backend::Auto,
         prefer_software: false,
     })?;
+    if std::env::args().any(|a| a == "--json") {
+        return edit_cases(&ctx, frames.max(3), (width, height));
+    }
     let doc = document();
     let scene = Scene::from_facade(&doc);
     let sky = SkyCube::procedural(-doc.light().direction().unwrap_or_default().as_vec3());
@@ -153,5 +163,107 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             shadow_times.len()
         )?;
     }
+    Ok(())
+}
+
+/// A case's frame times, and the passes and uploads of its last frame.
+type CaseResult = (Vec<f64>, Vec<PassKind>, Vec<facade_render::Upload>);
+
+/// The `--json` cases: the frame after each kind of edit, through the live scene.
+fn edit_cases(
+    ctx: &RenderContext,
+    frames: usize,
+    (width, height): (u32, u32),
+) -> Result<(), Box<dyn std::error::Error>> {
+    use facade_core::{Edit, EditSession};
+    use facade_render::{LiveRequest, LiveScene};
+    let mut session = EditSession::new(document());
+    let photo = photo();
+    let windows = session.doc().glass_leaves();
+    let mut renderer = Renderer::new(ctx)?;
+    let mut live = LiveScene::default();
+    let mut camera = session.doc().camera().clone();
+    let mut frame = |s: &EditSession, camera: &facade_core::OrbitCamera| {
+        let doc = s.doc();
+        let t0 = std::time::Instant::now();
+        let out = live.frame(
+            ctx,
+            &mut renderer,
+            &LiveRequest {
+                revisions: s.revisions(),
+                shown: 0,
+                light: doc.light(),
+                settings: doc.render_settings(),
+                camera,
+                width_px: width,
+                height_px: height,
+                scene: &|| Scene::from_facade_with(doc, doc.render_settings()),
+                photo: &|| Ok(PhotoImage::from_rgba(photo.clone())),
+            },
+        );
+        out.map(|f| (t0.elapsed().as_secs_f64() * 1e3, f))
+    };
+    // Warm-up: the first upload and frame, and one frame of each kind of work.
+    frame(&session, &camera)?;
+    let mut out = std::io::stdout().lock();
+    let cases = [
+        "nothing_changed",
+        "camera_move",
+        "depth_step",
+        "ao_radius_step",
+        "light_move",
+    ];
+    // The cases interleave, one frame of each per round, so drift in the machine's speed
+    // touches them alike; the first round may still warm pipelines up and is left out.
+    let mut results: BTreeMap<&str, CaseResult> = BTreeMap::new();
+    for i in 0..=frames {
+        let step = if i % 2 == 0 { 1.0 } else { -1.0 };
+        for case in cases {
+            match case {
+                "camera_move" => camera.yaw_deg += step,
+                "depth_step" => session.apply(&Edit::SetDepth {
+                    shapes: windows.clone(),
+                    depth_m: if i % 2 == 0 { -0.26 } else { -0.25 },
+                })?,
+                "ao_radius_step" => {
+                    let mut r = session.doc().render_settings().clone();
+                    r.ssao.radius_m += 0.01 * step;
+                    session.apply(&Edit::SetRenderSettings(r))?;
+                }
+                "light_move" => {
+                    let light = session.doc().light();
+                    let (az, el) = light.sun_angles_deg();
+                    let moved = light.with_sun_angles_deg((az + step, el));
+                    session.apply(&Edit::SetLight(moved))?;
+                }
+                _ => {}
+            }
+            let (ms, f) = frame(&session, &camera)?;
+            if i > 0 {
+                let r = results.entry(case).or_default();
+                r.0.push(ms);
+                r.1 = f.stats.map(|s| s.ran()).unwrap_or_default();
+                r.2 = f.uploaded;
+            }
+        }
+    }
+    let mut medians = BTreeMap::new();
+    for case in cases {
+        let (times, passes, uploads) = results.remove(case).unwrap_or_default();
+        let ms = median(times);
+        medians.insert(case, ms);
+        let line = serde_json::json!({
+            "case": case,
+            "ms": (ms * 1e3).round() / 1e3,
+            "passes": passes.iter().map(|p| p.label()).collect::<Vec<_>>(),
+            "uploads": uploads.iter().map(|u| u.label()).collect::<Vec<_>>(),
+        });
+        writeln!(out, "{line}")?;
+    }
+    eprintln!(
+        "{width}x{height} on {}: depth step / camera move = {:.2} (target at most 1.3)",
+        ctx.describe(),
+        medians["depth_step"] / medians["camera_move"].max(1e-9)
+    );
     Ok(())
 }

@@ -68,14 +68,27 @@ fn push_quad(
     tri
 }
 
-impl GpuScene {
-    pub fn new(
-        ctx: &RenderContext,
-        layouts: &Layouts,
-        scene: &Scene,
-        photo: &PhotoImage,
-        sky: &SkyCube,
-    ) -> Self {
+/// The geometry part of a [`GpuScene`]: buffers, relief and what the plan reads of the scene.
+struct Geometry {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    opaque: Range<u32>,
+    translucent: Range<u32>,
+    translucent_leaves: Vec<(glam::Vec3, Vec<u32>)>,
+    glass: Range<u32>,
+    lines: wgpu::Buffer,
+    line_vertices: u32,
+    bounds_m: (glam::DVec3, glam::DVec3),
+    ground: bool,
+    ground_xz: Option<(glam::DVec2, glam::DVec2)>,
+    glass_boxes_m: Vec<(glam::DVec3, glam::DVec3)>,
+    has_relief: bool,
+    relief: crate::relief::Relief,
+    relief_view: wgpu::TextureView,
+}
+
+impl Geometry {
+    fn new(ctx: &RenderContext, scene: &Scene) -> Self {
         let device = &ctx.device;
         let (mut vertices, mut opaque, mut translucent, mut glass) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -124,10 +137,6 @@ impl GpuScene {
                 usage,
             })
         };
-        let (photo_rgba, warning) = photo.fitted(ctx.max_texture_side_px());
-        let warnings = warning.into_iter().collect();
-        let photo_bind = upload_photo(ctx, layouts, photo_rgba);
-        let sky_bind = upload_sky(ctx, layouts, sky);
         let relief = crate::relief::Relief::new(scene);
         let relief_view = upload_relief(ctx, &relief);
         Self {
@@ -151,10 +160,6 @@ impl GpuScene {
                 wgpu::BufferUsages::VERTEX,
             ),
             line_vertices: lines.len() as u32,
-            photo_bind,
-            sky_bind,
-            sun_tint: sky.sun_tint,
-            ambient_tint: sky.ambient_tint,
             bounds_m: scene.bounds_m,
             ground: scene.ground.is_some(),
             ground_xz: scene.ground_xz(),
@@ -167,9 +172,89 @@ impl GpuScene {
             relief_view,
             relief,
             has_relief: scene.leaves.iter().any(|l| l.leaf.depth_m != 0.0),
+        }
+    }
+}
+
+impl GpuScene {
+    pub fn new(
+        ctx: &RenderContext,
+        layouts: &Layouts,
+        scene: &Scene,
+        photo: &PhotoImage,
+        sky: &SkyCube,
+    ) -> Self {
+        let (photo_rgba, warning) = photo.fitted(ctx.max_texture_side_px());
+        let warnings = warning.into_iter().collect();
+        let photo_bind = upload_photo(ctx, layouts, photo_rgba);
+        let sky_bind = upload_sky(ctx, layouts, sky);
+        Self::assemble(
+            Geometry::new(ctx, scene),
+            photo_bind,
+            sky_bind,
+            (sky.sun_tint, sky.ambient_tint),
+            warnings,
+        )
+    }
+
+    /// The scene of `g` with the photo and the sky's bind groups, under a new generation.
+    fn assemble(
+        g: Geometry,
+        photo_bind: wgpu::BindGroup,
+        sky_bind: wgpu::BindGroup,
+        (sun_tint, ambient_tint): ([f32; 3], [f32; 3]),
+        warnings: Vec<String>,
+    ) -> Self {
+        Self {
+            vertices: g.vertices,
+            indices: g.indices,
+            opaque: g.opaque,
+            translucent: g.translucent,
+            translucent_leaves: g.translucent_leaves,
+            glass: g.glass,
+            lines: g.lines,
+            line_vertices: g.line_vertices,
+            photo_bind,
+            sky_bind,
+            sun_tint,
+            ambient_tint,
+            bounds_m: g.bounds_m,
+            ground: g.ground,
+            ground_xz: g.ground_xz,
+            glass_boxes_m: g.glass_boxes_m,
+            relief_view: g.relief_view,
+            relief: g.relief,
+            has_relief: g.has_relief,
             generation: NEXT_GENERATION.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             warnings,
         }
+    }
+
+    /// Replaces the geometry (buffers, relief, what the plan reads), keeping the photo and the
+    /// sky; the shadow map is then stale (a new generation).
+    pub(crate) fn set_geometry(&mut self, ctx: &RenderContext, scene: &Scene) {
+        let warnings = std::mem::take(&mut self.warnings);
+        *self = Self::assemble(
+            Geometry::new(ctx, scene),
+            self.photo_bind.clone(),
+            self.sky_bind.clone(),
+            (self.sun_tint, self.ambient_tint),
+            warnings,
+        );
+    }
+
+    /// Replaces the photo texture (and its mips).
+    pub(crate) fn set_photo(&mut self, ctx: &RenderContext, layouts: &Layouts, photo: &PhotoImage) {
+        let (photo_rgba, warning) = photo.fitted(ctx.max_texture_side_px());
+        self.warnings = warning.into_iter().collect();
+        self.photo_bind = upload_photo(ctx, layouts, photo_rgba);
+    }
+
+    /// Replaces the sky cubemap and its tints.
+    pub(crate) fn set_sky(&mut self, ctx: &RenderContext, layouts: &Layouts, sky: &SkyCube) {
+        self.sky_bind = upload_sky(ctx, layouts, sky);
+        self.sun_tint = sky.sun_tint;
+        self.ambient_tint = sky.ambient_tint;
     }
 
     /// Whether any face is glass.

@@ -20,6 +20,7 @@ pub mod export;
 mod gpu_scene;
 mod layouts;
 pub mod light_view;
+pub mod live;
 mod offscreen;
 pub mod optics;
 mod passes;
@@ -44,6 +45,7 @@ pub use glam;
 pub use context::{Backend, ContextOptions, RenderContext};
 pub use error::{RenderError, RenderResult};
 pub use gpu_scene::GpuScene;
+pub use live::{LiveFrame, LiveRequest, LiveScene, Upload};
 pub use offscreen::{Layers, OffscreenFrame, OffscreenRequest, render_offscreen};
 pub use passes::descriptor::{check_settings, switch_on};
 pub use passes::{

@@ -44,6 +44,10 @@ pub struct Renderer {
     last_light: Option<crate::light_view::LightProjection>,
     /// Which AO the last frame composed.
     pub(crate) last_ao: ComposedAo,
+    /// See [`Self::set_blocking`].
+    blocking: bool,
+    /// The GPU time of the last frame rendered without waiting that has finished.
+    finished: std::sync::Arc<std::sync::Mutex<Option<f64>>>,
 }
 
 impl Renderer {
@@ -87,6 +91,8 @@ impl Renderer {
             last_view: None,
             last_light: None,
             last_ao: ComposedAo::None,
+            blocking: true,
+            finished: Default::default(),
         };
         gpu_check(scope, "creating the render passes")?;
         Ok(renderer)
@@ -104,6 +110,56 @@ impl Renderer {
         let gpu = GpuScene::new(ctx, &self.layouts, scene, photo, sky);
         gpu_check(scope, "uploading the scene")?;
         Ok(gpu)
+    }
+
+    /// Replaces `gpu`'s geometry with `scene`'s, keeping its photo and sky.
+    pub fn upload_geometry(
+        &self,
+        ctx: &RenderContext,
+        gpu: &mut GpuScene,
+        scene: &crate::Scene,
+    ) -> RenderResult<()> {
+        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        gpu.set_geometry(ctx, scene);
+        gpu_check(scope, "uploading the geometry")
+    }
+
+    /// Replaces `gpu`'s photo texture and its mips.
+    pub fn upload_photo(
+        &self,
+        ctx: &RenderContext,
+        gpu: &mut GpuScene,
+        photo: &crate::PhotoImage,
+    ) -> RenderResult<()> {
+        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        gpu.set_photo(ctx, &self.layouts, photo);
+        gpu_check(scope, "uploading the photo")
+    }
+
+    /// Replaces `gpu`'s sky cubemap.
+    pub fn upload_sky(
+        &self,
+        ctx: &RenderContext,
+        gpu: &mut GpuScene,
+        sky: &crate::SkyCube,
+    ) -> RenderResult<()> {
+        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        gpu.set_sky(ctx, &self.layouts, sky);
+        gpu_check(scope, "uploading the sky")
+    }
+
+    /// Whether [`Self::render`] waits for the GPU to finish the frame (the default). Off, a
+    /// device without GPU timestamps records the whole frame into one submission and returns
+    /// at once ([`TimingSource::NotWaited`]: no pass times; the frame's GPU time is known
+    /// later, from [`Self::last_gpu_ms`]), so a UI thread never blocks on the GPU.
+    pub fn set_blocking(&mut self, blocking: bool) {
+        self.blocking = blocking;
+    }
+
+    /// The GPU time of the last frame that has finished, from its submission to the device
+    /// reporting it done (frames rendered without waiting); none before the first finishes.
+    pub fn last_gpu_ms(&self) -> Option<f64> {
+        *self.finished.lock().unwrap_or_else(|e| e.into_inner())
     }
 
     /// Renders one frame into the output texture and reports what ran.
@@ -205,7 +261,9 @@ impl Renderer {
         if plan.contains(PassKind::SHADOW) {
             self.shadow.mark_rendered(shadow_frame.key);
         }
-        crate::readback::wait(ctx, "rendering a frame")?;
+        if timing != TimingSource::NotWaited {
+            crate::readback::wait(ctx, "rendering a frame")?;
+        }
         let wall_ms = start.elapsed().as_secs_f64() * 1e3;
         gpu_check(scope, "rendering a frame")?;
         let passes = plan
@@ -225,7 +283,8 @@ impl Renderer {
     }
 
     /// Records and submits the planned passes, timing each one: with GPU timestamps in one
-    /// submission where the device has them, else one submission per pass, waited for.
+    /// submission where the device has them, else one submission per pass, waited for (or,
+    /// not blocking, all in one submission, not timed).
     fn run_passes(
         &self,
         ctx: &RenderContext,
@@ -247,6 +306,22 @@ impl Renderer {
                     TimingSource::GpuTimestamps,
                     timer.read_ms(ctx, plan.passes.len() as u32)?,
                 ))
+            }
+            None if !self.blocking => {
+                let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("frame"),
+                });
+                for &pass in &plan.passes {
+                    self.record(pass, &mut encoder, inputs, None);
+                }
+                let submitted = Instant::now();
+                ctx.queue.submit([encoder.finish()]);
+                let finished = self.finished.clone();
+                ctx.queue.on_submitted_work_done(move || {
+                    *finished.lock().unwrap_or_else(|e| e.into_inner()) =
+                        Some(submitted.elapsed().as_secs_f64() * 1e3);
+                });
+                Ok((TimingSource::NotWaited, vec![f64::NAN; plan.passes.len()]))
             }
             None => {
                 let mut times = Vec::new();

@@ -10,6 +10,10 @@ pub enum TimingSource {
     /// No timestamp support: each pass was submitted alone and the CPU waited for it, so the
     /// times include submission and synchronisation overhead.
     CpuWait,
+    /// No timestamp support and the caller does not wait ([`crate::Renderer::set_blocking`]):
+    /// the frame was submitted whole and not timed; pass times are NaN (null in JSON) and
+    /// the wall time is the CPU's recording and submission.
+    NotWaited,
 }
 
 /// The time of one pass.
@@ -57,6 +61,7 @@ impl FrameStats {
             "timing": match self.timing {
                 TimingSource::GpuTimestamps => "gpu_timestamps",
                 TimingSource::CpuWait => "cpu_wait",
+                TimingSource::NotWaited => "not_waited",
             },
             "passes": passes,
             "skipped": self

@@ -319,10 +319,17 @@ impl EditorApp {
                 let passes: Vec<String> = st
                     .passes
                     .iter()
-                    .map(|p| format!("{} {:.1} ms", p.pass.label(), p.ms))
+                    .map(|p| match p.ms.is_finite() {
+                        true => format!("{} {:.1} ms", p.pass.label(), p.ms),
+                        false => p.pass.label().to_owned(),
+                    })
                     .collect();
+                let gpu = self
+                    .view3d
+                    .last_gpu_ms()
+                    .map_or(String::new(), |ms| format!(" in {ms:.1} ms"));
                 ui.label(format!(
-                    "frame {}x{}: {}",
+                    "frame {}x{}{gpu}: {}",
                     st.width_px,
                     st.height_px,
                     passes.join(", ")

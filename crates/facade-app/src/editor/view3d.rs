@@ -8,10 +8,10 @@ use std::collections::BTreeSet;
 use std::path::Path;
 use std::time::Instant;
 
-use facade_core::{EditSession, Facade, OrbitCamera, Ray, RenderSettings, ShapeId};
+use facade_core::{EditSession, Facade, OrbitCamera, Ray, Revisions, ShapeId};
 use facade_render::glam::DVec3;
 use facade_render::{
-    FrameInput, FrameStats, GpuScene, PhotoImage, RenderContext, Renderer, Scene, SkyCube,
+    FrameStats, LiveRequest, LiveScene, PhotoImage, RenderContext, Renderer, Scene,
 };
 
 use super::UiCommand;
@@ -21,32 +21,12 @@ pub const FADED_OPACITY: f64 = 0.2;
 /// Length of the focus animation, seconds.
 pub const FOCUS_ANIMATION_S: f32 = 0.35;
 
-/// What the uploaded scene was built from; a change means re-upload.
-#[derive(Clone, PartialEq)]
-struct SceneKey {
-    tree: facade_core::ShapeTree,
-    materials: Vec<facade_core::Material>,
-    metres_per_px: f64,
-    focus: Option<BTreeSet<ShapeId>>,
-    settings: RenderSettings,
-}
-
-/// What the last frame was rendered with; a change means render again.
-#[derive(Clone, PartialEq)]
-struct FrameKey {
-    camera: OrbitCamera,
-    light: facade_core::DirectionalLight,
-    settings: RenderSettings,
-    size: (u32, u32),
-}
-
 struct Gpu {
     ctx: RenderContext,
     renderer: Renderer,
     egui: std::sync::Arc<egui::mutex::RwLock<eframe::egui_wgpu::Renderer>>,
-    photo: Option<PhotoImage>,
-    scene: Option<(SceneKey, GpuScene)>,
-    frame: Option<FrameKey>,
+    /// The scene on the GPU; each part is uploaded again only when its revision moves.
+    live: LiveScene,
     texture: Option<egui::TextureId>,
 }
 
@@ -65,8 +45,9 @@ pub struct View3d {
     animation: Option<Animation>,
     gpu: Option<Result<Gpu, String>>,
     pub last_stats: Option<FrameStats>,
-    /// A document shown instead of the edited one, with its photo (the Resize preview).
-    preview: Option<(Facade, PhotoImage)>,
+    /// A document shown instead of the edited one, with its photo and its revisions (the
+    /// Resize preview).
+    preview: Option<(Facade, PhotoImage, Revisions)>,
     /// The screen segments of the last frame's selection outline (the selected leaves' front
     /// faces, and where they meet the wall), in points.
     pub selection_outline: Vec<[egui::Pos2; 2]>,
@@ -86,15 +67,15 @@ fn init_gpu(frame: &eframe::Frame) -> Result<Gpu, String> {
         // egui's device was created without timestamp queries: passes are timed on the CPU.
         timestamps: false,
     };
-    let renderer = Renderer::new(&ctx).map_err(|e| e.to_string())?;
+    let mut renderer = Renderer::new(&ctx).map_err(|e| e.to_string())?;
+    // The UI thread never waits for the GPU: a frame is one submission, timed when done.
+    renderer.set_blocking(false);
     tracing::info!(target: "facade_app::view3d", "3D view on {}", ctx.describe());
     Ok(Gpu {
         ctx,
         renderer,
         egui: rs.renderer.clone(),
-        photo: None,
-        scene: None,
-        frame: None,
+        live: LiveScene::default(),
         texture: None,
     })
 }
@@ -135,17 +116,23 @@ impl View3d {
         self.focus = None;
         self.animation = None;
         if let Some(Ok(gpu)) = &mut self.gpu {
-            gpu.photo = None;
-            gpu.scene = None;
-            gpu.frame = None;
+            gpu.live.reset();
         }
     }
 
     /// Shows `preview` (a document and its photo, never edited) instead of the edited document,
     /// or the edited document again with `None`.
     pub fn set_preview(&mut self, preview: Option<(Facade, PhotoImage)>) {
-        self.preview = preview;
+        self.preview = preview.map(|(doc, photo)| (doc, photo, Revisions::fresh()));
         self.reset_document();
+    }
+
+    /// The GPU time of the last finished frame (frames are not waited for).
+    pub fn last_gpu_ms(&self) -> Option<f64> {
+        match &self.gpu {
+            Some(Ok(gpu)) => gpu.renderer.last_gpu_ms(),
+            _ => None,
+        }
     }
 
     /// Whether a preview is shown.
@@ -172,7 +159,11 @@ impl View3d {
         doc_path: &Path,
         cmds: &mut Vec<UiCommand>,
     ) {
-        let doc = self.preview.as_ref().map_or(session.doc(), |(d, _)| d);
+        let doc = self.preview.as_ref().map_or(session.doc(), |(d, _, _)| d);
+        let revisions = self
+            .preview
+            .as_ref()
+            .map_or(session.revisions(), |(_, _, r)| *r);
         let (rect, response) =
             ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
         response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, VIEW_3D_LABEL));
@@ -212,8 +203,15 @@ impl View3d {
         );
         let camera = camera.clone();
         let focus = self.focus.as_ref().map(|(s, _)| s.clone());
-        let preview_photo = self.preview.as_ref().map(|(_, p)| p);
-        match draw(gpu, doc, doc_path, preview_photo, &camera, focus, size) {
+        let preview_photo = self.preview.as_ref().map(|(_, p, _)| p);
+        let shown = Shown {
+            doc,
+            revisions,
+            doc_path,
+            preview_photo,
+            focus,
+        };
+        match draw(gpu, &shown, &camera, size) {
             Ok(Some(stats)) => self.last_stats = Some(stats),
             Ok(None) => {}
             Err(e) => {
@@ -333,72 +331,60 @@ fn selection_segments(
 /// The accessibility label of the 3D view.
 pub const VIEW_3D_LABEL: &str = "3D view";
 
-/// Uploads the scene and renders a frame when something changed; returns the frame's stats.
+/// What the 3D view shows.
+struct Shown<'a> {
+    doc: &'a Facade,
+    revisions: Revisions,
+    doc_path: &'a Path,
+    preview_photo: Option<&'a PhotoImage>,
+    focus: Option<BTreeSet<ShapeId>>,
+}
+
+/// Uploads what changed and renders a frame when something it shows changed (without waiting
+/// for the GPU); returns the frame's stats.
 fn draw(
     gpu: &mut Gpu,
-    doc: &Facade,
-    doc_path: &Path,
-    preview_photo: Option<&PhotoImage>,
+    shown: &Shown<'_>,
     camera: &OrbitCamera,
-    focus: Option<BTreeSet<ShapeId>>,
     size: (u32, u32),
 ) -> Result<Option<FrameStats>, String> {
-    let settings = doc.render_settings().clone();
-    let key = SceneKey {
-        tree: doc.tree().clone(),
-        materials: doc.materials().to_vec(),
-        metres_per_px: doc.metres_per_px(),
-        focus: focus.clone(),
-        settings: settings.clone(),
+    let doc = shown.doc;
+    let focus_key = shown.focus.as_ref().map_or(0, |f| {
+        use std::hash::{Hash as _, Hasher as _};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        f.hash(&mut h);
+        h.finish() | 1
+    });
+    let scene =
+        || Scene::from_facade_with(&faded(doc, shown.focus.as_ref()), doc.render_settings());
+    let photo = || match shown.preview_photo {
+        Some(p) => Ok(PhotoImage::from_rgba(p.rgba.clone())),
+        None => PhotoImage::load(doc, shown.doc_path, true),
     };
-    if gpu.photo.is_none() {
-        let photo = match preview_photo {
-            Some(p) => PhotoImage::from_rgba(p.rgba.clone()),
-            None => PhotoImage::load(doc, doc_path, true).map_err(|e| e.to_string())?,
-        };
-        for w in &photo.warnings {
-            tracing::warn!(target: "facade_app::view3d", "{w}");
-        }
-        gpu.photo = Some(photo);
-    }
-    let photo = gpu.photo.as_ref().expect("loaded above");
-    if gpu.scene.as_ref().is_none_or(|(k, _)| *k != key) {
-        let shown = faded(doc, focus.as_ref());
-        let scene = Scene::from_facade_with(&shown, &settings);
-        let to_sun = doc
-            .light()
-            .direction()
-            .map_or(facade_render::glam::Vec3::Y, |d| -d.as_vec3());
-        let sky = SkyCube::procedural(to_sun);
-        let uploaded = gpu
-            .renderer
-            .upload(&gpu.ctx, &scene, photo, &sky)
-            .map_err(|e| e.to_string())?;
-        gpu.scene = Some((key, uploaded));
-        gpu.frame = None;
-    }
-    let frame_key = FrameKey {
-        camera: camera.clone(),
-        light: doc.light().clone(),
-        settings: settings.clone(),
-        size,
-    };
-    if gpu.frame.as_ref() == Some(&frame_key) {
-        return Ok(None);
-    }
-    let input = FrameInput {
-        camera,
-        light: doc.light(),
-        settings: &settings,
-        width_px: size.0,
-        height_px: size.1,
-        layers: false,
-    };
-    let (_, scene) = gpu.scene.as_ref().expect("uploaded above");
-    let stats = gpu
-        .renderer
-        .render(&gpu.ctx, scene, &input)
+    let frame = gpu
+        .live
+        .frame(
+            &gpu.ctx,
+            &mut gpu.renderer,
+            &LiveRequest {
+                revisions: shown.revisions,
+                shown: focus_key,
+                light: doc.light(),
+                settings: doc.render_settings(),
+                camera,
+                width_px: size.0,
+                height_px: size.1,
+                scene: &scene,
+                photo: &photo,
+            },
+        )
         .map_err(|e| e.to_string())?;
+    for w in &frame.warnings {
+        tracing::warn!(target: "facade_app::view3d", "{w}");
+    }
+    let Some(stats) = frame.stats else {
+        return Ok(None);
+    };
     let texture = gpu
         .renderer
         .output()
@@ -413,7 +399,6 @@ fn draw(
             gpu.texture = Some(egui.register_native_texture(&gpu.ctx.device, &view, wgpu_filter()))
         }
     }
-    gpu.frame = Some(frame_key);
     Ok(Some(stats))
 }
 

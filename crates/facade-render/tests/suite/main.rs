@@ -10,6 +10,7 @@
 //! * `cracks`: no background shows through T-junctions of the wall (GPU).
 //! * `optics`: the photo kept head-on, glass by Fresnel, the sky and the tone curves (GPU).
 //! * `relief`: the AO's height field of the facade (no GPU).
+//! * `live`: the live scene uploads only what changed and renders only when needed (GPU).
 //! * `passes`: the pass registry and the pass settings check (no GPU), FXAA against a
 //!   supersampled frame (GPU).
 
@@ -20,6 +21,7 @@ mod export;
 mod geometry;
 mod images;
 mod lighting;
+mod live;
 mod optics;
 mod passes;
 mod relief;
