@@ -546,6 +546,48 @@ impl Facade {
         Ok(())
     }
 
+    /// This document with the structure of `built` (a document over the same photo made by an
+    /// automatic step, such as a subdivision): its tree and groups, with every other field of
+    /// this one kept (scale, minimum shape size, materials, light, camera, render settings,
+    /// rectification record). Sizing overrides name shapes of the old tree and are dropped.
+    /// A material `built`'s leaves use is kept from this document when it has one of that id,
+    /// else added from `built`. Refused, changing nothing, when the photos differ or the
+    /// result is invalid.
+    pub fn with_structure_of(&self, built: &Facade) -> EditResult<Facade> {
+        if (built.photo.width_px, built.photo.height_px)
+            != (self.photo.width_px, self.photo.height_px)
+        {
+            return Err(EditError::Invalid {
+                place: "photo".into(),
+                message: format!(
+                    "the structure was built on a {} x {} photo, the document's is {} x {}",
+                    built.photo.width_px,
+                    built.photo.height_px,
+                    self.photo.width_px,
+                    self.photo.height_px
+                ),
+            });
+        }
+        let mut out = self.clone();
+        out.tree = built.tree.clone();
+        out.groups = built.groups.clone();
+        out.sizing.clear();
+        let used: std::collections::BTreeSet<crate::MaterialId> = built
+            .tree
+            .leaves()
+            .filter_map(|l| l.leaf())
+            .map(|a| a.material)
+            .collect();
+        for m in &built.materials {
+            if used.contains(&m.id) && out.material(m.id).is_none() {
+                out.materials.push(m.clone());
+            }
+        }
+        out.next_id = self.next_id.max(built.next_id);
+        crate::validate::check(&out)?;
+        Ok(out)
+    }
+
     /// Replaces the render settings after validating them.
     pub fn set_render_settings(&mut self, render: RenderSettings) -> EditResult<()> {
         crate::validate::render(&render)?;
@@ -629,5 +671,54 @@ mod tests {
         assert_eq!(*s.doc(), other);
         assert!(s.undo());
         assert_eq!(*s.doc(), d);
+    }
+
+    #[test]
+    fn a_new_structure_keeps_every_other_field_of_the_document() {
+        let mut d = doc();
+        d.min_shape_px = 3.0;
+        let custom = crate::MaterialId(d.next_id);
+        d.next_id += 1;
+        let mut brick = d.materials[0].clone();
+        brick.id = custom;
+        brick.name = "brick".into();
+        d.materials.push(brick);
+        let mut light = d.light().clone();
+        light.intensity = 0.7;
+        d.set_light(light).expect("light");
+        let mut r = d.render_settings().clone();
+        r.ssao.radius_m = 0.9;
+        d.set_render_settings(r).expect("settings");
+        // A structure built elsewhere on the same photo, with ids of its own.
+        let mut built = Facade::new(d.photo().clone(), 0.5).expect("built");
+        let root = built.tree().root();
+        let cols = built.split(root, Axis::X, &[30.0, 60.0]).expect("split");
+        built.create_group(&cols[..2], "pair").expect("group");
+        let out = d.with_structure_of(&built).expect("same photo");
+        assert_eq!(out.tree(), built.tree());
+        assert_eq!(out.groups(), built.groups());
+        assert_eq!(
+            (
+                out.metres_per_px(),
+                out.min_shape_px(),
+                out.light(),
+                out.render_settings()
+            ),
+            (d.metres_per_px(), 3.0, d.light(), d.render_settings())
+        );
+        assert!(
+            out.materials().iter().any(|m| m.name == "brick"),
+            "custom material kept"
+        );
+        assert_eq!(out.camera(), d.camera());
+        assert!(crate::validate::check(&out).is_ok());
+        let mut other_photo = d.photo().clone();
+        other_photo.width_px = 50;
+        let mut small = built.clone();
+        small.photo = other_photo;
+        assert!(
+            d.with_structure_of(&small).is_err(),
+            "another photo's structure is refused"
+        );
     }
 }

@@ -186,15 +186,12 @@ fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<JobResult, Str
                 groups: false,
                 ..SubdivideOptions::default()
             };
-            let mut new =
+            let built =
                 facade_split::subdivide(image, doc.photo().clone(), doc.metres_per_px(), &options)
                     .map_err(|e| e.to_string())?;
-            new.set_light(doc.light().clone())
-                .map_err(|e| e.to_string())?;
-            new.set_camera(doc.camera().clone())
-                .map_err(|e| e.to_string())?;
-            new.set_render_settings(doc.render_settings().clone())
-                .map_err(|e| e.to_string())?;
+            // The new tree; every other field of the document (materials, light, camera,
+            // settings, minimum shape size, rectification) kept.
+            let new = doc.with_structure_of(&built).map_err(|e| e.to_string())?;
             let suggestions = facade_split::groups::propose_groups(image, &new);
             let msg = format!(
                 "{} leaves, {} suggested groups",
