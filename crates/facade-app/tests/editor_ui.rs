@@ -220,9 +220,25 @@ fn save_and_reopen_and_toggle_ao() {
     h.key_press_modifiers(Modifiers::COMMAND, Key::O);
     h.run();
     let field = h.get_by_label("Path");
-    field.focus();
-    field.type_text(dir.path().join("wall.facade").to_str().unwrap());
+    assert!(
+        field
+            .value()
+            .is_some_and(|v| v.ends_with(std::path::MAIN_SEPARATOR)),
+        "Open starts in the document's folder"
+    );
+    // The browser lists the documents there (not the photo); a click puts one in the field.
+    assert!(h.query_by_label("copy.facade").is_some());
+    assert!(
+        h.query_by_label("wall.png").is_none(),
+        "Open lists documents only"
+    );
+    h.get_by_label("wall.facade").click();
     h.run();
+    assert!(
+        h.get_by_label("Path")
+            .value()
+            .is_some_and(|v| v == dir.path().join("wall.facade").display().to_string())
+    );
     h.get_by_label("Open").click();
     h.run();
     assert!(
@@ -1001,4 +1017,30 @@ fn a_pass_added_through_the_registry_gets_its_widgets_and_edits_as_one_undo_step
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
     assert!(h.state().session.doc().render_settings().effects.is_empty());
+}
+
+#[test]
+fn the_file_browser_opens_folders_and_save_as_keeps_the_name() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("sub")).unwrap();
+    let mut h = harness(dir.path());
+    h.key_press_modifiers(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::S);
+    h.run();
+    let sub = format!("sub{}", std::path::MAIN_SEPARATOR);
+    h.get_by_label(&sub).click();
+    h.run();
+    let want = dir.path().join("sub").join("wall.facade");
+    assert_eq!(
+        h.get_by_label("Path").value().as_deref(),
+        Some(want.display().to_string().as_str()),
+        "the folder is opened and the typed name kept"
+    );
+    assert!(
+        h.query_by_label("wall.facade").is_none(),
+        "sub holds no documents yet"
+    );
+    h.get_by_label("Save").click();
+    h.run();
+    assert!(want.is_file(), "{}", h.state().status);
+    assert_eq!(h.state().doc_path.as_deref(), Some(want.as_path()));
 }

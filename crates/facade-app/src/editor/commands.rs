@@ -299,11 +299,7 @@ impl EditorApp {
                 }
             }
             UiCommand::Prompt(action) => {
-                let text = match action {
-                    PathAction::SaveAs => self.save_as_default().display().to_string(),
-                    _ => String::new(),
-                };
-                self.prompt = Some(PathPrompt::new(action, text));
+                self.prompt = Some(PathPrompt::new(action, self.prompt_default(action)));
             }
             UiCommand::File(action, path) => self.file_action(ctx, action, path),
             UiCommand::Save => match self.doc_path.clone() {

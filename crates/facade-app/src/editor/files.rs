@@ -203,6 +203,35 @@ impl EditorApp {
 
     /// Where Save as proposes to save: the document's path, or for an untitled document a
     /// `.facade` file named after the photo, beside it.
+    /// What a file prompt starts from: the document's path for Save as, its folder for Open,
+    /// the photo's folder for a new document, and the document's name with the format's
+    /// extension for an export.
+    pub fn prompt_default(&self, action: PathAction) -> String {
+        let doc = self.save_as_default();
+        let folder = |p: &Path| {
+            let mut s = p
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty())
+                .unwrap_or(Path::new("."))
+                .display()
+                .to_string();
+            if !s.ends_with(std::path::MAIN_SEPARATOR) {
+                s.push(std::path::MAIN_SEPARATOR);
+            }
+            s
+        };
+        match action {
+            PathAction::SaveAs => doc.display().to_string(),
+            PathAction::Open => folder(&doc),
+            PathAction::NewFromPhoto => folder(
+                &std::path::absolute(&self.photo_path).unwrap_or_else(|_| self.photo_path.clone()),
+            ),
+            PathAction::ExportPng => doc.with_extension("png").display().to_string(),
+            PathAction::ExportExr => doc.with_extension("exr").display().to_string(),
+            PathAction::ExportGltf => doc.with_extension("gltf").display().to_string(),
+        }
+    }
+
     pub fn save_as_default(&self) -> PathBuf {
         self.doc_path.clone().unwrap_or_else(|| {
             std::path::absolute(&self.photo_path)
@@ -306,6 +335,14 @@ pub(super) fn dialogs(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<U
                     prompt.focused = true;
                 }
                 let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+                match super::browser::show(ui, prompt.action, &prompt.text, &mut prompt.listing) {
+                    Some(super::browser::Picked::Text(t)) => prompt.text = t,
+                    Some(super::browser::Picked::Confirm(t)) => {
+                        prompt.text = t;
+                        done = Some(true);
+                    }
+                    None => {}
+                }
                 ui.horizontal(|ui| {
                     let ok = match prompt.action {
                         PathAction::NewFromPhoto => "Create",

@@ -3,6 +3,7 @@
 //! applied in one place ([`EditorApp::apply`]).
 
 mod autosplit;
+mod browser;
 mod commands;
 mod files;
 mod log_panel;
@@ -49,6 +50,8 @@ pub struct PathPrompt {
     pub text: String,
     /// The path field has had the keyboard focus (it takes it when the prompt opens).
     pub focused: bool,
+    /// The browser's listing of the folder the path points into.
+    pub listing: Option<browser::Listing>,
 }
 
 impl PathPrompt {
@@ -57,6 +60,7 @@ impl PathPrompt {
             action,
             text,
             focused: false,
+            listing: None,
         }
     }
 }
