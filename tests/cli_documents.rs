@@ -178,7 +178,7 @@ fn bench_accuracy_writes_its_four_files_and_refuses_bad_flags() {
     for name in [
         "accuracy.md",
         "accuracy.csv",
-        "accuracy.png",
+        "accuracy.svg",
         "accuracy_ao.png",
     ] {
         let path = dir.path().join("b").join(name);

@@ -1,14 +1,14 @@
 //! `facade bench accuracy DOC [--out DIR]`: sweeps the lighting quality knobs of the renderer
 //! against the CPU ray-traced reference and writes `accuracy.md`, `accuracy.csv`,
-//! `accuracy.png` (error against time per frame) and `accuracy_ao.png` (the default preset's AO
+//! `accuracy.svg` (error against time per frame) and `accuracy_ao.png` (the default preset's AO
 //! beside the reference's) into the output folder.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use crate::accuracy::{self, AccuracyOptions, AccuracyReport};
 use anyhow::Context;
 use facade_core::Facade;
-use facade_render::accuracy::{self, AccuracyOptions, AccuracyReport};
 use facade_render::{Backend, PhotoImage, RenderError};
 
 use crate::cli::BadInput;
@@ -89,7 +89,7 @@ pub struct BenchFlags {
 pub struct AccuracyArgs {
     /// The facade document to measure.
     pub doc: PathBuf,
-    /// Folder for accuracy.md, accuracy.csv, accuracy.png and accuracy_ao.png (made if missing).
+    /// Folder for accuracy.md, accuracy.csv, accuracy.svg and accuracy_ao.png (made if missing).
     #[arg(long, value_name = "DIR", default_value = "facade-bench")]
     pub out: PathBuf,
     /// Frame size in pixels, WIDTHxHEIGHT. The reference's cost grows with the pixel count.
@@ -117,7 +117,7 @@ pub struct AccuracyArgs {
 const OUTPUT_FILES: [&str; 4] = [
     "accuracy.md",
     "accuracy.csv",
-    "accuracy.png",
+    "accuracy.svg",
     "accuracy_ao.png",
 ];
 
@@ -397,7 +397,8 @@ fn to_markdown_file(report: &AccuracyReport, opts: &AccuracyOptions, seconds: f6
          of {} frames ({seconds:.1} s in all).\n\nAdapter: {}. CPU threads: {}.\n\n{}\n\
          Reference AO noise: {:.4} (RMSE between two independent traces, divided by the square root \
          of 2); it is part of every AO error above. Shadow rows compare {} receiving pixels outside \
-         the edge band at the medium map size, {} of them in shadow in the reference.\n\n{}\n",
+         the edge band at the medium map size, {} of them in shadow in the reference.\n\n{}\n\n\
+         accuracy_ao.png: {}.\n",
         opts.size.0,
         opts.size.1,
         opts.rays,
@@ -408,7 +409,8 @@ fn to_markdown_file(report: &AccuracyReport, opts: &AccuracyOptions, seconds: f6
         report.reference_noise,
         report.shadow_pixels.0,
         report.shadow_pixels.1,
-        accuracy::plot_legend(&report.rows)
+        accuracy::plot_legend(&report.rows),
+        accuracy::AO_COMPARISON_CAPTION
     )
 }
 
@@ -425,10 +427,10 @@ fn png(img: &image::RgbImage) -> anyhow::Result<Vec<u8>> {
 
 /// Writes the result files into `dir`, which [`check_out`] made and checked.
 fn write_outputs(dir: &Path, report: &AccuracyReport, markdown: &str) -> anyhow::Result<()> {
-    let plot = png(&accuracy::plot_png(&report.rows))?;
+    let plot = accuracy::plot_svg(&report.rows);
     let ao = png(&accuracy::ao_comparison_png(report))?;
     let csv = accuracy::to_csv(&report.rows);
-    let contents: [&[u8]; 4] = [markdown.as_bytes(), csv.as_bytes(), &plot, &ao];
+    let contents: [&[u8]; 4] = [markdown.as_bytes(), csv.as_bytes(), plot.as_bytes(), &ao];
     for (name, bytes) in OUTPUT_FILES.into_iter().zip(contents) {
         let path = dir.join(name);
         facade_core::write_atomic(&path, bytes)

@@ -1,5 +1,6 @@
 //! facade-app: the Facade editor and the `facade` command-line tool.
 
+pub mod accuracy;
 pub mod cli;
 mod cmd_bench;
 mod cmd_build;

@@ -173,15 +173,14 @@ mod tests {
             }
             let photo = facade_render::PhotoImage::load(&doc, Path::new("/"), false).unwrap();
             for camera in cameras(&doc, 16.0 / 9.0) {
-                let opts = facade_render::accuracy::AccuracyOptions {
+                let opts = crate::accuracy::AccuracyOptions {
                     size: (64, 36),
                     rays: 32,
                     frames: 1,
                     yaw_deg: Some(camera.yaw_deg),
                     backend: facade_render::Backend::Auto,
                 };
-                let report =
-                    facade_render::accuracy::sweep(&doc, &photo, &opts, &mut |_, _| {}).unwrap();
+                let report = crate::accuracy::sweep(&doc, &photo, &opts, &mut |_, _| {}).unwrap();
                 assert!(!report.rows.is_empty());
                 for row in &report.rows {
                     assert!(

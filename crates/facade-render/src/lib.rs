@@ -12,7 +12,6 @@
 //! * [`accuracy`] sweeps the lighting quality knobs against the CPU [`reference`] (error
 //!   against cost).
 
-pub mod accuracy;
 pub mod camera;
 mod context;
 mod error;

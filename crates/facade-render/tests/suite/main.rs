@@ -6,7 +6,6 @@
 //! * `lighting`: shadow-map reuse over frames, AO passes on and off, finite light projections
 //!   and frames at extreme lights, sizes and cameras (GPU; the plan tests on the first backend).
 //! * `export`: glTF read back with the gltf crate, EXR read back with the exr crate.
-//! * `accuracy`: the lighting accuracy sweep at a tiny size, its CSV and plot (GPU).
 //! * `cracks`: no background shows through T-junctions of the wall (GPU).
 //! * `optics`: the photo kept head-on, glass by Fresnel, the sky and the tone curves (GPU).
 //! * `relief`: the AO's height field of the facade (no GPU).
@@ -14,7 +13,6 @@
 //! * `passes`: the pass registry and the pass settings check (no GPU), FXAA against a
 //!   supersampled frame (GPU).
 
-mod accuracy;
 mod common;
 mod cracks;
 mod export;

@@ -1,9 +1,40 @@
 //! The accuracy sweep end to end at a tiny size: every knob has rows, errors and times are sane,
-//! and the CSV and the plot come out (GPU; the first of the test backends).
+//! and the CSV and the plot come out (GPU: Vulkan, lavapipe on a machine without a GPU).
 
-use facade_render::accuracy::{AccuracyOptions, ao_comparison_png, plot_png, sweep, to_csv};
+use facade_core::{Axis, Facade, PhotoRef};
+use facade_render::{Backend, PhotoImage};
 
-use crate::common;
+use super::{AccuracyOptions, PLOT_COLOURS, ao_comparison_png, plot_svg, sweep, to_csv, to_json};
+
+/// A 64x48 wall with two windows 0.4 m deep, 10 cm per pixel.
+fn window_grid() -> (Facade, PhotoImage) {
+    let photo = image::RgbaImage::from_fn(64, 48, |x, y| {
+        let window = ((8..24).contains(&x) || (40..56).contains(&x)) && (12..36).contains(&y);
+        if window {
+            image::Rgba([40, 55, 80, 255])
+        } else {
+            image::Rgba([175, 95, 70, 255])
+        }
+    });
+    let mut doc = Facade::new(
+        PhotoRef {
+            path: "photo.png".into(),
+            width_px: 64,
+            height_px: 48,
+            content_hash: format!("sha256:{}", "0".repeat(64)),
+        },
+        0.1,
+    )
+    .expect("document");
+    let rows = doc
+        .split(doc.tree().root(), Axis::Y, &[12.0, 36.0])
+        .expect("rows");
+    let cols = doc
+        .split(rows[1], Axis::X, &[8.0, 24.0, 40.0, 56.0])
+        .expect("columns");
+    doc.set_depth(&[cols[1], cols[3]], -0.4).expect("depth");
+    (doc, PhotoImage::from_rgba(photo))
+}
 
 const KNOBS: [&str; 7] = [
     "ssao_samples",
@@ -17,9 +48,8 @@ const KNOBS: [&str; 7] = [
 
 #[test]
 fn sweep_covers_every_knob_with_finite_errors_and_positive_times() {
-    let (doc, _) = common::window_grid(-0.4);
-    let backend = common::test_backends()[0];
-    common::context(backend); // fails with the driver hint when the backend is missing
+    let (doc, photo) = window_grid();
+    let backend = Backend::Vulkan;
     let opts = AccuracyOptions {
         size: (48, 27),
         rays: 16,
@@ -28,10 +58,7 @@ fn sweep_covers_every_knob_with_finite_errors_and_positive_times() {
         backend,
     };
     let mut last = (0, 0);
-    let report = sweep(&doc, &common::photo_image(), &opts, &mut |d, t| {
-        last = (d, t)
-    })
-    .expect("sweep");
+    let report = sweep(&doc, &photo, &opts, &mut |d, t| last = (d, t)).expect("sweep");
     let rows = &report.rows;
     assert!(last.0 > 0 && last.0 == last.1, "progress ended at {last:?}");
     for knob in KNOBS {
@@ -62,17 +89,23 @@ fn sweep_covers_every_knob_with_finite_errors_and_positive_times() {
     let csv = to_csv(rows);
     assert_eq!(csv.lines().count(), rows.len() + 1, "{csv}");
     assert!(csv.starts_with("knob,setting,metric,error,p95,mean_abs,ms,occluded_rmse,"));
-    let json = facade_render::accuracy::to_json(rows);
+    let json = to_json(rows);
     assert_eq!(json.as_array().map(Vec::len), Some(rows.len()));
     assert!(json[0]["occluded_rmse"].is_number() || json[0]["shadow_iou"].is_number());
-    let plot = plot_png(rows);
-    assert_eq!(plot.width(), 2 * 520, "one panel per metric");
-    // Every knob's colour appears in the plot.
-    for (i, _) in KNOBS.iter().enumerate() {
-        let colour = facade_render::accuracy::PLOT_COLOURS[i].1;
+    let plot = plot_svg(rows);
+    assert!(plot.starts_with("<svg") && plot.trim_end().ends_with("</svg>"));
+    assert!(plot.contains("AO RMSE against SSAO + blur ms") && plot.contains("shadow mean abs"));
+    // Every knob is drawn in its colour and named in the legend.
+    for (i, knob) in KNOBS.iter().enumerate() {
+        let [r, g, b] = PLOT_COLOURS[i].1;
+        let colour = format!("#{r:02X}{g:02X}{b:02X}");
         assert!(
-            plot.pixels().any(|p| p.0 == colour),
-            "knob {i} is not drawn"
+            plot.to_uppercase().contains(&colour),
+            "knob {knob} is not drawn in {colour}"
+        );
+        assert!(
+            plot.contains(&knob.replace('_', " ")),
+            "{knob} is not in the legend"
         );
     }
     let n = (opts.size.0 * opts.size.1) as usize;

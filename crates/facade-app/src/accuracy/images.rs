@@ -1,16 +1,20 @@
 //! The AO comparison picture of the sweep: the GPU's AO at the `MEDIUM` preset, the reference,
-//! and their difference, side by side and labelled.
+//! and their difference, side by side (what each panel is, [`AO_COMPARISON_CAPTION`] says).
 
 use image::{Rgb, RgbImage};
 
-use super::{AccuracyReport, font};
+use super::AccuracyReport;
 
-/// Above each panel, room for its label.
-const LABEL_PX: u32 = 24;
+/// Above the panels, a white band.
+const LABEL_PX: u32 = 8;
 /// Panels are scaled up (nearest neighbour) by a whole factor to at least this width.
 const MIN_PANEL_WIDTH_PX: u32 = 480;
 /// Gain of the difference panel: an error of 1 / `GAIN` is full colour.
 pub const ERROR_GAIN: f32 = 4.0;
+
+/// What the three panels of [`ao_comparison_png`] show, left to right.
+pub const AO_COMPARISON_CAPTION: &str = "left: SSAO at the medium preset; middle: the ray-traced \
+    reference; right: their difference x4 (red where SSAO is lighter, blue where it is darker)";
 
 /// GPU AO | reference AO | difference (red where the GPU is lighter, blue where it is darker,
 /// full colour at an error of 1 / [`ERROR_GAIN`]); black where nothing was drawn.
@@ -54,15 +58,6 @@ pub fn ao_comparison_png(report: &AccuracyReport) -> RgbImage {
             img.put_pixel(x + pw + 8, y + LABEL_PX, grey(r));
             img.put_pixel(x + 2 * (pw + 8), y + LABEL_PX, diff(g, r));
         }
-    }
-    let labels = [
-        "SSAO, medium preset".to_owned(),
-        "ray-traced reference".to_owned(),
-        format!("difference x{ERROR_GAIN}: red lighter, blue darker"),
-    ];
-    for (i, label) in labels.iter().enumerate() {
-        let x = i64::from(i as u32 * (pw + 8));
-        font::draw(&mut img, x, 7, label, Rgb([40, 40, 40]));
     }
     img
 }

@@ -7,20 +7,13 @@
 //! round number (1, 2 or 5 times a power of ten), with ten grid steps; the ends are labelled,
 //! and [`plot_legend`] says the same in words.
 
-use image::{Rgb, RgbImage};
-
 use super::AccuracyRow;
-use super::font;
 
 const PANEL_WIDTH_PX: u32 = 520;
 const HEIGHT_PX: u32 = 500;
-/// Left, right, top, bottom margins around each panel's plot area (the title and the legend,
-/// up to four knobs, sit above it).
-const MARGIN_PX: (u32, u32, u32, u32) = (56, 24, 100, 44);
-/// Legend rows per column.
-const LEGEND_ROWS: usize = 4;
+/// Left (y labels), right, top, bottom (x labels) margins of each panel's plot area.
+const MARGIN_PX: (u32, u32, u32, u32) = (56, 24, 0, 44);
 const TICKS: u32 = 10;
-const TEXT: Rgb<u8> = Rgb([40, 40, 40]);
 
 /// Colours given to the knobs in the order they first appear in the rows (then repeating).
 pub const PLOT_COLOURS: [(&str, [u8; 3]); 8] = [
@@ -147,149 +140,97 @@ pub fn plot_legend(rows: &[AccuracyRow]) -> String {
     format!("Plot: {}", parts.join(" "))
 }
 
-/// Draws the plot on white: one 520x500 panel per metric, side by side.
-pub fn plot_png(rows: &[AccuracyRow]) -> RgbImage {
+/// The plot as SVG (drawn with plotters): one 520x500 panel per metric, side by side, each
+/// with its knobs' lines and points labelled by their setting, a legend, and axes from 0 to
+/// round ends with ten grid steps.
+pub fn plot_svg(rows: &[AccuracyRow]) -> String {
+    use plotters::prelude::*;
     let panels = panels(rows);
     let count = panels.len().max(1) as u32;
-    let mut img = RgbImage::from_pixel(PANEL_WIDTH_PX * count, HEIGHT_PX, Rgb([255, 255, 255]));
-    for (i, panel) in panels.iter().enumerate() {
-        draw_panel(&mut img, PANEL_WIDTH_PX * i as u32, panel, rows);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (PANEL_WIDTH_PX * count, HEIGHT_PX))
+            .into_drawing_area();
+        // Drawing into a string cannot fail for want of space; a failure leaves a partial plot,
+        // which the caller still writes (the table and CSV hold the numbers).
+        let _ = root.fill(&WHITE);
+        let areas = root.split_evenly((1, count as usize));
+        for (panel, area) in panels.iter().zip(areas.iter()) {
+            let _ = draw_panel(area, panel, rows);
+        }
+        let _ = root.present();
     }
-    img
+    svg
 }
 
-fn draw_panel(img: &mut RgbImage, left: u32, panel: &Panel<'_>, all: &[AccuracyRow]) {
-    let (l, r, t, b) = MARGIN_PX;
-    let (x0, x1, y0, y1) = (left + l, left + PANEL_WIDTH_PX - r, HEIGHT_PX - b, t);
-    draw_axes(img, (x0, x1, y0, y1));
+fn draw_panel<DB: plotters::prelude::DrawingBackend>(
+    area: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    panel: &Panel<'_>,
+    all: &[AccuracyRow],
+) -> Result<(), plotters::drawing::DrawingAreaErrorKind<DB::ErrorType>> {
+    use plotters::prelude::*;
     let (ms_max, error_max) = panel.ends;
-    let text = |img: &mut RgbImage, x: u32, y: u32, s: &str| {
-        font::draw(img, i64::from(x), i64::from(y), s, TEXT);
-    };
-    text(img, x0, 12, &title(panel.metric));
-    let y_end = axis_label(error_max);
-    text(
-        img,
-        x0 - 10 - font::width_px(&y_end),
-        y1 - font::HEIGHT_PX / 2,
-        &y_end,
-    );
-    text(
-        img,
-        x0 - 10 - font::width_px("0"),
-        y0 - font::HEIGHT_PX / 2,
-        "0",
-    );
-    let x_end = axis_label(ms_max);
-    text(img, x1 - font::width_px(&x_end) / 2, y0 + 12, &x_end);
-    text(img, x0 - font::width_px("0") / 2, y0 + 12, "0");
-    text(img, (x0 + x1 - font::width_px("ms")) / 2, y0 + 26, "ms");
-    let to_px = |row: &AccuracyRow| {
-        let fx = (row.ms / ms_max).clamp(0.0, 1.0);
-        let fy = (plotted(row) / error_max).clamp(0.0, 1.0);
-        (
-            f64::from(x0) + fx * f64::from(x1 - x0),
-            f64::from(y0) - fy * f64::from(y0 - y1),
-        )
-    };
-    let knobs = distinct(all, |r| &r.knob);
-    let knobs: Vec<&str> = knobs
+    let (l, r, t, b) = MARGIN_PX;
+    let mut chart = ChartBuilder::on(area)
+        .caption(title(panel.metric), ("sans-serif", 15))
+        .margin_left(8)
+        .margin_right(r)
+        .margin_top(8)
+        .margin_bottom(8)
+        .x_label_area_size(b)
+        .y_label_area_size(l)
+        .build_cartesian_2d(0.0..ms_max, 0.0..error_max)?;
+    let _ = t;
+    chart
+        .configure_mesh()
+        .x_labels(TICKS as usize + 1)
+        .y_labels(TICKS as usize + 1)
+        .x_desc("ms")
+        .y_desc(if panel.metric == "shadow_mismatch" {
+            "mean abs error (edges included)"
+        } else {
+            "RMSE"
+        })
+        .light_line_style(RGBColor(230, 230, 230))
+        .draw()?;
+    let knobs: Vec<&str> = distinct(all, |r| &r.knob)
         .into_iter()
         .filter(|k| panel.rows.iter().any(|r| r.knob == *k))
         .collect();
-    for (i, knob) in knobs.iter().enumerate() {
-        let c = Rgb(colour(all, knob).1);
+    for knob in knobs {
+        let [cr, cg, cb] = colour(all, knob).1;
+        let c = RGBColor(cr, cg, cb);
         let rows: Vec<&&AccuracyRow> = panel
             .rows
             .iter()
-            .filter(|row| row.knob == *knob && row.ms.is_finite() && plotted(row).is_finite())
+            .filter(|row| row.knob == knob && row.ms.is_finite() && plotted(row).is_finite())
             .collect();
-        let points: Vec<(f64, f64)> = rows.iter().map(|r| to_px(r)).collect();
-        for pair in points.windows(2) {
-            line(img, pair[0], pair[1], c);
-        }
-        for (&p, row) in points.iter().zip(&rows) {
-            dot(img, p, c);
-            // Right of the dot, or left of it where the panel would cut the label off.
-            let width = i64::from(font::width_px(&row.setting));
-            let right_edge = i64::from(left + PANEL_WIDTH_PX);
-            let lx = if p.0 as i64 + 6 + width < right_edge {
-                p.0 as i64 + 6
-            } else {
-                p.0 as i64 - 6 - width
-            };
-            font::draw(img, lx, p.1 as i64 - 12, &row.setting, c);
-        }
-        // Legend, between the title and the plot area.
-        let label = knob.replace('_', " ");
-        let (column, row) = ((i / LEGEND_ROWS) as u32, (i % LEGEND_ROWS) as u32);
-        let (lx, ly) = (x0 + 6 + column * 230, 32 + row * (font::HEIGHT_PX + 6));
-        dot(img, (f64::from(lx), f64::from(ly + font::HEIGHT_PX / 2)), c);
-        text(img, lx + 8, ly, &label);
+        let points: Vec<(f64, f64)> = rows
+            .iter()
+            .map(|r| (r.ms.min(ms_max), plotted(r).min(error_max)))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(points.clone(), c.stroke_width(2)))?
+            .label(knob.replace('_', " "))
+            .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 8, y + 4)], c.filled()));
+        chart.draw_series(points.iter().zip(&rows).map(|(&p, row)| {
+            EmptyElement::at(p)
+                + Rectangle::new([(-3, -3), (3, 3)], c.filled())
+                + Rectangle::new([(-3, -3), (3, 3)], BLACK.stroke_width(1))
+                + Text::new(
+                    row.setting.clone(),
+                    (6, -12),
+                    ("sans-serif", 11).into_font().color(&c),
+                )
+        }))?;
     }
-}
-
-/// Light grid lines, the two axes and tick marks (longer at the half-way tick).
-fn draw_axes(img: &mut RgbImage, (x0, x1, y0, y1): (u32, u32, u32, u32)) {
-    let (grid, axis) = (Rgb([230, 230, 230]), Rgb([0, 0, 0]));
-    for i in 0..=TICKS {
-        let x = x0 + (x1 - x0) * i / TICKS;
-        let y = y0 - (y0 - y1) * i / TICKS;
-        let tick = if i == TICKS / 2 { 8 } else { 4 };
-        for yy in y1..=y0 {
-            put(img, x, yy, grid);
-        }
-        for xx in x0..=x1 {
-            put(img, xx, y, grid);
-        }
-        for d in 1..=tick {
-            put(img, x, y0 + d, axis);
-            put(img, x0 - d, y, axis);
-        }
-    }
-    for x in x0..=x1 {
-        put(img, x, y0, axis);
-    }
-    for y in y1..=y0 {
-        put(img, x0, y, axis);
-    }
-}
-
-fn put(img: &mut RgbImage, x: u32, y: u32, c: Rgb<u8>) {
-    if x < img.width() && y < img.height() {
-        img.put_pixel(x, y, c);
-    }
-}
-
-/// A line two pixels wide from `a` to `b`.
-fn line(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), c: Rgb<u8>) {
-    let steps = (b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil().max(1.0) as u32;
-    for s in 0..=steps {
-        let f = f64::from(s) / f64::from(steps);
-        let (x, y) = (a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f);
-        for (dx, dy) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)] {
-            put(img, (x + dx) as u32, (y + dy) as u32, c);
-        }
-    }
-}
-
-/// A filled 7x7 square with a black outline centred on `p`.
-fn dot(img: &mut RgbImage, p: (f64, f64), c: Rgb<u8>) {
-    let (cx, cy) = (p.0.round() as i64, p.1.round() as i64);
-    for dy in -3..=3i64 {
-        for dx in -3..=3i64 {
-            let edge = dx.abs() == 3 || dy.abs() == 3;
-            let (x, y) = (cx + dx, cy + dy);
-            if x >= 0 && y >= 0 {
-                put(
-                    img,
-                    x as u32,
-                    y as u32,
-                    if edge { Rgb([0, 0, 0]) } else { c },
-                );
-            }
-        }
-    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(RGBColor(200, 200, 200))
+        .draw()?;
+    Ok(())
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! The accuracy/cost sweep of the lighting passes (`facade bench accuracy`): each quality knob is
 //! varied on its own around the [`RenderSettings::MEDIUM`] preset, and every frame is compared
-//! with the ray-traced CPU reference of [`crate::reference`] at the same camera and resolution.
+//! with the ray-traced CPU reference of [`facade_render::reference`] at the same camera and resolution.
 //!
 //! * AO knobs (SSAO samples, radius, blur): RMSE and 95th percentile of the absolute AO error on
 //!   receiving pixels (`ao_rmse`); time of the SSAO and blur passes. The reference is traced
@@ -16,29 +16,28 @@
 //! first frame of a setting pays for pipeline and texture set-up); each timed shadow frame
 //! renders its shadow map afresh, since normal frames reuse it.
 //!
-//! [`to_markdown`], [`to_csv`] and [`plot_png`] turn the rows into a table, a CSV file and a plot
-//! of error against time per frame; [`ao_comparison_png`] shows the default preset's AO next to
+//! [`to_markdown`], [`to_csv`] and [`plot_svg`] turn the rows into a table, a CSV file and a plot
+//! of error against time per frame (SVG, drawn with the plotters crate); [`ao_comparison_png`] shows the default preset's AO next to
 //! the reference's.
 
-mod font;
 mod images;
 mod plot;
 mod report;
 
 use facade_core::{DirectionalLight, Facade, OrbitCamera, RenderSettings};
-use glam::DVec3;
+use facade_render::glam::DVec3;
 
-use crate::camera::ViewProjection;
-use crate::reference::{
+use facade_render::camera::ViewProjection;
+use facade_render::reference::{
     ReferenceImages, ReferenceScene, TraceOptions, ao_error, shadow_mismatch, trace_with_progress,
 };
-use crate::{
+use facade_render::{
     Backend, ContextOptions, FrameInput, FrameStats, GpuScene, Layers, PassKind, PhotoImage,
     RenderContext, RenderError, RenderResult, Renderer, Scene, SkyCube,
 };
 
-pub use images::{ERROR_GAIN, ao_comparison_png};
-pub use plot::{PLOT_COLOURS, plot_legend, plot_png};
+pub use images::{AO_COMPARISON_CAPTION, ERROR_GAIN, ao_comparison_png};
+pub use plot::{PLOT_COLOURS, plot_legend, plot_svg};
 pub use report::{to_csv, to_json, to_markdown};
 
 /// What [`sweep`] renders.
@@ -92,9 +91,9 @@ pub struct AccuracyRow {
     /// Median time of the passes the knob affects, milliseconds.
     pub ms: f64,
     /// AO rows: the error over the pixels the reference has occluded.
-    pub occluded: Option<crate::reference::OccludedAo>,
+    pub occluded: Option<facade_render::reference::OccludedAo>,
     /// Shadow rows: the shadowed pixels against the reference's, no band left out.
-    pub overlap: Option<crate::reference::ShadowOverlap>,
+    pub overlap: Option<facade_render::reference::ShadowOverlap>,
 }
 
 /// What [`sweep`] measured.
@@ -468,7 +467,7 @@ fn ao_rows(
             p95: Some(p95),
             mean_abs: mean_abs_error(&ao, &references[case.radius].ao),
             ms,
-            occluded: Some(crate::reference::occluded_ao(
+            occluded: Some(facade_render::reference::occluded_ao(
                 &ao,
                 &references[case.radius].ao,
             )),
@@ -542,7 +541,7 @@ fn shadow_rows(
             mean_abs: mean_abs_error(&factor, reference),
             ms,
             occluded: None,
-            overlap: Some(crate::reference::shadow_overlap(&factor, reference)),
+            overlap: Some(facade_render::reference::shadow_overlap(&factor, reference)),
         });
     }
     Ok((rows, medium_pixels))
@@ -577,3 +576,6 @@ fn edge_band_px(truth: &Truth, texel_m: f64) -> Vec<u32> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests;
