@@ -1044,3 +1044,62 @@ fn the_file_browser_opens_folders_and_save_as_keeps_the_name() {
     assert!(want.is_file(), "{}", h.state().status);
     assert_eq!(h.state().doc_path.as_deref(), Some(want.as_path()));
 }
+
+#[test]
+fn recovered_work_saved_elsewhere_still_finds_its_photo() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    h.get_by_label("Ambient occlusion").click();
+    h.run();
+    facade_app::editor::write_autosave(h.state());
+    let doc_path = dir.path().join("wall.facade");
+    let autosave = facade_app::editor::autosave_path(Some(&doc_path), &dir.path().join("state"));
+    // The autosave lives in the state folder, not beside the photo: its photo path must not
+    // depend on where it or the working folder are.
+    let saved = Facade::load(&autosave).unwrap();
+    assert!(
+        saved.photo().path.is_absolute(),
+        "{}",
+        saved.photo().path.display()
+    );
+    drop(h);
+    let doc = Facade::load(&doc_path).unwrap();
+    let mut app = EditorApp::new(doc, Some(doc_path.clone()), dir.path().join("wall.png"));
+    app.state_dir = dir.path().join("state");
+    app.recover_from = Some(autosave);
+    let mut h = harness_of(app);
+    h.get_by_label("Recover").click();
+    h.run();
+    assert!(
+        !h.state().session.doc().render_settings().ssao.enabled,
+        "the change is back"
+    );
+    let other = dir.path().join("elsewhere");
+    std::fs::create_dir(&other).unwrap();
+    let copy = other.join("copy.facade");
+    h.key_press_modifiers(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::S);
+    h.run();
+    h.get_by_label("Path")
+        .set_text_value_accesskit(copy.to_str().unwrap());
+    h.run();
+    h.get_by_label("Save").click();
+    h.run();
+    let reopened = Facade::load(&copy).unwrap();
+    assert!(
+        reopened.verify_photo(&copy).is_ok(),
+        "the saved copy finds its photo: {}",
+        reopened.photo().path.display()
+    );
+    // Saved beside the photo, it stores the photo's path relative to itself again.
+    h.key_press_modifiers(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::S);
+    h.run();
+    let beside = dir.path().join("beside.facade");
+    h.get_by_label("Path")
+        .set_text_value_accesskit(beside.to_str().unwrap());
+    h.run();
+    h.get_by_label("Save").click();
+    h.run();
+    let reopened = Facade::load(&beside).unwrap();
+    assert_eq!(reopened.photo().path, Path::new("wall.png"));
+    assert!(reopened.verify_photo(&beside).is_ok());
+}

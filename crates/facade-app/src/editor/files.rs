@@ -201,8 +201,6 @@ impl EditorApp {
         self.recover_from = None;
     }
 
-    /// Where Save as proposes to save: the document's path, or for an untitled document a
-    /// `.facade` file named after the photo, beside it.
     /// What a file prompt starts from: the document's path for Save as, its folder for Open,
     /// the photo's folder for a new document, and the document's name with the format's
     /// extension for an export.
@@ -232,6 +230,8 @@ impl EditorApp {
         }
     }
 
+    /// Where Save as proposes to save: the document's path, or for an untitled document a
+    /// `.facade` file named after the photo, beside it.
     pub fn save_as_default(&self) -> PathBuf {
         self.doc_path.clone().unwrap_or_else(|| {
             std::path::absolute(&self.photo_path)
