@@ -127,21 +127,25 @@ impl crate::Renderer {
     /// Reads the ambient occlusion the last frame composed (blurred when the blur ran), one value
     /// per pixel row-major, 0 occluded to 1 open; none when AO was off.
     pub fn read_ao(&self, ctx: &RenderContext) -> RenderResult<Option<Vec<f32>>> {
-        let Some(t) = self.targets.as_ref() else {
+        let Some((t, ao)) = self
+            .targets
+            .as_ref()
+            .and_then(|t| Some((t, t.ao.as_ref()?)))
+        else {
             return Ok(None);
         };
         if self.last_ao == crate::ComposedAo::None {
             return Ok(None);
         }
         Ok(Some(if self.last_ao == crate::ComposedAo::Blurred {
-            read_texture(ctx, &t.ao_blurred.texture, 1)?
+            read_texture(ctx, &ao.ao_blurred.texture, 1)?
                 .into_iter()
                 .map(|b| f32::from(b) / 255.0)
                 .collect()
         } else {
             // The raw SSAO output, brought to the frame's size as the compose reads it.
-            let raw = read_rgba16f(ctx, &t.ao.texture)?;
-            let (w, h, s) = (t.width as usize, t.height as usize, t.ao_scale as usize);
+            let raw = read_rgba16f(ctx, &ao.ao.texture)?;
+            let (w, h, s) = (t.width as usize, t.height as usize, ao.scale as usize);
             let aw = w.div_ceil(s);
             (0..w * h)
                 .map(|i| {

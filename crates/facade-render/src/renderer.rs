@@ -180,9 +180,9 @@ impl Renderer {
         if self
             .targets
             .as_ref()
-            .is_none_or(|t| (t.width, t.height, t.ao_scale) != (w, h, ao_scale))
+            .is_none_or(|t| (t.width, t.height) != (w, h))
         {
-            self.targets = Some(Targets::new(device, w, h, ao_scale));
+            self.targets = Some(Targets::new(device, w, h));
         }
         let targets = self.targets.as_mut().expect("targets were just made");
         if input.layers {
@@ -224,15 +224,16 @@ impl Renderer {
         ctx.queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniforms));
         scene.sort_translucent(&ctx.queue, view.eye_m.as_vec3());
+        let targets = self.targets.as_mut().expect("targets were just made");
+        if plan.contains(PassKind::SSAO) {
+            targets.ao(device, ao_scale);
+        }
         if plan
             .passes
             .iter()
             .any(|&p| crate::passes::descriptor_of(p).is_some_and(|d| d.filters_output()))
         {
-            self.targets
-                .as_mut()
-                .expect("targets were just made")
-                .output_source(device);
+            targets.output_source(device);
         }
         let start = Instant::now();
         let targets = self.targets.as_ref().expect("targets were just made");
@@ -246,10 +247,10 @@ impl Renderer {
             settings: input.settings,
             view: &view,
             shadow: &self.shadow,
-            ao: match composed_ao {
-                ComposedAo::Blurred => Some(&targets.ao_blurred.view),
-                ComposedAo::Raw => Some(&targets.ao.view),
-                ComposedAo::None => None,
+            ao: match (composed_ao, &targets.ao) {
+                (ComposedAo::Blurred, Some(ao)) => Some(&ao.ao_blurred.view),
+                (ComposedAo::Raw, Some(ao)) => Some(&ao.ao.view),
+                _ => None,
             },
         };
         for &pass in &plan.passes {

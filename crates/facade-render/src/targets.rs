@@ -80,20 +80,27 @@ pub struct Targets {
     /// The composed linear HDR frame (compose writes it, the tone map reads it).
     pub hdr: Target,
     pub output: Target,
-    /// SSAO output, at `1 / ao_scale` of the frame's size.
-    pub ao: Target,
-    /// SSAO blurred along x (the blur's first pass), in [`AO_FORMAT`], the size of `ao`.
-    pub ao_half: Target,
-    /// Blurred SSAO, full size (the blur's second pass also brings it to full size).
-    pub ao_blurred: Target,
-    /// How many frame pixels one AO texel spans along each axis: 1 or 2.
-    pub ao_scale: u32,
+    /// The AO's targets, created on the first frame that runs SSAO (a scene without AO never
+    /// allocates them).
+    pub ao: Option<AoTargets>,
     /// Created on the first frame that asks for data layers.
     pub layers: Option<LayerTargets>,
     /// A copy of the image for a pass that filters it (reads and writes
     /// [`crate::passes::Resource::Output`]): the renderer copies the image here before the
     /// pass, which reads this and writes the image. Created on the first frame with such a pass.
     pub output_source: Option<Target>,
+}
+
+/// The targets of the AO and its blur.
+pub struct AoTargets {
+    /// How many frame pixels one AO texel spans along each axis: 1 or 2.
+    pub scale: u32,
+    /// SSAO output, at `1 / scale` of the frame's size.
+    pub ao: Target,
+    /// SSAO blurred along x (the blur's first pass), in [`AO_FORMAT`], the size of `ao`.
+    pub ao_half: Target,
+    /// Blurred SSAO, full size (the blur's second pass also brings it to full size).
+    pub ao_blurred: Target,
 }
 
 /// The linear HDR colour of the export layers: rgb the frame as composed (sky included), alpha
@@ -114,17 +121,14 @@ pub struct LayerTargets {
 }
 
 impl Targets {
-    /// The targets of a `width` x `height` frame whose SSAO runs at `1 / ao_scale` of its size
-    /// (1 or 2; the blurred AO is always full size).
-    pub fn new(device: &wgpu::Device, width: u32, height: u32, ao_scale: u32) -> Self {
+    /// The targets of a `width` x `height` frame (the AO's and the layers' come when first
+    /// needed).
+    pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
         use wgpu::TextureUsages as U;
         let sampled = U::TEXTURE_BINDING;
-        let ao_scale = ao_scale.clamp(1, 2);
-        let (aw, ah) = (width.div_ceil(ao_scale), height.div_ceil(ao_scale));
         Self {
             width,
             height,
-            ao_scale,
             color: Target::new(
                 device,
                 "gbuffer color",
@@ -158,19 +162,36 @@ impl Targets {
                 OUTPUT_FORMAT,
                 sampled | U::COPY_SRC,
             ),
+            ao: None,
+            layers: None,
+            output_source: None,
+        }
+    }
+
+    /// The AO's targets at `1 / scale` of the frame's size (1 or 2; the blurred AO is always
+    /// full size), created when first needed or when the scale changed.
+    pub fn ao(&mut self, device: &wgpu::Device, scale: u32) -> &AoTargets {
+        use wgpu::TextureUsages as U;
+        let scale = scale.clamp(1, 2);
+        if self.ao.as_ref().is_some_and(|a| a.scale != scale) {
+            self.ao = None;
+        }
+        let (w, h) = (self.width, self.height);
+        let (aw, ah) = (w.div_ceil(scale), h.div_ceil(scale));
+        let sampled = U::TEXTURE_BINDING;
+        self.ao.get_or_insert_with(|| AoTargets {
+            scale,
             ao: Target::new(device, "ao", aw, ah, AO_FORMAT, sampled | U::COPY_SRC),
             ao_half: Target::new(device, "ao blurred along x", aw, ah, AO_FORMAT, sampled),
             ao_blurred: Target::new(
                 device,
                 "ao blurred",
-                width,
-                height,
+                w,
+                h,
                 BLURRED_AO_FORMAT,
                 sampled | U::COPY_SRC,
             ),
-            layers: None,
-            output_source: None,
-        }
+        })
     }
 
     /// The copy of the image a filtering pass reads, created when first needed.

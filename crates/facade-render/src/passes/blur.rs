@@ -53,6 +53,9 @@ impl Pass for BlurPass {
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let t = inputs.targets;
+        let Some(ao) = &t.ao else {
+            return;
+        };
         let (first, second) = match timestamps {
             Some(ts) => (
                 Some(wgpu::RenderPassTimestampWrites {
@@ -69,15 +72,15 @@ impl Pass for BlurPass {
         let steps = [
             (
                 &self.along_x,
-                &t.ao.view,
-                &t.ao_half.view,
+                &ao.ao.view,
+                &ao.ao_half.view,
                 first,
                 "blur along x",
             ),
             (
                 &self.along_y,
-                &t.ao_half.view,
-                &t.ao_blurred.view,
+                &ao.ao_half.view,
+                &ao.ao_blurred.view,
                 second,
                 "blur along y",
             ),

@@ -244,6 +244,9 @@ impl Pass for SsaoPass {
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let t = inputs.targets;
+        let Some(ao) = &t.ao else {
+            return;
+        };
         let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ssao depth, normals and relief"),
             layout: &inputs.layouts.three_textures,
@@ -265,7 +268,7 @@ impl Pass for SsaoPass {
         FullscreenDraw {
             label: "ssao",
             pipeline: &self.pipeline,
-            target: &t.ao.view,
+            target: &ao.ao.view,
             clear: wgpu::Color::WHITE,
             groups: &[&bind, &self.bind],
         }
