@@ -1103,3 +1103,44 @@ fn recovered_work_saved_elsewhere_still_finds_its_photo() {
     assert_eq!(reopened.photo().path, Path::new("wall.png"));
     assert!(reopened.verify_photo(&beside).is_ok());
 }
+
+#[test]
+fn an_export_proposes_its_own_name_and_never_writes_over_the_photo() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let photo = dir.path().join("wall.png");
+    let before = std::fs::read(&photo).unwrap();
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_label("Export").click();
+    h.run();
+    h.get_by_label("PNG frame\u{2026}").click();
+    h.run();
+    let field = h.get_by_label("Path");
+    assert_eq!(
+        field.value().as_deref(),
+        Some(
+            dir.path()
+                .join("wall-render.png")
+                .display()
+                .to_string()
+                .as_str()
+        ),
+        "not wall.png, the photo"
+    );
+    field.set_text_value_accesskit(photo.to_str().unwrap());
+    h.run();
+    h.get_by_label("Export").click();
+    h.run();
+    assert!(
+        h.state().status.contains("wall.png"),
+        "{}",
+        h.state().status
+    );
+    assert!(!h.state().status.starts_with("started"), "nothing started");
+    assert_eq!(
+        std::fs::read(&photo).unwrap(),
+        before,
+        "the photo is untouched"
+    );
+}

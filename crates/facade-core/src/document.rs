@@ -548,8 +548,9 @@ impl Facade {
 
     /// This document with the structure of `built` (a document over the same photo made by an
     /// automatic step, such as a subdivision): its tree and groups, with every other field of
-    /// this one kept (scale, minimum shape size, materials, light, camera, render settings,
-    /// rectification record). Sizing overrides name shapes of the old tree and are dropped.
+    /// this one kept (scale, materials, light, camera, render settings, rectification record,
+    /// and the minimum shape size unless `built` made smaller shapes: then `built`'s minimum,
+    /// which they respect). Sizing overrides name shapes of the old tree and are dropped.
     /// A material `built`'s leaves use is kept from this document when it has one of that id,
     /// else added from `built`. Refused, changing nothing, when the photos differ or the
     /// result is invalid.
@@ -572,6 +573,7 @@ impl Facade {
         out.tree = built.tree.clone();
         out.groups = built.groups.clone();
         out.sizing.clear();
+        out.min_shape_px = self.min_shape_px.min(built.min_shape_px);
         let used: std::collections::BTreeSet<crate::MaterialId> = built
             .tree
             .leaves()
@@ -698,13 +700,19 @@ mod tests {
         assert_eq!(out.tree(), built.tree());
         assert_eq!(out.groups(), built.groups());
         assert_eq!(
-            (
-                out.metres_per_px(),
-                out.min_shape_px(),
-                out.light(),
-                out.render_settings()
-            ),
-            (d.metres_per_px(), 3.0, d.light(), d.render_settings())
+            (out.metres_per_px(), out.light(), out.render_settings()),
+            (d.metres_per_px(), d.light(), d.render_settings())
+        );
+        // The minimum is the document's, lowered to the structure's when that made smaller
+        // shapes (a minimum of 3 px against the built one's 2).
+        assert_eq!(out.min_shape_px(), 2.0);
+        let mut coarse = built.clone();
+        coarse.min_shape_px = 5.0;
+        assert_eq!(
+            d.with_structure_of(&coarse)
+                .expect("same photo")
+                .min_shape_px(),
+            3.0
         );
         assert!(
             out.materials().iter().any(|m| m.name == "brick"),

@@ -282,9 +282,19 @@ impl EditSession {
         &mut self,
         f: fn(&mut History, &Facade, &Selection) -> Option<(Facade, Selection)>,
     ) -> bool {
-        let Some((doc, mut selection)) = f(&mut self.history, &self.doc, &self.selection) else {
+        let Some((mut doc, mut selection)) = f(&mut self.history, &self.doc, &self.selection)
+        else {
             return false;
         };
+        // A step saved before a save under another name holds the photo's path as it was
+        // then, relative to the old place; the same photo (size and hash) keeps today's path.
+        let (old, now) = (&doc.photo, &self.doc.photo);
+        if old != now
+            && (old.width_px, old.height_px, &old.content_hash)
+                == (now.width_px, now.height_px, &now.content_hash)
+        {
+            doc.photo = now.clone();
+        }
         self.revisions.note(&self.doc, &doc);
         self.doc = doc;
         selection.retain_existing(self.doc.tree());

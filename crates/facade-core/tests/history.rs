@@ -271,3 +271,37 @@ fn revisions_move_for_the_parts_an_edit_changes_and_only_those() {
     assert!(r5.light != r4.light && r5.light != r1.light);
     assert_eq!(r5.geometry, r4.geometry);
 }
+
+#[test]
+fn undo_after_a_save_elsewhere_keeps_the_photo_path_of_the_new_place() {
+    let mut s = EditSession::new(doc(100, 100));
+    let root = s.doc().tree().root();
+    s.apply(&Edit::SetDepth {
+        shapes: vec![root],
+        depth_m: 0.2,
+    })
+    .unwrap();
+    let mut moved = s.doc().clone();
+    let mut photo = moved.photo().clone();
+    photo.path = std::path::PathBuf::from("../elsewhere/photo.png");
+    moved.set_photo(photo.clone()).unwrap();
+    s.rebase(moved);
+    assert!(s.undo());
+    assert_eq!(
+        s.doc().photo(),
+        &photo,
+        "the same photo keeps the path that finds it now"
+    );
+    assert_eq!(
+        s.doc().tree().get(root).unwrap().leaf().unwrap().depth_m,
+        0.0
+    );
+    // Another photo (another hash) is restored as it was.
+    let mut other = s.doc().clone();
+    let mut p2 = other.photo().clone();
+    p2.content_hash = format!("sha256:{}", "1".repeat(64));
+    other.set_photo(p2).unwrap();
+    s.replace_document(other, "relink").unwrap();
+    assert!(s.undo());
+    assert_eq!(s.doc().photo(), &photo);
+}

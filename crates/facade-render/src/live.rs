@@ -134,19 +134,24 @@ impl LiveScene {
                 out.uploaded = vec![Upload::Geometry, Upload::Photo, Upload::Sky];
             }
             Some(gpu) => {
+                // Each key moves as soon as its part is up, so a later part failing (a photo
+                // gone from disk) does not upload the earlier ones again on every retry.
                 if self.geometry != Some(geometry) {
                     renderer.upload_geometry(ctx, gpu, &(req.scene)())?;
+                    self.geometry = Some(geometry);
                     out.uploaded.push(Upload::Geometry);
                 }
                 if self.photo != Some(revs.photo) {
                     let photo = (req.photo)()?;
                     out.warnings.extend(photo.warnings.iter().cloned());
                     renderer.upload_photo(ctx, gpu, &photo)?;
+                    self.photo = Some(revs.photo);
                     out.warnings.extend(gpu.warnings.iter().cloned());
                     out.uploaded.push(Upload::Photo);
                 }
                 if self.sky != Some(direction) {
                     renderer.upload_sky(ctx, gpu, &sky())?;
+                    self.sky = Some(direction);
                     out.uploaded.push(Upload::Sky);
                 }
             }

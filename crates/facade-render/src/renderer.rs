@@ -158,6 +158,8 @@ impl Renderer {
 
     /// The GPU time of the last frame that has finished, from its submission to the device
     /// reporting it done (frames rendered without waiting); none before the first finishes.
+    /// The report comes at the device's next poll (the UI's next frame), so this is an upper
+    /// bound.
     pub fn last_gpu_ms(&self) -> Option<f64> {
         *self.finished.lock().unwrap_or_else(|e| e.into_inner())
     }

@@ -34,7 +34,7 @@ pub fn extensions(action: PathAction) -> &'static [&'static str] {
         PathAction::Open | PathAction::SaveAs => &[facade_core::DOCUMENT_EXTENSION],
         PathAction::ExportPng => &["png"],
         PathAction::ExportExr => &["exr"],
-        PathAction::ExportGltf => &["gltf", "glb"],
+        PathAction::ExportGltf => &["glb"],
     }
 }
 
@@ -160,7 +160,10 @@ pub fn show(
                     let selected = typed_name.as_deref() == Some(e.name.as_str());
                     let r = ui.selectable_label(selected, &e.name);
                     let path = join(&listing.dir, Some(&e.name));
-                    if r.double_clicked() {
+                    // A double click confirms only the file its first click picked (the
+                    // first click may have opened a folder, and the second landed on
+                    // whatever entry now sits under the pointer).
+                    if r.double_clicked() && text.trim() == path {
                         picked = Some(Picked::Confirm(path));
                     } else if r.clicked() {
                         picked = Some(Picked::Text(path));

@@ -159,6 +159,15 @@ impl EditorApp {
         if self.export.is_some() {
             anyhow::bail!("an export is already running");
         }
+        // Never over the photo or the document (an export may replace an earlier export).
+        let ext = match action {
+            PathAction::ExportPng => "png",
+            PathAction::ExportExr => "exr",
+            _ => "glb",
+        };
+        let mut inputs = vec![self.photo_path.as_path()];
+        inputs.extend(self.doc_path.as_deref());
+        crate::service::check_outputs_with_extensions(&[(Some(&out), ext)], &inputs, true)?;
         let doc = self.session.doc().clone();
         let photo_path = self.photo_path.clone();
         let camera = self
@@ -224,9 +233,10 @@ impl EditorApp {
             PathAction::NewFromPhoto => folder(
                 &std::path::absolute(&self.photo_path).unwrap_or_else(|_| self.photo_path.clone()),
             ),
-            PathAction::ExportPng => doc.with_extension("png").display().to_string(),
-            PathAction::ExportExr => doc.with_extension("exr").display().to_string(),
-            PathAction::ExportGltf => doc.with_extension("gltf").display().to_string(),
+            // "-render": a document named after its photo would otherwise propose the photo.
+            PathAction::ExportPng => rendered_beside(&doc, "png"),
+            PathAction::ExportExr => rendered_beside(&doc, "exr"),
+            PathAction::ExportGltf => rendered_beside(&doc, "glb"),
         }
     }
 
@@ -419,4 +429,14 @@ pub(super) fn dialogs(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<U
             });
         });
     }
+}
+
+/// `<document stem>-render.<ext>` beside the document.
+fn rendered_beside(doc: &Path, ext: &str) -> String {
+    let stem = doc
+        .file_stem()
+        .map_or("facade".into(), |s| s.to_string_lossy());
+    doc.with_file_name(format!("{stem}-render.{ext}"))
+        .display()
+        .to_string()
 }

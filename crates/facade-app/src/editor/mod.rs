@@ -331,7 +331,7 @@ impl EditorApp {
                 let gpu = self
                     .view3d
                     .last_gpu_ms()
-                    .map_or(String::new(), |ms| format!(" in {ms:.1} ms"));
+                    .map_or(String::new(), |ms| format!(" done within {ms:.1} ms"));
                 ui.label(format!(
                     "frame {}x{}{gpu}: {}",
                     st.width_px,

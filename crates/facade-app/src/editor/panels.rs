@@ -165,6 +165,11 @@ pub fn render_settings(ui: &mut egui::Ui, current: &RenderSettings, cmds: &mut V
     ui.horizontal_wrapped(|ui| {
         ui.label("Preset");
         for (name, preset) in RenderSettings::PRESETS {
+            // A preset sets the quality knobs it names; the passes' own settings stay.
+            let preset = RenderSettings {
+                effects: r.effects.clone(),
+                ..preset
+            };
             if ui.selectable_label(r == preset, name).clicked() {
                 r = preset;
                 discrete = true;
