@@ -54,7 +54,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         dir.join("frame.exr"),
         doc_path.with_extension("glb"),
     );
-    let job = crate::cmd_render::RenderJob {
+    let job = crate::service::RenderJob {
         doc: &doc,
         photo: &image,
         camera: &camera,
@@ -65,8 +65,8 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         png: Some(&png),
         exr: Some(&exr),
     };
-    let stats = crate::cmd_render::render_to_files(&job)?;
-    crate::cmd_export::export_glb(&doc, &image, &photo, &glb, false)?;
+    let stats = crate::service::render_to_files(&job)?;
+    crate::service::export_glb(&doc, &image, &photo, &glb, false)?;
     eprintln!("frame: {}", stats.to_json());
     for p in [&photo, &doc_path, &png, &exr, &glb] {
         eprintln!("wrote {}", p.display());

@@ -1,6 +1,6 @@
 //! `facade new` and `facade check`: make and validate documents.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::Context as _;
 use facade_core::{Facade, PhotoRef};
@@ -34,22 +34,6 @@ pub struct CheckArgs {
     /// Do not fail when the photo changed since the document was made.
     #[arg(long)]
     pub allow_changed_photo: bool,
-}
-
-/// The photo reference for a photo, with its path relative to the document's folder when the
-/// photo lies in or below it.
-pub fn photo_ref(photo: &Path, document: &Path) -> anyhow::Result<PhotoRef> {
-    let (width_px, height_px) = crate::photo::dimensions(photo)?;
-    crate::service::require_two_px(photo, width_px, height_px)?;
-    let content_hash = facade_core::content_hash(photo)
-        .with_context(|| format!("cannot read the photo {}", photo.display()))?;
-    let path = crate::service::stored_photo_path(photo, document)?;
-    Ok(PhotoRef {
-        path,
-        width_px,
-        height_px,
-        content_hash,
-    })
 }
 
 pub fn new(args: &NewArgs) -> anyhow::Result<()> {

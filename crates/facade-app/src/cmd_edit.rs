@@ -81,7 +81,7 @@ fn initial_document(file: Option<&Path>) -> anyhow::Result<(Facade, Option<PathB
         return Err(BadInput(format!("{} does not exist", file.display())).into());
     }
     let mut photo_ref =
-        crate::cmd_doc::photo_ref(file, &file.with_extension(facade_core::DOCUMENT_EXTENSION))?;
+        crate::service::photo_ref(file, &file.with_extension(facade_core::DOCUMENT_EXTENSION))?;
     photo_ref.path = std::path::absolute(file)?;
     Ok((
         Facade::new(photo_ref, Facade::DEFAULT_METRES_PER_PX)?,

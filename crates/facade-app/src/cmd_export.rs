@@ -1,10 +1,9 @@
 //! `facade export DOC --gltf model.glb`: the facade as binary glTF 2.0.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use facade_core::Facade;
-use facade_render::export::glb::{EmbeddedImage, write_glb};
-use facade_render::{Faces, PhotoImage, Scene};
+use facade_render::PhotoImage;
 
 /// Raw flags of `facade export`.
 #[derive(clap::Args, Clone, Debug)]
@@ -30,34 +29,6 @@ pub struct ExportArgs {
     pub force: bool,
 }
 
-/// Writes the GLB of `doc`, whose photo (already checked) is `photo`, found at `photo_path`:
-/// one closed slab, or with `closed` a closed box per leaf. PNG and JPEG photos are embedded as
-/// they are; others are re-encoded as PNG.
-pub fn export_glb(
-    doc: &Facade,
-    photo: &PhotoImage,
-    photo_path: &Path,
-    out: &Path,
-    closed: bool,
-) -> anyhow::Result<()> {
-    let embedded = match std::fs::read(photo_path)
-        .ok()
-        .and_then(EmbeddedImage::from_encoded)
-    {
-        Some(e) => e,
-        None => EmbeddedImage::png(&photo.rgba)?,
-    };
-    let back_z = facade_render::slab_back_z(&doc.leaf_boxes());
-    let faces = if closed {
-        Faces::Closed { back_z }
-    } else {
-        Faces::Solid { back_z }
-    };
-    let scene = Scene::from_facade_faces(doc, doc.render_settings(), faces);
-    write_glb(out, &scene, &embedded)?;
-    Ok(())
-}
-
 /// Runs `facade export`.
 pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
     let doc = Facade::load(&args.doc)?;
@@ -71,7 +42,7 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
     for w in &photo.warnings {
         eprintln!("warning: {w}");
     }
-    export_glb(
+    crate::service::export_glb(
         &doc,
         &photo,
         &doc.photo_path(&args.doc),

@@ -2,15 +2,11 @@
 //! renders one frame of a document offscreen.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::Context;
-use facade_core::{Facade, OrbitCamera, RenderSettings};
+use facade_core::{Facade, OrbitCamera};
 use facade_render::glam::DVec3;
-use facade_render::{
-    Backend, ContextOptions, FrameStats, OffscreenRequest, PhotoImage, RenderContext, Scene,
-    SkySource, render_offscreen,
-};
+use facade_render::{Backend, PhotoImage, Scene, SkySource};
 
 /// Raw flags of `facade render`.
 #[derive(clap::Args, Clone, Debug)]
@@ -141,50 +137,6 @@ fn camera(args: &RenderArgs, doc: &Facade) -> anyhow::Result<OrbitCamera> {
     Ok(cam)
 }
 
-/// Where and how to render, for [`render_to_files`] (also used by `facade demo`).
-pub struct RenderJob<'a> {
-    pub doc: &'a Facade,
-    pub photo: &'a PhotoImage,
-    pub camera: &'a OrbitCamera,
-    pub settings: &'a RenderSettings,
-    pub sky: &'a SkySource,
-    pub size: (u32, u32),
-    pub backend: Backend,
-    pub png: Option<&'a Path>,
-    pub exr: Option<&'a Path>,
-}
-
-/// Renders one frame and writes the PNG and/or EXR. Warnings go to stderr.
-pub fn render_to_files(job: &RenderJob<'_>) -> anyhow::Result<FrameStats> {
-    let ctx = RenderContext::new(&ContextOptions {
-        backend: job.backend,
-        prefer_software: false,
-    })?;
-    let req = OffscreenRequest {
-        doc: job.doc,
-        photo: job.photo,
-        camera: job.camera,
-        settings: job.settings,
-        sky: job.sky,
-        width_px: job.size.0,
-        height_px: job.size.1,
-        layers: job.exr.is_some(),
-    };
-    let frame = render_offscreen(&ctx, &req)?;
-    for w in &frame.warnings {
-        eprintln!("warning: {w}");
-    }
-    if let Some(png) = job.png {
-        let bytes = facade_render::export::png::encode_srgb(&frame.color)?;
-        facade_core::write_atomic(png, &bytes)
-            .with_context(|| format!("cannot write {}", png.display()))?;
-    }
-    if let (Some(exr), Some(layers)) = (job.exr, &frame.layers) {
-        facade_render::export::exr::write_exr(exr, layers)?;
-    }
-    Ok(frame.stats)
-}
-
 /// Runs `facade render`.
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     if args.out.is_none() && args.exr.is_none() {
@@ -217,7 +169,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         .sky
         .clone()
         .map_or(SkySource::Procedural, SkySource::Equirect);
-    let job = RenderJob {
+    let job = crate::service::RenderJob {
         doc: &doc,
         photo: &photo,
         camera: &cam,
@@ -228,7 +180,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         png: args.out.as_deref(),
         exr: args.exr.as_deref(),
     };
-    let stats = render_to_files(&job)?;
+    let stats = crate::service::render_to_files(&job)?;
     if args.stats {
         writeln!(std::io::stdout().lock(), "{}", stats.to_json())?;
     }

@@ -5,7 +5,6 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
-use facade_core::rules::{Body, Grammar, Part};
 
 use crate::cli::BadInput;
 
@@ -42,37 +41,6 @@ fn format_of(path: &Path) -> Result<Format, BadInput> {
             path.display()
         ))),
     }
-}
-
-/// A one-line account of a grammar: rules, repeats and what repeats.
-pub fn summary(g: &Grammar) -> String {
-    let mut repeats = Vec::new();
-    for r in &g.rules {
-        if let Body::Split { parts, .. } = &r.body {
-            for p in parts {
-                if let Part::Repeat(items) = p {
-                    let names: Vec<&str> = items.iter().map(|i| i.symbol.as_str()).collect();
-                    repeats.push(format!("{} repeats {}", r.symbol, names.join(" ")));
-                }
-            }
-        }
-    }
-    let plural =
-        |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
-    let mut s = format!(
-        "{}, {}",
-        plural(g.rules.len(), "rule", "rules"),
-        plural(repeats.len(), "repeat", "repeats")
-    );
-    if !repeats.is_empty() {
-        let shown: Vec<String> = repeats.iter().take(4).cloned().collect();
-        s.push_str(&format!(
-            " ({}{})",
-            shown.join("; "),
-            if repeats.len() > 4 { "; ..." } else { "" }
-        ));
-    }
-    s
 }
 
 /// Runs `facade rules`.
@@ -118,7 +86,11 @@ pub fn run(args: &RulesArgs) -> anyhow::Result<()> {
         };
         facade_core::write_atomic(out, text.as_bytes())
             .with_context(|| format!("cannot write {}", out.display()))?;
-        eprintln!("wrote {}: {} ({ms:.1} ms)", out.display(), summary(g));
+        eprintln!(
+            "wrote {}: {} ({ms:.1} ms)",
+            out.display(),
+            crate::rules_service::summary(g)
+        );
     }
     if args.json {
         crate::cmd_doc::write_stdout_line(

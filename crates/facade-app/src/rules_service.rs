@@ -172,3 +172,34 @@ pub fn changed_counts(counts: &[(String, usize, usize)]) -> Vec<String> {
         })
         .collect()
 }
+
+/// A one-line account of a grammar: rules, repeats and what repeats.
+pub fn summary(g: &Grammar) -> String {
+    let mut repeats = Vec::new();
+    for r in &g.rules {
+        if let facade_core::rules::Body::Split { parts, .. } = &r.body {
+            for p in parts {
+                if let facade_core::rules::Part::Repeat(items) = p {
+                    let names: Vec<&str> = items.iter().map(|i| i.symbol.as_str()).collect();
+                    repeats.push(format!("{} repeats {}", r.symbol, names.join(" ")));
+                }
+            }
+        }
+    }
+    let plural =
+        |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+    let mut s = format!(
+        "{}, {}",
+        plural(g.rules.len(), "rule", "rules"),
+        plural(repeats.len(), "repeat", "repeats")
+    );
+    if !repeats.is_empty() {
+        let shown: Vec<String> = repeats.iter().take(4).cloned().collect();
+        s.push_str(&format!(
+            " ({}{})",
+            shown.join("; "),
+            if repeats.len() > 4 { "; ..." } else { "" }
+        ));
+    }
+    s
+}

@@ -407,3 +407,93 @@ pub fn check_outputs_with_extensions(
     facade_core::check_outputs(&outputs, inputs, force)?;
     Ok(())
 }
+
+// Files the CLI and the editor both write: renders, GLB exports, photo references.
+
+/// The photo reference for a photo, with its path relative to the document's folder when the
+/// photo lies in or below it.
+pub fn photo_ref(photo: &Path, document: &Path) -> anyhow::Result<PhotoRef> {
+    let (width_px, height_px) = crate::photo::dimensions(photo)?;
+    require_two_px(photo, width_px, height_px)?;
+    let content_hash = facade_core::content_hash(photo)
+        .with_context(|| format!("cannot read the photo {}", photo.display()))?;
+    let path = stored_photo_path(photo, document)?;
+    Ok(PhotoRef {
+        path,
+        width_px,
+        height_px,
+        content_hash,
+    })
+}
+
+/// Where and how to render, for [`render_to_files`] (also used by `facade demo`).
+pub struct RenderJob<'a> {
+    pub doc: &'a facade_core::Facade,
+    pub photo: &'a facade_render::PhotoImage,
+    pub camera: &'a facade_core::OrbitCamera,
+    pub settings: &'a facade_core::RenderSettings,
+    pub sky: &'a facade_render::SkySource,
+    pub size: (u32, u32),
+    pub backend: facade_render::Backend,
+    pub png: Option<&'a Path>,
+    pub exr: Option<&'a Path>,
+}
+
+/// Renders one frame and writes the PNG and/or EXR. Warnings go to stderr.
+pub fn render_to_files(job: &RenderJob<'_>) -> anyhow::Result<facade_render::FrameStats> {
+    let ctx = facade_render::RenderContext::new(&facade_render::ContextOptions {
+        backend: job.backend,
+        prefer_software: false,
+    })?;
+    let req = facade_render::OffscreenRequest {
+        doc: job.doc,
+        photo: job.photo,
+        camera: job.camera,
+        settings: job.settings,
+        sky: job.sky,
+        width_px: job.size.0,
+        height_px: job.size.1,
+        layers: job.exr.is_some(),
+    };
+    let frame = facade_render::render_offscreen(&ctx, &req)?;
+    for w in &frame.warnings {
+        eprintln!("warning: {w}");
+    }
+    if let Some(png) = job.png {
+        let bytes = facade_render::export::png::encode_srgb(&frame.color)?;
+        facade_core::write_atomic(png, &bytes)
+            .with_context(|| format!("cannot write {}", png.display()))?;
+    }
+    if let (Some(exr), Some(layers)) = (job.exr, &frame.layers) {
+        facade_render::export::exr::write_exr(exr, layers)?;
+    }
+    Ok(frame.stats)
+}
+
+/// Writes the GLB of `doc`, whose photo (already checked) is `photo`, found at `photo_path`:
+/// one closed slab, or with `closed` a closed box per leaf. PNG and JPEG photos are embedded as
+/// they are; others are re-encoded as PNG.
+pub fn export_glb(
+    doc: &facade_core::Facade,
+    photo: &facade_render::PhotoImage,
+    photo_path: &Path,
+    out: &Path,
+    closed: bool,
+) -> anyhow::Result<()> {
+    let embedded = match std::fs::read(photo_path)
+        .ok()
+        .and_then(facade_render::export::glb::EmbeddedImage::from_encoded)
+    {
+        Some(e) => e,
+        None => facade_render::export::glb::EmbeddedImage::png(&photo.rgba)?,
+    };
+    let back_z = facade_render::slab_back_z(&doc.leaf_boxes());
+    let faces = if closed {
+        facade_render::Faces::Closed { back_z }
+    } else {
+        facade_render::Faces::Solid { back_z }
+    };
+    let scene = facade_render::Scene::from_facade_faces(doc, doc.render_settings(), faces);
+    facade_render::export::glb::write_glb(out, &scene, &embedded)?;
+    Ok(())
+}

@@ -200,7 +200,7 @@ impl EditorApp {
             UiCommand::OpenRules => {
                 match super::rules_tool::open(s.doc(), self.doc_path.as_deref(), &self.photo_path) {
                     Ok(tool) => {
-                        self.status = crate::cmd_rules::summary(&tool.extraction.grammar);
+                        self.status = crate::rules_service::summary(&tool.extraction.grammar);
                         self.rules = Some(tool);
                     }
                     Err(e) => self.report(format!("cannot extract the rules: {e:#}")),

@@ -131,7 +131,7 @@ impl EditorApp {
     }
 
     fn new_from_photo(&mut self, photo: &Path) -> anyhow::Result<String> {
-        let photo_ref = crate::cmd_doc::photo_ref(
+        let photo_ref = crate::service::photo_ref(
             photo,
             &photo.with_extension(facade_core::DOCUMENT_EXTENSION),
         )?;
@@ -288,9 +288,9 @@ fn export_job(
     doc.set_photo(photo_ref)?;
     let image = facade_render::PhotoImage::load(&doc, Path::new("/"), true)?;
     if action == PathAction::ExportGltf {
-        return crate::cmd_export::export_glb(&doc, &image, photo_path, out, false);
+        return crate::service::export_glb(&doc, &image, photo_path, out, false);
     }
-    let job = crate::cmd_render::RenderJob {
+    let job = crate::service::RenderJob {
         doc: &doc,
         photo: &image,
         camera,
@@ -301,7 +301,7 @@ fn export_job(
         png: (action == PathAction::ExportPng).then_some(out),
         exr: (action == PathAction::ExportExr).then_some(out),
     };
-    crate::cmd_render::render_to_files(&job).map(drop)
+    crate::service::render_to_files(&job).map(drop)
 }
 
 /// Writes the autosave when there are unsaved changes and the interval has passed.

@@ -237,7 +237,7 @@ impl RulesTool {
         let g = &self.extraction.grammar;
         ui.label(format!(
             "{}. \"~\" floats, no mark is fixed; split(y) reads bottom-up.",
-            crate::cmd_rules::summary(g)
+            rules_service::summary(g)
         ));
         let selected: Vec<_> = session.selection.selected.iter().copied().collect();
         ui.horizontal_wrapped(|ui| match selected.as_slice() {
