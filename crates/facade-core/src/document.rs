@@ -570,8 +570,52 @@ impl Facade {
             });
         }
         let mut out = self.clone();
-        out.tree = built.tree.clone();
-        out.groups = built.groups.clone();
+        // Fresh ids for the new shapes and groups (the root keeps this document's), so an id
+        // held from before (a selection, a focus, a suggestion) never names an unrelated shape.
+        let mut next = self.next_id.max(built.next_id);
+        let mut renamed = std::collections::BTreeMap::new();
+        for &id in built.tree.shapes.keys() {
+            let new = if id == built.tree.root {
+                self.tree.root
+            } else {
+                next += 1;
+                ShapeId(next - 1)
+            };
+            renamed.insert(id, new);
+        }
+        let rename = |id: &ShapeId| renamed.get(id).copied().unwrap_or(*id);
+        let shapes = built
+            .tree
+            .shapes
+            .values()
+            .map(|shape| {
+                let mut shape = shape.clone();
+                shape.id = rename(&shape.id);
+                shape.parent = shape.parent.as_ref().map(rename);
+                if let crate::tree::Node::Split { children, .. } = &mut shape.node {
+                    for c in children.iter_mut() {
+                        *c = rename(c);
+                    }
+                }
+                (shape.id, shape)
+            })
+            .collect();
+        out.tree = ShapeTree {
+            root: self.tree.root,
+            shapes,
+        };
+        out.groups = built
+            .groups
+            .iter()
+            .map(|g| {
+                next += 1;
+                Group {
+                    id: GroupId(next - 1),
+                    name: g.name.clone(),
+                    members: g.members.iter().map(rename).collect(),
+                }
+            })
+            .collect();
         out.sizing.clear();
         out.min_shape_px = self.min_shape_px.min(built.min_shape_px);
         let used: std::collections::BTreeSet<crate::MaterialId> = built
@@ -585,7 +629,7 @@ impl Facade {
                 out.materials.push(m.clone());
             }
         }
-        out.next_id = self.next_id.max(built.next_id);
+        out.next_id = next;
         crate::validate::check(&out)?;
         Ok(out)
     }
@@ -697,8 +741,30 @@ mod tests {
         let cols = built.split(root, Axis::X, &[30.0, 60.0]).expect("split");
         built.create_group(&cols[..2], "pair").expect("group");
         let out = d.with_structure_of(&built).expect("same photo");
-        assert_eq!(out.tree(), built.tree());
-        assert_eq!(out.groups(), built.groups());
+        let rects = |f: &Facade| f.tree().leaves().map(|l| l.rect).collect::<Vec<_>>();
+        assert_eq!(rects(&out), rects(&built), "the built structure");
+        assert_eq!(out.tree().root(), d.tree().root(), "the root keeps its id");
+        // Every other shape and group has an id the old document never used.
+        assert!(
+            out.tree()
+                .shapes
+                .keys()
+                .filter(|&&id| id != out.tree().root())
+                .all(|id| id.0 >= d.next_id && d.tree().get(*id).is_none())
+        );
+        let members = |f: &Facade| {
+            f.groups()
+                .iter()
+                .map(|g| {
+                    g.members
+                        .iter()
+                        .map(|m| f.tree().get(*m).unwrap().rect)
+                        .collect::<Vec<_>>()
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(members(&out), members(&built), "groups follow their shapes");
+        assert!(out.groups().iter().all(|g| g.id.0 >= d.next_id));
         assert_eq!(
             (out.metres_per_px(), out.light(), out.render_settings()),
             (d.metres_per_px(), d.light(), d.render_settings())
