@@ -25,7 +25,8 @@ pub struct Layouts {
     pub three_textures: wgpu::BindGroupLayout,
 }
 
-fn uniform_entry(binding: u32, size: usize) -> wgpu::BindGroupLayoutEntry {
+/// A uniform buffer of `size` bytes at `binding`, read by both shader stages.
+pub(crate) fn uniform_entry(binding: u32, size: usize) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
@@ -77,18 +78,10 @@ impl Layouts {
         let d2 = wgpu::TextureViewDimension::D2;
         let frame = layout(
             "frame layout",
-            &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: wgpu::BufferSize::new(
-                        size_of::<crate::uniforms::FrameUniforms>() as u64,
-                    ),
-                },
-                count: None,
-            }],
+            &[uniform_entry(
+                0,
+                size_of::<crate::uniforms::FrameUniforms>(),
+            )],
         );
         let photo = layout(
             "photo layout",

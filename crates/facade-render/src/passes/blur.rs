@@ -8,7 +8,7 @@
 //! resolution that brings the AO to full size without bleeding across edges. Runs only when AO
 //! and its blur are on; its time covers both passes.
 
-use super::{FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, fullscreen_pipeline_at};
+use super::{FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, fullscreen_pipeline_at, views_bind_group};
 use crate::plan::PassKind;
 use crate::switch_field;
 use crate::targets::{AO_FORMAT, BLURRED_AO_FORMAT};
@@ -86,19 +86,12 @@ impl Pass for BlurPass {
             ),
         ];
         for (pipeline, source, target, timestamps, label) in steps {
-            let view = |binding, v| wgpu::BindGroupEntry {
-                binding,
-                resource: wgpu::BindingResource::TextureView(v),
-            };
-            let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(label),
-                layout: &inputs.layouts.three_textures,
-                entries: &[
-                    view(0, source),
-                    view(1, &t.depth.view),
-                    view(2, &t.normal.view),
-                ],
-            });
+            let bind = views_bind_group(
+                inputs.device,
+                label,
+                &inputs.layouts.three_textures,
+                &[source, &t.depth.view, &t.normal.view],
+            );
             FullscreenDraw {
                 label,
                 pipeline,

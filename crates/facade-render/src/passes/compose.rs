@@ -3,7 +3,7 @@
 //! AO (blurred when the blur ran); when AO is off the colour is used alone, with no AO texture
 //! bound.
 
-use super::{FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, fullscreen_pipeline_at};
+use super::{FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, fullscreen_pipeline_at, views_bind_group};
 use crate::plan::PassKind;
 use crate::targets::HDR_FORMAT;
 
@@ -48,32 +48,20 @@ impl Pass for ComposePass {
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let t = inputs.targets;
-        let color = wgpu::BindGroupEntry {
-            binding: 0,
-            resource: wgpu::BindingResource::TextureView(&t.color.view),
-        };
+        let device = inputs.device;
         let (pipeline, bind) = match inputs.ao {
             None => (
                 &self.plain,
-                inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("compose inputs"),
-                    layout: &inputs.layouts.color,
-                    entries: &[color],
-                }),
+                views_bind_group(device, "compose inputs", &inputs.layouts.color, &[&t.color.view]),
             ),
             Some(ao) => (
                 &self.with_ao,
-                inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("compose inputs with AO"),
-                    layout: &inputs.layouts.pair,
-                    entries: &[
-                        color,
-                        wgpu::BindGroupEntry {
-                            binding: 1,
-                            resource: wgpu::BindingResource::TextureView(ao),
-                        },
-                    ],
-                }),
+                views_bind_group(
+                    device,
+                    "compose inputs with AO",
+                    &inputs.layouts.pair,
+                    &[&t.color.view, ao],
+                ),
             ),
         };
         FullscreenDraw {

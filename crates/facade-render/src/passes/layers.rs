@@ -5,7 +5,7 @@
 //! equality against the G-buffer depth (the vertex position is `@invariant`), writing each
 //! face's shape id. See-through leaves do not write depth, so the id is the nearest opaque one.
 
-use super::{Pass, PassDescriptor, PassInputs, Resource, PipelineSpec, clear_attachment, colour_target, depth_state};
+use super::{Pass, PassDescriptor, PassInputs, PipelineSpec, Resource, clear_attachment, colour_target, depth_state, views_bind_group};
 use crate::plan::PassKind;
 use crate::targets::{LAYERS_COLOR_FORMAT, LAYERS_ID_FORMAT};
 
@@ -101,20 +101,18 @@ impl Pass for LayersPass {
             aspect: wgpu::TextureAspect::DepthOnly,
             ..Default::default()
         });
-        let view = |binding, view| wgpu::BindGroupEntry {
-            binding,
-            resource: wgpu::BindingResource::TextureView(view),
-        };
-        let depth_normal = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("layers depth and normals"),
-            layout: &inputs.layouts.depth_normal,
-            entries: &[view(0, &depth_view), view(1, &t.normal.view)],
-        });
-        let colour = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("layers HDR frame"),
-            layout: &inputs.layouts.color,
-            entries: &[view(0, &t.hdr.view)],
-        });
+        let depth_normal = views_bind_group(
+            inputs.device,
+            "layers depth and normals",
+            &inputs.layouts.depth_normal,
+            &[&depth_view, &t.normal.view],
+        );
+        let colour = views_bind_group(
+            inputs.device,
+            "layers HDR frame",
+            &inputs.layouts.color,
+            &[&t.hdr.view],
+        );
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("layers"),

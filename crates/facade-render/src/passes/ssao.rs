@@ -12,10 +12,7 @@
 
 use facade_core::{SsaoSettings, ranges};
 
-use super::{
-    FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, SettingKind, SettingSpec,
-    fullscreen_pipeline,
-};
+use super::{FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, SettingKind, SettingSpec, fullscreen_pipeline, views_bind_group};
 use crate::plan::{FLAT_REASON, PassKind, PlanInputs};
 use crate::{field, switch_field};
 use crate::camera::ViewProjection;
@@ -225,7 +222,6 @@ impl SsaoPass {
             bind,
         }
     }
-
 }
 
 impl Pass for SsaoPass {
@@ -247,24 +243,12 @@ impl Pass for SsaoPass {
         let Some(ao) = &t.ao else {
             return;
         };
-        let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("ssao depth, normals and relief"),
-            layout: &inputs.layouts.three_textures,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&t.depth.view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&t.normal.view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(&inputs.scene.relief_view),
-                },
-            ],
-        });
+        let bind = views_bind_group(
+            inputs.device,
+            "ssao depth, normals and relief",
+            &inputs.layouts.three_textures,
+            &[&t.depth.view, &t.normal.view, &inputs.scene.relief_view],
+        );
         FullscreenDraw {
             label: "ssao",
             pipeline: &self.pipeline,

@@ -2,7 +2,7 @@
 //! (calibrated so a sunlit wall shows its photo's colour, see [`crate::uniforms::exposure`]),
 //! through the tone curve of the render settings, into the sRGB output image.
 
-use super::{FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, SettingKind, SettingSpec, fullscreen_pipeline};
+use super::{FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, SettingKind, SettingSpec, fullscreen_pipeline, views_bind_group};
 use crate::plan::PassKind;
 use crate::field;
 use facade_core::ToneMap;
@@ -81,14 +81,12 @@ impl Pass for ToneMapPass {
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         let t = inputs.targets;
-        let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("tonemap input"),
-            layout: &inputs.layouts.color,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::TextureView(&t.hdr.view),
-            }],
-        });
+        let bind = views_bind_group(
+            inputs.device,
+            "tonemap input",
+            &inputs.layouts.color,
+            &[&t.hdr.view],
+        );
         FullscreenDraw {
             label: "tonemap",
             pipeline: &self.pipeline,
