@@ -110,11 +110,6 @@ impl<'a> PlanInputs<'a> {
         }
     }
 
-    /// Whether the switch `key` of `pass` is on in these settings.
-    pub fn switch(&self, pass: PassKind, key: &str) -> bool {
-        crate::passes::descriptor::switch_on(self.settings, pass, key)
-    }
-
     /// The same inputs, with whether the scene has relief (a leaf off the wall) or a ground,
     /// and, for a flat facade on the ground, whether its shadow on the ground is in view.
     pub fn with_scene(self, relief: bool, ground: bool, ground_shadow_in_view: bool) -> Self {

@@ -6,10 +6,7 @@
 
 use facade_core::ranges::Bounds;
 
-use super::{
-    FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, SettingKind, SettingSpec, Storage,
-    fullscreen_pipeline,
-};
+use super::{FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, SettingKind, SettingSpec, Storage, fullscreen_pipeline, views_bind_group};
 use crate::plan::PassKind;
 use crate::targets::OUTPUT_FORMAT;
 
@@ -25,6 +22,8 @@ pub const EDGE_THRESHOLD: Bounds = Bounds {
 pub const MIN_CONTRAST: f32 = 1.0 / 32.0;
 /// How strongly a lone pixel is blended with its neighbours (FXAA's "subpix" default).
 pub const SUBPIXEL: f32 = 0.75;
+/// The pass's uniforms: WGSL `Fxaa`, one vec4.
+const UNIFORM_BYTES: usize = 16;
 /// Pixels searched each way along an edge for its end.
 pub const SEARCH_STEPS: u32 = 12;
 
@@ -34,29 +33,32 @@ pub static PASS: PassDescriptor = PassDescriptor {
     shader: include_str!("../../../../shaders/fxaa.wgsl"),
     reads: &[Resource::Output],
     writes: &[Resource::Output],
-    settings: &[
-        SettingSpec {
-            key: "enabled",
-            label: "FXAA",
-            help: "Smooths the stair steps of edges in the image",
-            kind: SettingKind::Switch,
-            storage: Storage::Effect { default: 0.0 },
-            needs: &[],
-        },
-        SettingSpec {
-            key: "edge_threshold",
-            label: "FXAA threshold",
-            help: "Lower finds fainter edges (and softens more of the photo)",
-            kind: SettingKind::Number {
-                bounds: EDGE_THRESHOLD,
-                logarithmic: false,
-            },
-            storage: Storage::Effect { default: 0.125 },
-            needs: &[(KIND, "enabled")],
-        },
-    ],
-    skip: |i| (!i.switch(KIND, "enabled")).then_some("FXAA off"),
+    settings: &[ENABLED, THRESHOLD],
+    skip: |i| (!ENABLED.is_on(KIND, i.settings)).then_some("FXAA off"),
     create: |s| Box::new(FxaaPass::new(s.device, s.layouts)),
+};
+
+/// The pass's switch.
+const ENABLED: SettingSpec = SettingSpec {
+    key: "enabled",
+    label: "FXAA",
+    help: "Smooths the stair steps of edges in the image",
+    kind: SettingKind::Switch,
+    storage: Storage::Effect { default: 0.0 },
+    needs: &[],
+};
+
+/// How much contrast makes an edge.
+const THRESHOLD: SettingSpec = SettingSpec {
+    key: "edge_threshold",
+    label: "FXAA threshold",
+    help: "Lower finds fainter edges (and softens more of the photo)",
+    kind: SettingKind::Number {
+        bounds: EDGE_THRESHOLD,
+        logarithmic: false,
+    },
+    storage: Storage::Effect { default: 0.125 },
+    needs: &[(KIND, ENABLED.key)],
 };
 
 pub struct FxaaPass {
@@ -70,21 +72,12 @@ impl FxaaPass {
         let module = crate::shaders::module(device, KIND);
         let uniform_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("fxaa uniforms layout"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
+            entries: &[crate::layouts::uniform_entry(0, UNIFORM_BYTES)],
         });
         let layout = layouts.pipeline(device, "fxaa layout", &[&layouts.color, &uniform_layout]);
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("fxaa uniforms"),
-            size: 16,
+            size: UNIFORM_BYTES as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -114,7 +107,7 @@ impl FxaaPass {
 
 impl Pass for FxaaPass {
     fn prepare(&self, queue: &wgpu::Queue, inputs: &PassInputs<'_>) {
-        let threshold = PASS.settings[1].get(KIND, inputs.settings) as f32;
+        let threshold = THRESHOLD.get(KIND, inputs.settings) as f32;
         let params = [threshold, MIN_CONTRAST, SUBPIXEL, SEARCH_STEPS as f32];
         queue.write_buffer(&self.uniforms, 0, bytemuck::cast_slice(&params));
     }
@@ -129,14 +122,12 @@ impl Pass for FxaaPass {
         let Some(source) = &t.output_source else {
             return;
         };
-        let bind = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("fxaa input"),
-            layout: &inputs.layouts.color,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::TextureView(&source.view),
-            }],
-        });
+        let bind = views_bind_group(
+            inputs.device,
+            "fxaa input",
+            &inputs.layouts.color,
+            &[&source.view],
+        );
         FullscreenDraw {
             label: "fxaa",
             pipeline: &self.pipeline,
