@@ -106,10 +106,9 @@ impl Renderer {
         photo: &crate::PhotoImage,
         sky: &crate::SkyCube,
     ) -> RenderResult<GpuScene> {
-        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let gpu = GpuScene::new(ctx, &self.layouts, scene, photo, sky);
-        gpu_check(scope, "uploading the scene")?;
-        Ok(gpu)
+        validated(ctx, "uploading the scene", || {
+            GpuScene::new(ctx, &self.layouts, scene, photo, sky)
+        })
     }
 
     /// Replaces `gpu`'s geometry with `scene`'s, keeping its photo and sky.
@@ -119,9 +118,9 @@ impl Renderer {
         gpu: &mut GpuScene,
         scene: &crate::Scene,
     ) -> RenderResult<()> {
-        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        gpu.set_geometry(ctx, scene);
-        gpu_check(scope, "uploading the geometry")
+        validated(ctx, "uploading the geometry", || {
+            gpu.set_geometry(ctx, scene)
+        })
     }
 
     /// Replaces `gpu`'s photo texture and its mips.
@@ -131,9 +130,9 @@ impl Renderer {
         gpu: &mut GpuScene,
         photo: &crate::PhotoImage,
     ) -> RenderResult<()> {
-        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        gpu.set_photo(ctx, &self.layouts, photo);
-        gpu_check(scope, "uploading the photo")
+        validated(ctx, "uploading the photo", || {
+            gpu.set_photo(ctx, &self.layouts, photo)
+        })
     }
 
     /// Replaces `gpu`'s sky cubemap.
@@ -143,9 +142,9 @@ impl Renderer {
         gpu: &mut GpuScene,
         sky: &crate::SkyCube,
     ) -> RenderResult<()> {
-        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        gpu.set_sky(ctx, &self.layouts, sky);
-        gpu_check(scope, "uploading the sky")
+        validated(ctx, "uploading the sky", || {
+            gpu.set_sky(ctx, &self.layouts, sky)
+        })
     }
 
     /// Whether [`Self::render`] waits for the GPU to finish the frame (the default). Off, a
@@ -404,6 +403,19 @@ impl Renderer {
     pub fn last_light_projection(&self) -> Option<&crate::light_view::LightProjection> {
         self.last_light.as_ref()
     }
+}
+
+/// Runs `f` inside a validation error scope: its value, or [`RenderError::Gpu`] naming
+/// `during` when the device rejected something it did.
+fn validated<T>(
+    ctx: &RenderContext,
+    during: &'static str,
+    f: impl FnOnce() -> T,
+) -> RenderResult<T> {
+    let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let value = f();
+    gpu_check(scope, during)?;
+    Ok(value)
 }
 
 /// Pops a validation error scope, turning an error into [`RenderError::Gpu`].
