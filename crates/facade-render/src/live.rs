@@ -131,6 +131,8 @@ impl LiveScene {
                 let gpu = renderer.upload(ctx, &(req.scene)(), &photo, &sky())?;
                 out.warnings.extend(gpu.warnings.iter().cloned());
                 self.gpu = Some(gpu);
+                (self.geometry, self.photo, self.sky) =
+                    (Some(geometry), Some(revs.photo), Some(direction));
                 out.uploaded = vec![Upload::Geometry, Upload::Photo, Upload::Sky];
             }
             Some(gpu) => {
@@ -156,7 +158,6 @@ impl LiveScene {
                 }
             }
         }
-        (self.geometry, self.photo, self.sky) = (Some(geometry), Some(revs.photo), Some(direction));
         let gpu = self.gpu.as_ref().expect("uploaded above");
         let stats = renderer.render(
             ctx,
