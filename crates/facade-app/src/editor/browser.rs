@@ -38,19 +38,21 @@ pub fn extensions(action: PathAction) -> &'static [&'static str] {
     }
 }
 
-/// The folder the typed `text` points into: itself when it names a folder (or ends with a
-/// separator), else its parent; the working folder for an empty or relative bare name.
-pub fn folder_of(text: &str) -> PathBuf {
+/// The folder the typed `text` points into (itself when it names a folder or ends with a
+/// separator, else its parent; the working folder for an empty or relative bare name) and the
+/// file name typed after it, if any; one look at the file system.
+fn split_typed(text: &str) -> (PathBuf, Option<String>) {
     let path = Path::new(text.trim());
     if text.trim().is_empty() {
-        return PathBuf::from(".");
+        return (PathBuf::from("."), None);
     }
     if text.ends_with(std::path::MAIN_SEPARATOR) || path.is_dir() {
-        return path.to_owned();
+        return (path.to_owned(), None);
     }
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
     match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
-        _ => PathBuf::from("."),
+        Some(p) if !p.as_os_str().is_empty() => (p.to_owned(), name),
+        _ => (PathBuf::from("."), name),
     }
 }
 
@@ -109,15 +111,11 @@ pub fn show(
     text: &str,
     listing: &mut Option<Listing>,
 ) -> Option<Picked> {
-    let dir = folder_of(text);
+    let (dir, typed_name) = split_typed(text);
     if listing.as_ref().is_none_or(|l| l.dir != dir) {
         *listing = Some(list(&dir, extensions(action)));
     }
     let listing = listing.as_ref()?;
-    let typed_name = Path::new(text.trim())
-        .file_name()
-        .filter(|_| !text.ends_with(std::path::MAIN_SEPARATOR) && !Path::new(text.trim()).is_dir())
-        .map(|n| n.to_string_lossy().into_owned());
     let join = |dir: &Path, name: Option<&str>| {
         let mut s = dir.join(name.unwrap_or("")).display().to_string();
         if name.is_none() && !s.ends_with(std::path::MAIN_SEPARATOR) {
@@ -234,10 +232,16 @@ mod tests {
     fn the_folder_of_what_is_typed() {
         let dir = tempfile::tempdir().unwrap();
         let d = dir.path().display().to_string();
-        assert_eq!(folder_of(&d), dir.path());
-        assert_eq!(folder_of(&format!("{d}/new.facade")), dir.path());
-        assert_eq!(folder_of(""), Path::new("."));
-        assert_eq!(folder_of("plain.facade"), Path::new("."));
+        assert_eq!(split_typed(&d), (dir.path().to_owned(), None));
+        assert_eq!(
+            split_typed(&format!("{d}/new.facade")),
+            (dir.path().to_owned(), Some("new.facade".to_owned()))
+        );
+        assert_eq!(split_typed(""), (PathBuf::from("."), None));
+        assert_eq!(
+            split_typed("plain.facade"),
+            (PathBuf::from("."), Some("plain.facade".to_owned()))
+        );
         assert_eq!(
             keep_name("/x/".into(), PathAction::SaveAs, Some("a.facade")),
             "/x/a.facade"
