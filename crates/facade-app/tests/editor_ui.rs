@@ -66,6 +66,17 @@ fn snapshot(h: &mut Harness<'_, EditorApp>, name: &str) {
     h.snapshot(name);
 }
 
+/// Saves under `path` through Save as (Ctrl+Shift+S, the path typed, Save).
+fn save_as(h: &mut Harness<'_, EditorApp>, path: &Path) {
+    h.key_press_modifiers(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::S);
+    h.run();
+    h.get_by_label("Path")
+        .set_text_value_accesskit(path.to_str().unwrap());
+    h.run();
+    h.get_by_label("Save").click();
+    h.run();
+}
+
 /// The leaf whose rectangle contains photo point (x, y).
 fn leaf_at(h: &Harness<'_, EditorApp>, x: f64, y: f64) -> facade_core::ShapeId {
     h.state()
@@ -1077,13 +1088,7 @@ fn recovered_work_saved_elsewhere_still_finds_its_photo() {
     let other = dir.path().join("elsewhere");
     std::fs::create_dir(&other).unwrap();
     let copy = other.join("copy.facade");
-    h.key_press_modifiers(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::S);
-    h.run();
-    h.get_by_label("Path")
-        .set_text_value_accesskit(copy.to_str().unwrap());
-    h.run();
-    h.get_by_label("Save").click();
-    h.run();
+    save_as(&mut h, &copy);
     let reopened = Facade::load(&copy).unwrap();
     assert!(
         reopened.verify_photo(&copy).is_ok(),
@@ -1091,14 +1096,8 @@ fn recovered_work_saved_elsewhere_still_finds_its_photo() {
         reopened.photo().path.display()
     );
     // Saved beside the photo, it stores the photo's path relative to itself again.
-    h.key_press_modifiers(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::S);
-    h.run();
     let beside = dir.path().join("beside.facade");
-    h.get_by_label("Path")
-        .set_text_value_accesskit(beside.to_str().unwrap());
-    h.run();
-    h.get_by_label("Save").click();
-    h.run();
+    save_as(&mut h, &beside);
     let reopened = Facade::load(&beside).unwrap();
     assert_eq!(reopened.photo().path, Path::new("wall.png"));
     assert!(reopened.verify_photo(&beside).is_ok());
