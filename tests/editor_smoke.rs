@@ -8,12 +8,16 @@ use std::time::{Duration, Instant};
 struct Xvfb {
     child: Child,
     display: String,
+    number: u32,
 }
 
 impl Xvfb {
     fn start() -> Self {
         for n in 90..140 {
-            if std::path::Path::new(&format!("/tmp/.X11-unix/X{n}")).exists() {
+            // A display is taken while its socket or its lock file exists.
+            if std::path::Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+                || std::path::Path::new(&format!("/tmp/.X{n}-lock")).exists()
+            {
                 continue;
             }
             let display = format!(":{n}");
@@ -26,7 +30,11 @@ impl Xvfb {
             let start = Instant::now();
             while start.elapsed() < Duration::from_secs(10) {
                 if std::path::Path::new(&format!("/tmp/.X11-unix/X{n}")).exists() {
-                    return Self { child, display };
+                    return Self {
+                        child,
+                        display,
+                        number: n,
+                    };
                 }
                 std::thread::sleep(Duration::from_millis(50));
             }
@@ -42,6 +50,11 @@ impl Drop for Xvfb {
     fn drop(&mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
+        // Killed, the server leaves its lock file and socket behind: remove them, or every run
+        // would use up a display number until none is left.
+        let n = self.number;
+        let _ = std::fs::remove_file(format!("/tmp/.X{n}-lock"));
+        let _ = std::fs::remove_file(format!("/tmp/.X11-unix/X{n}"));
     }
 }
 
