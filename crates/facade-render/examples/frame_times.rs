@@ -81,14 +81,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The baseline of the same run: the same frames with shadows and AO off, interleaved.
     let mut baseline = settings.clone();
     (baseline.shadows.enabled, baseline.ssao.enabled) = (false, false);
-    let mut per_pass: BTreeMap<PassKind, Vec<f64>> = BTreeMap::new();
+    // Per pass: its times in the measured frames and in the baseline's.
+    let mut per_pass: BTreeMap<PassKind, [Vec<f64>; 2]> = BTreeMap::new();
     let (mut walls, mut base_walls, mut timing) = (Vec::new(), Vec::new(), None);
     for i in 0..frames {
         camera.yaw_deg = -30.0 + 4.0 * i as f64;
-        for (s, walls, measured) in [
-            (&baseline, &mut base_walls, false),
-            (&settings, &mut walls, true),
-        ] {
+        for (s, walls, measured) in [(&baseline, &mut base_walls, 1), (&settings, &mut walls, 0)] {
             let input = FrameInput {
                 camera: &camera,
                 light: doc.light(),
@@ -100,10 +98,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let stats = renderer.render(&ctx, &gpu, &input)?;
             if i > 0 {
                 // The first frame includes pipeline and driver warm-up.
-                if measured {
-                    for p in &stats.passes {
-                        per_pass.entry(p.pass).or_default().push(p.ms);
-                    }
+                for p in &stats.passes {
+                    per_pass.entry(p.pass).or_default()[measured].push(p.ms);
                 }
                 walls.push(stats.wall_ms);
             }
@@ -140,10 +136,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         scene.leaves.len(),
         walls.len()
     )?;
-    for (pass, times) in per_pass {
+    writeln!(out, "  pass       median ms    shadows and AO off")?;
+    for (pass, [times, base_times]) in per_pass {
+        let base = match base_times.is_empty() {
+            true => "-".to_string(),
+            false => format!("{:.2}", median(base_times)),
+        };
         writeln!(
             out,
-            "  {:<10} median {:8.2} ms",
+            "  {:<10} {:9.2}    {base:>9}",
             pass.label(),
             median(times)
         )?;
