@@ -1,21 +1,22 @@
-// Blur pass: depth- and normal-aware (bilateral) blur of the AO over 5x5 pixels with the outer
-// ring at half weight, as two passes of 5 taps (along x into an intermediate target, then along
-// y). The weights per axis, 1/2 1 1 1 1/2, are centred and give every residue of the SSAO's 4x4
-// noise tile the same weight (offsets -2 and 2 share one), so the tiled rotation pattern
-// averages out exactly. A neighbour's weight falls off with its distance from the centre's
-// tangent plane (Gaussian, sigma 5 % of the AO radius, at least 0.1 % of the depth) and with the
-// angle between the normals (cosine to the 8th), so the AO does not bleed across steps in depth
-// (the wall in front of a recessed window, silhouettes against the ground) nor around creases
-// (the glass and the reveals of a recess, the wall and the ground), while a plane keeps its
-// full weight however steeply it recedes from the view. Splitting the bilateral blur into two
-// passes is the usual approximation: the second pass weighs the first pass's results by the
-// same centre-relative plane and normal.
+// Blur pass: depth- and normal-aware (bilateral) blur of the AO over 3x3 AO texels with the
+// outer ring at half weight, in one pass at the frame's size. The weights per axis, 1/2 1 1/2,
+// are centred and give both residues of the SSAO's 2x2 noise tile the same weight (offsets -1
+// and 1 share one), so the tiled rotation pattern averages out exactly, over the smallest
+// footprint that does: a wider kernel averages the AO's convex profile next to a crease over
+// more pixels, which lightens it (the bias the 5x5 blur of a 4x4 tile had). A neighbour's weight
+// falls off with its distance from the pixel's tangent plane (Gaussian, sigma 5 % of the AO
+// radius, at least 0.1 % of the depth) and with the angle between the normals (cosine to the
+// 8th), so the AO does not bleed across steps in depth (the wall in front of a recessed window,
+// silhouettes against the ground) nor around creases (the glass and the reveals of a recess,
+// the wall and the ground), while a plane keeps its full weight however steeply it recedes from
+// the view. The centre is each frame pixel's own surface from the G-buffer, so at half
+// resolution the same pass brings the AO to full size without bleeding across edges (a joint
+// bilateral upsample).
 
 // r: AO; g: view depth in metres, 0 where nothing was drawn; b, a: octahedral view normal
-// (written by ssao.wgsl, and passed through by the first pass). At 1 / frame.projection.w of the
-// frame's size.
+// (written by ssao.wgsl). At 1 / frame.projection.w of the frame's size.
 @group(1) @binding(0) var ao_depth: texture_2d<f32>;
-// The second pass's full-size centres: the G-buffer's depth (reverse-Z) and view normal.
+// The full-size centres: the G-buffer's depth (reverse-Z) and view normal.
 @group(1) @binding(1) var gbuffer_depth: texture_2d<f32>;
 @group(1) @binding(2) var gbuffer_normal: texture_2d<f32>;
 
@@ -33,53 +34,41 @@ fn vs_main(@builtin(vertex_index) index: u32) -> BlurOut {
 const SIGMA_SHARE_OF_RADIUS: f32 = 0.05;
 const SIGMA_SHARE_OF_DEPTH: f32 = 1e-3;
 
-// The AO texels around `texel` along `axis` (five taps) averaged with weights relative to a
+// The AO texels around `texel` (3x3 at the 2x2 noise tile) averaged with weights relative to a
 // centre surface at view position `p` with unit view normal `n` (depth `depth_m`); the AO of
 // `texel` itself when no tap lies on that surface.
-fn blur_along(texel: vec2<i32>, axis: vec2<i32>, p: vec3<f32>, n: vec3<f32>, depth_m: f32) -> f32 {
+fn blurred_ao(texel: vec2<i32>, p: vec3<f32>, n: vec3<f32>, depth_m: f32) -> f32 {
     let last = vec2<i32>(textureDimensions(ao_depth)) - 1;
     let scale = i32(frame.projection.w);
     let sigma_m = max(SIGMA_SHARE_OF_RADIUS * frame.projection.z, SIGMA_SHARE_OF_DEPTH * depth_m);
     let inv_sigma_m = 1.0 / sigma_m;
+    let half = SSAO_NOISE_SIDE / 2;
     var sum = 0.0;
     var weights = 0.0;
-    for (var k = -2; k <= 2; k++) {
-        let q_px = clamp(texel + axis * k, vec2<i32>(0), last);
-        let q = textureLoad(ao_depth, q_px, 0);
-        // The neighbour's distance from the centre's tangent plane: 0 along a surface however
-        // steeply it recedes, the recess's depth between a wall and its recess floor.
-        let rel = dot(view_position_at(q_px * scale, q.g) - p, n) * inv_sigma_m;
-        // Background neighbours (depth 0) lie off the plane or face no way: weight 0.
-        let facing = max(dot(n, oct_decode(q.ba)), 0.0);
-        let facing2 = facing * facing;
-        let facing4 = facing2 * facing2;
-        let ring = select(1.0, 0.5, abs(k) == 2);
-        let w = select(ring * exp(-rel * rel) * facing4 * facing4, 0.0, q.g <= 0.0);
-        sum += q.r * w;
-        weights += w;
+    for (var dy = -half; dy <= half; dy++) {
+        let ring_y = select(1.0, 0.5, abs(dy) == half);
+        for (var dx = -half; dx <= half; dx++) {
+            let q_px = clamp(texel + vec2<i32>(dx, dy), vec2<i32>(0), last);
+            let q = textureLoad(ao_depth, q_px, 0);
+            // The neighbour's distance from the centre's tangent plane: 0 along a surface
+            // however steeply it recedes, the recess's depth between a wall and its recess floor.
+            let rel = dot(view_position_at(q_px * scale, q.g) - p, n) * inv_sigma_m;
+            // Background neighbours (depth 0) lie off the plane or face no way: weight 0.
+            let facing = max(dot(n, oct_decode(q.ba)), 0.0);
+            let facing2 = facing * facing;
+            let facing4 = facing2 * facing2;
+            let ring = ring_y * select(1.0, 0.5, abs(dx) == half);
+            let w = select(ring * exp(-rel * rel) * facing4 * facing4, 0.0, q.g <= 0.0);
+            sum += q.r * w;
+            weights += w;
+        }
     }
     let own = textureLoad(ao_depth, clamp(texel, vec2<i32>(0), last), 0).r;
     return select(own, sum / weights, weights > 1e-6);
 }
 
-// First pass, at the AO's size: along x, about each texel's own surface.
 @fragment
-fn fs_along_x(in: BlurOut) -> @location(0) vec4<f32> {
-    let texel = vec2<i32>(in.clip.xy);
-    let centre = textureLoad(ao_depth, texel, 0);
-    if centre.g <= 0.0 {
-        return vec4<f32>(1.0, 0.0, 0.0, 0.0);
-    }
-    let n = oct_decode(centre.ba);
-    let p = view_position_at(texel * i32(frame.projection.w), centre.g);
-    return vec4<f32>(blur_along(texel, vec2<i32>(1, 0), p, n, centre.g), centre.gba);
-}
-
-// Second pass, at the frame's size: along y, about each frame pixel's own surface from the
-// G-buffer, so at half resolution it also brings the AO to full size without bleeding across
-// edges (a joint bilateral upsample).
-@fragment
-fn fs_along_y(in: BlurOut) -> @location(0) vec4<f32> {
+fn fs_main(in: BlurOut) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(in.clip.xy);
     let texel = pixel / i32(frame.projection.w);
     let d = textureLoad(gbuffer_depth, pixel, 0).r;
@@ -90,6 +79,6 @@ fn fs_along_y(in: BlurOut) -> @location(0) vec4<f32> {
     let depth_m = view_depth_of(d);
     let n = gbuffer_view_normal(nc);
     let p = view_position_at(pixel, depth_m);
-    let ao = blur_along(texel, vec2<i32>(0, 1), p, n, depth_m);
+    let ao = blurred_ao(texel, p, n, depth_m);
     return vec4<f32>(ao, ao, ao, 1.0);
 }

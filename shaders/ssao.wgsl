@@ -13,8 +13,8 @@
 // itself.
 //
 // Per pixel, `samples` cosine-weighted directions of a stratified kernel (a Fibonacci spiral on
-// the unit disk lifted to the hemisphere), rotated about the normal by a tiled 4x4 noise
-// texture, are each marched in STEPS steps (offsets jittered by the same texture) spread over the
+// the unit disk lifted to the hemisphere), rotated about the normal by a tiled noise
+// texture (SSAO_NOISE_SIDE texels square), are each marched in STEPS steps (offsets jittered by the same texture) spread over the
 // part of the ray, out to the radius, that crosses the solid's bounding box; a pixel with nothing
 // in reach skips its rays. Writes the AO, the view depth and the normal, so the blur reads one texture. At half
 // resolution (frame.projection.w = 2) each output texel is the frame pixel at the corner of its
@@ -126,7 +126,7 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
     // Float error of the reconstruction, growing with depth, and the relief's placement error.
     let lift_m = ssao.relief.w + 2e-5 * depth_m + 1e-3 * radius_m;
     let start = (ssao.world_from_view * vec4<f32>(p4.xyz, 1.0)).xyz + n * lift_m;
-    let rnd = textureLoad(noise, texel % vec2<i32>(4), 0);
+    let rnd = textureLoad(noise, texel % vec2<i32>(SSAO_NOISE_SIDE), 0);
     // The pixel's rotation about the normal, applied to a fixed tangent frame.
     let turn = rnd.x * 2.0 * PI;
     let t_fixed = any_perpendicular(n);

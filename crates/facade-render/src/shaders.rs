@@ -17,9 +17,10 @@ pub fn pass_shaders() -> impl Iterator<Item = (&'static str, &'static str)> {
 /// is defined once.
 pub fn range_constants() -> String {
     format!(
-        "const SSAO_MAX_SAMPLES: u32 = {}u;\nconst SHOULDER_KNEE: f32 = {:?};\n\
-         const INVERSE_MAX: f32 = {:?};\n",
+        "const SSAO_MAX_SAMPLES: u32 = {}u;\nconst SSAO_NOISE_SIDE: i32 = {};\n\
+         const SHOULDER_KNEE: f32 = {:?};\nconst INVERSE_MAX: f32 = {:?};\n",
         facade_core::ranges::SSAO_MAX_SAMPLES,
+        crate::passes::ssao::NOISE_SIDE,
         crate::optics::SHOULDER_KNEE as f32,
         crate::optics::INVERSE_MAX as f32,
     )

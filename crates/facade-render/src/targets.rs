@@ -97,9 +97,7 @@ pub struct AoTargets {
     pub scale: u32,
     /// SSAO output, at `1 / scale` of the frame's size.
     pub ao: Target,
-    /// SSAO blurred along x (the blur's first pass), in [`AO_FORMAT`], the size of `ao`.
-    pub ao_half: Target,
-    /// Blurred SSAO, full size (the blur's second pass also brings it to full size).
+    /// Blurred SSAO, full size (the blur also brings it to full size).
     pub ao_blurred: Target,
 }
 
@@ -182,7 +180,6 @@ impl Targets {
         self.ao.get_or_insert_with(|| AoTargets {
             scale,
             ao: Target::new(device, "ao", aw, ah, AO_FORMAT, sampled | U::COPY_SRC),
-            ao_half: Target::new(device, "ao blurred along x", aw, ah, AO_FORMAT, sampled),
             ao_blurred: Target::new(
                 device,
                 "ao blurred",
