@@ -146,6 +146,53 @@ mod tests {
         doc.leaf_boxes().iter().map(|l| l.depth_m).collect()
     }
 
+    /// The grazing scene from the side (yaw 50) at 640x360, the default preset, against the
+    /// reference:
+    /// * its shadows in the 5 cm recesses are one pixel wide, and the GPU keeps them (shadowed
+    ///   pixels, no edge band: recall at least 0.95 and IoU at least 0.92; measured 0.981 and
+    ///   0.939 on lavapipe; with the receivers offset a texel along the normal, as before, the
+    ///   recall was 0.712);
+    /// * its AO over the occluded pixels meets the targets (RMSE at most 0.08, bias
+    ///   within 0.03, at least 85 % of the occlusion recovered; measured 0.061 / +0.023 / 88 %
+    ///   against 64 reference rays, 0.058 / +0.021 / 88 % against 128; with the 4x4 noise tile
+    ///   under a 5x5 blur, 0.075 / +0.030 / 84 % against 128).
+    #[test]
+    fn the_grazing_scene_keeps_its_thin_shadows_and_its_shallow_occlusion() {
+        let dir = tempfile::tempdir().unwrap();
+        let (doc, _photo) = build(SceneName::Grazing, dir.path()).unwrap();
+        let photo = facade_render::PhotoImage::load(&doc, Path::new("/"), false).unwrap();
+        let opts = crate::accuracy::AccuracyOptions {
+            size: (640, 360),
+            rays: 64,
+            frames: 1,
+            yaw_deg: Some(50.0),
+            backend: facade_render::Backend::Auto,
+        };
+        let report = crate::accuracy::sweep(&doc, &photo, &opts, &mut |_, _| {}).unwrap();
+        let default = facade_core::RenderSettings::MEDIUM
+            .shadows
+            .map_size_px
+            .to_string();
+        let row = report
+            .rows
+            .iter()
+            .find(|r| r.knob == "shadow_map_px" && r.setting == default)
+            .expect("the default map size's row");
+        let o = row.overlap.expect("shadow overlap");
+        assert!(o.shadowed > 200, "{o:?}");
+        assert!(o.recall >= 0.95 && o.iou >= 0.92, "{o:?}");
+        let ao = report
+            .rows
+            .iter()
+            .find(|r| r.knob == "ssao_blur" && r.setting == "on")
+            .and_then(|r| r.occluded)
+            .expect("the default preset's occluded-pixel AO");
+        assert!(
+            ao.rmse <= 0.08 && ao.bias.abs() <= 0.03 && ao.recovered >= 0.85,
+            "{ao:?}"
+        );
+    }
+
     #[test]
     fn every_scene_is_what_it_says_and_its_lighting_is_measured_from_both_cameras() {
         for name in SceneName::ALL {
