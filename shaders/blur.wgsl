@@ -34,37 +34,51 @@ fn vs_main(@builtin(vertex_index) index: u32) -> BlurOut {
 const SIGMA_SHARE_OF_RADIUS: f32 = 0.05;
 const SIGMA_SHARE_OF_DEPTH: f32 = 1e-3;
 
-// The AO texels around `texel` (3x3 at the 2x2 noise tile) averaged with weights relative to a
-// centre surface at view position `p` with unit view normal `n` (depth `depth_m`); the AO of
-// `texel` itself when no tap lies on that surface.
+// The 3x3 AO texels around `texel` (the kernel of the SSAO's 2x2 noise tile) averaged with
+// weights relative to a centre surface at view position `p` with unit view normal `n` (depth
+// `depth_m`); the AO of `texel` itself when no tap lies on that surface.
 fn blurred_ao(texel: vec2<i32>, p: vec3<f32>, n: vec3<f32>, depth_m: f32) -> f32 {
     let last = vec2<i32>(textureDimensions(ao_depth)) - 1;
     let scale = i32(frame.projection.w);
     let sigma_m = max(SIGMA_SHARE_OF_RADIUS * frame.projection.z, SIGMA_SHARE_OF_DEPTH * depth_m);
     let inv_sigma_m = 1.0 / sigma_m;
-    let half = SSAO_NOISE_SIDE / 2;
+    // A neighbour's view position is its depth times the ray through its pixel, and that ray's
+    // component along n is linear in the pixel: so its distance from the centre's tangent plane
+    // is depth * (along + dx * per_x + dy * per_y) - dot(p, n).
+    let along = dot(view_position_at(texel * scale, 1.0), n);
+    let per_x = dot(view_position_at(texel * scale + vec2<i32>(1, 0), 1.0), n) - along;
+    let per_y = dot(view_position_at(texel * scale + vec2<i32>(0, 1), 1.0), n) - along;
+    let plane = dot(p, n);
+    var taps: array<vec4<f32>, 9>;
+    var darkest = 1.0;
+    for (var k = 0; k < 9; k++) {
+        let q_px = clamp(texel + vec2<i32>(k % 3 - 1, k / 3 - 1), vec2<i32>(0), last);
+        taps[k] = textureLoad(ao_depth, q_px, 0);
+        darkest = min(darkest, taps[k].r);
+    }
+    // Open everywhere around: any weighted mean of open texels is open (exact, and most of a
+    // wall is).
+    if darkest >= 1.0 {
+        return 1.0;
+    }
     var sum = 0.0;
     var weights = 0.0;
-    for (var dy = -half; dy <= half; dy++) {
-        let ring_y = select(1.0, 0.5, abs(dy) == half);
-        for (var dx = -half; dx <= half; dx++) {
-            let q_px = clamp(texel + vec2<i32>(dx, dy), vec2<i32>(0), last);
-            let q = textureLoad(ao_depth, q_px, 0);
-            // The neighbour's distance from the centre's tangent plane: 0 along a surface
-            // however steeply it recedes, the recess's depth between a wall and its recess floor.
-            let rel = dot(view_position_at(q_px * scale, q.g) - p, n) * inv_sigma_m;
-            // Background neighbours (depth 0) lie off the plane or face no way: weight 0.
-            let facing = max(dot(n, oct_decode(q.ba)), 0.0);
-            let facing2 = facing * facing;
-            let facing4 = facing2 * facing2;
-            let ring = ring_y * select(1.0, 0.5, abs(dx) == half);
-            let w = select(ring * exp(-rel * rel) * facing4 * facing4, 0.0, q.g <= 0.0);
-            sum += q.r * w;
-            weights += w;
-        }
+    for (var k = 0; k < 9; k++) {
+        let q = taps[k];
+        let offset = vec2<f32>(clamp(texel + vec2<i32>(k % 3 - 1, k / 3 - 1), vec2<i32>(0), last) - texel) * f32(scale);
+        // The neighbour's distance from the centre's tangent plane: 0 along a surface however
+        // steeply it recedes, the recess's depth between a wall and its recess floor.
+        let rel = (q.g * (along + offset.x * per_x + offset.y * per_y) - plane) * inv_sigma_m;
+        // Background neighbours (depth 0) lie off the plane or face no way: weight 0.
+        let facing = max(dot(n, oct_decode(q.ba)), 0.0);
+        let facing2 = facing * facing;
+        let facing4 = facing2 * facing2;
+        let ring = select(1.0, 0.5, k % 3 != 1) * select(1.0, 0.5, k / 3 != 1);
+        let w = select(ring * exp(-rel * rel) * facing4 * facing4, 0.0, q.g <= 0.0);
+        sum += q.r * w;
+        weights += w;
     }
-    let own = textureLoad(ao_depth, clamp(texel, vec2<i32>(0), last), 0).r;
-    return select(own, sum / weights, weights > 1e-6);
+    return select(taps[4].r, sum / weights, weights > 1e-6);
 }
 
 @fragment

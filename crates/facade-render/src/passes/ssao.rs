@@ -30,6 +30,7 @@ pub const START_TEXELS: f32 = 0.75;
 /// crease less (on the grazing test scene at 640x360, occluded-pixel bias +0.034 -> +0.022, 80
 /// -> 87 % of the occlusion recovered; the four rotations of 8 rays are still 32 directions).
 pub const NOISE_SIDE: u32 = 2;
+const _: () = assert!(NOISE_SIDE == 2, "the blur's 3x3 kernel averages a 2x2 tile out");
 
 /// Mirrors WGSL `Ssao` in shaders/ssao.wgsl.
 #[repr(C)]
