@@ -149,9 +149,9 @@ mod tests {
     /// The grazing scene from the side (yaw 50) at 640x360, the default preset, against the
     /// reference:
     /// * its shadows in the 5 cm recesses are one pixel wide, and the GPU keeps them (shadowed
-    ///   pixels, no edge band: recall at least 0.95 and IoU at least 0.92; measured 0.981 and
-    ///   0.939 on lavapipe; with the receivers offset a texel along the normal, as before, the
-    ///   recall was 0.712);
+    ///   pixels, no edge band: recall at least 0.95 and IoU at least 0.94; measured 0.995 and
+    ///   0.952 on lavapipe; 0.981 and 0.939 with nearest instead of bilinear comparisons; with
+    ///   the receivers offset a texel along the normal, as before, the recall was 0.712);
     /// * its AO over the occluded pixels meets the targets (RMSE at most 0.08, bias
     ///   within 0.03, at least 85 % of the occlusion recovered; measured 0.061 / +0.023 / 88 %
     ///   against 64 reference rays, 0.058 / +0.021 / 88 % against 128; with the 4x4 noise tile
@@ -180,7 +180,7 @@ mod tests {
             .expect("the default map size's row");
         let o = row.overlap.expect("shadow overlap");
         assert!(o.shadowed > 200, "{o:?}");
-        assert!(o.recall >= 0.95 && o.iou >= 0.92, "{o:?}");
+        assert!(o.recall >= 0.95 && o.iou >= 0.94, "{o:?}");
         let ao = report
             .rows
             .iter()

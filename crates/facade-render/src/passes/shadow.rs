@@ -1,6 +1,6 @@
 //! Shadow pass (shaders/shadow.wgsl): depth of the leaves from the directional light into a
 //! square shadow map kept across frames, with the orthographic projection of
-//! [`LightProjection::fit`]. The G-buffer pass samples it with a comparison sampler and PCF.
+//! [`LightProjection::fit`]. The G-buffer pass samples it with PCF of bilinear comparisons.
 //!
 //! The map is re-rendered only when its [`ShadowKey`] changes: the light's position or target,
 //! the uploaded geometry (each [`GpuScene`] upload has its own generation) or the shadow
@@ -219,9 +219,12 @@ impl ShadowMap {
                 resource: uniforms.as_entire_binding(),
             }],
         });
+        // Bilinear comparisons: each PCF tap weighs the four texels around it.
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("shadow comparison"),
             compare: Some(wgpu::CompareFunction::LessEqual),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
         let map_view = map_view(device, 1);
