@@ -1,8 +1,10 @@
 //! A plot of the sweep: one panel per metric, each with an error (y) against milliseconds of the
 //! passes its knobs affect (x), since the two families cost very different times. The AO panel
-//! (left) plots the RMSE; the shadow panel (right) plots the mean absolute error with the edges
-//! included, since outside the edge band the mismatch is usually zero at every setting and the
-//! difference between settings lies at the edges. One colour per knob, each knob's settings joined
+//! (left) plots the RMSE over the occluded pixels (where the AO can be wrong; the all-pixel RMSE
+//! is mostly open wall and ground); the shadow panel (right) plots 1 - IoU of the shadowed pixels
+//! with no edge band, since outside the band the mismatch is usually zero at every setting and
+//! the difference between settings lies at the edges. A row without those metrics falls back to
+//! its all-pixel RMSE or its mean absolute error. One colour per knob, each knob's settings joined
 //! in sweep order and labelled with their value. Both axes of a panel start at 0 and end at a
 //! round number (1, 2 or 5 times a power of ten), with ten grid steps; the ends are labelled,
 //! and [`plot_legend`] says the same in words.
@@ -79,9 +81,9 @@ struct Panel<'r> {
 /// The value a row's panel plots (see the module documentation).
 fn plotted(row: &AccuracyRow) -> f64 {
     if row.metric == "shadow_mismatch" {
-        row.mean_abs
+        row.overlap.map_or(row.mean_abs, |o| 1.0 - o.iou)
     } else {
-        row.error
+        row.occluded.map_or(row.error, |o| o.rmse)
     }
 }
 
@@ -105,8 +107,8 @@ fn panels(rows: &[AccuracyRow]) -> Vec<Panel<'_>> {
 /// A panel's title: the metric and the passes its time covers.
 fn title(metric: &str) -> String {
     match metric {
-        "ao_rmse" => "AO RMSE against SSAO + blur ms".to_owned(),
-        "shadow_mismatch" => "shadow mean abs error against shadow + gbuffer ms".to_owned(),
+        "ao_rmse" => "occluded-pixel AO RMSE against SSAO + blur ms".to_owned(),
+        "shadow_mismatch" => "shadow 1 - IoU against shadow + gbuffer ms".to_owned(),
         other => format!("{other} against ms"),
     }
 }
@@ -127,9 +129,9 @@ pub fn plot_legend(rows: &[AccuracyRow]) -> String {
                 "{} panel: {} (y, 0 to {}) against ms (x, 0 to {}); {}.",
                 sides.get(i).copied().unwrap_or("next"),
                 if p.metric == "shadow_mismatch" {
-                    "shadow mean_abs (edges included)"
+                    "1 - shadow_iou (shadowed pixels, no edge band)"
                 } else {
-                    p.metric
+                    "occluded_rmse"
                 },
                 axis_label(p.ends.1),
                 axis_label(p.ends.0),
@@ -187,9 +189,9 @@ fn draw_panel<DB: plotters::prelude::DrawingBackend>(
         .y_labels(TICKS as usize + 1)
         .x_desc("ms")
         .y_desc(if panel.metric == "shadow_mismatch" {
-            "mean abs error (edges included)"
+            "1 - IoU of the shadowed pixels"
         } else {
-            "RMSE"
+            "RMSE over the occluded pixels"
         })
         .light_line_style(RGBColor(230, 230, 230))
         .draw()?;

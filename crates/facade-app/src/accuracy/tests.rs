@@ -94,7 +94,8 @@ fn sweep_covers_every_knob_with_finite_errors_and_positive_times() {
     assert!(json[0]["occluded_rmse"].is_number() || json[0]["shadow_iou"].is_number());
     let plot = plot_svg(rows);
     assert!(plot.starts_with("<svg") && plot.trim_end().ends_with("</svg>"));
-    assert!(plot.contains("AO RMSE against SSAO + blur ms") && plot.contains("shadow mean abs"));
+    assert!(plot.contains("occluded-pixel AO RMSE against SSAO + blur ms"));
+    assert!(plot.contains("shadow 1 - IoU against shadow + gbuffer ms"));
     // Every knob is drawn in its colour and named in the legend.
     for (i, knob) in KNOBS.iter().enumerate() {
         let [r, g, b] = PLOT_COLOURS[i].1;
