@@ -807,8 +807,11 @@ fn the_light_scale_and_slope_bias_have_controls() {
         "at the same distance"
     );
     assert_eq!(h.state().session.history().undo_len(), 1, "one undo step");
-    h.key_press(Key::Escape); // the slider gives up the keyboard
-    h.run();
+    // Undo works while the slider still has the keyboard.
+    assert!(
+        h.ctx.egui_wants_keyboard_input(),
+        "the slider has the keyboard"
+    );
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
     assert_eq!(
@@ -816,6 +819,8 @@ fn the_light_scale_and_slope_bias_have_controls() {
         before,
         "undone in one step"
     );
+    h.key_press(Key::Escape); // the slider gives up the keyboard
+    h.run();
     let mpp = h.state().session.doc().metres_per_px();
     let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, "Metres per pixel");
     slider.focus();

@@ -13,11 +13,14 @@ const REDO: KeyboardShortcut =
     KeyboardShortcut::new(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::Z);
 const REDO_Y: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Y);
 
-/// Reads the shortcuts (not while a text field has the keyboard).
+/// Reads the shortcuts: none while a text field has the keyboard (its own undo and keys come
+/// first), and only the command ones (undo, redo, open, save) while another widget has it (a
+/// slider keeps its arrow keys and Escape, and Ctrl+Z still undoes what it did).
 pub fn shortcuts(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<UiCommand>) {
-    if ctx.egui_wants_keyboard_input() || app.prompt.is_some() {
+    if ctx.text_edit_focused() || app.prompt.is_some() {
         return;
     }
+    let widget_has_keys = ctx.egui_wants_keyboard_input();
     ctx.input_mut(|i| {
         // Shift variants first: consume_shortcut ignores extra Shift.
         if i.consume_shortcut(&SAVE_AS) {
@@ -32,6 +35,9 @@ pub fn shortcuts(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<UiComm
             cmds.push(UiCommand::Redo);
         } else if i.consume_shortcut(&UNDO) {
             cmds.push(UiCommand::Undo);
+        }
+        if widget_has_keys {
+            return;
         }
         if (i.key_pressed(Key::Delete) || i.key_pressed(Key::Backspace))
             && let Some((shape, line)) = app.view2d.selected_line
