@@ -169,14 +169,11 @@ mod tests {
             backend: facade_render::Backend::Auto,
         };
         let report = crate::accuracy::sweep(&doc, &photo, &opts, &mut |_, _| {}).unwrap();
-        let default = facade_core::RenderSettings::MEDIUM
-            .shadows
-            .map_size_px
-            .to_string();
+        // The default: the map's size picked from the screen (2048 px here).
         let row = report
             .rows
             .iter()
-            .find(|r| r.knob == "shadow_map_px" && r.setting == default)
+            .find(|r| r.knob == "shadow_map_px" && r.setting == "screen")
             .expect("the default map size's row");
         let o = row.overlap.expect("shadow overlap");
         assert!(o.shadowed > 200, "{o:?}");

@@ -47,6 +47,9 @@ pub use gpu_scene::GpuScene;
 pub use live::{LiveFrame, LiveRequest, LiveScene, Upload};
 pub use offscreen::{Layers, OffscreenFrame, OffscreenRequest, render_offscreen};
 pub use passes::descriptor::{check_settings, switch_on};
+pub use passes::shadow::{
+    SCREEN_MAP_PX, SIZE_FROM_SCREEN as SHADOW_SIZE_FROM_SCREEN, screen_map_size,
+};
 pub use passes::{
     PassDescriptor, REGISTRY, Resource, SettingError, SettingKind, SettingSpec, Storage,
     descriptor_of,

@@ -42,6 +42,8 @@ pub struct Renderer {
     timer: Option<GpuTimer>,
     last_view: Option<ViewProjection>,
     last_light: Option<crate::light_view::LightProjection>,
+    /// The shadow map's size in the last frame (picked from the screen or fixed).
+    last_shadow_map_px: u32,
     /// Which AO the last frame composed.
     pub(crate) last_ao: ComposedAo,
     /// See [`Self::set_blocking`].
@@ -90,6 +92,7 @@ impl Renderer {
             timer: GpuTimer::new(ctx, REGISTRY.len() as u32),
             last_view: None,
             last_light: None,
+            last_shadow_map_px: 0,
             last_ao: ComposedAo::None,
             blocking: true,
             finished: Default::default(),
@@ -201,6 +204,15 @@ impl Renderer {
             );
         let mut shadow_settings = input.settings.shadows.clone();
         shadow_settings.enabled &= scene.has_relief || ground_shadow;
+        if shadow::SIZE_FROM_SCREEN.is_on(PassKind::SHADOW, input.settings) {
+            shadow_settings.map_size_px = shadow::screen_map_size(
+                &view,
+                h,
+                input.light.look_at_m - input.light.position_m,
+                scene.bounds_m,
+                ground_shadow,
+            );
+        }
         let shadow_frame = shadow::ShadowFrame::new(input.light, scene, &shadow_settings);
         let shadow_stale = self
             .shadow
@@ -259,6 +271,7 @@ impl Renderer {
         }
         let (timing, times) = self.run_passes(ctx, &plan, &inputs)?;
         self.last_light = Some(shadow_frame.projection);
+        self.last_shadow_map_px = shadow_frame.key.settings.map_size_px;
         self.last_ao = composed_ao;
         if plan.contains(PassKind::SHADOW) {
             self.shadow.mark_rendered(shadow_frame.key);
@@ -402,6 +415,12 @@ impl Renderer {
     /// The light's shadow projection of the last frame.
     pub fn last_light_projection(&self) -> Option<&crate::light_view::LightProjection> {
         self.last_light.as_ref()
+    }
+
+    /// The shadow map's size in texels in the last frame: picked from the screen (see
+    /// [`crate::passes::shadow::screen_map_size`]) or `shadows.map_size_px`; 0 before any frame.
+    pub fn last_shadow_map_px(&self) -> u32 {
+        self.last_shadow_map_px
     }
 }
 

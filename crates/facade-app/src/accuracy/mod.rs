@@ -185,11 +185,19 @@ fn ao_cases() -> Vec<Case> {
 }
 
 fn shadow_cases() -> Vec<Case> {
+    // The default first: the size picked from the screen; then fixed sizes.
+    let screen = case("shadow_map_px", "screen".to_owned(), MEDIUM_RADIUS, |_| {});
     let sizes = [512, 1024, 2048, 4096].map(|n| {
         case("shadow_map_px", n.to_string(), MEDIUM_RADIUS, |s| {
             s.shadows.map_size_px = n;
+            s.set_effect(
+                PassKind::SHADOW.label(),
+                facade_render::SHADOW_SIZE_FROM_SCREEN.key,
+                facade_core::EffectValue::Switch(false),
+            );
         })
     });
+    let sizes = std::iter::once(screen).chain(sizes);
     let kernels = [1, 3, 5, 9].map(|k| {
         case("pcf_kernel", k.to_string(), MEDIUM_RADIUS, |s| {
             s.shadows.pcf_kernel = k
@@ -526,10 +534,10 @@ fn shadow_rows(
             .renderer
             .last_light_projection()
             .ok_or(RenderError::Missing("light projection"))?
-            .texel_m(case.settings.shadows.map_size_px);
+            .texel_m(gpu.renderer.last_shadow_map_px());
         let band = edge_band_px(truth, texel_m);
         let (mismatch, compared, dark) = shadow_mismatch(&factor, reference, gpu.size.0, &band);
-        if case.settings.shadows == RenderSettings::MEDIUM.shadows {
+        if case.settings == RenderSettings::MEDIUM {
             medium_pixels = (compared, dark);
         }
         rows.push(AccuracyRow {

@@ -35,6 +35,57 @@ pub struct ShadowUniforms {
 }
 const _: () = assert!(size_of::<ShadowUniforms>() == 96);
 
+/// Whether the map's size follows the screen (on by default; off, `shadows.map_size_px` holds).
+pub const SIZE_FROM_SCREEN: SettingSpec = SettingSpec {
+    key: "size_from_screen",
+    label: "Shadow map from the screen",
+    help: "Sizes the shadow map so two of its texels span about one pixel of the lit wall or \
+           ground (512 to 4096 px); off, the size below is used",
+    kind: SettingKind::Switch,
+    storage: super::Storage::Effect { default: 1.0 },
+    needs: NEEDS_SHADOWS,
+};
+
+/// The sizes the screen may pick, smallest and largest (a power of two between them).
+pub const SCREEN_MAP_PX: (u32, u32) = (512, 4096);
+/// Texels per pixel across a receiver. One texel per pixel places a shadow edge only to within
+/// a pixel, and thin shadows (a pixel wide in a shallow recess) come and go with it: on the
+/// grazing test scene at 640x360 one per pixel picks a 1024 px map, shadow IoU 0.933 against
+/// 0.952 at two per pixel (2048 px).
+const TEXELS_PER_PIXEL: f64 = 2.0;
+/// The least cosine between the light and a receiver counted: a receiver lit at a grazing angle
+/// would otherwise ask for an unbounded map (its shadow there is faint anyway).
+const MIN_FACING: f64 = 0.2;
+
+/// The map size for `view` (`height_px` pixels high) when the size follows the screen: the
+/// power of two (within [`SCREEN_MAP_PX`]) at which a texel, stretched over a receiver by the
+/// light's angle to it, covers no more than 1 / [`TEXELS_PER_PIXEL`] of a pixel there. The receivers are the wall
+/// (normal +z) and, when its shadow is in view, the ground (normal +y); a pixel's size is taken
+/// at the facade's centre, so orbiting the facade keeps the size (and the map).
+pub fn screen_map_size(
+    view: &crate::camera::ViewProjection,
+    height_px: u32,
+    light_direction: DVec3,
+    bounds_m: (DVec3, DVec3),
+    ground_shadow: bool,
+) -> u32 {
+    let projection = LightProjection::fit(light_direction, bounds_m, SCREEN_MAP_PX.1, 0);
+    let extent_m = projection.extent_m[0].max(projection.extent_m[1]);
+    let centre = (bounds_m.0 + bounds_m.1) / 2.0;
+    let pixel_m = (view.eye_m - centre).length() * 2.0 * (view.fov_y_rad / 2.0).tan()
+        / f64::from(height_px.max(1));
+    let d = projection.direction;
+    let facing = if ground_shadow { d.z.abs().min(d.y.abs()) } else { d.z.abs() };
+    let texels = TEXELS_PER_PIXEL * extent_m / (pixel_m * facing.max(MIN_FACING));
+    if !texels.is_finite() {
+        return SCREEN_MAP_PX.1;
+    }
+    let (lo, hi) = SCREEN_MAP_PX;
+    (texels.max(1.0).min(f64::from(hi)).ceil() as u32)
+        .next_power_of_two()
+        .clamp(lo, hi)
+}
+
 /// What the shadow map was rendered from; a different key means the map is stale.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ShadowKey {
@@ -101,7 +152,7 @@ pub static PASS: PassDescriptor = PassDescriptor {
         SettingSpec {
             key: "shadows.map_size_px",
             label: "Shadow map size",
-            help: "",
+            help: "The map's size when it is not picked from the screen",
             kind: SettingKind::Choice {
                 options: &[
                     (256.0, "256 px"),
@@ -115,6 +166,7 @@ pub static PASS: PassDescriptor = PassDescriptor {
             storage: field!(|s| f64::from(s.shadows.map_size_px), |s, v| s.shadows.map_size_px = v as u32),
             needs: NEEDS_SHADOWS,
         },
+        SIZE_FROM_SCREEN,
         SettingSpec {
             key: "shadows.pcf_kernel",
             label: "PCF kernel",

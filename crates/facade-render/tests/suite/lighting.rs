@@ -132,7 +132,9 @@ fn shadow_renders(stats: &FrameStats) -> usize {
 #[test]
 fn the_shadow_map_is_rendered_once_while_the_camera_orbits() {
     let doc = common::single_box();
-    let settings = RenderSettings::default();
+    // A fixed map size (one picked from the screen follows the camera's distance, below).
+    let mut settings = RenderSettings::default();
+    facade_render::SHADOW_SIZE_FROM_SCREEN.set(PassKind::SHADOW, &mut settings, 0.0);
     let mut bench = Bench::new(&doc, &settings);
     let mut cam = doc.camera().clone();
     let light = doc.light().clone();
@@ -192,6 +194,75 @@ fn the_shadow_map_is_rendered_once_while_the_camera_orbits() {
         shadow_renders(&bench.frame(&cam, &moved, &sharper, false)),
         0
     );
+}
+
+/// By default the shadow map's size follows the screen: two texels a pixel across the lit
+/// receivers, a power of two in 512..=4096. Twice the frame height, twice the map (until the
+/// largest); orbiting at one distance keeps the size and the map; moving away halves it; and a
+/// size the user fixed (the switch off) is used as it is. Degenerate views stay in range.
+#[test]
+fn the_shadow_map_size_follows_the_screen_unless_fixed() {
+    let doc = common::single_box();
+    let settings = RenderSettings::default();
+    let mut bench = Bench::new(&doc, &settings);
+    let light = doc.light().clone();
+    let cam = doc.camera().clone();
+    let size_at = |bench: &mut Bench, cam: &OrbitCamera, px: (u32, u32)| {
+        bench.size_px = px;
+        bench.frame(cam, &light, &settings, false);
+        bench.renderer.last_shadow_map_px()
+    };
+    let (lo, hi) = facade_render::SCREEN_MAP_PX;
+    let small = size_at(&mut bench, &cam, (640, 360));
+    let large = size_at(&mut bench, &cam, (1280, 720));
+    assert!(
+        small.is_power_of_two() && (lo..=hi).contains(&small),
+        "{small}"
+    );
+    assert!(
+        small > lo && large == (2 * small).min(hi),
+        "{small} px at 640x360, {large} px at 1280x720"
+    );
+    let mut orbit = cam.clone();
+    let mut renders = 0;
+    for yaw in [-40.0, -20.0, 0.0, 20.0, 40.0] {
+        orbit.yaw_deg = yaw;
+        bench.size_px = (1280, 720);
+        renders += shadow_renders(&bench.frame(&orbit, &light, &settings, false));
+        assert_eq!(bench.renderer.last_shadow_map_px(), large, "yaw {yaw}");
+    }
+    assert_eq!(
+        renders, 0,
+        "the map of the first 1280x720 frame is reused while orbiting"
+    );
+    let mut far = cam.clone();
+    far.distance_m *= 2.0;
+    let farther = size_at(&mut bench, &far, (1280, 720));
+    assert!(
+        farther == (large / 2).max(lo),
+        "{large} px near, {farther} px twice as far"
+    );
+    let mut fixed = settings.clone();
+    facade_render::SHADOW_SIZE_FROM_SCREEN.set(PassKind::SHADOW, &mut fixed, 0.0);
+    fixed.shadows.map_size_px = 768;
+    bench.frame(&cam, &light, &fixed, false);
+    assert_eq!(bench.renderer.last_shadow_map_px(), 768, "the user's size");
+    // Degenerate views: the eye at the facade's centre, a point-sized box, a light along the wall.
+    let bounds = doc.bounds_m();
+    let view = *bench.renderer.last_view().expect("view");
+    let centre = (bounds.0 + bounds.1) / 2.0;
+    for (eye, b, d) in [
+        (centre, bounds, light.look_at_m - light.position_m),
+        (view.eye_m, (centre, centre), DVec3::new(0.0, -1.0, 0.0)),
+        (view.eye_m, bounds, DVec3::new(1.0, 0.0, 0.0)),
+        (view.eye_m, bounds, DVec3::ZERO),
+    ] {
+        let v = facade_render::camera::ViewProjection { eye_m: eye, ..view };
+        for h in [0, 1, 100_000] {
+            let n = facade_render::screen_map_size(&v, h, d, b, true);
+            assert!(n.is_power_of_two() && (lo..=hi).contains(&n), "{n}");
+        }
+    }
 }
 
 #[test]
