@@ -149,6 +149,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             median(times)
         )?;
     }
+    writeln!(
+        out,
+        "  shadow map {} px (the last frame's)",
+        renderer.last_shadow_map_px()
+    )?;
     let (wall, base) = (median(walls), median(base_walls));
     writeln!(out, "  {:<10} median {wall:8.2} ms", "frame wall")?;
     writeln!(
