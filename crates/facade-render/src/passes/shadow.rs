@@ -149,6 +149,7 @@ pub static PASS: PassDescriptor = PassDescriptor {
     writes: &[Resource::ShadowMap],
     settings: &[
         switch_field!("shadows.enabled", "Shadows", "", shadows.enabled, needs: &[]),
+        SIZE_FROM_SCREEN,
         SettingSpec {
             key: "shadows.map_size_px",
             label: "Shadow map size",
@@ -166,7 +167,6 @@ pub static PASS: PassDescriptor = PassDescriptor {
             storage: field!(|s| f64::from(s.shadows.map_size_px), |s, v| s.shadows.map_size_px = v as u32),
             needs: NEEDS_SHADOWS,
         },
-        SIZE_FROM_SCREEN,
         SettingSpec {
             key: "shadows.pcf_kernel",
             label: "PCF kernel",
