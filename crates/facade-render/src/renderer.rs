@@ -211,6 +211,7 @@ impl Renderer {
                 input.light.look_at_m - input.light.position_m,
                 scene.bounds_m,
                 ground_shadow,
+                input.settings.shadows.map_size_px,
             );
         }
         let shadow_frame = shadow::ShadowFrame::new(input.light, scene, &shadow_settings);

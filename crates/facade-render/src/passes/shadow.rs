@@ -40,7 +40,8 @@ pub const SIZE_FROM_SCREEN: SettingSpec = SettingSpec {
     key: "size_from_screen",
     label: "Shadow map from the screen",
     help: "Sizes the shadow map so two of its texels span about one pixel of the lit wall or \
-           ground (512 to 4096 px); off, the size below is used",
+           ground at a size of 2048 px below (more for larger sizes; 512 to 4096 px); off, the \
+           size below is used as it is",
     kind: SettingKind::Switch,
     storage: super::Storage::Effect { default: 1.0 },
     needs: NEEDS_SHADOWS,
@@ -48,18 +49,24 @@ pub const SIZE_FROM_SCREEN: SettingSpec = SettingSpec {
 
 /// The sizes the screen may pick, smallest and largest (a power of two between them).
 pub const SCREEN_MAP_PX: (u32, u32) = (512, 4096);
-/// Texels per pixel across a receiver. One texel per pixel places a shadow edge only to within
+/// Texels per pixel across a receiver at the default `shadows.map_size_px` of
+/// [`REFERENCE_MAP_PX`] (the presets scale it: 1024 px, one a pixel; 4096 px, four). One texel
+/// per pixel places a shadow edge only to within
 /// a pixel, and thin shadows (a pixel wide in a shallow recess) come and go with it: on the
 /// grazing test scene at 640x360 one per pixel picks a 1024 px map, shadow IoU 0.933 against
 /// 0.952 at two per pixel (2048 px).
 const TEXELS_PER_PIXEL: f64 = 2.0;
+/// The `shadows.map_size_px` at which [`TEXELS_PER_PIXEL`] holds.
+const REFERENCE_MAP_PX: f64 = 2048.0;
 /// The least cosine between the light and a receiver counted: a receiver lit at a grazing angle
 /// would otherwise ask for an unbounded map (its shadow there is faint anyway).
 const MIN_FACING: f64 = 0.2;
 
 /// The map size for `view` (`height_px` pixels high) when the size follows the screen: the
-/// power of two (within [`SCREEN_MAP_PX`]) at which a texel, stretched over a receiver by the
-/// light's angle to it, covers no more than 1 / [`TEXELS_PER_PIXEL`] of a pixel there. The receivers are the wall
+/// power of two (within [`SCREEN_MAP_PX`], widened to hold `map_size_px`) at which a texel,
+/// stretched over a receiver by the light's angle to it, covers no more than 1 /
+/// [`TEXELS_PER_PIXEL`] of a pixel there, times `map_size_px` / 2048 (so the quality presets,
+/// whose sizes differ, keep their order). The receivers are the wall
 /// (normal +z) and, when its shadow is in view, the ground (normal +y); a pixel's size is taken
 /// at the facade's centre, so orbiting the facade keeps the size (and the map).
 pub fn screen_map_size(
@@ -68,6 +75,7 @@ pub fn screen_map_size(
     light_direction: DVec3,
     bounds_m: (DVec3, DVec3),
     ground_shadow: bool,
+    map_size_px: u32,
 ) -> u32 {
     let projection = LightProjection::fit(light_direction, bounds_m, SCREEN_MAP_PX.1, 0);
     let extent_m = projection.extent_m[0].max(projection.extent_m[1]);
@@ -76,11 +84,15 @@ pub fn screen_map_size(
         / f64::from(height_px.max(1));
     let d = projection.direction;
     let facing = if ground_shadow { d.z.abs().min(d.y.abs()) } else { d.z.abs() };
-    let texels = TEXELS_PER_PIXEL * extent_m / (pixel_m * facing.max(MIN_FACING));
+    let per_pixel = TEXELS_PER_PIXEL * f64::from(map_size_px.max(1)) / REFERENCE_MAP_PX;
+    let texels = per_pixel * extent_m / (pixel_m * facing.max(MIN_FACING));
+    let (lo, hi) = (
+        SCREEN_MAP_PX.0.min(map_size_px.max(1).next_power_of_two()),
+        SCREEN_MAP_PX.1.max(map_size_px.min(facade_core::ranges::SHADOW_MAP_MAX_PX)),
+    );
     if !texels.is_finite() {
-        return SCREEN_MAP_PX.1;
+        return hi;
     }
-    let (lo, hi) = SCREEN_MAP_PX;
     (texels.max(1.0).min(f64::from(hi)).ceil() as u32)
         .next_power_of_two()
         .clamp(lo, hi)
@@ -153,7 +165,8 @@ pub static PASS: PassDescriptor = PassDescriptor {
         SettingSpec {
             key: "shadows.map_size_px",
             label: "Shadow map size",
-            help: "The map's size when it is not picked from the screen",
+            help: "The map's size when it is not picked from the screen; when it is, its texels \
+                   a pixel scale with this (2048 px: two)",
             kind: SettingKind::Choice {
                 options: &[
                     (256.0, "256 px"),

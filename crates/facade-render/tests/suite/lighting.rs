@@ -242,6 +242,20 @@ fn the_shadow_map_size_follows_the_screen_unless_fixed() {
         farther == (large / 2).max(lo),
         "{large} px near, {farther} px twice as far"
     );
+    // The presets keep their order: the high one's larger size asks for more texels a pixel.
+    bench.size_px = (640, 360);
+    bench.frame(&cam, &light, &RenderSettings::HIGH, false);
+    assert_eq!(
+        bench.renderer.last_shadow_map_px(),
+        2 * small,
+        "the high preset"
+    );
+    bench.frame(&cam, &light, &RenderSettings::LOW, false);
+    assert_eq!(
+        bench.renderer.last_shadow_map_px(),
+        (small / 2).max(lo),
+        "the low preset"
+    );
     let mut fixed = settings.clone();
     facade_render::SHADOW_SIZE_FROM_SCREEN.set(PassKind::SHADOW, &mut fixed, 0.0);
     fixed.shadows.map_size_px = 768;
@@ -259,7 +273,7 @@ fn the_shadow_map_size_follows_the_screen_unless_fixed() {
     ] {
         let v = facade_render::camera::ViewProjection { eye_m: eye, ..view };
         for h in [0, 1, 100_000] {
-            let n = facade_render::screen_map_size(&v, h, d, b, true);
+            let n = facade_render::screen_map_size(&v, h, d, b, true, 2048);
             assert!(n.is_power_of_two() && (lo..=hi).contains(&n), "{n}");
         }
     }
