@@ -51,10 +51,9 @@ pub const SIZE_FROM_SCREEN: SettingSpec = SettingSpec {
 pub const SCREEN_MAP_PX: (u32, u32) = (512, 4096);
 /// Texels per pixel across a receiver at the default `shadows.map_size_px` of
 /// [`REFERENCE_MAP_PX`] (the presets scale it: 1024 px, one a pixel; 4096 px, four). One texel
-/// per pixel places a shadow edge only to within
-/// a pixel, and thin shadows (a pixel wide in a shallow recess) come and go with it: on the
-/// grazing test scene at 640x360 one per pixel picks a 1024 px map, shadow IoU 0.933 against
-/// 0.952 at two per pixel (2048 px).
+/// per pixel places a shadow edge only to within a pixel, and thin shadows (a pixel wide in a
+/// shallow recess) come and go with it: on the grazing test scene at 640x360 one per pixel
+/// picks a 1024 px map, shadow IoU 0.933 against 0.952 at two per pixel (2048 px).
 const TEXELS_PER_PIXEL: f64 = 2.0;
 /// The `shadows.map_size_px` at which [`TEXELS_PER_PIXEL`] holds.
 const REFERENCE_MAP_PX: f64 = 2048.0;
@@ -66,9 +65,9 @@ const MIN_FACING: f64 = 0.2;
 /// power of two (within [`SCREEN_MAP_PX`], widened to hold `map_size_px`) at which a texel,
 /// stretched over a receiver by the light's angle to it, covers no more than 1 /
 /// [`TEXELS_PER_PIXEL`] of a pixel there, times `map_size_px` / 2048 (so the quality presets,
-/// whose sizes differ, keep their order). The receivers are the wall
-/// (normal +z) and, when its shadow is in view, the ground (normal +y); a pixel's size is taken
-/// at the facade's centre, so orbiting the facade keeps the size (and the map).
+/// whose sizes differ, keep their order). The receivers are the wall (normal +z) and, when its
+/// shadow is in view, the ground (normal +y); a pixel's size is taken at the facade's centre, so
+/// orbiting the facade keeps the size (and the map).
 pub fn screen_map_size(
     view: &crate::camera::ViewProjection,
     height_px: u32,
