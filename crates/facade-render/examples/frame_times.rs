@@ -81,12 +81,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The baseline of the same run: the same frames with shadows and AO off, interleaved.
     let mut baseline = settings.clone();
     (baseline.shadows.enabled, baseline.ssao.enabled) = (false, false);
-    // Per pass: its times in the measured frames and in the baseline's.
+    // Per pass: its times in the measured frames (column 0) and in the baseline's (column 1).
     let mut per_pass: BTreeMap<PassKind, [Vec<f64>; 2]> = BTreeMap::new();
     let (mut walls, mut base_walls, mut timing) = (Vec::new(), Vec::new(), None);
     for i in 0..frames {
         camera.yaw_deg = -30.0 + 4.0 * i as f64;
-        for (s, walls, measured) in [(&baseline, &mut base_walls, 1), (&settings, &mut walls, 0)] {
+        for (s, walls, column) in [(&baseline, &mut base_walls, 1), (&settings, &mut walls, 0)] {
             let input = FrameInput {
                 camera: &camera,
                 light: doc.light(),
@@ -99,7 +99,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if i > 0 {
                 // The first frame includes pipeline and driver warm-up.
                 for p in &stats.passes {
-                    per_pass.entry(p.pass).or_default()[measured].push(p.ms);
+                    per_pass.entry(p.pass).or_default()[column].push(p.ms);
                 }
                 walls.push(stats.wall_ms);
             }

@@ -42,8 +42,6 @@ pub struct Renderer {
     timer: Option<GpuTimer>,
     last_view: Option<ViewProjection>,
     last_light: Option<crate::light_view::LightProjection>,
-    /// The shadow map's size in the last frame (picked from the screen or fixed).
-    last_shadow_map_px: u32,
     /// Which AO the last frame composed.
     pub(crate) last_ao: ComposedAo,
     /// See [`Self::set_blocking`].
@@ -92,7 +90,6 @@ impl Renderer {
             timer: GpuTimer::new(ctx, REGISTRY.len() as u32),
             last_view: None,
             last_light: None,
-            last_shadow_map_px: 0,
             last_ao: ComposedAo::None,
             blocking: true,
             finished: Default::default(),
@@ -272,7 +269,6 @@ impl Renderer {
         }
         let (timing, times) = self.run_passes(ctx, &plan, &inputs)?;
         self.last_light = Some(shadow_frame.projection);
-        self.last_shadow_map_px = shadow_frame.key.settings.map_size_px;
         self.last_ao = composed_ao;
         if plan.contains(PassKind::SHADOW) {
             self.shadow.mark_rendered(shadow_frame.key);
@@ -418,10 +414,11 @@ impl Renderer {
         self.last_light.as_ref()
     }
 
-    /// The shadow map's size in texels in the last frame: picked from the screen (see
-    /// [`crate::passes::shadow::screen_map_size`]) or `shadows.map_size_px`; 0 before any frame.
+    /// The shadow map's size in texels: that of the last frame with shadows, picked from the
+    /// screen (see [`crate::screen_map_size`]) or `shadows.map_size_px`; 1
+    /// before any.
     pub fn last_shadow_map_px(&self) -> u32 {
-        self.last_shadow_map_px
+        self.shadow.map_size_px()
     }
 }
 

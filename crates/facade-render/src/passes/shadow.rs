@@ -268,6 +268,11 @@ impl ShadowPass {
 }
 
 impl ShadowMap {
+    /// The map's size in texels (1 until a frame with shadows).
+    pub fn map_size_px(&self) -> u32 {
+        self.map_size_px
+    }
+
     pub fn new(device: &wgpu::Device, layouts: &Layouts) -> Self {
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shadow uniforms"),
