@@ -52,8 +52,7 @@ fn blurred_ao(texel: vec2<i32>, p: vec3<f32>, n: vec3<f32>, depth_m: f32) -> f32
     var taps: array<vec4<f32>, 9>;
     var darkest = 1.0;
     for (var k = 0; k < 9; k++) {
-        let q_px = clamp(texel + vec2<i32>(k % 3 - 1, k / 3 - 1), vec2<i32>(0), last);
-        taps[k] = textureLoad(ao_depth, q_px, 0);
+        taps[k] = textureLoad(ao_depth, neighbour(texel, k, last), 0);
         darkest = min(darkest, taps[k].r);
     }
     // Open everywhere around: any weighted mean of open texels is open (exact, and most of a
@@ -65,7 +64,7 @@ fn blurred_ao(texel: vec2<i32>, p: vec3<f32>, n: vec3<f32>, depth_m: f32) -> f32
     var weights = 0.0;
     for (var k = 0; k < 9; k++) {
         let q = taps[k];
-        let offset = vec2<f32>(clamp(texel + vec2<i32>(k % 3 - 1, k / 3 - 1), vec2<i32>(0), last) - texel) * f32(scale);
+        let offset = vec2<f32>(neighbour(texel, k, last) - texel) * f32(scale);
         // The neighbour's distance from the centre's tangent plane: 0 along a surface however
         // steeply it recedes, the recess's depth between a wall and its recess floor.
         let rel = (q.g * (along + offset.x * per_x + offset.y * per_y) - plane) * inv_sigma_m;
@@ -79,6 +78,11 @@ fn blurred_ao(texel: vec2<i32>, p: vec3<f32>, n: vec3<f32>, depth_m: f32) -> f32
         weights += w;
     }
     return select(taps[4].r, sum / weights, weights > 1e-6);
+}
+
+// Tap `k` (0..9, row by row) of the 3x3 texels around `texel`, clamped into the AO target.
+fn neighbour(texel: vec2<i32>, k: i32, last: vec2<i32>) -> vec2<i32> {
+    return clamp(texel + vec2<i32>(k % 3 - 1, k / 3 - 1), vec2<i32>(0), last);
 }
 
 @fragment

@@ -26,14 +26,14 @@ fn receiver_depth_slope(n: vec3<f32>) -> vec2<f32> {
 // Share of the light reaching `p_world` (normal `n`): PCF over a (2r+1)^2 texel square of the
 // shadow map, each tap a bilinear comparison (the sampler weighs the four texels' results by the
 // point's place between them, so an edge falls between texels instead of on one: grazing test
-// scene from yaw 50, 640x360, shadow IoU 0.939 with nearest taps, 0.952 with bilinear). Receivers are biased toward the light by `texel * (1/2 + slope bias * tan(angle to
-// the light))` so lit faces show no acne, and not offset along the normal: an offset of one texel
+// scene from yaw 50, 640x360, shadow IoU 0.939 with nearest taps, 0.952 with bilinear).
+// Receivers are biased toward the light by `texel * (1/2 + slope bias * tan(angle to the
+// light))` so lit faces show no acne, and not offset along the normal: an offset of one texel
 // moves every shadow edge by a texel times that tangent, which at a low sun took a quarter of
-// the thin shadows in shallow recesses (grazing test scene from yaw 50, 640x360: shadow IoU 0.71
-// with the offset, 0.94 without, and no acne either way). Each tap's compare
-// depth also follows the receiver's plane (receiver-plane depth bias), so wide kernels on faces
-// slanted to the light do not shadow themselves. Points outside the map are lit: every caster
-// lies inside it.
+// the thin shadows in shallow recesses (the same scene: shadow IoU 0.71 with the offset, 0.94
+// without, and no acne either way). Each tap's compare depth also follows the receiver's plane
+// (receiver-plane depth bias), so wide kernels on faces slanted to the light do not shadow
+// themselves. Points outside the map are lit: every caster lies inside it.
 fn shadow_factor(p_world: vec3<f32>, n: vec3<f32>) -> f32 {
     if shadow.params.x < 0.5 {
         return 1.0;

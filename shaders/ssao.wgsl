@@ -13,12 +13,12 @@
 // itself.
 //
 // Per pixel, `samples` cosine-weighted directions of a stratified kernel (a Fibonacci spiral on
-// the unit disk lifted to the hemisphere), rotated about the normal by a tiled noise
-// texture (SSAO_NOISE_SIDE texels square), are each marched in STEPS steps (offsets jittered by the same texture) spread over the
-// part of the ray, out to the radius, that crosses the solid's bounding box; a pixel with nothing
-// in reach skips its rays. Writes the AO, the view depth and the normal, so the blur reads one texture. At half
-// resolution (frame.projection.w = 2) each output texel is the frame pixel at the corner of its
-// 2x2 block, and the noise tiles the output.
+// the unit disk lifted to the hemisphere), rotated about the normal by a tiled noise texture
+// (SSAO_NOISE_SIDE texels square), are each marched in STEPS steps (offsets jittered by the same
+// texture) spread over the part of the ray, out to the radius, that crosses the solid's
+// bounding box; a pixel with nothing in reach skips its rays. Writes the AO, the view depth and
+// the normal, so the blur reads one texture. At half resolution (frame.projection.w = 2) each
+// output texel is the frame pixel at the corner of its 2x2 block, and the noise tiles the output.
 
 // Mirrors `SsaoUniforms` in crates/facade-render/src/passes/ssao.rs.
 struct Ssao {
