@@ -1,12 +1,11 @@
 //! SSAO pass (shaders/ssao.wgsl): bounded-radius ambient occlusion of the G-buffer's surface
 //! points into the AO target. `samples` cosine-weighted rays (4..=64) per pixel, rotated and
 //! jittered per pixel by a tiled 2x2 texture (the blur's 3x3 kernel weighs the four residues
-//! alike, so the pattern averages out),
-//! each marched in world space through the facade's height field ([`crate::relief::Relief`]) in
-//! 8 steps spread over the part of the ray, out to `radius_m`, that crosses the solid's bounding
-//! box, and tested against the ground plane analytically. A pixel with nothing in reach reads
-//! no texel at all. It estimates
-//! what the CPU reference traces exactly (the share of rays that leave the radius unblocked);
+//! alike, so the pattern averages out), each marched in world space through the facade's
+//! height field ([`crate::relief::Relief`]) in 8 steps spread over the part of the ray, out to
+//! `radius_m`, that crosses the solid's bounding box, and tested against the ground plane
+//! analytically. A pixel with nothing in reach reads no texel at all. It estimates what the CPU
+//! reference traces exactly (the share of rays that leave the radius unblocked);
 //! since the occluders are the scene's own geometry, not the depth buffer, what the camera does
 //! not see (a slab's underside, a loggia's near wall, anything off screen) still occludes.
 //! Runs only when AO is on and something can occlude.
