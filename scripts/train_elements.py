@@ -7,8 +7,8 @@ each candidate with its overlap (IoU) with the nearest ground-truth window, fits
 gradient-boosted regression forest to that overlap (scikit-learn), checks that the exported
 tables give scikit-learn's own predictions, and writes them as a Rust file.
 
-Usage: train_elements.py FACADE_BINARY DATASET_DIR [FIRST LAST [STAGE]]
-(default photos 1..60; stage 1: the appearance forest, written to
+Usage: train_elements.py FACADE_BINARY DATASET_DIR [PHOTOS [STAGE]]
+(PHOTOS: ranges of photo numbers, "A-B[/STEP],...", default "1-60"; stage 1: the appearance forest, written to
 crates/facade-split/src/elements/forest_appearance.rs; stage 2: the repetition forest over the
 appearance and repetition features, which the binary computes with its current appearance
 forest, written to forest_repetition.rs: rebuild the binary between the stages; needs
@@ -46,17 +46,32 @@ def iou(a, b):
     return inter / u if u > 0 else 0.0
 
 
+# The training photos: the first half of cmp-dev; the second half is held out (the README
+# reports both).
+TRAINING = "1-60"
+
+
+def parse_photos(spec):
+    """Photo numbers from "A-B[/STEP],..." (a single number is a range of one)."""
+    out = []
+    for part in spec.split(","):
+        span, _, step = part.partition("/")
+        a, _, b = span.partition("-")
+        out += range(int(a), int(b or a) + 1, int(step or 1))
+    return out
+
+
 def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     binary, dataset = sys.argv[1], Path(sys.argv[2])
-    first, last = (int(sys.argv[3]), int(sys.argv[4])) if len(sys.argv) > 4 else (1, 60)
-    stage = sys.argv[5] if len(sys.argv) > 5 else "1"
+    photos = parse_photos(sys.argv[3] if len(sys.argv) > 3 else TRAINING)
+    stage = sys.argv[4] if len(sys.argv) > 4 else "1"
     if stage not in ("1", "2"):
         sys.exit(f"unknown stage {stage!r}: 1 or 2")
     X, y = [], []
     with tempfile.TemporaryDirectory() as tmp:
-        for n in range(first, last + 1):
+        for n in photos:
             photo = dataset / f"cmp_b{n:04d}.jpg"
             xml = photo.with_suffix(".xml")
             if not photo.exists() or not xml.exists():

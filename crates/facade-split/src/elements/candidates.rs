@@ -15,6 +15,8 @@ pub(crate) enum Source {
     Tile,
     Union,
     Blob,
+    /// A copy of a seed elsewhere on the facade (`repeat.rs`).
+    Repeat,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,7 +65,7 @@ fn tile_grid(image: LumaRef<'_>, work: &WorkImage) -> Vec<Vec<WorkBox>> {
     strips
 }
 
-fn plausible(b: &WorkBox, work: &WorkImage) -> bool {
+pub(crate) fn plausible(b: &WorkBox, work: &WorkImage) -> bool {
     let aspect = b.width() / b.height().max(1e-9);
     (MIN_ASPECT..=MAX_ASPECT).contains(&aspect)
         && b.width() >= (MIN_SIDE_FRAC * work.width as f64).max(2.0)
@@ -130,7 +132,7 @@ pub(crate) fn candidates(image: LumaRef<'_>, work: &WorkImage, c: &Contrast) -> 
     out
 }
 
-fn same_box(a: &WorkBox, b: &WorkBox) -> bool {
+pub(crate) fn same_box(a: &WorkBox, b: &WorkBox) -> bool {
     (a.x0 - b.x0).abs() < 0.5
         && (a.x1 - b.x1).abs() < 0.5
         && (a.y0 - b.y0).abs() < 0.5

@@ -24,10 +24,13 @@
 //!    longest band of wall rows or columns inside it), every one relative to the photo's own
 //!    statistics. A gradient-boosted forest of 100 depth-3 trees predicts from them each box's
 //!    overlap with a window and picks the confident boxes (seeds: 0.5, or within 0.8 of the
-//!    photo's best when none reaches it); a second forest predicts it again from those
-//!    features together with the agreement with the facade's repetition as the seeds show it
-//!    (twins, distance to the nearest row's top and bottom and column's left and right, size
-//!    against the median). Greedy non-maximum suppression keeps the best boxes (as they are:
+//!    photo's best when none reaches it). Copies of the seeds (`repeat.rs`: a seed's patch
+//!    with a margin of wall, found again over the whole image by normalised cross-correlation)
+//!    join the candidates, so a window column or a floor the split lines missed still gets
+//!    boxes. A second forest predicts the overlap again from the appearance features together
+//!    with the agreement with the facade's repetition as the seeds show it (twins, distance to
+//!    the nearest row's top and bottom and column's left and right, size against the median,
+//!    and the likeness of the box's patch to a seed's elsewhere). Greedy non-maximum suppression keeps the best boxes (as they are:
 //!    moving their edges to the strongest gradient nearby lowered F1 once the forests scored
 //!    tight boxes highest). The forests were fitted on cmp_b0001-0060 only.
 //! 5. **Consensus** (`score.rs`, `consensus.rs`): facades repeat. Each empty cell of the grid
@@ -51,6 +54,7 @@ mod forest;
 mod forest_appearance;
 #[rustfmt::skip]
 mod forest_repetition;
+mod repeat;
 mod score;
 mod segment;
 mod work;
@@ -205,9 +209,9 @@ fn dump(path: &std::path::Path, work: &work::WorkImage, all: &[score::Dumped]) {
     let Ok(mut f) = std::fs::File::create(path) else {
         return;
     };
-    for (b, feats, feats2) in all {
+    for (b, feats, feats2, s2) in all {
         let line = format!(
-            "{{\"box\": [{}, {}, {}, {}], \"f\": {:?}, \"f2\": {:?}}}",
+            "{{\"box\": [{}, {}, {}, {}], \"f\": {:?}, \"f2\": {:?}, \"score\": {s2:?}}}",
             work.px_x(b.x0),
             work.px_y(b.y0),
             work.px_x(b.x1),

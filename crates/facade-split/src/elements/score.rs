@@ -16,7 +16,7 @@ use super::work::WorkImage;
 pub(crate) const N_FEATURES: usize = 16;
 
 /// Number of second-stage (repetition) features.
-pub(crate) const N_FEATURES2: usize = 5;
+pub(crate) const N_FEATURES2: usize = 6;
 
 /// First-stage score of the seeds: confident elements the repetition features refer to.
 const SEED_SCORE: f64 = 0.5;
@@ -200,6 +200,90 @@ impl Tables {
     }
 }
 
+/// Cells across and down the patch a [`Seeds`] descriptor averages.
+const DESC_CELLS: usize = 9;
+/// The patch is the box grown by this share of its size on each side (its frame and the wall
+/// around it).
+const DESC_MARGIN: f64 = 0.25;
+/// A seed is compared with boxes whose aspect ratio is within this factor of its own.
+const DESC_MAX_ASPECT: f64 = 1.35;
+
+impl Tables {
+    /// The appearance of a box on a grid of its own size: the mean luma of
+    /// [`DESC_CELLS`] x [`DESC_CELLS`] cells of the box grown by [`DESC_MARGIN`], zero-mean and
+    /// of unit length (all zeros for a patch of one level), so two boxes of different sizes
+    /// compare by the dot product of their descriptors (their normalised correlation).
+    fn descriptor(&self, b: &WorkBox) -> [f32; DESC_CELLS * DESC_CELLS] {
+        let mut d = [0.0f32; DESC_CELLS * DESC_CELLS];
+        let (mx, my) = (DESC_MARGIN * b.width(), DESC_MARGIN * b.height());
+        let (x0, y0) = (b.x0 - mx, b.y0 - my);
+        let (cw, ch) = (
+            (b.width() + 2.0 * mx) / DESC_CELLS as f64,
+            (b.height() + 2.0 * my) / DESC_CELLS as f64,
+        );
+        for j in 0..DESC_CELLS {
+            for i in 0..DESC_CELLS {
+                let cell = WorkBox {
+                    x0: x0 + i as f64 * cw,
+                    y0: y0 + j as f64 * ch,
+                    x1: x0 + (i + 1) as f64 * cw,
+                    y1: y0 + (j + 1) as f64 * ch,
+                };
+                let mut ib = self.clamp_box(&cell);
+                // A cell thinner than a pixel reads the pixel it lies on.
+                ib.2 = ib.2.max((ib.0 + 1).min(self.w));
+                ib.3 = ib.3.max((ib.1 + 1).min(self.h));
+                ib.0 = ib.0.min(ib.2.saturating_sub(1));
+                ib.1 = ib.1.min(ib.3.saturating_sub(1));
+                d[j * DESC_CELLS + i] = self.mean(&self.luma, ib) as f32;
+            }
+        }
+        let mean = d.iter().sum::<f32>() / d.len() as f32;
+        d.iter_mut().for_each(|v| *v -= mean);
+        let norm = d.iter().map(|v| v * v).sum::<f32>().sqrt();
+        if norm > 1e-4 {
+            d.iter_mut().for_each(|v| *v /= norm);
+        } else {
+            d = [0.0; DESC_CELLS * DESC_CELLS];
+        }
+        d
+    }
+}
+
+/// The boxes the repetition features refer to, with their appearance descriptors.
+pub(crate) struct Seeds {
+    boxes: Vec<WorkBox>,
+    descs: Vec<[f32; DESC_CELLS * DESC_CELLS]>,
+}
+
+impl Seeds {
+    fn new(t: &Tables, boxes: Vec<WorkBox>) -> Self {
+        let descs = boxes.iter().map(|b| t.descriptor(b)).collect();
+        Self { boxes, descs }
+    }
+
+    /// How much `b` looks like a seed elsewhere: the best normalised correlation of its
+    /// descriptor with those of the seeds of a similar shape that it does not overlap (so a
+    /// seed is not its own twin), 0 when there is none. On a facade whose windows the
+    /// appearance forest doubts, the few seeds still say what a window looks like here.
+    fn likeness(&self, t: &Tables, b: &WorkBox) -> f64 {
+        let aspect = b.width() / b.height().max(1e-9);
+        let mut desc = None;
+        let mut best = 0.0f32;
+        for (s, sd) in self.boxes.iter().zip(&self.descs) {
+            let ratio = aspect / (s.width() / s.height().max(1e-9));
+            if !(1.0 / DESC_MAX_ASPECT..=DESC_MAX_ASPECT).contains(&ratio)
+                || overlap(s, b) > MAX_OVERLAP
+            {
+                continue;
+            }
+            let d = desc.get_or_insert_with(|| t.descriptor(b));
+            best = best.max(d.iter().zip(sd).map(|(p, q)| p * q).sum());
+        }
+        f64::from(best)
+    }
+}
+
 /// The features of candidate `b`, which has `twins` twins among the candidates: see the order
 /// in the code.
 pub(crate) fn features(
@@ -346,7 +430,13 @@ fn suppress(boxes: &[WorkBox], scores: &[f64], min_score: f64) -> Vec<usize> {
 /// (as a logit), the seeds of its size in its row or column, how far its top and bottom are
 /// from the nearest seed row's, its left and right from the nearest seed column's (in its own
 /// height and width, at most 1), and how far its area is from the seeds' median (log ratio).
-pub(crate) fn repetition_features(b: &WorkBox, s1: f64, seeds: &[WorkBox]) -> [f64; N_FEATURES2] {
+pub(crate) fn repetition_features(
+    t: &Tables,
+    b: &WorkBox,
+    s1: f64,
+    seed_set: &Seeds,
+) -> [f64; N_FEATURES2] {
+    let seeds = &seed_set.boxes;
     let logit = (s1.clamp(1e-6, 1.0 - 1e-6) / (1.0 - s1.clamp(1e-6, 1.0 - 1e-6))).ln();
     let twins = seeds.iter().filter(|o| is_twin(o, b)).count() as f64;
     let row = seeds
@@ -366,11 +456,18 @@ pub(crate) fn repetition_features(b: &WorkBox, s1: f64, seeds: &[WorkBox]) -> [f
             .abs()
             .min(3.0)
     };
-    [logit.clamp(-20.0, 20.0), twins.ln_1p(), row, col, size]
+    [
+        logit.clamp(-20.0, 20.0),
+        twins.ln_1p(),
+        row,
+        col,
+        size,
+        seed_set.likeness(t, b),
+    ]
 }
 
 /// Features of every candidate, for the training dump.
-pub(crate) type Dumped = (WorkBox, [f64; N_FEATURES], [f64; N_FEATURES2]);
+pub(crate) type Dumped = (WorkBox, [f64; N_FEATURES], [f64; N_FEATURES2], f64);
 
 /// Scores every candidate in two stages (appearance, then agreement with the confident ones'
 /// repetition) and keeps the best non-overlapping ones scoring at least `min_score`.
@@ -395,10 +492,25 @@ pub(crate) fn select(
         .into_iter()
         .map(|i| boxes[i])
         .collect();
+    // Copies of the seeds where the split lines found no tile: scored like the rest.
+    let (mut boxes, mut f1, mut s1) = (boxes, f1, s1);
+    for b in super::repeat::repeats(work, &seeds) {
+        if boxes.iter().any(|o| super::candidates::same_box(o, &b))
+            || !super::candidates::plausible(&b, work)
+        {
+            continue;
+        }
+        let twins = boxes.iter().filter(|o| is_twin(o, &b)).count();
+        let f = features(&t, &b, Source::Repeat, twins, typical);
+        s1.push(score(&f));
+        f1.push(f);
+        boxes.push(b);
+    }
+    let seed_set = Seeds::new(&t, seeds);
     let f2: Vec<[f64; N_FEATURES2]> = boxes
         .iter()
         .zip(&s1)
-        .map(|(b, &s)| repetition_features(b, s, &seeds))
+        .map(|(b, &s)| repetition_features(&t, b, s, &seed_set))
         .collect();
     let s2: Vec<f64> = f1.iter().zip(&f2).map(|(a, b)| score2(a, b)).collect();
     let mut kept: Vec<WorkBox> = suppress(&boxes, &s2, min_score)
@@ -407,10 +519,11 @@ pub(crate) fn select(
         .collect();
     // Consensus over the grid: an empty cell of the kept rows and columns (a window an
     // occluder or a reflection spoiled) is scored as a candidate of its own.
+    let kept_set = Seeds::new(&t, kept.clone());
     for cell in grid_cells(&kept) {
         let twins = boxes.iter().filter(|o| is_twin(o, &cell)).count();
         let f = features(&t, &cell, Source::Union, twins, typical);
-        let s = score2(&f, &repetition_features(&cell, score(&f), &kept));
+        let s = score2(&f, &repetition_features(&t, &cell, score(&f), &kept_set));
         if s >= GRID_MIN_SCORE && kept.iter().all(|k| overlap(k, &cell) <= MAX_OVERLAP) {
             kept.push(cell);
         }
@@ -419,7 +532,8 @@ pub(crate) fn select(
         .into_iter()
         .zip(f1)
         .zip(f2)
-        .map(|((b, a), c)| (b, a, c))
+        .zip(s2)
+        .map(|(((b, a), c), s)| (b, a, c, s))
         .collect();
     (kept, dumped)
 }
