@@ -1,6 +1,7 @@
 //! Element candidates: the tiles of the split-line subdivision, the unions of tiles that one
-//! element spans (stacked across a transom line, side by side across a mullion line), and the
-//! contrast blobs. Scoring (`score.rs`) decides which are elements.
+//! element spans (stacked across a transom line, side by side across a mullion line), the
+//! contrast blobs, and the inner parts of trimmed tiles and blobs between their strongest
+//! interior vertical edges (a window between the dark shutters the contrast took in). Scoring (`score.rs`) decides which are elements.
 
 use super::blobs::segment_blobs;
 use super::contrast::Contrast;
@@ -96,6 +97,9 @@ pub(crate) fn candidates(image: LumaRef<'_>, work: &WorkImage, c: &Contrast) -> 
             push(*t, Source::Tile, &mut out);
             if let Some(trimmed) = trim(c, work, t) {
                 push(trimmed, Source::Tile, &mut out);
+                if let Some(inner) = inner_x(work, &trimmed) {
+                    push(inner, Source::Tile, &mut out);
+                }
             }
             // Side by side: tiles ti..ti+n of this strip.
             let mut u = *t;
@@ -119,6 +123,9 @@ pub(crate) fn candidates(image: LumaRef<'_>, work: &WorkImage, c: &Contrast) -> 
     }
     for b in segment_blobs(work, c) {
         push(b, Source::Blob, &mut out);
+        if let Some(inner) = inner_x(work, &b) {
+            push(inner, Source::Blob, &mut out);
+        }
         // Blobs hug the glass; the element includes its frame.
         let (gx, gy) = (FRAME_FRAC * b.width(), FRAME_FRAC * b.height());
         let grown = WorkBox {
@@ -169,4 +176,104 @@ fn trim(c: &Contrast, work: &WorkImage, b: &WorkBox) -> Option<WorkBox> {
         y0: (y0 + r0) as f64,
         y1: (y0 + r1) as f64,
     })
+}
+
+/// Interior edges bound the inner part of a box this far from its sides at most and at
+/// least, as shares of its width.
+const INNER_MAX: f64 = 0.4;
+const INNER_MIN: f64 = 0.08;
+/// An interior edge is a column whose summed |dx| is at least this many times the box's
+/// median column.
+const INNER_EDGE: f64 = 2.0;
+
+/// The part of a box between its strongest interior vertical edge in its left part and the
+/// one in its right part (each [`INNER_MIN`] to [`INNER_MAX`] of the width from its side): a
+/// window between its shutters, when the contrast took the dark shutters in with it.
+fn inner_x(work: &WorkImage, b: &WorkBox) -> Option<WorkBox> {
+    let w = work.width;
+    let (x0, x1) = (
+        b.x0.round().max(0.0) as usize,
+        (b.x1.round() as usize).min(w),
+    );
+    let (y0, y1) = (
+        b.y0.round().max(0.0) as usize,
+        (b.y1.round() as usize).min(work.height),
+    );
+    if x1 < x0 + 8 || y1 <= y0 {
+        return None;
+    }
+    // Column k: the summed |dx| between pixel x0 + k and x0 + k + 1 over the box's rows.
+    let cols: Vec<f32> = (x0..x1 - 1)
+        .map(|x| {
+            (y0..y1)
+                .map(|y| (work.luma[y * w + x + 1] - work.luma[y * w + x]).abs())
+                .sum()
+        })
+        .collect();
+    let mut sorted = cols.clone();
+    sorted.sort_by(f32::total_cmp);
+    let typical = f64::from(sorted[sorted.len() / 2]).max(1e-6);
+    let width = (x1 - x0) as f64;
+    let strongest = |from: f64, to: f64| -> Option<usize> {
+        let (a, z) = (from.round() as usize, (to.round() as usize).min(cols.len()));
+        (a..z)
+            .max_by(|&i, &j| cols[i].total_cmp(&cols[j]))
+            .filter(|&i| f64::from(cols[i]) >= INNER_EDGE * typical)
+    };
+    let left = strongest(INNER_MIN * width, INNER_MAX * width)?;
+    let right = strongest(
+        (1.0 - INNER_MAX) * width - 1.0,
+        (1.0 - INNER_MIN) * width - 1.0,
+    )?;
+    // Edge k lies between pixels k and k + 1: the inner part starts after the left one and
+    // ends after the right one.
+    let (ix0, ix1) = ((x0 + left + 1) as f64, (x0 + right + 1) as f64);
+    (ix1 - ix0 >= 0.2 * width).then_some(WorkBox {
+        x0: ix0,
+        x1: ix1,
+        ..*b
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 120 x 80 wall (grey 160) with, at x 30..90, y 20..60, a window at 45..75 (light, 200)
+    /// between two dark shutters (40) when `shutters`, else plain wall there.
+    fn image(shutters: bool) -> WorkImage {
+        let (w, h) = (120usize, 80usize);
+        let px: Vec<u8> = (0..w * h)
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                match (shutters, (30..90).contains(&x) && (20..60).contains(&y)) {
+                    (true, true) if (45..75).contains(&x) => 200,
+                    (true, true) => 40,
+                    _ => 160,
+                }
+            })
+            .collect();
+        WorkImage::new(LumaRef::from_u8(120, 80, &px).unwrap(), None, 120)
+    }
+
+    #[test]
+    fn the_inner_part_is_the_window_between_its_shutters() {
+        let b = WorkBox {
+            x0: 30.0,
+            x1: 90.0,
+            y0: 20.0,
+            y1: 60.0,
+        };
+        let work = image(true);
+        assert_eq!(work.width, 120);
+        let inner = inner_x(&work, &b).expect("shutters found");
+        assert_eq!(
+            (inner.x0, inner.x1, inner.y0, inner.y1),
+            (45.0, 75.0, 20.0, 60.0)
+        );
+        // Plain wall has no interior edge; a box too narrow to hold one gives nothing.
+        assert_eq!(inner_x(&image(false), &b), None);
+        let narrow = WorkBox { x1: 36.0, ..b };
+        assert_eq!(inner_x(&work, &narrow), None);
+    }
 }
