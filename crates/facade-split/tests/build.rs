@@ -86,19 +86,23 @@ fn recovers_generated_windows_recessed_and_glazed() {
 
 #[test]
 fn finds_the_door_and_recesses_it_plain() {
-    let f = generate(&spec(1));
-    let built = build_luma(&f.luma(), &BuildOptions::default());
-    let best = built
-        .doors
-        .iter()
-        .map(|d| iou(d, &f.door_px))
-        .fold(0.0, f64::max);
-    assert!(
-        best >= 0.8,
-        "door IoU {best:.3}: doors {:?}, truth {:?}",
-        built.doors,
-        f.door_px
-    );
+    // Seed 7 is the built-in sample, whose door's top can come out as a window-sized box and
+    // its foot as another.
+    for seed in [1, 2, 3, 7] {
+        let f = generate(&spec(seed));
+        let built = build_luma(&f.luma(), &BuildOptions::default());
+        let best = built
+            .doors
+            .iter()
+            .map(|d| iou(d, &f.door_px))
+            .fold(0.0, f64::max);
+        assert!(
+            best >= 0.8,
+            "seed {seed}: door IoU {best:.3}: doors {:?}, truth {:?}",
+            built.doors,
+            f.door_px
+        );
+    }
 }
 
 #[test]

@@ -114,32 +114,69 @@ fn align(found: &mut Found, columns: &[Column]) {
 
 /// A box of the lowest row whose column stays element-like down to the facade's bottom is a
 /// door (or a shop front): it is extended to the bottom, unless most of the row would be (a
-/// plinth darker than the wall, not doors).
+/// plinth darker than the wall, not doors). When the lowest row holds nothing but the feet of
+/// doors whose tops were found as boxes of the row above (the band right under such a box
+/// continues it), those boxes are extended instead and the feet dropped.
 fn extend_doors(found: &mut Found, c: &Contrast, work: &WorkImage) {
     let bottom = super::segment::valid_bottom(work);
-    let Some(row) = found.rows.last_mut() else {
-        return;
+    let share = |x0: f64, x1: f64, y0: f64, y1: f64| {
+        c.share(
+            work.width,
+            x0 as usize,
+            (x1 as usize).min(work.width),
+            y0 as usize,
+            (y1 as usize).min(work.height),
+        )
     };
-    let doors: Vec<usize> = (0..row.boxes.len())
-        .filter(|&i| {
-            let b = &row.boxes[i];
-            b.y1 < bottom - 0.5
-                && c.share(
-                    work.width,
-                    b.x0 as usize,
-                    (b.x1 as usize).min(work.width),
-                    b.y1 as usize,
-                    (bottom as usize).min(work.height),
-                ) >= DOOR_MIN_SHARE
-        })
-        .collect();
-    if doors.len() * 2 > row.boxes.len() {
+    let n = found.rows.len();
+    for ri in (n.saturating_sub(2)..n).rev() {
+        let lowest = ri + 1 == n;
+        let row = &found.rows[ri];
+        let doors: Vec<usize> = (0..row.boxes.len())
+            .filter(|&i| {
+                let b = &row.boxes[i];
+                let band = (b.y1 + (DOOR_BAND * b.height()).max(1.0)).min(bottom);
+                b.y1 < bottom - 0.5
+                    && share(b.x0, b.x1, b.y1, bottom) >= DOOR_MIN_SHARE
+                    && (lowest || share(b.x0, b.x1, b.y1, band) >= DOOR_MIN_SHARE)
+            })
+            .collect();
+        if doors.is_empty() || doors.len() * 2 > row.boxes.len() {
+            continue;
+        }
+        let extended: Vec<WorkBox> = doors
+            .iter()
+            .map(|&i| WorkBox {
+                y1: bottom,
+                ..row.boxes[i]
+            })
+            .collect();
+        let covered = |b: &WorkBox| {
+            extended.iter().any(|d| {
+                let ix = (b.x1.min(d.x1) - b.x0.max(d.x0)).max(0.0);
+                let iy = (b.y1.min(d.y1) - b.y0.max(d.y0)).max(0.0);
+                ix * iy >= 0.5 * b.width() * b.height()
+            })
+        };
+        // From the row above, only when the lowest row is nothing but the doors' feet.
+        if !lowest
+            && !found.rows[ri + 1..]
+                .iter()
+                .all(|r| r.boxes.iter().all(covered))
+        {
+            return;
+        }
+        for (&i, d) in doors.iter().zip(&extended) {
+            found.rows[ri].boxes[i] = *d;
+        }
+        found.rows.truncate(ri + 1);
         return;
-    }
-    for i in doors {
-        row.boxes[i].y1 = bottom;
     }
 }
+
+/// The band right under a box of the row above the lowest that must be element-like for the
+/// box to continue down as a door, as a share of the box's height.
+const DOOR_BAND: f64 = 0.25;
 
 /// The part of a column under a lowest-row box must hold this share of element pixels for the
 /// box to become a door.
