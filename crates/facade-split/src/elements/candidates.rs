@@ -1,7 +1,8 @@
 //! Element candidates: the tiles of the split-line subdivision, the unions of tiles that one
 //! element spans (stacked across a transom line, side by side across a mullion line), the
 //! contrast blobs, and the inner parts of trimmed tiles and blobs between their strongest
-//! interior vertical edges (a window between the dark shutters the contrast took in). Scoring (`score.rs`) decides which are elements.
+//! interior vertical edges (a window between the dark shutters the contrast took in). Scoring
+//! (`score.rs`) decides which are elements.
 
 use super::blobs::segment_blobs;
 use super::contrast::Contrast;

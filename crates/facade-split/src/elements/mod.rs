@@ -137,8 +137,8 @@ pub struct ElementParams {
     pub min_score: f64,
     /// Use the repetition of the facade (default true): see the module docs.
     pub consensus: bool,
-    /// Write every candidate's box and features to this file as JSON lines (for
-    /// `scripts/train_elements.py`; default none).
+    /// Write every candidate's box, features and second-stage score to this file as JSON
+    /// lines (for `scripts/train_elements.py`; default none).
     pub dump_candidates: Option<std::path::PathBuf>,
 }
 

@@ -429,7 +429,8 @@ fn suppress(boxes: &[WorkBox], scores: &[f64], min_score: f64) -> Vec<usize> {
 /// How `b` agrees with the facade's repetition as the seeds show it: its first-stage score
 /// (as a logit), the seeds of its size in its row or column, how far its top and bottom are
 /// from the nearest seed row's, its left and right from the nearest seed column's (in its own
-/// height and width, at most 1), and how far its area is from the seeds' median (log ratio).
+/// height and width, at most 1), how far its area is from the seeds' median (log ratio), and
+/// how much its patch looks like a seed's elsewhere ([`Seeds::likeness`]).
 pub(crate) fn repetition_features(
     t: &Tables,
     b: &WorkBox,
