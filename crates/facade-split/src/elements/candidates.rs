@@ -151,14 +151,7 @@ pub(crate) fn same_box(a: &WorkBox, b: &WorkBox) -> bool {
 /// best row or column) removed: a tile shrunk to the element inside it.
 fn trim(c: &Contrast, work: &WorkImage, b: &WorkBox) -> Option<WorkBox> {
     let w = work.width;
-    let (x0, x1) = (
-        b.x0.round().max(0.0) as usize,
-        (b.x1.round() as usize).min(w),
-    );
-    let (y0, y1) = (
-        b.y0.round().max(0.0) as usize,
-        (b.y1.round() as usize).min(work.height),
-    );
+    let (x0, y0, x1, y1) = b.pixels(w, work.height);
     if x1 <= x0 + 1 || y1 <= y0 + 1 {
         return None;
     }
@@ -192,14 +185,7 @@ const INNER_EDGE: f64 = 2.0;
 /// window between its shutters, when the contrast took the dark shutters in with it.
 fn inner_x(work: &WorkImage, b: &WorkBox) -> Option<WorkBox> {
     let w = work.width;
-    let (x0, x1) = (
-        b.x0.round().max(0.0) as usize,
-        (b.x1.round() as usize).min(w),
-    );
-    let (y0, y1) = (
-        b.y0.round().max(0.0) as usize,
-        (b.y1.round() as usize).min(work.height),
-    );
+    let (x0, y0, x1, y1) = b.pixels(w, work.height);
     if x1 < x0 + 8 || y1 <= y0 {
         return None;
     }

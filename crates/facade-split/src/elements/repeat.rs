@@ -82,9 +82,13 @@ fn templates(seeds: &[WorkBox]) -> Vec<WorkBox> {
 /// The copies of the seeds (best first) over the working image, as boxes of their seed's
 /// size; a copy is not the seed itself.
 pub(crate) fn repeats(work: &WorkImage, seeds: &[WorkBox]) -> Vec<WorkBox> {
+    let templates = templates(seeds);
+    if templates.is_empty() {
+        return Vec::new();
+    }
     let coarse = Coarse::new(work);
     let mut out = Vec::new();
-    for seed in templates(seeds) {
+    for seed in templates {
         out.extend(copies(&coarse, work, &seed));
     }
     out

@@ -135,9 +135,7 @@ impl Tables {
     }
 
     fn clamp_box(&self, b: &WorkBox) -> (usize, usize, usize, usize) {
-        let cx = |v: f64| (v.round().max(0.0) as usize).min(self.w);
-        let cy = |v: f64| (v.round().max(0.0) as usize).min(self.h);
-        (cx(b.x0), cy(b.y0), cx(b.x1), cy(b.y1))
+        b.pixels(self.w, self.h)
     }
 
     /// Mean of `t` over the box, 0 when it is empty.
@@ -481,20 +479,19 @@ pub(crate) fn select(
     let t = Tables::new(work, c);
     let areas: Vec<f64> = cands.iter().map(|c| c.b.width() * c.b.height()).collect();
     let typical = median(&areas);
-    let boxes: Vec<WorkBox> = cands.iter().map(|c| c.b).collect();
-    let f1: Vec<[f64; N_FEATURES]> = cands
+    let mut boxes: Vec<WorkBox> = cands.iter().map(|c| c.b).collect();
+    let mut f1: Vec<[f64; N_FEATURES]> = cands
         .iter()
         .zip(twin_counts(&boxes))
         .map(|(cand, twins)| features(&t, &cand.b, cand.source, twins, typical))
         .collect();
-    let s1: Vec<f64> = f1.iter().map(score).collect();
+    let mut s1: Vec<f64> = f1.iter().map(score).collect();
     let best = s1.iter().copied().fold(0.0, f64::max);
     let seeds: Vec<WorkBox> = suppress(&boxes, &s1, SEED_SCORE.min(SEED_RELATIVE * best))
         .into_iter()
         .map(|i| boxes[i])
         .collect();
     // Copies of the seeds where the split lines found no tile: scored like the rest.
-    let (mut boxes, mut f1, mut s1) = (boxes, f1, s1);
     for b in super::repeat::repeats(work, &seeds) {
         if boxes.iter().any(|o| super::candidates::same_box(o, &b))
             || !super::candidates::plausible(&b, work)

@@ -19,6 +19,13 @@ impl WorkBox {
     pub fn height(&self) -> f64 {
         self.y1 - self.y0
     }
+    /// The whole pixels the box covers in a `w` x `h` image, `(x0, y0, x1, y1)` with its
+    /// edges rounded and clamped to the image (empty when it lies outside).
+    pub fn pixels(&self, w: usize, h: usize) -> (usize, usize, usize, usize) {
+        let cx = |v: f64| (v.round().max(0.0) as usize).min(w);
+        let cy = |v: f64| (v.round().max(0.0) as usize).min(h);
+        (cx(self.x0), cy(self.y0), cx(self.x1), cy(self.y1))
+    }
     /// Horizontal overlap as a share of the narrower box.
     pub fn x_overlap(&self, o: &Self) -> f64 {
         let inter = (self.x1.min(o.x1) - self.x0.max(o.x0)).max(0.0);
