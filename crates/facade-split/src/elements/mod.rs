@@ -30,9 +30,9 @@
 //!    boxes. A second forest predicts the overlap again from the appearance features together
 //!    with the agreement with the facade's repetition as the seeds show it (twins, distance to
 //!    the nearest row's top and bottom and column's left and right, size against the median,
-//!    and the likeness of the box's patch to a seed's elsewhere). Greedy non-maximum suppression keeps the best boxes (as they are:
-//!    moving their edges to the strongest gradient nearby lowered F1 once the forests scored
-//!    tight boxes highest). The forests were fitted on cmp_b0001-0060 only.
+//!    and the likeness of the box's patch to a seed's elsewhere). Greedy non-maximum
+//!    suppression keeps the best boxes (as they are: moving their edges to the strongest
+//!    gradient nearby lowered F1 once the forests scored tight boxes highest). The forests were fitted on cmp_b0001-0060 only.
 //! 5. **Consensus** (`score.rs`, `consensus.rs`): facades repeat. Each empty cell of the grid
 //!    the kept boxes form (rows and columns of two or more) is scored as a candidate of its own,
 //!    so a window that a tree, a sign or a reflection spoiled is restored by its twins; boxes
