@@ -9,10 +9,10 @@ tables give scikit-learn's own predictions, and writes them as a Rust file.
 
 Usage: train_elements.py FACADE_BINARY DATASET_DIR [PHOTOS [STAGE]]
 (PHOTOS: ranges of photo numbers, "A-B[/STEP],...", default "1-60"; stage 1: the appearance
-forest, written to crates/facade-split/src/elements/forest_appearance.rs; stage 2: the repetition forest over the
-appearance and repetition features, which the binary computes with its current appearance
-forest, written to forest_repetition.rs: rebuild the binary between the stages; needs
-rebuild again after stage 2)
+forest, written to crates/facade-split/src/elements/forest_appearance.rs; stage 2: the
+repetition forest over the appearance and repetition features, which the binary computes with
+its current appearance forest, written to forest_repetition.rs: rebuild the binary between the
+stages; needs rebuild again after stage 2)
 """
 import json
 import subprocess
