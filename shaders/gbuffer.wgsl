@@ -24,9 +24,10 @@ fn receiver_depth_slope(n: vec3<f32>) -> vec2<f32> {
 }
 
 // Share of the light reaching `p_world` (normal `n`): PCF over a (2r+1)^2 texel square of the
-// shadow map, each tap a bilinear comparison (the sampler weighs the four texels' results by the
-// point's place between them, so an edge falls between texels instead of on one: grazing test
-// scene from yaw 50, 640x360, shadow IoU 0.939 with nearest taps, 0.952 with bilinear).
+// shadow map, each tap a bilinear comparison (the four texels' results weighed by the point's
+// place between them, so an edge falls between texels instead of on one: grazing test scene
+// from yaw 50, 640x360, shadow IoU 0.939 with nearest taps, 0.952 with bilinear), summed from
+// gathers.
 // Receivers are biased toward the light by `texel * (1/2 + slope bias * tan(angle to the
 // light))` so lit faces show no acne, and not offset along the normal: an offset of one texel
 // moves every shadow edge by a texel times that tangent, which at a low sun took a quarter of
@@ -55,12 +56,30 @@ fn shadow_factor(p_world: vec3<f32>, n: vec3<f32>) -> f32 {
     let per_texel = vec2<f32>(2.0, -2.0) * shadow.params.z * slope_clip;
     let cap = 8.0 * texel_m / shadow.bias.z;
     let step = clamp(per_texel, vec2<f32>(-cap), vec2<f32>(cap));
+    // The (2r+1)^2 bilinear taps read the (2r+2)^2 texels around the point, texel i of a row
+    // weighed (1 - f), 1, ..., 1, f, so the sum is taken over 2x2 quads of texels, one gather
+    // of four comparisons each: (r+1)^2 reads instead of (2r+1)^2 filtered taps. Each quad is
+    // compared at the receiver plane's depth at its centre, as each tap was at its own.
+    let size = 1.0 / shadow.params.z;
+    let at = uv * size - 0.5;
+    let base = floor(at);
+    let f = at - base;
+    let first = base - f32(r);
+    let last = base + f32(r) + 1.0;
     var lit = 0.0;
-    for (var y = -r; y <= r; y++) {
-        for (var x = -r; x <= r; x++) {
-            let texels = vec2<f32>(f32(x), f32(y));
+    for (var gy = 0; gy <= r; gy++) {
+        for (var gx = 0; gx <= r; gx++) {
+            let low = first + 2.0 * vec2<f32>(f32(gx), f32(gy));
+            let texels = low + 0.5 - at;
             let tap_z = clamp(z + dot(texels, step), 0.0, 1.0);
-            lit += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + texels * shadow.params.z, tap_z);
+            let g = textureGatherCompare(shadow_map, shadow_sampler, (low + 1.0) / size, tap_z);
+            // Weights of the quad's low and high texel along u (x) and v (y).
+            let w_low = select(vec2<f32>(1.0), 1.0 - f, low == first);
+            let w_high = select(vec2<f32>(1.0), f, low + 1.0 == last);
+            // Gather order: x (u low, v high), y (u high, v high), z (u high, v low), w (u low,
+            // v low).
+            lit += w_low.y * (g.w * w_low.x + g.z * w_high.x)
+                + w_high.y * (g.x * w_low.x + g.y * w_high.x);
         }
     }
     let taps = f32((2 * r + 1) * (2 * r + 1));
