@@ -1,42 +1,34 @@
-// Blur pass: depth- and normal-aware (bilateral) blur of the AO over 3x3 AO texels with the
-// outer ring at half weight, in one pass at the frame's size. The weights per axis, 1/2 1 1/2,
-// are centred and give both residues of the SSAO's 2x2 noise tile the same weight (offsets -1
-// and 1 share one), so the tiled rotation pattern averages out exactly, over the smallest
-// footprint that does: a wider kernel averages the AO's convex profile next to a crease over
-// more pixels, which lightens it (the bias the 5x5 blur of a 4x4 tile had). A neighbour's weight
-// falls off with its distance from the pixel's tangent plane (Gaussian, sigma 5 % of the AO
-// radius, at least 0.1 % of the depth) and with the angle between the normals (cosine to the
-// 8th), so the AO does not bleed across steps in depth (the wall in front of a recessed window,
-// silhouettes against the ground) nor around creases (the glass and the reveals of a recess,
-// the wall and the ground), while a plane keeps its full weight however steeply it recedes from
-// the view. The centre is each frame pixel's own surface from the G-buffer, so at half
-// resolution the same pass brings the AO to full size without bleeding across edges (a joint
-// bilateral upsample).
+// Blur: depth- and normal-aware (bilateral) average of the AO over 2x2 AO texels, one of each
+// residue of the SSAO's 2x2 noise tile, so the tiled rotation pattern averages out exactly over
+// the smallest footprint that does (a wider kernel averages the AO's convex profile next to a
+// crease over more pixels, which lightens it: the bias a 5x5 blur of a 4x4 tile had, and, less,
+// the 3x3 kernel after it). A neighbour's weight falls off with its distance from the pixel's
+// tangent plane (Gaussian, sigma 5 % of the AO radius, at least 0.1 % of the depth) and with the
+// angle between the normals (cosine to the 8th), so the AO does not bleed across steps in depth
+// (the wall in front of a recessed window, silhouettes against the ground) nor around creases
+// (the glass and the reveals of a recess, the wall and the ground), while a plane keeps its full
+// weight however steeply it recedes from the view. The centre is each frame pixel's own surface,
+// so at half resolution the same filter brings the AO to full size without bleeding across edges
+// (a joint bilateral upsample).
+//
+// These are functions, not a draw: the compose pass evaluates them as it reads the AO
+// (compose.wgsl), which saves writing a full-size AO target and reading it back.
 
 // r: AO; g: view depth in metres, 0 where nothing was drawn; b, a: octahedral view normal
 // (written by ssao.wgsl). At 1 / frame.projection.w of the frame's size.
-@group(1) @binding(0) var ao_depth: texture_2d<f32>;
-// The full-size centres: the G-buffer's depth (reverse-Z) and view normal.
-@group(1) @binding(1) var gbuffer_depth: texture_2d<f32>;
-@group(1) @binding(2) var gbuffer_normal: texture_2d<f32>;
-
-struct BlurOut {
-    @builtin(position) clip: vec4<f32>,
-};
-
-@vertex
-fn vs_main(@builtin(vertex_index) index: u32) -> BlurOut {
-    return BlurOut(fullscreen_clip(index));
-}
+@group(1) @binding(1) var ao_depth: texture_2d<f32>;
+// The full-size centres at half resolution: the G-buffer's depth (reverse-Z) and view normal.
+@group(1) @binding(2) var gbuffer_depth: texture_2d<f32>;
+@group(1) @binding(3) var gbuffer_normal: texture_2d<f32>;
 
 // The plane-distance tolerance: a share of the AO radius, and no less than the depth's own
 // precision (the AO target holds half floats: about 5e-4 of the depth).
 const SIGMA_SHARE_OF_RADIUS: f32 = 0.05;
 const SIGMA_SHARE_OF_DEPTH: f32 = 1e-3;
 
-// The 3x3 AO texels around `texel` (the kernel of the SSAO's 2x2 noise tile) averaged with
-// weights relative to a centre surface at view position `p` with unit view normal `n` (depth
-// `depth_m`); the AO of `texel` itself when no tap lies on that surface.
+// The 2x2 AO texels from `texel` to `texel + (1, 1)` (one of each residue of the SSAO's 2x2
+// noise tile) averaged with weights relative to a centre surface at view position `p` with unit
+// view normal `n` (depth `depth_m`); the AO of `texel` itself when no tap lies on that surface.
 fn blurred_ao(texel: vec2<i32>, p: vec3<f32>, n: vec3<f32>, depth_m: f32) -> f32 {
     let last = vec2<i32>(textureDimensions(ao_depth)) - 1;
     let scale = i32(frame.projection.w);
@@ -49,9 +41,9 @@ fn blurred_ao(texel: vec2<i32>, p: vec3<f32>, n: vec3<f32>, depth_m: f32) -> f32
     let per_x = dot(view_position_at(texel * scale + vec2<i32>(1, 0), 1.0), n) - along;
     let per_y = dot(view_position_at(texel * scale + vec2<i32>(0, 1), 1.0), n) - along;
     let plane = dot(p, n);
-    var taps: array<vec4<f32>, 9>;
+    var taps: array<vec4<f32>, 4>;
     var darkest = 1.0;
-    for (var k = 0; k < 9; k++) {
+    for (var k = 0; k < 4; k++) {
         taps[k] = textureLoad(ao_depth, neighbour(texel, k, last), 0);
         darkest = min(darkest, taps[k].r);
     }
@@ -62,7 +54,7 @@ fn blurred_ao(texel: vec2<i32>, p: vec3<f32>, n: vec3<f32>, depth_m: f32) -> f32
     }
     var sum = 0.0;
     var weights = 0.0;
-    for (var k = 0; k < 9; k++) {
+    for (var k = 0; k < 4; k++) {
         let q = taps[k];
         let offset = vec2<f32>(neighbour(texel, k, last) - texel) * f32(scale);
         // The neighbour's distance from the centre's tangent plane: 0 along a surface however
@@ -72,31 +64,36 @@ fn blurred_ao(texel: vec2<i32>, p: vec3<f32>, n: vec3<f32>, depth_m: f32) -> f32
         let facing = max(dot(n, oct_decode(q.ba)), 0.0);
         let facing2 = facing * facing;
         let facing4 = facing2 * facing2;
-        let ring = select(1.0, 0.5, k % 3 != 1) * select(1.0, 0.5, k / 3 != 1);
-        let w = select(ring * exp(-rel * rel) * facing4 * facing4, 0.0, q.g <= 0.0);
+        let w = select(exp(-rel * rel) * facing4 * facing4, 0.0, q.g <= 0.0);
         sum += q.r * w;
         weights += w;
     }
-    return select(taps[4].r, sum / weights, weights > 1e-6);
+    return select(taps[0].r, sum / weights, weights > 1e-6);
 }
 
-// Tap `k` (0..9, row by row) of the 3x3 texels around `texel`, clamped into the AO target.
+// Tap `k` (0..4, row by row) of the 2x2 texels from `texel`, clamped into the AO target.
 fn neighbour(texel: vec2<i32>, k: i32, last: vec2<i32>) -> vec2<i32> {
-    return clamp(texel + vec2<i32>(k % 3 - 1, k / 3 - 1), vec2<i32>(0), last);
+    return clamp(texel + vec2<i32>(k % 2, k / 2), vec2<i32>(0), last);
 }
 
-@fragment
-fn fs_main(in: BlurOut) -> @location(0) vec4<f32> {
-    let pixel = vec2<i32>(in.clip.xy);
-    let texel = pixel / i32(frame.projection.w);
+// The blurred AO at frame pixel `pixel` with the AO at the frame's size, where the AO target
+// holds the pixel's own depth and normal; 1 where nothing was drawn.
+fn blurred_ao_full(pixel: vec2<i32>) -> f32 {
+    let q = textureLoad(ao_depth, pixel, 0);
+    if q.g <= 0.0 {
+        return 1.0;
+    }
+    return blurred_ao(pixel & vec2<i32>(~1), view_position_at(pixel, q.g), oct_decode(q.ba), q.g);
+}
+
+// The same with the AO at half size: the centre from the G-buffer.
+fn blurred_ao_half(pixel: vec2<i32>) -> f32 {
     let d = textureLoad(gbuffer_depth, pixel, 0).r;
     let nc = textureLoad(gbuffer_normal, pixel, 0);
     if d <= 0.0 || nc.w <= 0.0 {
-        return vec4<f32>(1.0);
+        return 1.0;
     }
     let depth_m = view_depth_of(d);
     let n = gbuffer_view_normal(nc);
-    let p = view_position_at(pixel, depth_m);
-    let ao = blurred_ao(texel, p, n, depth_m);
-    return vec4<f32>(ao, ao, ao, 1.0);
+    return blurred_ao(pixel / 2, view_position_at(pixel, depth_m), n, depth_m);
 }

@@ -16,8 +16,9 @@
 // the unit disk lifted to the hemisphere), rotated about the normal by a tiled noise texture
 // (SSAO_NOISE_SIDE texels square), are each marched in STEPS steps (offsets jittered by the same
 // texture) spread over the part of the ray, out to the radius, that crosses the solid's
-// bounding box; a pixel with nothing in reach skips its rays. Writes the AO, the view depth and
-// the normal, so the blur reads one texture. At half resolution (frame.projection.w = 2) each
+// bounding box; a pixel with nothing in reach (no ground within the radius, and nothing of the
+// facade within it that rises above where its rays go) skips its rays. Writes the AO, the view
+// depth and the normal, so the blur reads one texture. At half resolution (frame.projection.w = 2) each
 // output texel is the frame pixel at the corner of its 2x2 block, and the noise tiles the output.
 
 // Mirrors `SsaoUniforms` in crates/facade-render/src/passes/ssao.rs.
@@ -34,6 +35,8 @@ struct Ssao {
     // x, y: the relief's size in texels; z: 1 when the scene has the ground plane y = 0; w: z of
     // the solid's back (the deepest recess less the radius), metres.
     relief_size: vec4<f32>,
+    // x: the side of a reach cell, relief texels (see `Reach` in relief.rs); y, z, w: 0.
+    reach: vec4<f32>,
 };
 
 @group(1) @binding(0) var depth: texture_2d<f32>;
@@ -42,6 +45,8 @@ struct Ssao {
 @group(1) @binding(2) var relief: texture_2d<f32>;
 @group(2) @binding(0) var<uniform> ssao: Ssao;
 @group(2) @binding(1) var noise: texture_2d<f32>;
+// The highest front face within the radius of each cell of the wall plane, world metres.
+@group(2) @binding(2) var reach: texture_2d<f32>;
 
 // Steps per ray: the pass reads `samples * STEPS` relief texels per pixel.
 const STEPS: u32 = 8u;
@@ -50,9 +55,17 @@ struct SsaoOut {
     @builtin(position) clip: vec4<f32>,
 };
 
+// The pass draws the faces that can be occluded (ao_triangles in ssao.rs), not the whole
+// screen. At half resolution each AO texel stands for the frame pixel at its 2x2 block's
+// corner, so the faces are moved by half a frame pixel right and down: a texel is drawn when
+// that pixel's centre, not the texel's, lies on a face.
 @vertex
-fn vs_main(@builtin(vertex_index) index: u32) -> SsaoOut {
-    return SsaoOut(fullscreen_clip(index));
+fn vs_main(v: VertexIn) -> SsaoOut {
+    var clip = frame.clip_from_world * vec4<f32>(v.position_m, 1.0);
+    let shift_px = 0.5 * (frame.projection.w - 1.0);
+    clip.x += shift_px * 2.0 * frame.viewport_px.z * clip.w;
+    clip.y -= shift_px * 2.0 * frame.viewport_px.w * clip.w;
+    return SsaoOut(clip);
 }
 
 // View-space position seen at the centre of `pixel`, from the depth buffer; w is 0 where nothing
@@ -77,6 +90,16 @@ fn any_perpendicular(n: vec3<f32>) -> vec3<f32> {
 // the facade's rectangle).
 fn relief_uv(s: vec3<f32>) -> vec2<f32> {
     return (s.xy - ssao.relief.xy) * ssao.relief.z;
+}
+
+// The highest front face any ray of length radius from the world point `s` can pass over: its
+// reach cell's, the nearest cell for a point beside the field (conservative: a cell's maximum
+// covers more than the radius on every side).
+fn reach_at(s: vec3<f32>) -> f32 {
+    let last = vec2<i32>(textureDimensions(reach)) - 1;
+    let uv = clamp(relief_uv(s), vec2<f32>(0.0), ssao.relief_size.xy - 1.0);
+    let cell = min(vec2<i32>(uv) / i32(ssao.reach.x), last);
+    return textureLoad(reach, cell, 0).r;
 }
 
 fn over_relief(uv: vec2<f32>) -> bool {
@@ -126,6 +149,37 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
     // Float error of the reconstruction, growing with depth, and the relief's placement error.
     let lift_m = ssao.relief.w + 2e-5 * depth_m + 1e-3 * radius_m;
     let start = (ssao.world_from_view * vec4<f32>(p4.xyz, 1.0)).xyz + n * lift_m;
+    let has_ground = ssao.relief_size.z > 0.5;
+    let height_m = start.y;
+    // Nothing in reach at all, decided once for the pixel, cheapest test first: no ray of the
+    // hemisphere can reach the ground within the radius, and the solid's bounding box is
+    // farther than the radius or wholly behind the pixel's tangent plane (a wall with nothing
+    // standing out of it), or nothing within the radius rises above the lowest z a ray can
+    // reach (the wall between windows, away from sills and cornices).
+    let box_lo = vec3<f32>(ssao.relief.xy, ssao.relief_size.w);
+    let box_hi = vec3<f32>(ssao.relief.xy + ssao.relief_size.xy / ssao.relief.z, ssao.params.w);
+    let ahead = dot((box_lo + box_hi) * 0.5 - start, n) + dot((box_hi - box_lo) * 0.5, abs(n));
+    let box_m = length(max(box_lo - start, vec3<f32>(0.0)) + max(start - box_hi, vec3<f32>(0.0)));
+    // The steepest descent a ray of the hemisphere about n can take, in y and in z.
+    let descent = select(sqrt(max(1.0 - n.y * n.y, 0.0)), 1.0, n.y <= 0.0);
+    let sink = select(sqrt(max(1.0 - n.z * n.z, 0.0)), 1.0, n.z <= 0.0);
+    let ground_far = !has_ground || height_m >= radius_m * descent;
+    var marches = ahead > 0.0 && box_m < radius_m;
+    if marches {
+        marches = start.z - radius_m * sink < reach_at(start);
+    }
+    // A surface in view cannot lie inside the solid; where one seems to (the ground just behind
+    // the wall, inside the slab the field assumes there), or lies behind the slab (more than the
+    // radius behind the deepest recess, so nothing of the facade is in reach) or beside the
+    // facade behind its wall (where the slab's sides would be, but the wall ends), the field
+    // says nothing about it.
+    if marches {
+        marches = !in_relief(start) && start.z >= ssao.relief_size.w
+            && (over_relief(relief_uv(start)) || start.z >= 0.0);
+    }
+    if ground_far && !marches {
+        return vec4<f32>(1.0, depth_m, oct_encode(n_view));
+    }
     let rnd = textureLoad(noise, texel % vec2<i32>(SSAO_NOISE_SIDE), 0);
     // The pixel's rotation about the normal, applied to a fixed tangent frame.
     let turn = rnd.x * 2.0 * PI;
@@ -135,28 +189,6 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
     let b = cross(n, t);
     let jitter = rnd.w;
     let count = min(u32(ssao.params.x), SSAO_MAX_SAMPLES);
-    let has_ground = ssao.relief_size.z > 0.5;
-    // A surface in view cannot lie inside the solid; where one seems to (the ground just behind
-    // the wall, inside the slab the field assumes there), or lies behind the slab (more than the
-    // radius behind the deepest recess, so nothing of the facade is in reach) or beside the
-    // facade behind its wall (where the slab's sides would be, but the wall ends), the field
-    // says nothing about it.
-    let relief_applies = !in_relief(start) && start.z >= ssao.relief_size.w
-        && (over_relief(relief_uv(start)) || start.z >= 0.0);
-    let height_m = start.y;
-    // Nothing in reach at all, decided once for the pixel: no ray of the hemisphere can reach the
-    // ground within the radius, and the solid's bounding box is farther than the radius or wholly
-    // behind the pixel's tangent plane (a wall with nothing standing out of it).
-    let box_lo = vec3<f32>(ssao.relief.xy, ssao.relief_size.w);
-    let box_hi = vec3<f32>(ssao.relief.xy + ssao.relief_size.xy / ssao.relief.z, ssao.params.w);
-    let ahead = dot((box_lo + box_hi) * 0.5 - start, n) + dot((box_hi - box_lo) * 0.5, abs(n));
-    let box_m = length(max(box_lo - start, vec3<f32>(0.0)) + max(start - box_hi, vec3<f32>(0.0)));
-    // The steepest descent a ray of the hemisphere about n can take.
-    let descent = select(sqrt(max(1.0 - n.y * n.y, 0.0)), 1.0, n.y <= 0.0);
-    let ground_far = !has_ground || height_m >= radius_m * descent;
-    if ground_far && (!relief_applies || ahead <= 0.0 || box_m >= radius_m) {
-        return vec4<f32>(1.0, depth_m, oct_encode(n_view));
-    }
     var blocked = 0.0;
     for (var i = 0u; i < count; i++) {
         let k = ssao.kernel[i].xyz;
@@ -170,7 +202,7 @@ fn fs_main(in: SsaoOut) -> @location(0) vec4<f32> {
         let span = box_span(start, dir, radius_m, box_lo, box_hi);
         // The steps spread over that span, not over the whole radius: a ray over a shallow
         // recess crosses the box for a few centimetres, and all its steps fall there.
-        for (var j = 0u; j < select(0u, STEPS, relief_applies && span.x <= span.y); j++) {
+        for (var j = 0u; j < select(0u, STEPS, marches && span.x <= span.y); j++) {
             let t_m = span.x + (span.y - span.x) * (f32(j) + jitter) / f32(STEPS);
             if in_relief(start + dir * t_m) {
                 blocked += 1.0;

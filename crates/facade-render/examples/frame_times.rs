@@ -5,8 +5,8 @@
 //! last orbit frame to `frame_times.png` in the current folder.
 //!
 //! `PRESET=low|medium|high|reference` picks the settings (default: the document's), `SHADOWS=0`
-//! and `AO=0` turn shadows and ambient occlusion off, `AO_HALF=1` (or `0`) computes the AO at
-//! half (or full) resolution. Each frame is also rendered with shadows and AO off, interleaved,
+//! and `AO=0` turn shadows and ambient occlusion off, `BLUR=0` the AO's blur, `AO_HALF=1` (or
+//! `0`) computes the AO at half (or full) resolution. Each frame is also rendered with shadows and AO off, interleaved,
 //! and the ratio of the two medians is printed (the target: at most 2).
 //!
 //! `frame_times --json` measures instead what an editor's frame costs after each kind of edit,
@@ -75,6 +75,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let off = |var: &str| std::env::var(var).is_ok_and(|v| v == "0");
     settings.shadows.enabled &= !off("SHADOWS");
     settings.ssao.enabled &= !off("AO");
+    settings.ssao.blur &= !off("BLUR");
     if let Ok(v) = std::env::var("AO_HALF") {
         settings.ssao.half_resolution = v == "1";
     }

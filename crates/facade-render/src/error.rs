@@ -20,6 +20,8 @@ pub enum RenderError {
     InvalidSize { width: u32, height: u32, max: u32 },
     #[error("nothing to write: give --out PNG and/or --exr PATH")]
     NoOutput,
+    #[error("the last frame did not keep its blurred AO: render it with layers to read it")]
+    AoNotKept,
     #[error("unknown backend {0:?}: use auto, vulkan, gl, metal or dx12")]
     UnknownBackend(String),
     #[error(transparent)]

@@ -41,6 +41,8 @@ pub struct GpuScene {
     /// The facade's height field, for the AO's rays, and its texture.
     pub relief: crate::relief::Relief,
     pub(crate) relief_view: wgpu::TextureView,
+    /// The opaque faces the AO pass may have to shade (see [`AoFace`]).
+    pub(crate) ao_faces: Vec<AoFace>,
     /// Unique per upload: the shadow map is re-rendered when the geometry changes.
     pub generation: u64,
     /// What the upload noticed (a photo downscaled to the texture limit).
@@ -85,6 +87,18 @@ struct Geometry {
     has_relief: bool,
     relief: crate::relief::Relief,
     relief_view: wgpu::TextureView,
+    ao_faces: Vec<AoFace>,
+}
+
+/// An opaque face of the scene's leaves, for the AO pass, which draws only the faces on which
+/// some point can be occluded (see `ssao::ao_triangles`): its triangles in the scene's index
+/// buffer, its box and its normal.
+#[derive(Clone, Debug)]
+pub(crate) struct AoFace {
+    pub triangles: Vec<u32>,
+    pub min_m: glam::Vec3,
+    pub max_m: glam::Vec3,
+    pub normal: glam::Vec3,
 }
 
 impl Geometry {
@@ -97,6 +111,7 @@ impl Geometry {
             push_quad(g, &EdgePoints::default(), &mut vertices, &mut opaque);
         }
         let mut translucent_leaves = Vec::new();
+        let mut ao_faces = Vec::new();
         for leaf in &scene.leaves {
             let see_through = leaf.leaf.opacity < 1.0;
             let mut own = Vec::new();
@@ -107,6 +122,21 @@ impl Geometry {
                     &mut vertices,
                     if see_through { &mut own } else { &mut opaque },
                 );
+                if !see_through {
+                    let corners = q.corners.map(|c| glam::Vec3::from(c.position_m));
+                    ao_faces.push(AoFace {
+                        triangles: tri.clone(),
+                        min_m: corners
+                            .into_iter()
+                            .reduce(glam::Vec3::min)
+                            .unwrap_or_default(),
+                        max_m: corners
+                            .into_iter()
+                            .reduce(glam::Vec3::max)
+                            .unwrap_or_default(),
+                        normal: glam::Vec3::from(q.corners[0].normal),
+                    });
+                }
                 if q.glass {
                     glass.extend_from_slice(&tri);
                 }
@@ -171,6 +201,7 @@ impl Geometry {
                 .collect(),
             relief_view,
             relief,
+            ao_faces,
             has_relief: scene.leaves.iter().any(|l| l.leaf.depth_m != 0.0),
         }
     }
@@ -223,6 +254,7 @@ impl GpuScene {
             ground_xz: g.ground_xz,
             glass_boxes_m: g.glass_boxes_m,
             relief_view: g.relief_view,
+            ao_faces: g.ao_faces,
             relief: g.relief,
             has_relief: g.has_relief,
             generation: NEXT_GENERATION.fetch_add(1, std::sync::atomic::Ordering::Relaxed),

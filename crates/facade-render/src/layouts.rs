@@ -8,21 +8,20 @@ pub struct Layouts {
     pub photo: wgpu::BindGroupLayout,
     /// The sky cubemap and its sampler (glass and sky passes).
     pub sky: wgpu::BindGroupLayout,
-    /// One unfiltered float texture read with `textureLoad` (compose and blur passes).
+    /// One unfiltered float texture read with `textureLoad` (compose pass).
     pub color: wgpu::BindGroupLayout,
     /// The depth buffer and the normals (layers and SSAO passes).
     pub depth_normal: wgpu::BindGroupLayout,
-    /// Two unfiltered float textures: colour and AO (compose with AO).
-    pub pair: wgpu::BindGroupLayout,
     /// The shadow uniforms alone (shadow pass).
     pub shadow_uniform: wgpu::BindGroupLayout,
     /// The shadow uniforms, the shadow map and its comparison sampler (G-buffer pass).
     pub shadow_sample: wgpu::BindGroupLayout,
-    /// The SSAO uniforms (kernel) and the rotation noise texture (SSAO pass).
+    /// The SSAO uniforms (kernel), the rotation noise texture and the relief's reach (SSAO pass).
     pub ssao: wgpu::BindGroupLayout,
-    /// Three unfilterable textures: the SSAO pass's depth, normals and the scene's relief; the
-    /// blur's AO, depth and normals.
+    /// Three unfilterable textures: the SSAO pass's depth, normals and the scene's relief.
     pub three_textures: wgpu::BindGroupLayout,
+    /// Four unfilterable textures: the compose-with-AO pass's colour, AO, depth and normals.
+    pub four_textures: wgpu::BindGroupLayout,
 }
 
 /// A uniform buffer of `size` bytes at `binding`, read by both shader stages.
@@ -111,11 +110,13 @@ impl Layouts {
                 texture_entry(2, unfiltered, d2),
             ],
         );
-        let pair = layout(
-            "texture pair layout",
+        let four_textures = layout(
+            "four textures layout",
             &[
                 texture_entry(0, unfiltered, d2),
                 texture_entry(1, unfiltered, d2),
+                texture_entry(2, unfiltered, d2),
+                texture_entry(3, unfiltered, d2),
             ],
         );
         let shadow_size = size_of::<crate::passes::shadow::ShadowUniforms>();
@@ -138,6 +139,7 @@ impl Layouts {
             &[
                 uniform_entry(0, size_of::<crate::passes::ssao::SsaoUniforms>()),
                 texture_entry(1, unfiltered, d2),
+                texture_entry(2, unfiltered, d2),
             ],
         );
         Self {
@@ -147,7 +149,7 @@ impl Layouts {
             color,
             depth_normal,
             three_textures,
-            pair,
+            four_textures,
             shadow_uniform,
             shadow_sample,
             ssao,

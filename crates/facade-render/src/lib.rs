@@ -50,6 +50,7 @@ pub use passes::descriptor::{check_settings, switch_on};
 pub use passes::shadow::{
     SCREEN_MAP_PX, SIZE_FROM_SCREEN as SHADOW_SIZE_FROM_SCREEN, screen_map_size,
 };
+pub use passes::ssao::face_is_open as ao_face_is_open;
 pub use passes::{
     PassDescriptor, REGISTRY, Resource, SettingError, SettingKind, SettingSpec, Storage,
     descriptor_of,

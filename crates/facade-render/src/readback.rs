@@ -125,7 +125,9 @@ fn read_rgba16f(ctx: &RenderContext, texture: &wgpu::Texture) -> RenderResult<Ve
 /// Reading a frame's results back to the CPU.
 impl crate::Renderer {
     /// Reads the ambient occlusion the last frame composed (blurred when the blur ran), one value
-    /// per pixel row-major, 0 occluded to 1 open; none when AO was off.
+    /// per pixel row-major, 0 occluded to 1 open; none when AO was off. The blurred AO is kept
+    /// only by a frame rendered with layers ([`crate::FrameInput::layers`]; the compose pass
+    /// blurs it as it reads it): for another it is an error.
     pub fn read_ao(&self, ctx: &RenderContext) -> RenderResult<Option<Vec<f32>>> {
         let Some((t, ao)) = self
             .targets
@@ -136,6 +138,9 @@ impl crate::Renderer {
         };
         if self.last_ao == crate::ComposedAo::None {
             return Ok(None);
+        }
+        if self.last_ao == crate::ComposedAo::Blurred && !self.last_ao_layer {
+            return Err(RenderError::AoNotKept);
         }
         Ok(Some(if self.last_ao == crate::ComposedAo::Blurred {
             read_texture(ctx, &ao.ao_blurred.texture, 1)?

@@ -96,7 +96,9 @@ impl ReferenceScene {
         }
     }
 
-    fn blocked(&self, origin: DVec3, dir: DVec3, max_t: f64, with_ground: bool) -> bool {
+    /// Whether the ray from `origin` along the unit `dir` meets a leaf (or, `with_ground`, the
+    /// ground) within `max_t` metres.
+    pub fn blocked(&self, origin: DVec3, dir: DVec3, max_t: f64, with_ground: bool) -> bool {
         (with_ground && self.ground.is_some_and(|g| g.hit(origin, dir, max_t)))
             || self.leaves.iter().any(|(lo, hi, rects)| {
                 meets_box(*lo, *hi, origin, dir, max_t)

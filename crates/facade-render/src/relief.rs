@@ -112,3 +112,99 @@ impl Relief {
         self.heights[v as usize * self.width as usize + u as usize]
     }
 }
+
+/// The most cells of a [`Reach`] on either side.
+pub const REACH_MAX_SIDE: u32 = 512;
+
+/// The highest front face within a radius of each cell of the wall plane: the AO pass reads it
+/// once per pixel and casts no ray when nothing within the radius rises above where the
+/// pixel's rays can go (the wall between windows, far from any sill or cornice). Cells are
+/// squares of whole relief texels, about an eighth of the radius; a cell holds the maximum of
+/// [`Relief::heights`] over its own texels and `reach_cells` cells on every side, which covers
+/// every texel a ray of length `radius` from any point of the cell reads (and, clamped to the
+/// edge, from any point beside the field).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reach {
+    /// The side of a cell, relief texels (at least 1).
+    pub cell_texels: u32,
+    pub width: u32,
+    pub height: u32,
+    /// Row-major from the lower-left cell, like the relief's heights; [`OPEN`] where nothing is.
+    pub max_m: Vec<f32>,
+}
+
+impl Relief {
+    /// The [`Reach`] of rays of length `radius_m`.
+    pub fn reach(&self, radius_m: f32) -> Reach {
+        let radius_texels = f64::from(radius_m.max(0.0)) / f64::from(self.texel_m);
+        let longer = self.width.max(self.height);
+        let cell = ((radius_texels / 8.0).round().max(1.0) as u32)
+            .max(longer.div_ceil(REACH_MAX_SIDE))
+            .min(longer.max(1));
+        let (w, h) = (self.width.div_ceil(cell), self.height.div_ceil(cell));
+        let mut cells = vec![OPEN; w as usize * h as usize];
+        for (row, line) in self.heights.chunks_exact(self.width as usize).enumerate() {
+            let out = &mut cells[(row / cell as usize) * w as usize..][..w as usize];
+            for (c, texels) in out.iter_mut().zip(line.chunks(cell as usize)) {
+                *c = texels.iter().copied().fold(*c, f32::max);
+            }
+        }
+        // Whole cells a ray can cross from anywhere in its own: floor, plus one so that a ray
+        // ending on a cell boundary (or a rounding away from it) stays inside.
+        let d = (radius_texels / f64::from(cell)).floor() as usize + 1;
+        let (wu, hu) = (w as usize, h as usize);
+        let rows = dilate(&cells, wu, hu, d, true);
+        Reach {
+            cell_texels: cell,
+            width: w,
+            height: h,
+            max_m: dilate(&rows, wu, hu, d, false),
+        }
+    }
+}
+
+impl Relief {
+    /// The highest front face within reach of the rectangle `lo..hi` (world x and y): the
+    /// maximum of `reach` over the cells the rectangle touches, the nearest cells for a part of
+    /// it beside the field.
+    pub fn reach_over(&self, reach: &Reach, lo: glam::Vec2, hi: glam::Vec2) -> f32 {
+        let cell_m = self.texel_m * reach.cell_texels as f32;
+        let cell = |v: f32, origin: f32, n: u32| {
+            (((v - origin) / cell_m).floor().max(0.0) as u32).min(n.saturating_sub(1))
+        };
+        let (c0, c1) = (
+            cell(lo.x, self.origin_m[0], reach.width),
+            cell(hi.x, self.origin_m[0], reach.width),
+        );
+        let (r0, r1) = (
+            cell(lo.y, self.origin_m[1], reach.height),
+            cell(hi.y, self.origin_m[1], reach.height),
+        );
+        (r0..=r1)
+            .flat_map(|r| (c0..=c1).map(move |c| (r, c)))
+            .map(|(r, c)| reach.max_m[r as usize * reach.width as usize + c as usize])
+            .fold(OPEN, f32::max)
+    }
+}
+
+/// The maximum of `src` (`w` by `h`, row-major) over the `d` cells on either side along rows
+/// (`horizontal`) or columns.
+fn dilate(src: &[f32], w: usize, h: usize, d: usize, horizontal: bool) -> Vec<f32> {
+    let mut out = vec![OPEN; src.len()];
+    for row in 0..h {
+        for col in 0..w {
+            let (i, n) = if horizontal { (col, w) } else { (row, h) };
+            let at = |j: usize| {
+                if horizontal {
+                    src[row * w + j]
+                } else {
+                    src[j * w + col]
+                }
+            };
+            out[row * w + col] = (i.saturating_sub(d)..=(i + d).min(n - 1))
+                .map(at)
+                .fold(OPEN, f32::max);
+        }
+    }
+    out
+}

@@ -44,6 +44,8 @@ pub struct Renderer {
     last_light: Option<crate::light_view::LightProjection>,
     /// Which AO the last frame composed.
     pub(crate) last_ao: ComposedAo,
+    /// The last frame kept its layers, the blurred AO's among them.
+    pub(crate) last_ao_layer: bool,
     /// See [`Self::set_blocking`].
     blocking: bool,
     /// The GPU time of the last frame rendered without waiting that has finished.
@@ -91,6 +93,7 @@ impl Renderer {
             last_view: None,
             last_light: None,
             last_ao: ComposedAo::None,
+            last_ao_layer: false,
             blocking: true,
             finished: Default::default(),
         };
@@ -258,11 +261,8 @@ impl Renderer {
             settings: input.settings,
             view: &view,
             shadow: &self.shadow,
-            ao: match (composed_ao, &targets.ao) {
-                (ComposedAo::Blurred, Some(ao)) => Some(&ao.ao_blurred.view),
-                (ComposedAo::Raw, Some(ao)) => Some(&ao.ao.view),
-                _ => None,
-            },
+            ao: composed_ao,
+            layers: input.layers,
         };
         for &pass in &plan.passes {
             self.pass(pass).prepare(&ctx.queue, &inputs);
@@ -270,6 +270,7 @@ impl Renderer {
         let (timing, times) = self.run_passes(ctx, &plan, &inputs)?;
         self.last_light = Some(shadow_frame.projection);
         self.last_ao = composed_ao;
+        self.last_ao_layer = input.layers;
         if plan.contains(PassKind::SHADOW) {
             self.shadow.mark_rendered(shadow_frame.key);
         }

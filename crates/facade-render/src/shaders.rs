@@ -26,12 +26,22 @@ pub fn range_constants() -> String {
     )
 }
 
-/// The full source of a pass module: the shared range constants, the common part, then the
-/// pass's own file. Panics for a pass that is not registered (a programming error).
+/// The full source of a pass module: the shared range constants, the common part, the files of
+/// the passes it includes ([`crate::passes::PassDescriptor::includes`]), then the pass's own
+/// file. Panics for a pass that is not registered (a programming error).
 pub fn source(pass: crate::PassKind) -> String {
     let d = crate::passes::descriptor_of(pass)
         .unwrap_or_else(|| panic!("no pass named {} is registered", pass.label()));
-    format!("{}{COMMON}\n{}", range_constants(), d.shader)
+    let included: String = d
+        .includes
+        .iter()
+        .map(|&p| {
+            let i = crate::passes::descriptor_of(p)
+                .unwrap_or_else(|| panic!("no pass named {} is registered", p.label()));
+            format!("{}\n", i.shader)
+        })
+        .collect();
+    format!("{}{COMMON}\n{included}{}", range_constants(), d.shader)
 }
 
 /// Compiles a pass module.

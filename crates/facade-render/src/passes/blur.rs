@@ -1,75 +1,53 @@
-//! Blur pass (shaders/blur.wgsl): depth- and normal-aware bilateral blur of the SSAO output (AO,
-//! view depth and normal in one texture, so each tap is one load) into the blurred AO target, in
-//! one pass of 3x3 taps at the frame's size (the smallest kernel that averages the SSAO's 2x2
-//! noise tile out). Neighbours across a depth discontinuity or a crease get (almost) no weight,
-//! so the AO does not bleed from a window reveal onto the wall in front or from the facade onto
-//! the ground behind it. The weights are relative to each frame pixel's own plane in the
-//! G-buffer: at half resolution that brings the AO to full size without bleeding across edges.
-//! Runs only when AO and its blur are on.
+//! Blur (shaders/blur.wgsl): depth- and normal-aware bilateral blur of the SSAO output (AO,
+//! view depth and normal in one texture, so each tap is one load) over 2x2 AO texels (the
+//! smallest footprint that averages the SSAO's 2x2 noise tile out). Neighbours across a depth
+//! discontinuity or a crease get (almost) no weight, so the AO does not bleed from a window
+//! reveal onto the wall in front or from the facade onto the ground behind it. The weights are
+//! relative to each frame pixel's own plane: at half resolution that brings the AO to full size
+//! without bleeding across edges.
+//!
+//! The blur is a stage of the plan (its switch, its run condition, its line in the stats) but
+//! not a draw of its own: the compose pass evaluates it as it reads the AO, which saves writing
+//! a full-size AO target and reading it back (at 1280x720 on lavapipe, compose and blur together
+//! 16-17 ms against 27 ms for the two passes). Its time in the stats is therefore about 0; the
+//! compose's includes it. Runs only when AO and its blur are on.
 
-use super::{FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, fullscreen_pipeline_at, views_bind_group};
+use super::{Pass, PassDescriptor, PassInputs, Resource};
 use crate::plan::PassKind;
 use crate::switch_field;
-use crate::targets::BLURRED_AO_FORMAT;
 
 pub static PASS: PassDescriptor = PassDescriptor {
     kind: PassKind::BLUR,
-    summary: "depth- and normal-aware bilateral blur of the AO, to full size",
+    summary: "depth- and normal-aware bilateral blur of the AO, to full size (evaluated by the compose pass)",
     shader: include_str!("../../../../shaders/blur.wgsl"),
+    includes: &[],
     reads: &[Resource::Ao, Resource::GBuffer],
     writes: &[Resource::BlurredAo],
     settings: &[switch_field!("ssao.blur", "AO blur", "", ssao.blur, needs: super::ssao::NEEDS_AO)],
     skip: |i| super::ssao::PASS_SKIP(i).or((!i.settings.ssao.blur).then_some("AO blur off")),
-    create: |s| Box::new(BlurPass::new(s.device, s.layouts)),
+    create: |_| Box::new(BlurPass),
 };
 
-pub struct BlurPass {
-    pipeline: wgpu::RenderPipeline,
-}
-
-impl BlurPass {
-    pub fn new(device: &wgpu::Device, layouts: &crate::layouts::Layouts) -> Self {
-        let module = crate::shaders::module(device, PASS.kind);
-        let layout = layouts.pipeline(device, "blur layout", &[&layouts.three_textures]);
-        Self {
-            pipeline: fullscreen_pipeline_at(
-                device,
-                "blur",
-                &layout,
-                &module,
-                "fs_main",
-                BLURRED_AO_FORMAT,
-                None,
-                None,
-            ),
-        }
-    }
-}
+pub struct BlurPass;
 
 impl Pass for BlurPass {
+    /// Nothing to draw (the compose pass blurs); an empty compute pass keeps the frame's
+    /// timestamps in step when the device has them.
     fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
-        inputs: &PassInputs<'_>,
+        _inputs: &PassInputs<'_>,
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
-        let t = inputs.targets;
-        let Some(ao) = &t.ao else {
-            return;
-        };
-        let bind = views_bind_group(
-            inputs.device,
-            "blur",
-            &inputs.layouts.three_textures,
-            &[&ao.ao.view, &t.depth.view, &t.normal.view],
-        );
-        FullscreenDraw {
-            label: "blur",
-            pipeline: &self.pipeline,
-            target: &ao.ao_blurred.view,
-            clear: wgpu::Color::WHITE,
-            groups: &[&bind],
+        if let Some(t) = timestamps {
+            encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("blur (in compose)"),
+                timestamp_writes: Some(wgpu::ComputePassTimestampWrites {
+                    query_set: t.query_set,
+                    beginning_of_pass_write_index: t.beginning_of_pass_write_index,
+                    end_of_pass_write_index: t.end_of_pass_write_index,
+                }),
+            });
         }
-        .record(encoder, inputs.frame_bind, timestamps);
     }
 }

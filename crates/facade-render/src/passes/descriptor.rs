@@ -204,6 +204,9 @@ pub struct PassDescriptor {
     pub summary: &'static str,
     /// The pass's WGSL source (`shaders/<name>.wgsl`; the common part is prepended).
     pub shader: &'static str,
+    /// Passes whose WGSL (functions and bindings) this pass's module also holds, between the
+    /// common part and its own: the compose evaluates the blur.
+    pub includes: &'static [PassKind],
     pub reads: &'static [Resource],
     pub writes: &'static [Resource],
     pub settings: &'static [SettingSpec],

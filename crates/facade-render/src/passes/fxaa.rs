@@ -31,6 +31,7 @@ pub static PASS: PassDescriptor = PassDescriptor {
     kind: KIND,
     summary: "edge anti-aliasing of the image",
     shader: include_str!("../../../../shaders/fxaa.wgsl"),
+    includes: &[],
     reads: &[Resource::Output],
     writes: &[Resource::Output],
     settings: &[ENABLED, THRESHOLD],

@@ -13,6 +13,7 @@ pub static PASS: PassDescriptor = PassDescriptor {
     kind: PassKind::GBUFFER,
     summary: "the ground and the leaves, lit and shadowed, into colour, normals and depth",
     shader: include_str!("../../../../shaders/gbuffer.wgsl"),
+    includes: &[],
     reads: &[Resource::Scene, Resource::ShadowMap],
     writes: &[Resource::GBuffer],
     settings: &[switch_field!("ground", "Ground", "", ground, needs: &[])],

@@ -15,6 +15,7 @@ pub static PASS: PassDescriptor = PassDescriptor {
     kind: PassKind::GLASS,
     summary: "what the glass reflects, mixed into the HDR frame by its Fresnel reflectance",
     shader: include_str!("../../../../shaders/glass.wgsl"),
+    includes: &[],
     reads: &[Resource::Scene, Resource::GBuffer],
     writes: &[Resource::Hdr],
     settings: &[switch_field!("reflections", "Reflections", "", reflections, needs: &[])],

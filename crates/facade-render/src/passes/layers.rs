@@ -13,6 +13,7 @@ pub static PASS: PassDescriptor = PassDescriptor {
     kind: PassKind::LAYERS,
     summary: "depth, normals, HDR colour and shape ids for export",
     shader: include_str!("../../../../shaders/layers.wgsl"),
+    includes: &[],
     reads: &[Resource::GBuffer, Resource::Hdr, Resource::Scene],
     writes: &[Resource::Layers],
     settings: &[],

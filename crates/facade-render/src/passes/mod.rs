@@ -84,7 +84,9 @@ pub struct PassInputs<'a> {
     pub shadow: &'a shadow::ShadowMap,
     /// The AO compose multiplies in: blurred when the blur ran, raw when only SSAO ran, none
     /// when AO is off ([`crate::plan::FramePlan::composed_ao`]).
-    pub ao: Option<&'a wgpu::TextureView>,
+    pub ao: crate::plan::ComposedAo,
+    /// The frame keeps its export layers (the compose then also writes the blurred AO's).
+    pub layers: bool,
 }
 
 const GEOMETRY_ATTRIBUTES: [wgpu::VertexAttribute; 4] =

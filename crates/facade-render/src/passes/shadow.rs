@@ -156,6 +156,7 @@ pub static PASS: PassDescriptor = PassDescriptor {
     kind: PassKind::SHADOW,
     summary: "depth of the leaves from the sun into the shadow map",
     shader: include_str!("../../../../shaders/shadow.wgsl"),
+    includes: &[],
     reads: &[Resource::Scene],
     writes: &[Resource::ShadowMap],
     settings: &[

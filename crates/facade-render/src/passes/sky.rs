@@ -15,6 +15,7 @@ pub static PASS: PassDescriptor = PassDescriptor {
     kind: PassKind::SKY,
     summary: "the sky cubemap behind the facade",
     shader: include_str!("../../../../shaders/sky.wgsl"),
+    includes: &[],
     reads: &[Resource::Scene, Resource::GBuffer],
     writes: &[Resource::GBuffer],
     settings: &[switch_field!("sky", "Sky", "", sky, needs: &[])],

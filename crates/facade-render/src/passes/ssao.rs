@@ -12,7 +12,7 @@
 
 use facade_core::{SsaoSettings, ranges};
 
-use super::{FullscreenDraw, Pass, PassDescriptor, PassInputs, Resource, SettingKind, SettingSpec, fullscreen_pipeline, views_bind_group};
+use super::{Pass, PassDescriptor, PassInputs, PipelineSpec, Resource, SettingKind, SettingSpec, clear_attachment, colour_target, geometry_vertex_layout, views_bind_group};
 use crate::plan::{FLAT_REASON, PassKind, PlanInputs};
 use crate::{field, switch_field};
 use crate::camera::ViewProjection;
@@ -49,8 +49,10 @@ pub struct SsaoUniforms {
     /// w: z of the solid's back, metres: the relief's back less the radius, so a ray cannot step
     /// over the wall (the reference's wall is a surface, which blocks from either side).
     pub relief_size: [f32; 4],
+    /// x: the side of a [`crate::relief::Reach`] cell, relief texels; y, z, w: 0.
+    pub reach: [f32; 4],
 }
-const _: () = assert!(size_of::<SsaoUniforms>() == 1136);
+const _: () = assert!(size_of::<SsaoUniforms>() == 1152);
 
 /// A small deterministic generator (xorshift), so kernels and noise are the same every run.
 struct Rng(u32);
@@ -88,10 +90,11 @@ impl SsaoUniforms {
         settings: &SsaoSettings,
         view: &ViewProjection,
         relief: &crate::relief::Relief,
+        reach: &crate::relief::Reach,
         ground: bool,
     ) -> Self {
         let samples = ranges::SSAO_SAMPLES.clamp_u32(settings.samples);
-        let radius_m = ranges::SSAO_RADIUS_M.clamp(settings.radius_m) as f32;
+        let radius_m = radius_m(settings);
         Self {
             kernel: cosine_kernel(samples),
             params: [
@@ -113,8 +116,14 @@ impl SsaoUniforms {
                 if ground { 1.0 } else { 0.0 },
                 relief.back_m - radius_m,
             ],
+            reach: [reach.cell_texels as f32, 0.0, 0.0, 0.0],
         }
     }
+}
+
+/// The rays' length, metres: the setting within its range.
+fn radius_m(settings: &SsaoSettings) -> f32 {
+    ranges::SSAO_RADIUS_M.clamp(settings.radius_m) as f32
 }
 
 /// The pass: settings, run condition, pipeline.
@@ -122,6 +131,7 @@ pub static PASS: PassDescriptor = PassDescriptor {
     kind: PassKind::SSAO,
     summary: "ambient occlusion of the G-buffer's points, rays marched through the relief",
     shader: include_str!("../../../../shaders/ssao.wgsl"),
+    includes: &[],
     reads: &[Resource::GBuffer, Resource::Scene],
     writes: &[Resource::Ao],
     settings: &[
@@ -187,7 +197,89 @@ pub const NEEDS_AO: &[(PassKind, &str)] = &[(PassKind::SSAO, "ssao.enabled")];
 pub struct SsaoPass {
     pipeline: wgpu::RenderPipeline,
     uniforms: wgpu::Buffer,
-    bind: wgpu::BindGroup,
+    noise: wgpu::TextureView,
+    /// The uniforms, the noise and the scene's [`crate::relief::Reach`] for the radius: rebuilt
+    /// when the geometry (its generation) or the radius changes.
+    bind: std::sync::Mutex<Option<ReachBind>>,
+}
+
+/// The SSAO group of one geometry and radius, and what the pass draws.
+struct ReachBind {
+    key: (u64, u32),
+    reach: crate::relief::Reach,
+    group: wgpu::BindGroup,
+    /// The triangles of the faces on which some point can be occluded
+    /// ([`ao_triangles`]), in the scene's index space.
+    indices: wgpu::Buffer,
+    index_count: u32,
+    /// The part of the ground within reach of the facade ([`ground_strip`]).
+    strip: Option<wgpu::Buffer>,
+}
+
+/// The scene's opaque faces on which some point can be occluded within `radius_m`: all but the
+/// faces that look straight out of the wall (normal +z) with nothing within the radius rising
+/// above them (the reach over their rectangle is at most their z) and, when there is a ground,
+/// at least the radius above it. The AO pass shades only these (and the ground near the
+/// facade); every point of a face left out has AO 1 by the pass's own per-pixel test, which is
+/// the same test taken point by point.
+pub(crate) fn ao_triangles(
+    scene: &crate::GpuScene,
+    reach: &crate::relief::Reach,
+    radius_m: f32,
+) -> Vec<u32> {
+    scene
+        .ao_faces
+        .iter()
+        .filter(|f| {
+            !face_is_open(
+                &scene.relief,
+                reach,
+                scene.ground,
+                radius_m,
+                (f.min_m, f.max_m),
+                f.normal,
+            )
+        })
+        .flat_map(|f| f.triangles.iter().copied())
+        .collect()
+}
+
+/// Whether no point of the face spanning `bounds` (world metres) with unit `normal` can be
+/// occluded within `radius_m`, by the AO pass's own test: the face looks straight out of the
+/// wall, nothing within the radius of its rectangle rises above it (`reach`, made for this
+/// radius), and the ground, if there is one, lies at least the radius below it.
+pub fn face_is_open(
+    relief: &crate::relief::Relief,
+    reach: &crate::relief::Reach,
+    ground: bool,
+    radius_m: f32,
+    (min_m, max_m): (glam::Vec3, glam::Vec3),
+    normal: glam::Vec3,
+) -> bool {
+    normal.z > 0.999
+        && relief.reach_over(reach, min_m.truncate(), max_m.truncate()) <= min_m.z
+        && (!ground || min_m.y >= radius_m)
+}
+
+/// The ground within reach of the facade: the solid's bounding box (its rectangle, from the
+/// back less the radius to the front) widened by the radius in x and z, at y = 0, as two
+/// triangles; the ground farther out sees nothing within the radius (it cannot occlude itself).
+pub(crate) fn ground_strip(scene: &crate::GpuScene, radius_m: f32) -> Option<[crate::scene::Vertex; 6]> {
+    if !scene.ground {
+        return None;
+    }
+    let (lo, hi) = scene.bounds_m;
+    let r = f64::from(radius_m) * 1.01;
+    let (x0, x1) = (lo.x - r, hi.x + r);
+    let (z0, z1) = (lo.z - 2.0 * r, hi.z.max(f64::from(scene.relief.top_m)) + r);
+    let v = |x: f64, z: f64| crate::scene::Vertex {
+        position_m: [x as f32, 0.0, z as f32],
+        normal: [0.0, 1.0, 0.0],
+        uv: [0.0; 2],
+        params: [1.0, 0.0, 0.0, 0.0],
+    };
+    let (a, b, c, d) = (v(x0, z1), v(x1, z1), v(x1, z0), v(x0, z0));
+    Some([a, b, c, a, c, d])
 }
 
 impl SsaoPass {
@@ -198,42 +290,121 @@ impl SsaoPass {
             "ssao layout",
             &[&layouts.three_textures, &layouts.ssao],
         );
-        let pipeline = fullscreen_pipeline(device, "ssao", &layout, &module, AO_FORMAT, None, None);
+        // The faces that can be occluded, both sides, no depth test: each covered pixel's AO is
+        // that of the surface the G-buffer holds there, whichever face drew it.
+        let pipeline = PipelineSpec {
+            label: "ssao",
+            layout: &layout,
+            module: &module,
+            vertices: Some(geometry_vertex_layout()),
+            primitive: wgpu::PrimitiveState::default(),
+            depth: None,
+            fragment: Some(("fs_main", &[colour_target(AO_FORMAT, None)])),
+        }
+        .build(device);
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("ssao uniforms"),
             size: size_of::<SsaoUniforms>() as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let noise = noise_view(device, queue);
-        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("ssao inputs"),
-            layout: &layouts.ssao,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniforms.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&noise),
-                },
-            ],
-        });
         Self {
             pipeline,
             uniforms,
-            bind,
+            noise: noise_view(device, queue),
+            bind: std::sync::Mutex::new(None),
         }
+    }
+
+    /// The SSAO group for `scene` at `radius_m`, built again when either changed.
+    fn reach_bind(
+        &self,
+        queue: &wgpu::Queue,
+        inputs: &PassInputs<'_>,
+        radius_m: f32,
+    ) -> std::sync::MutexGuard<'_, Option<ReachBind>> {
+        use wgpu::util::DeviceExt;
+        let key = (inputs.scene.generation, radius_m.to_bits());
+        let mut bind = self.bind.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if bind.as_ref().is_none_or(|b| b.key != key) {
+            let reach = inputs.scene.relief.reach(radius_m);
+            let texture = inputs.device.create_texture_with_data(
+                queue,
+                &wgpu::TextureDescriptor {
+                    label: Some("ssao reach"),
+                    size: wgpu::Extent3d {
+                        width: reach.width,
+                        height: reach.height,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::R32Float,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                bytemuck::cast_slice(&reach.max_m),
+            );
+            let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+            let group = inputs.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("ssao inputs"),
+                layout: &inputs.layouts.ssao,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: self.uniforms.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(&self.noise),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::TextureView(&view),
+                    },
+                ],
+            });
+            let triangles = ao_triangles(inputs.scene, &reach, radius_m);
+            let mut index_bytes: Vec<u8> = bytemuck::cast_slice(&triangles).to_vec();
+            index_bytes.resize(index_bytes.len().max(4), 0);
+            let indices = inputs.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("ssao faces"),
+                contents: &index_bytes,
+                usage: wgpu::BufferUsages::INDEX,
+            });
+            let strip = ground_strip(inputs.scene, radius_m).map(|v| {
+                inputs.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("ssao ground strip"),
+                    contents: bytemuck::cast_slice(&v),
+                    usage: wgpu::BufferUsages::VERTEX,
+                })
+            });
+            *bind = Some(ReachBind {
+                key,
+                reach,
+                group,
+                indices,
+                index_count: triangles.len() as u32,
+                strip,
+            });
+        }
+        bind
     }
 }
 
 impl Pass for SsaoPass {
-    /// Uploads the kernel and the view of this frame.
+    /// Uploads the kernel and the view of this frame (and the reach, when the geometry or the
+    /// radius changed).
     fn prepare(&self, queue: &wgpu::Queue, inputs: &PassInputs<'_>) {
         let scene = inputs.scene;
-        let uniforms =
-            SsaoUniforms::new(&inputs.settings.ssao, inputs.view, &scene.relief, scene.ground);
+        let settings = &inputs.settings.ssao;
+        let bind = self.reach_bind(queue, inputs, radius_m(settings));
+        let Some(reach) = bind.as_ref().map(|b| &b.reach) else {
+            return;
+        };
+        let uniforms = SsaoUniforms::new(settings, inputs.view, &scene.relief, reach, scene.ground);
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
     }
 
@@ -247,20 +418,46 @@ impl Pass for SsaoPass {
         let Some(ao) = &t.ao else {
             return;
         };
-        let bind = views_bind_group(
+        let bind = self.bind.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let Some(drawn) = bind.as_ref() else {
+            return;
+        };
+        let views = views_bind_group(
             inputs.device,
             "ssao depth, normals and relief",
             &inputs.layouts.three_textures,
             &[&t.depth.view, &t.normal.view, &inputs.scene.relief_view],
         );
-        FullscreenDraw {
-            label: "ssao",
-            pipeline: &self.pipeline,
-            target: &ao.ao.view,
-            clear: wgpu::Color::WHITE,
-            groups: &[&bind, &self.bind],
+        // Cleared to open with depth 0 (nothing drawn): the pixels of the faces left out.
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("ssao"),
+            color_attachments: &[clear_attachment(
+                &ao.ao.view,
+                wgpu::Color {
+                    r: 1.0,
+                    g: 0.0,
+                    b: 0.0,
+                    a: 0.0,
+                },
+            )],
+            depth_stencil_attachment: None,
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, inputs.frame_bind, &[]);
+        pass.set_bind_group(1, &views, &[]);
+        pass.set_bind_group(2, &drawn.group, &[]);
+        if drawn.index_count > 0 {
+            pass.set_vertex_buffer(0, inputs.scene.vertices.slice(..));
+            pass.set_index_buffer(drawn.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..drawn.index_count, 0, 0..1);
         }
-        .record(encoder, inputs.frame_bind, timestamps);
+        if let Some(strip) = &drawn.strip {
+            pass.set_vertex_buffer(0, strip.slice(..));
+            pass.draw(0..6, 0..1);
+        }
     }
 }
 

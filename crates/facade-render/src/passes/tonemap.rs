@@ -12,6 +12,7 @@ pub static PASS: PassDescriptor = PassDescriptor {
     kind: PassKind::TONEMAP,
     summary: "exposure and the tone curve, from the HDR frame into the image",
     shader: include_str!("../../../../shaders/tonemap.wgsl"),
+    includes: &[],
     reads: &[Resource::Hdr],
     writes: &[Resource::Output],
     settings: &[

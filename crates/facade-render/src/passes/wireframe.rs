@@ -10,6 +10,7 @@ pub static PASS: PassDescriptor = PassDescriptor {
     kind: PassKind::WIREFRAME,
     summary: "the shapes' edges as lines over the image",
     shader: include_str!("../../../../shaders/wireframe.wgsl"),
+    includes: &[],
     reads: &[Resource::Scene, Resource::GBuffer],
     writes: &[Resource::Output],
     settings: &[switch_field!("wireframe", "Wireframe", "", wireframe, needs: &[])],

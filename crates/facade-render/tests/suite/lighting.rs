@@ -670,8 +670,9 @@ fn half_resolution_ao_comes_back_full_size_and_close_to_full_resolution() {
         a.ssao.blur = blur;
         let mut b = a.clone();
         b.ssao.half_resolution = true;
+        // With layers: only such a frame keeps its blurred AO (the compose blurs as it reads).
         let mut ao = |settings: &RenderSettings| {
-            let stats = bench.frame(&cam, &light, settings, false);
+            let stats = bench.frame(&cam, &light, settings, true);
             assert!(stats.ran().contains(&PassKind::SSAO));
             bench
                 .renderer

@@ -38,14 +38,14 @@ fn every_wgsl_file_validates() {
                 &format!("{}{text}", facade_render::shaders::range_constants()),
             );
         } else {
-            validate(
-                &stem,
-                &format!(
-                    "{}{}\n{text}",
-                    facade_render::shaders::range_constants(),
-                    facade_render::shaders::COMMON
-                ),
-            );
+            // A pass's file as its module holds it: after the common part and the files it
+            // includes.
+            let pass = facade_render::PassKind::all()
+                .find(|p| p.label() == stem)
+                .unwrap_or_else(|| panic!("shaders/{stem}.wgsl is not used by any pass"));
+            let source = facade_render::shaders::source(pass);
+            assert!(source.ends_with(&text));
+            validate(&stem, &source);
         }
         seen.push(stem);
     }
