@@ -1,10 +1,12 @@
 // Blur: depth- and normal-aware (bilateral) average of the AO over 2x2 AO texels, one of each
 // residue of the SSAO's 2x2 noise tile, so the tiled rotation pattern averages out exactly over
-// the smallest footprint that does (a wider kernel averages the AO's convex profile next to a
-// crease over more pixels, which lightens it: the bias a 5x5 blur of a 4x4 tile had, and, less,
-// the 3x3 kernel after it). A neighbour's weight falls off with its distance from the pixel's
-// tangent plane (Gaussian, sigma 5 % of the AO radius, at least 0.1 % of the depth) and with the
-// angle between the normals (cosine to the 8th), so the AO does not bleed across steps in depth
+// the smallest footprint that does: four loads a pixel where the former 3x3 kernel (the outer
+// ring at half weight) took nine. The footprint runs from the pixel right and down, so the AO
+// moves by half a pixel; a footprint aligned to the tile's 2x2 blocks would not move it but
+// makes pairs of rows alike, which shows as steps in the gradient over the wall's foot. A
+// neighbour's weight falls off with its distance from the pixel's tangent plane (Gaussian,
+// sigma 5 % of the AO radius, at least 0.1 % of the depth) and with the angle between the
+// normals (cosine to the 8th), so the AO does not bleed across steps in depth
 // (the wall in front of a recessed window, silhouettes against the ground) nor around creases
 // (the glass and the reveals of a recess, the wall and the ground), while a plane keeps its full
 // weight however steeply it recedes from the view. The centre is each frame pixel's own surface,
@@ -83,7 +85,7 @@ fn blurred_ao_full(pixel: vec2<i32>) -> f32 {
     if q.g <= 0.0 {
         return 1.0;
     }
-    return blurred_ao(pixel & vec2<i32>(~1), view_position_at(pixel, q.g), oct_decode(q.ba), q.g);
+    return blurred_ao(pixel, view_position_at(pixel, q.g), oct_decode(q.ba), q.g);
 }
 
 // The same with the AO at half size: the centre from the G-buffer.
