@@ -459,7 +459,8 @@ fn ao_rows(
             &case.settings,
             frames,
             false,
-            &[PassKind::SSAO, PassKind::BLUR],
+            // The blur runs inside the compose pass.
+            &[PassKind::SSAO, PassKind::BLUR, PassKind::COMPOSE],
             steps,
         )?;
         let ao = gpu
