@@ -2,7 +2,7 @@
 //!
 //! The detector never holds a full-size image of its own: it asks for working rows one at a time,
 //! each the box average of `factor x factor` source pixels on the 16-bit scale, and keeps only
-//! the row being summed (one `u64` per working column).
+//! the band being summed (one `u32` per source column, one `u64` per working column).
 
 use crate::Region;
 use crate::luma::{LumaRef, SamplesRef};
@@ -55,17 +55,25 @@ pub fn for_each_work_row(image: LumaRef<'_>, grid: &WorkGrid, mut f: impl FnMut(
         }
         return;
     }
+    // Each band of k photo rows is summed down its columns first (one contiguous, vectorised
+    // pass per row), then across each k-wide block once per band.
+    let mut col = vec![0u32; row_len];
     for j in 0..grid.height {
         let ys = r.y0 as usize + j * k;
         let ye = (ys + k).min(r.y1 as usize);
-        acc.fill(0);
+        col.fill(0);
+        let mut scale = 1;
         for y in ys..ye {
             let start = y * stride + r.x0 as usize;
             match image.samples {
-                SamplesRef::U8(v) => add_blocks(&v[start..start + row_len], k, &mut acc, 257),
-                SamplesRef::U16(v) => add_blocks(&v[start..start + row_len], k, &mut acc, 1),
+                SamplesRef::U8(v) => {
+                    add_row(&v[start..start + row_len], &mut col);
+                    scale = 257;
+                }
+                SamplesRef::U16(v) => add_row(&v[start..start + row_len], &mut col),
             }
         }
+        add_blocks(&col, k, &mut acc, scale);
         let rows = (ye - ys) as u64;
         for (i, (o, &a)) in out.iter_mut().zip(&acc).enumerate() {
             let cols = (row_len - i * k).min(k) as u64;
@@ -76,10 +84,74 @@ pub fn for_each_work_row(image: LumaRef<'_>, grid: &WorkGrid, mut f: impl FnMut(
     }
 }
 
-/// Adds `scale * sum(block)` of each `k`-wide block of `row` to `acc`.
-fn add_blocks<T: Copy + Into<u64>>(row: &[T], k: usize, acc: &mut [u64], scale: u64) {
+/// Adds each sample of `row` to its column's sum (a band holds at most 2^16 rows of 16-bit
+/// samples, far more than any working factor).
+fn add_row<T: Copy + Into<u32>>(row: &[T], col: &mut [u32]) {
+    for (c, &s) in col.iter_mut().zip(row) {
+        *c += s.into();
+    }
+}
+
+/// Sets each of `acc` to `scale * sum(block)` of its `k`-wide block of `row`.
+fn add_blocks(row: &[u32], k: usize, acc: &mut [u64], scale: u64) {
     for (a, block) in acc.iter_mut().zip(row.chunks(k)) {
-        let s: u64 = block.iter().map(|&s| s.into()).sum();
-        *a += s * scale;
+        let s: u64 = block.iter().map(|&s| u64::from(s)).sum();
+        *a = s * scale;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The definition: each working pixel the rounded mean of its block, on the 16-bit scale.
+    fn naive(image: LumaRef<'_>, grid: &WorkGrid) -> Vec<Vec<u16>> {
+        let r = grid.region;
+        let k = grid.factor;
+        (0..grid.height as u32)
+            .map(|j| {
+                (0..grid.width as u32)
+                    .map(|i| {
+                        let (mut sum, mut n) = (0u64, 0u64);
+                        for y in r.y0 + j * k..(r.y0 + (j + 1) * k).min(r.y1) {
+                            for x in r.x0 + i * k..(r.x0 + (i + 1) * k).min(r.x1) {
+                                let at = (y * image.width_px + x) as usize;
+                                sum += match image.samples {
+                                    SamplesRef::U8(v) => u64::from(v[at]) * 257,
+                                    SamplesRef::U16(v) => u64::from(v[at]),
+                                };
+                                n += 1;
+                            }
+                        }
+                        ((sum + n / 2) / n) as u16
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn working_rows_are_the_rounded_block_means() {
+        let (w, h) = (53u32, 37u32);
+        let u8s: Vec<u8> = (0..w * h).map(|i| (i * 7919 % 251) as u8).collect();
+        let u16s: Vec<u16> = (0..w * h).map(|i| (i * 104_729 % 65_521) as u16).collect();
+        let images = [
+            LumaRef::from_u8(w, h, &u8s).unwrap(),
+            LumaRef::from_u16(w, h, &u16s).unwrap(),
+        ];
+        // Whole image and an offset region, factors with and without partial last blocks.
+        for image in images {
+            for region in [Region::new(0, 0, w, h), Region::new(5, 3, 50, 36)] {
+                for factor in [1, 2, 3, 4, 7, 64] {
+                    let grid = WorkGrid::new(region, factor);
+                    let mut rows = Vec::new();
+                    for_each_work_row(image, &grid, |j, row| {
+                        assert_eq!(j, rows.len());
+                        rows.push(row.to_vec());
+                    });
+                    assert_eq!(rows, naive(image, &grid), "{region:?} at factor {factor}");
+                }
+            }
+        }
     }
 }

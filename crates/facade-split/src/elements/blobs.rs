@@ -13,6 +13,9 @@ const MIN_FILL: f64 = 0.55;
 /// Smallest blob side as a fraction of the image side along it.
 const MIN_SIDE_FRAC: f64 = 0.012;
 
+/// A run of set pixels of one row, `[x0, x1)`.
+type Run = (usize, usize);
+
 /// A row-major binary mask, 64 pixels to a word (bit `i` of word `j` of a row is x = 64 j + i;
 /// bits past the width stay 0).
 #[derive(Clone, Debug, PartialEq)]
@@ -35,6 +38,7 @@ impl Bits {
         Self { w, h, words, data }
     }
 
+    #[cfg(test)]
     fn to_bools(&self) -> Vec<bool> {
         let mut out = vec![false; self.w * self.h];
         for y in 0..self.h {
@@ -113,6 +117,120 @@ impl Bits {
     fn erode(&self, r: usize) -> Self {
         self.not().dilate(r).not()
     }
+
+    /// The runs of set pixels of row `y` as `[x0, x1)`, left to right.
+    fn runs(&self, y: usize, out: &mut Vec<Run>) {
+        out.clear();
+        let mut start: Option<usize> = None;
+        for (j, &word) in self.data[y * self.words..(y + 1) * self.words]
+            .iter()
+            .enumerate()
+        {
+            let (base, mut word, mut pos) = (64 * j, word, 0usize);
+            loop {
+                if start.is_none() {
+                    if word == 0 {
+                        break;
+                    }
+                    let zeros = word.trailing_zeros() as usize;
+                    pos += zeros;
+                    word >>= zeros;
+                    start = Some(base + pos);
+                }
+                // Ones from here; zeros were shifted in at the top, so a run reaching the
+                // word's end counts 64 - pos and goes on in the next word.
+                let ones = (!word).trailing_zeros() as usize;
+                if pos + ones >= 64 {
+                    break;
+                }
+                pos += ones;
+                word >>= ones;
+                if let Some(s) = start.take() {
+                    out.push((s, base + pos));
+                }
+            }
+        }
+        if let Some(s) = start {
+            out.push((s, self.w));
+        }
+    }
+
+    /// Bounding boxes and pixel counts of the 4-connected components, in the raster order of
+    /// their first pixel: runs of each row joined to the overlapping runs of the row above
+    /// (union-find), so the work follows the runs, not the pixels.
+    fn components(&self) -> Vec<(WorkBox, usize)> {
+        // Per run label: parent, and the stats of its runs [x0, x1, y0, y1, count, first].
+        let mut parent: Vec<u32> = Vec::new();
+        let mut stats: Vec<[usize; 6]> = Vec::new();
+        fn find(parent: &mut [u32], mut i: u32) -> u32 {
+            while parent[i as usize] != i {
+                let p = parent[i as usize];
+                parent[i as usize] = parent[p as usize];
+                i = p;
+            }
+            i
+        }
+        let (mut above, mut here): (Vec<Run>, Vec<Run>) = (Vec::new(), Vec::new());
+        let (mut above_labels, mut here_labels): (Vec<u32>, Vec<u32>) = (Vec::new(), Vec::new());
+        for y in 0..self.h {
+            self.runs(y, &mut here);
+            here_labels.clear();
+            let mut k = 0;
+            for &(x0, x1) in &here {
+                let id = parent.len() as u32;
+                parent.push(id);
+                stats.push([x0, x1 - 1, y, y, x1 - x0, y * self.w + x0]);
+                here_labels.push(id);
+                // Runs above that overlap [x0, x1): skip those ending at or before x0.
+                while k < above.len() && above[k].1 <= x0 {
+                    k += 1;
+                }
+                let mut m = k;
+                while m < above.len() && above[m].0 < x1 {
+                    let (a, b) = (find(&mut parent, above_labels[m]), find(&mut parent, id));
+                    if a != b {
+                        let (lo, hi) = (a.min(b), a.max(b));
+                        parent[hi as usize] = lo;
+                    }
+                    m += 1;
+                }
+            }
+            std::mem::swap(&mut above, &mut here);
+            std::mem::swap(&mut above_labels, &mut here_labels);
+        }
+        // Fold every run's stats into its root (roots are the smallest label of a component,
+        // whose first run comes first in raster order).
+        let mut total: Vec<Option<[usize; 6]>> = vec![None; parent.len()];
+        for (i, &s) in stats.iter().enumerate() {
+            let r = find(&mut parent, i as u32) as usize;
+            total[r] = Some(match total[r] {
+                None => s,
+                Some(t) => [
+                    t[0].min(s[0]),
+                    t[1].max(s[1]),
+                    t[2].min(s[2]),
+                    t[3].max(s[3]),
+                    t[4] + s[4],
+                    t[5].min(s[5]),
+                ],
+            });
+        }
+        let mut out: Vec<[usize; 6]> = total.into_iter().flatten().collect();
+        out.sort_by_key(|t| t[5]);
+        out.into_iter()
+            .map(|[x0, x1, y0, y1, n, _]| {
+                (
+                    WorkBox {
+                        x0: x0 as f64,
+                        y0: y0 as f64,
+                        x1: (x1 + 1) as f64,
+                        y1: (y1 + 1) as f64,
+                    },
+                    n,
+                )
+            })
+            .collect()
+    }
 }
 
 /// Binary morphology on a row-major mask: dilation (`grow`) or erosion with a square of
@@ -123,7 +241,9 @@ fn morph(mask: &[bool], w: usize, h: usize, r: usize, grow: bool) -> Vec<bool> {
     if grow { bits.dilate(r) } else { bits.erode(r) }.to_bools()
 }
 
-/// Bounding boxes and pixel counts of the 4-connected components of `mask`.
+/// Bounding boxes and pixel counts of the 4-connected components of `mask` by flood fill, in
+/// the raster order of their first pixel: the definition [`Bits::components`] is tested against.
+#[cfg(test)]
 fn components(mask: &[bool], w: usize, h: usize) -> Vec<(WorkBox, usize)> {
     let mut label = vec![u32::MAX; w * h];
     let mut out = Vec::new();
@@ -134,32 +254,33 @@ fn components(mask: &[bool], w: usize, h: usize) -> Vec<(WorkBox, usize)> {
         }
         let id = out.len() as u32;
         label[start] = id;
-        stack.push(start);
+        // Pixels on the stack carry their coordinates (no division per pixel).
+        stack.push((start % w, start / w));
         let (mut x0, mut y0, mut x1, mut y1, mut n) = (w, h, 0, 0, 0usize);
-        while let Some(i) = stack.pop() {
-            let (x, y) = (i % w, i / w);
+        while let Some((x, y)) = stack.pop() {
+            let i = y * w + x;
             n += 1;
             x0 = x0.min(x);
             x1 = x1.max(x);
             y0 = y0.min(y);
             y1 = y1.max(y);
-            let mut visit = |j: usize| {
+            let mut visit = |j: usize, p: (usize, usize)| {
                 if mask[j] && label[j] == u32::MAX {
                     label[j] = id;
-                    stack.push(j);
+                    stack.push(p);
                 }
             };
             if x > 0 {
-                visit(i - 1);
+                visit(i - 1, (x - 1, y));
             }
             if x + 1 < w {
-                visit(i + 1);
+                visit(i + 1, (x + 1, y));
             }
             if y > 0 {
-                visit(i - w);
+                visit(i - w, (x, y - 1));
             }
             if y + 1 < h {
-                visit(i + w);
+                visit(i + w, (x, y + 1));
             }
         }
         out.push((
@@ -199,11 +320,11 @@ fn blobs_of(work: &WorkImage, mask: &[bool]) -> Vec<WorkBox> {
         .dilate(r)
         .erode(r)
         .erode(1)
-        .dilate(1)
-        .to_bools();
+        .dilate(1);
     let min_w = (MIN_SIDE_FRAC * w as f64).max(2.0);
     let min_h = (MIN_SIDE_FRAC * h as f64).max(2.0);
-    components(&opened, w, h)
+    opened
+        .components()
         .into_iter()
         .filter(|(b, n)| {
             let fill = *n as f64 / (b.width() * b.height());
@@ -266,6 +387,24 @@ mod tests {
                 if grow { it.any(|v| v) } else { it.all(|v| v) }
             })
             .collect()
+    }
+
+    #[test]
+    fn run_components_match_the_flood_fill() {
+        // Random masks of several densities and widths (inside a word, exactly one, across
+        // word boundaries), and the edge cases: empty, full, one column.
+        let mut rng = crate::synth::Rng::new(11);
+        for (w, h) in [(23, 17), (64, 9), (150, 40), (1, 5), (130, 1)] {
+            for density in [0.0, 0.2, 0.5, 0.8, 1.0] {
+                let mask: Vec<bool> = (0..w * h).map(|_| rng.unit() < density).collect();
+                let bits = Bits::from_bools(&mask, w, h);
+                assert_eq!(
+                    bits.components(),
+                    components(&mask, w, h),
+                    "{w} x {h} at {density}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -39,6 +39,12 @@ impl Forest {
             self.n_features,
             "features the forest was fitted on"
         );
+        // The trees were fitted on 32-bit features: compare as they were (NaN goes right, as
+        // in the Python check); a feature the forest lacks reads 0.
+        let mut xs = [0.0f64; 32];
+        for (d, &v) in xs.iter_mut().zip(x) {
+            *d = f64::from(v as f32);
+        }
         let (internal, leaves) = ((1usize << self.depth) - 1, 1usize << self.depth);
         let splits = self.feature.chunks_exact(internal);
         let thresholds = self.threshold.chunks_exact(internal);
@@ -46,9 +52,7 @@ impl Forest {
         for ((f, t), l) in splits.zip(thresholds).zip(self.leaf.chunks_exact(leaves)) {
             let mut i = 0;
             for _ in 0..self.depth {
-                // The trees were fitted on 32-bit features: compare as they were (NaN goes
-                // right, as in the Python check).
-                let v = f64::from(x.get(usize::from(f[i])).copied().unwrap_or(0.0) as f32);
+                let v = xs[usize::from(f[i]) & 31];
                 i = 2 * i + 1 + usize::from(v > t[i] || v.is_nan());
             }
             sum += l[i - internal];
@@ -81,6 +85,8 @@ mod tests {
             (&REPETITION, N_FEATURES + N_FEATURES2),
         ] {
             assert_eq!(forest.n_features, n_features);
+            // `raw` keeps the features in a fixed array of 32.
+            assert!(n_features <= 32);
             assert!((1..=8).contains(&forest.depth));
             let (internal, leaves) = ((1 << forest.depth) - 1, 1 << forest.depth);
             let trees = forest.leaf.len() / leaves;

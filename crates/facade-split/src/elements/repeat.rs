@@ -111,10 +111,12 @@ fn copies(c: &Coarse, work: &WorkImage, seed: &WorkBox) -> Vec<WorkBox> {
         .sqrt()
         .ceil()
         .max(1.0) as usize;
-    // Template samples as (offset x, offset y, zero-mean value).
-    let mut samples: Vec<(usize, usize, f32)> = Vec::new();
-    for dy in (0..th).step_by(stride) {
-        for dx in (0..tw).step_by(stride) {
+    // Template samples as (offset x, offset y, zero-mean value), on a grid of offsets.
+    let sx: Vec<usize> = (0..tw).step_by(stride).collect();
+    let sy: Vec<usize> = (0..th).step_by(stride).collect();
+    let mut samples: Vec<(usize, usize, f32)> = Vec::with_capacity(sx.len() * sy.len());
+    for &dy in &sy {
+        for &dx in &sx {
             samples.push((dx, dy, c.v[(py0 + dy) * c.w + px0 + dx]));
         }
     }
@@ -131,33 +133,58 @@ fn copies(c: &Coarse, work: &WorkImage, seed: &WorkBox) -> Vec<WorkBox> {
     let norm = norm.sqrt();
     // Correlation at every position where the patch lies inside the image.
     let (nx, ny) = (c.w - tw + 1, c.h - th + 1);
+    // The image's sums under the sample grid at every position (for its mean and variance
+    // there) do not depend on the template: sums of v and v^2 over the grid's columns for
+    // every row (h1, h2), then over its rows, in f64 (the variance is a difference of sums).
+    let (mut h1, mut h2) = (vec![0.0f64; c.h * nx], vec![0.0f64; c.h * nx]);
+    for r in 0..c.h {
+        let (a, q) = (&mut h1[r * nx..(r + 1) * nx], &mut h2[r * nx..(r + 1) * nx]);
+        for &dx in &sx {
+            let row = &c.v[r * c.w + dx..r * c.w + dx + nx];
+            for ((a, q), &v) in a.iter_mut().zip(q.iter_mut()).zip(row) {
+                let v = f64::from(v);
+                *a += v;
+                *q += v * v;
+            }
+        }
+    }
     let mut hits: Vec<(f32, usize, usize)> = Vec::new();
     // One row of positions at a time, each sample adding to all of them: the inner loops run
     // over contiguous pixels (vectorised), in the same order per position as a loop over the
     // samples would.
-    let (mut st, mut s1, mut s2) = (vec![0.0f32; nx], vec![0.0f32; nx], vec![0.0f32; nx]);
+    let (mut st, mut s1, mut s2) = (vec![0.0f32; nx], vec![0.0f64; nx], vec![0.0f64; nx]);
+    let n64 = f64::from(n);
     for y in 0..ny {
         st.fill(0.0);
         s1.fill(0.0);
         s2.fill(0.0);
+        for &dy in &sy {
+            let r = (y + dy) * nx;
+            for (((a, q), &u), &w) in s1
+                .iter_mut()
+                .zip(s2.iter_mut())
+                .zip(&h1[r..r + nx])
+                .zip(&h2[r..r + nx])
+            {
+                *a += u;
+                *q += w;
+            }
+        }
         for &(dx, dy, t) in &samples {
             let start = (y + dy) * c.w + dx;
             let row = &c.v[start..start + nx];
-            for (((a, b), q), &v) in st.iter_mut().zip(&mut s1).zip(&mut s2).zip(row) {
+            for (a, &v) in st.iter_mut().zip(row) {
                 *a += t * v;
-                *b += v;
-                *q += v * v;
             }
         }
         for x in 0..nx {
-            let (st, s1, s2) = (st[x], s1[x], s2[x]);
-            let var = s2 - s1 * s1 / n;
-            if var <= 1e-6 * n {
+            let var = s2[x] - s1[x] * s1[x] / n64;
+            if var <= 1e-6 * n64 {
                 continue;
             }
-            let ncc = st / (norm * var.sqrt());
-            if f64::from(ncc) >= MIN_NCC {
-                hits.push((ncc, x, y));
+            let ncc = f64::from(st[x]) / (f64::from(norm) * var.sqrt());
+            if ncc >= MIN_NCC {
+                hits.push((ncc as f32, x, y));
             }
         }
     }

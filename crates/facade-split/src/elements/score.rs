@@ -41,16 +41,22 @@ struct Sat {
 }
 
 impl Sat {
-    fn new(v: &[f32], w: usize, h: usize) -> Self {
-        let mut s = vec![0.0f64; (w + 1) * (h + 1)];
+    /// Summed-area tables of several images of one size in one pass: each table gets the
+    /// same additions in the same order as it would alone, but the tables' running row sums
+    /// are independent chains the processor overlaps (one table at a time waits on each add).
+    fn many<const N: usize>(vs: [&[f32]; N], w: usize, h: usize) -> [Self; N] {
+        let mut s: [Vec<f64>; N] = std::array::from_fn(|_| vec![0.0f64; (w + 1) * (h + 1)]);
         for y in 0..h {
-            let mut row = 0.0;
+            let mut row = [0.0f64; N];
+            let (above, here) = (y * (w + 1), (y + 1) * (w + 1));
             for x in 0..w {
-                row += f64::from(v[y * w + x]);
-                s[(y + 1) * (w + 1) + x + 1] = s[y * (w + 1) + x + 1] + row;
+                for k in 0..N {
+                    row[k] += f64::from(vs[k][y * w + x]);
+                    s[k][here + x + 1] = s[k][above + x + 1] + row[k];
+                }
             }
         }
-        Self { w, s }
+        s.map(|s| Self { w, s })
     }
 
     /// Sum over `[x0, x1) x [y0, y1)` (clamped, integer pixels).
@@ -94,35 +100,57 @@ impl Tables {
                 }
             }
         }
-        let stat = |v: &[f32]| {
-            let (mut n, mut s, mut s2) = (0.0, 0.0, 0.0);
-            for (x, ok) in v.iter().zip(&work.valid) {
-                if *ok {
-                    n += 1.0;
-                    s += f64::from(*x);
-                    s2 += f64::from(*x) * f64::from(*x);
+        // Mean and standard deviation over the photo's pixels of luma, blue-red, saturation
+        // and both gradients, in one pass (each sum in the order it would have alone).
+        let channels = [
+            &work.luma[..],
+            &work.blue_red[..],
+            &work.saturation[..],
+            &gx[..],
+            &gy[..],
+        ];
+        let (mut n, mut sum, mut sum2) = (0.0f64, [0.0f64; 5], [0.0f64; 5]);
+        for (i, &ok) in work.valid.iter().enumerate() {
+            if ok {
+                n += 1.0;
+                for k in 0..5 {
+                    let x = f64::from(channels[k][i]);
+                    sum[k] += x;
+                    sum2[k] += x * x;
                 }
             }
-            let mean = s / f64::max(n, 1.0);
-            let var = (s2 / f64::max(n, 1.0) - mean * mean).max(0.0);
-            (mean, var.sqrt())
-        };
-        let (lm, ls) = stat(&work.luma);
-        let (_, brs) = stat(&work.blue_red);
-        let (_, sats) = stat(&work.saturation);
-        let (gm, _) = stat(&gx);
-        let (gym, _) = stat(&gy);
+        }
+        let [(lm, ls), (_, brs), (_, sats), (gm, _), (gym, _)]: [(f64, f64); 5] =
+            std::array::from_fn(|k| {
+                let mean = sum[k] / f64::max(n, 1.0);
+                let var = (sum2[k] / f64::max(n, 1.0) - mean * mean).max(0.0);
+                (mean, var.sqrt())
+            });
+        let [luma, luma2, on, blue_red, saturation, grad_x, grad_y, valid] = Sat::many(
+            [
+                &work.luma,
+                &l2,
+                &on,
+                &work.blue_red,
+                &work.saturation,
+                &gx,
+                &gy,
+                &valid,
+            ],
+            w,
+            h,
+        );
         Self {
             w,
             h,
-            luma: Sat::new(&work.luma, w, h),
-            luma2: Sat::new(&l2, w, h),
-            on: Sat::new(&on, w, h),
-            blue_red: Sat::new(&work.blue_red, w, h),
-            saturation: Sat::new(&work.saturation, w, h),
-            grad_x: Sat::new(&gx, w, h),
-            grad_y: Sat::new(&gy, w, h),
-            valid: Sat::new(&valid, w, h),
+            luma,
+            luma2,
+            on,
+            blue_red,
+            saturation,
+            grad_x,
+            grad_y,
+            valid,
             stats: [
                 lm,
                 ls.max(1e-3),
@@ -152,24 +180,38 @@ impl Tables {
     /// transom or mullion inside a window is short, the wall between two stacked or
     /// side-by-side windows is long, and so are margins of wall a box took in.
     fn wall_band(&self, b: (usize, usize, usize, usize), rows: bool) -> f64 {
-        let (len, run_of) = if rows {
-            (b.3 - b.1, b.1..b.3)
+        let (x0, y0, x1, y1) = b;
+        let (len, across) = if rows {
+            (y1 - y0, x1 - x0)
         } else {
-            (b.2 - b.0, b.0..b.2)
+            (x1 - x0, y1 - y0)
         };
-        let (mut best, mut run) = (0usize, 0usize);
-        for i in run_of {
-            let line = if rows {
-                (b.0, i, b.2, i + 1)
+        if across == 0 {
+            // Every line is empty: mean 0, wall.
+            return if len == 0 { 0.0 } else { 1.0 };
+        }
+        // The contrast pixels of line i are the difference of the table's sums across the box
+        // at lines i and i + 1 (counts, exact in f64, so in any order).
+        let s = &self.on;
+        let across_at = |i: usize| {
+            if rows {
+                s.sum(x0, 0, x1, i)
             } else {
-                (i, b.1, i + 1, b.3)
-            };
-            if self.mean(&self.on, line) < WALL_BAND_ON {
+                s.sum(0, y0, i, y1)
+            }
+        };
+        let start = if rows { y0 } else { x0 };
+        let (mut best, mut run) = (0usize, 0usize);
+        let mut prev = across_at(start);
+        for i in start..start + len {
+            let next = across_at(i + 1);
+            if (next - prev) / (across as f64) < WALL_BAND_ON {
                 run += 1;
                 best = best.max(run);
             } else {
                 run = 0;
             }
+            prev = next;
         }
         best as f64 / len.max(1) as f64
     }
@@ -219,21 +261,22 @@ impl Tables {
             (b.width() + 2.0 * mx) / DESC_CELLS as f64,
             (b.height() + 2.0 * my) / DESC_CELLS as f64,
         );
-        for j in 0..DESC_CELLS {
-            for i in 0..DESC_CELLS {
-                let cell = WorkBox {
-                    x0: x0 + i as f64 * cw,
-                    y0: y0 + j as f64 * ch,
-                    x1: x0 + (i + 1) as f64 * cw,
-                    y1: y0 + (j + 1) as f64 * ch,
-                };
-                let mut ib = self.clamp_box(&cell);
-                // A cell thinner than a pixel reads the pixel it lies on.
-                ib.2 = ib.2.max((ib.0 + 1).min(self.w));
-                ib.3 = ib.3.max((ib.1 + 1).min(self.h));
-                ib.0 = ib.0.min(ib.2.saturating_sub(1));
-                ib.1 = ib.1.min(ib.3.saturating_sub(1));
-                d[j * DESC_CELLS + i] = self.mean(&self.luma, ib) as f32;
+        // A cell's pixel range along one axis, as `WorkBox::pixels` rounds and clamps it; a
+        // cell thinner than a pixel reads the pixel it lies on. Both axes are separable, so
+        // the ranges are computed once per axis.
+        let range = |a: f64, z: f64, len: usize| {
+            let c = |v: f64| (v.round().max(0.0) as usize).min(len);
+            let (lo, hi) = (c(a), c(z));
+            let hi = hi.max((lo + 1).min(len));
+            (lo.min(hi.saturating_sub(1)), hi)
+        };
+        let xs: [(usize, usize); DESC_CELLS] =
+            std::array::from_fn(|i| range(x0 + i as f64 * cw, x0 + (i + 1) as f64 * cw, self.w));
+        let ys: [(usize, usize); DESC_CELLS] =
+            std::array::from_fn(|j| range(y0 + j as f64 * ch, y0 + (j + 1) as f64 * ch, self.h));
+        for (j, &(cy0, cy1)) in ys.iter().enumerate() {
+            for (i, &(cx0, cx1)) in xs.iter().enumerate() {
+                d[j * DESC_CELLS + i] = self.mean(&self.luma, (cx0, cy0, cx1, cy1)) as f32;
             }
         }
         let mean = d.iter().sum::<f32>() / d.len() as f32;
@@ -252,12 +295,24 @@ impl Tables {
 pub(crate) struct Seeds {
     boxes: Vec<WorkBox>,
     descs: Vec<[f32; DESC_CELLS * DESC_CELLS]>,
+    /// The median of the boxes' areas (0 when there are none).
+    median_area: f64,
 }
 
 impl Seeds {
     fn new(t: &Tables, boxes: Vec<WorkBox>) -> Self {
         let descs = boxes.iter().map(|b| t.descriptor(b)).collect();
-        Self { boxes, descs }
+        let areas: Vec<f64> = boxes.iter().map(|o| o.width() * o.height()).collect();
+        let median_area = if boxes.is_empty() {
+            0.0
+        } else {
+            median(&areas)
+        };
+        Self {
+            boxes,
+            descs,
+            median_area,
+        }
     }
 
     /// How much `b` looks like a seed elsewhere: the best normalised correlation of its
@@ -395,6 +450,59 @@ fn twin_counts(boxes: &[WorkBox]) -> Vec<usize> {
         .collect()
 }
 
+/// The candidates sorted by left edge and by width, so the duplicate and twin checks of a new
+/// box look only at the boxes that can match ([`same_box`](super::candidates::same_box): left
+/// edges within 0.5; [`is_twin`]: widths within 15 %).
+struct BoxIndex {
+    by_x0: Vec<(f64, usize)>,
+    by_width: Vec<(f64, usize)>,
+}
+
+impl BoxIndex {
+    fn new(boxes: &[WorkBox]) -> Self {
+        let mut index = Self {
+            by_x0: boxes.iter().enumerate().map(|(i, b)| (b.x0, i)).collect(),
+            by_width: boxes
+                .iter()
+                .enumerate()
+                .map(|(i, b)| (b.width(), i))
+                .collect(),
+        };
+        index.by_x0.sort_by(|a, b| a.0.total_cmp(&b.0));
+        index.by_width.sort_by(|a, b| a.0.total_cmp(&b.0));
+        index
+    }
+
+    fn insert(&mut self, b: &WorkBox, i: usize) {
+        let at = self.by_x0.partition_point(|&(v, _)| v < b.x0);
+        self.by_x0.insert(at, (b.x0, i));
+        let at = self.by_width.partition_point(|&(v, _)| v < b.width());
+        self.by_width.insert(at, (b.width(), i));
+    }
+
+    /// Some indexed box is [`same_box`](super::candidates::same_box) as `b`.
+    fn has_same(&self, boxes: &[WorkBox], b: &WorkBox) -> bool {
+        let lo = self.by_x0.partition_point(|&(v, _)| v < b.x0 - 0.5 - 1e-9);
+        self.by_x0[lo..]
+            .iter()
+            .take_while(|&&(v, _)| v < b.x0 + 0.5 + 1e-9)
+            .any(|&(_, i)| super::candidates::same_box(&boxes[i], b))
+    }
+
+    /// How many indexed boxes are twins of `b` ([`is_twin`]).
+    fn twins(&self, boxes: &[WorkBox], b: &WorkBox) -> usize {
+        // close(p, q) holds for q in [0.85 p, p / 0.85]; a little slack for rounding.
+        let lo = self
+            .by_width
+            .partition_point(|&(q, _)| q < 0.85 * b.width() - 1e-9);
+        self.by_width[lo..]
+            .iter()
+            .take_while(|&&(q, _)| q <= b.width() / 0.85 + 1e-9)
+            .filter(|&&(_, i)| is_twin(&boxes[i], b))
+            .count()
+    }
+}
+
 fn overlap(a: &WorkBox, b: &WorkBox) -> f64 {
     let ix = (a.x1.min(b.x1) - a.x0.max(b.x0)).max(0.0);
     let iy = (a.y1.min(b.y1) - a.y0.max(b.y0)).max(0.0);
@@ -446,11 +554,10 @@ pub(crate) fn repetition_features(
         .iter()
         .map(|o| ((o.x0 - b.x0).abs() + (o.x1 - b.x1).abs()) / b.width().max(1e-9))
         .fold(1.0, f64::min);
-    let areas: Vec<f64> = seeds.iter().map(|o| o.width() * o.height()).collect();
     let size = if seeds.is_empty() {
         1.0
     } else {
-        (b.width() * b.height() / median(&areas).max(1e-9))
+        (b.width() * b.height() / seed_set.median_area.max(1e-9))
             .ln()
             .abs()
             .min(3.0)
@@ -492,16 +599,16 @@ pub(crate) fn select(
         .map(|i| boxes[i])
         .collect();
     // Copies of the seeds where the split lines found no tile: scored like the rest.
+    let mut index = BoxIndex::new(&boxes);
     for b in super::repeat::repeats(work, &seeds) {
-        if boxes.iter().any(|o| super::candidates::same_box(o, &b))
-            || !super::candidates::plausible(&b, work)
-        {
+        if index.has_same(&boxes, &b) || !super::candidates::plausible(&b, work) {
             continue;
         }
-        let twins = boxes.iter().filter(|o| is_twin(o, &b)).count();
+        let twins = index.twins(&boxes, &b);
         let f = features(&t, &b, Source::Repeat, twins, typical);
         s1.push(score(&f));
         f1.push(f);
+        index.insert(&b, boxes.len());
         boxes.push(b);
     }
     let seed_set = Seeds::new(&t, seeds);
@@ -519,7 +626,7 @@ pub(crate) fn select(
     // occluder or a reflection spoiled) is scored as a candidate of its own.
     let kept_set = Seeds::new(&t, kept.clone());
     for cell in grid_cells(&kept) {
-        let twins = boxes.iter().filter(|o| is_twin(o, &cell)).count();
+        let twins = index.twins(&boxes, &cell);
         let f = features(&t, &cell, Source::Union, twins, typical);
         let s = score2(&f, &repetition_features(&t, &cell, score(&f), &kept_set));
         if s >= GRID_MIN_SCORE && kept.iter().all(|k| overlap(k, &cell) <= MAX_OVERLAP) {
@@ -580,6 +687,135 @@ fn grid_cells(kept: &[WorkBox]) -> Vec<WorkBox> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn summed_area_tables_match_direct_sums() {
+        let (w, h) = (37usize, 23usize);
+        let mut rng = crate::synth::Rng::new(3);
+        let a: Vec<f32> = (0..w * h).map(|_| rng.unit() as f32).collect();
+        let b: Vec<f32> = (0..w * h)
+            .map(|_| (rng.unit() * 100.0).floor() as f32)
+            .collect();
+        let [sa, sb] = Sat::many([&a, &b], w, h);
+        for _ in 0..200 {
+            let (x0, y0) = (
+                (rng.unit() * w as f64) as usize,
+                (rng.unit() * h as f64) as usize,
+            );
+            let x1 = x0 + ((rng.unit() * (w - x0) as f64) as usize);
+            let y1 = y0 + ((rng.unit() * (h - y0) as f64) as usize);
+            let direct = |v: &[f32]| -> f64 {
+                (y0..y1)
+                    .flat_map(|y| (x0..x1).map(move |x| f64::from(v[y * w + x])))
+                    .sum()
+            };
+            assert!((sa.sum(x0, y0, x1, y1) - direct(&a)).abs() < 1e-9);
+            // Whole numbers stay exact.
+            assert_eq!(sb.sum(x0, y0, x1, y1), direct(&b));
+        }
+        assert_eq!(
+            sa.sum(0, 0, w, h),
+            a.iter().map(|&v| f64::from(v)).sum::<f64>()
+        );
+    }
+
+    #[test]
+    fn box_index_matches_the_pairwise_checks() {
+        let mut rng = crate::synth::Rng::new(9);
+        let mut boxes: Vec<WorkBox> = (0..200)
+            .map(|_| {
+                let (x0, y0) = (
+                    (rng.unit() * 40.0).round() * 0.5,
+                    (rng.unit() * 8.0).round() * 10.0,
+                );
+                let w = 8.0 + (rng.unit() * 5.0).floor() * 1.3;
+                WorkBox {
+                    x0,
+                    y0,
+                    x1: x0 + w,
+                    y1: y0 + 12.0 + (rng.unit() * 3.0).floor(),
+                }
+            })
+            .collect();
+        let queries: Vec<WorkBox> = boxes.split_off(150);
+        let mut index = BoxIndex::new(&boxes[..100]);
+        for (i, b) in boxes.iter().enumerate().skip(100) {
+            index.insert(b, i);
+        }
+        let (mut same, mut twins) = (0, 0);
+        for q in queries.iter().chain(&boxes) {
+            let slow_same = boxes
+                .iter()
+                .any(|o| super::super::candidates::same_box(o, q));
+            let slow_twins = boxes.iter().filter(|o| is_twin(o, q)).count();
+            assert_eq!(index.has_same(&boxes, q), slow_same, "{q:?}");
+            assert_eq!(index.twins(&boxes, q), slow_twins, "{q:?}");
+            same += usize::from(slow_same);
+            twins += slow_twins;
+        }
+        // The test needs both outcomes.
+        assert!(same > 50 && same < 200 && twins > 100, "{same} {twins}");
+    }
+
+    #[test]
+    fn wall_bands_match_the_line_by_line_definition() {
+        // A wall with dark windows and a transom, so boxes hold runs of wall and of contrast.
+        let (w, h) = (120usize, 90usize);
+        let mut px = vec![170u8; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                if (x % 30) >= 8 && (x % 30) < 24 && (y % 30) >= 6 && (y % 30) < 26 && y % 30 != 15
+                {
+                    px[y * w + x] = 40;
+                }
+            }
+        }
+        let image = crate::LumaRef::from_u8(w as u32, h as u32, &px).unwrap();
+        let work = WorkImage::new(image, None, 120);
+        let c = Contrast::new(&work, 0.08);
+        let t = Tables::new(&work, &c);
+        let line_wall = |x0: usize, y0: usize, x1: usize, y1: usize| {
+            let on = (y0..y1)
+                .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+                .filter(|&(x, y)| c.on[y * w + x])
+                .count();
+            let n = (x1 - x0) * (y1 - y0);
+            n == 0 || (on as f64 / n as f64) < WALL_BAND_ON
+        };
+        let mut rng = crate::synth::Rng::new(4);
+        let mut seen = std::collections::HashSet::new();
+        for _ in 0..300 {
+            let (x0, y0) = (
+                (rng.unit() * w as f64) as usize,
+                (rng.unit() * h as f64) as usize,
+            );
+            let x1 = (x0 + 1 + (rng.unit() * 40.0) as usize).min(w);
+            let y1 = (y0 + 1 + (rng.unit() * 40.0) as usize).min(h);
+            for rows in [true, false] {
+                let (len, lines): (usize, Vec<bool>) = if rows {
+                    (
+                        y1 - y0,
+                        (y0..y1).map(|y| line_wall(x0, y, x1, y + 1)).collect(),
+                    )
+                } else {
+                    (
+                        x1 - x0,
+                        (x0..x1).map(|x| line_wall(x, y0, x + 1, y1)).collect(),
+                    )
+                };
+                let (mut best, mut run) = (0, 0);
+                for wall in lines {
+                    run = if wall { run + 1 } else { 0 };
+                    best = best.max(run);
+                }
+                let want = best as f64 / len as f64;
+                let got = t.wall_band((x0, y0, x1, y1), rows);
+                assert_eq!(got, want, "{:?} rows {rows}", (x0, y0, x1, y1));
+                seen.insert((want * 4.0).round() as i32);
+            }
+        }
+        assert!(seen.len() >= 3, "the boxes need varied bands: {seen:?}");
+    }
 
     #[test]
     fn twin_counts_match_the_pairwise_count() {

@@ -129,32 +129,31 @@ fn colour_features(rgb: &[u8], src_w: usize, k: usize, w: usize, h: usize) -> (V
             x1.saturating_sub(x0) as u32
         })
         .collect();
-    let (mut acc_br, mut acc_sat) = (vec![0i64; w], vec![0u64; w]);
+    // Each band of photo rows is first summed down its columns per photo pixel (one pass over
+    // the row, no per-cell inner loops), then across each working column's span once.
+    let (mut col_br, mut col_sat) = (vec![0i32; src_w], vec![0u32; src_w]);
     let mut band_rows = 0u32;
     for y in 0..src_h {
         let row = &rgb[y * src_w * 3..(y + 1) * src_w * 3];
-        for c in 0..w {
-            let (x0, x1) = span(c);
-            let (mut br_sum, mut sat_sum) = (0i32, 0u32);
-            for px in row[x0 * 3..x1 * 3].chunks_exact(3) {
-                let (r, g, b) = (px[0], px[1], px[2]);
-                br_sum += i32::from(b) - i32::from(r);
-                sat_sum += u32::from(r.max(g).max(b) - r.min(g).min(b));
-            }
-            acc_br[c] += i64::from(br_sum);
-            acc_sat[c] += u64::from(sat_sum);
+        for ((px, cb), cs) in row.chunks_exact(3).zip(&mut col_br).zip(&mut col_sat) {
+            let (r, g, b) = (px[0], px[1], px[2]);
+            *cb += i32::from(b) - i32::from(r);
+            *cs += u32::from(r.max(g).max(b) - r.min(g).min(b));
         }
         band_rows += 1;
         let wy = (y / k).min(h - 1);
         let band_ends = y + 1 == src_h || ((y + 1) / k).min(h - 1) != wy;
         if band_ends {
             for c in 0..w {
+                let (x0, x1) = span(c);
+                let sb: i64 = col_br[x0..x1].iter().map(|&v| i64::from(v)).sum();
+                let ss: u64 = col_sat[x0..x1].iter().map(|&v| u64::from(v)).sum();
                 let n = (col_count[c] * band_rows).max(1) as f32 * 255.0;
-                br[wy * w + c] = acc_br[c] as f32 / n;
-                sat[wy * w + c] = acc_sat[c] as f32 / n;
+                br[wy * w + c] = sb as f32 / n;
+                sat[wy * w + c] = ss as f32 / n;
             }
-            acc_br.fill(0);
-            acc_sat.fill(0);
+            col_br.fill(0);
+            col_sat.fill(0);
             band_rows = 0;
         }
     }
