@@ -52,11 +52,12 @@ pub(crate) fn link_tree(tree: &mut ShapeTree, min_size: f64) -> Result<(), Probl
     let mut stack = vec![root];
     while let Some(id) = stack.pop() {
         let shape = &tree.shapes[&id];
-        let place = format!("tree.shapes[{id}]");
+        // Where a problem is, spelled out only when there is one (this runs after every edit).
+        let place = || format!("tree.shapes[{id}]");
         let r = shape.rect;
         if !r.is_finite() {
             return Err(problem(
-                format!("{place}.rect"),
+                format!("{}.rect", place()),
                 "coordinates must be finite numbers",
             ));
         }
@@ -65,7 +66,7 @@ pub(crate) fn link_tree(tree: &mut ShapeTree, min_size: f64) -> Result<(), Probl
         let floor = min_size * (1.0 - 1e-9);
         if r.width() < floor || r.height() < floor {
             return Err(problem(
-                format!("{place}.rect"),
+                format!("{}.rect", place()),
                 format!(
                     "size {}x{} px is below the minimum of {min_size} px",
                     r.width(),
@@ -78,20 +79,20 @@ pub(crate) fn link_tree(tree: &mut ShapeTree, min_size: f64) -> Result<(), Probl
         };
         if children.len() < 2 {
             return Err(problem(
-                format!("{place}.node.split.children"),
+                format!("{}.node.split.children", place()),
                 "a split needs at least two children",
             ));
         }
         let (start, end) = r.range(*axis);
         let mut cursor = start;
         for (i, c) in children.iter().enumerate() {
-            let cplace = format!("{place}.node.split.children[{i}]");
+            let cplace = || format!("{}.node.split.children[{i}]", place());
             let Some(child) = tree.shapes.get(c) else {
-                return Err(problem(cplace, format!("shape {c} does not exist")));
+                return Err(problem(cplace(), format!("shape {c} does not exist")));
             };
             if !seen.insert(*c) {
                 return Err(problem(
-                    cplace,
+                    cplace(),
                     format!("shape {c} appears twice in the tree (or is the root)"),
                 ));
             }
@@ -111,7 +112,7 @@ pub(crate) fn link_tree(tree: &mut ShapeTree, min_size: f64) -> Result<(), Probl
         }
         if cursor != end {
             return Err(problem(
-                format!("{place}.node.split.children"),
+                format!("{}.node.split.children", place()),
                 format!("children end at {cursor} along {axis}, but the shape ends at {end}"),
             ));
         }

@@ -141,7 +141,7 @@ pub(crate) fn otsu(values: impl Iterator<Item = f64>) -> f64 {
     const N: usize = 128;
     let mut hist = [0u64; N];
     for v in values {
-        let b = ((v.clamp(0.0, 1.0) * (N - 1) as f64).round()) as usize;
+        let b = super::segment::round_px(v.clamp(0.0, 1.0) * (N - 1) as f64);
         hist[b] += 1;
     }
     let total: u64 = hist.iter().sum();

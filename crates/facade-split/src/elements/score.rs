@@ -9,7 +9,7 @@
 
 use super::candidates::{Candidate, Source};
 use super::contrast::Contrast;
-use super::segment::{WorkBox, median};
+use super::segment::{WorkBox, median, round_px};
 use super::work::WorkImage;
 
 /// Number of features.
@@ -265,7 +265,7 @@ impl Tables {
         // cell thinner than a pixel reads the pixel it lies on. Both axes are separable, so
         // the ranges are computed once per axis.
         let range = |a: f64, z: f64, len: usize| {
-            let c = |v: f64| (v.round().max(0.0) as usize).min(len);
+            let c = |v: f64| round_px(v).min(len);
             let (lo, hi) = (c(a), c(z));
             let hi = hi.max((lo + 1).min(len));
             (lo.min(hi.saturating_sub(1)), hi)
@@ -321,17 +321,34 @@ impl Seeds {
     /// appearance forest doubts, the few seeds still say what a window looks like here.
     fn likeness(&self, t: &Tables, b: &WorkBox) -> f64 {
         let aspect = b.width() / b.height().max(1e-9);
-        let mut desc = None;
+        let like: Vec<&[f32; DESC_CELLS * DESC_CELLS]> = self
+            .boxes
+            .iter()
+            .zip(&self.descs)
+            .filter(|(s, _)| {
+                let ratio = aspect / (s.width() / s.height().max(1e-9));
+                (1.0 / DESC_MAX_ASPECT..=DESC_MAX_ASPECT).contains(&ratio)
+                    && overlap(s, b) <= MAX_OVERLAP
+            })
+            .map(|(_, sd)| sd)
+            .collect();
+        if like.is_empty() {
+            return 0.0;
+        }
+        let d = t.descriptor(b);
+        // Four seeds at a time: each dot product adds its terms in order, as a lone sum would
+        // (from -0.0, as `Sum` does), but the four chains overlap.
         let mut best = 0.0f32;
-        for (s, sd) in self.boxes.iter().zip(&self.descs) {
-            let ratio = aspect / (s.width() / s.height().max(1e-9));
-            if !(1.0 / DESC_MAX_ASPECT..=DESC_MAX_ASPECT).contains(&ratio)
-                || overlap(s, b) > MAX_OVERLAP
-            {
-                continue;
+        for group in like.chunks(4) {
+            let mut acc = [-0.0f32; 4];
+            for (k, &p) in d.iter().enumerate() {
+                for (a, sd) in acc.iter_mut().zip(group) {
+                    *a += p * sd[k];
+                }
             }
-            let d = desc.get_or_insert_with(|| t.descriptor(b));
-            best = best.max(d.iter().zip(sd).map(|(p, q)| p * q).sum());
+            for &a in &acc[..group.len()] {
+                best = best.max(a);
+            }
         }
         f64::from(best)
     }
@@ -351,7 +368,7 @@ pub(crate) fn features(
         return [0.0; N_FEATURES];
     }
     let [lm, ls, brs, sats, gxm, gym] = t.stats;
-    let m = ((b.width().min(b.height()) * 0.3).round() as usize).max(1);
+    let m = round_px(b.width().min(b.height()) * 0.3).max(1);
     let l_in = t.mean(&t.luma, ib);
     let l2_in = t.mean(&t.luma2, ib);
     let on_in = t.mean(&t.on, ib);

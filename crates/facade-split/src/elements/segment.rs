@@ -22,8 +22,8 @@ impl WorkBox {
     /// The whole pixels the box covers in a `w` x `h` image, `(x0, y0, x1, y1)` with its
     /// edges rounded and clamped to the image (empty when it lies outside).
     pub fn pixels(&self, w: usize, h: usize) -> (usize, usize, usize, usize) {
-        let cx = |v: f64| (v.round().max(0.0) as usize).min(w);
-        let cy = |v: f64| (v.round().max(0.0) as usize).min(h);
+        let cx = |v: f64| round_px(v).min(w);
+        let cy = |v: f64| round_px(v).min(h);
         (cx(self.x0), cy(self.y0), cx(self.x1), cy(self.y1))
     }
     /// Horizontal overlap as a share of the narrower box.
@@ -58,6 +58,20 @@ pub(crate) fn quantile(values: &[f64], q: f64) -> f64 {
 }
 
 /// The median of `values`, 0 when empty.
+/// `v.round().max(0.0) as usize` (halves away from zero, negative and NaN to 0, saturating)
+/// without the library call `f64::round` is on the baseline x86-64 target (no SSE4.1): the
+/// truncation and the fraction are exact for every value under 2^52.
+pub(crate) fn round_px(v: f64) -> usize {
+    if v.is_nan() || v <= 0.0 {
+        return 0;
+    }
+    if v >= 4_503_599_627_370_496.0 {
+        return v as usize;
+    }
+    let t = v as usize;
+    t + usize::from(v - t as f64 >= 0.5)
+}
+
 pub(crate) fn median(values: &[f64]) -> f64 {
     quantile(values, 0.5)
 }
@@ -138,4 +152,41 @@ pub(crate) fn stretched_work_px(base: u32, width_px: u32, height_px: u32) -> u32
     let (long, short) = (width_px.max(height_px), width_px.min(height_px).max(1));
     let aspect = f64::from(long) / f64::from(short);
     (f64::from(base) * (aspect / 2.0).clamp(1.0, 4.0)).round() as u32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::round_px;
+
+    #[test]
+    fn round_px_is_the_rounded_clamped_cast() {
+        let mut values = vec![
+            0.0,
+            -0.0,
+            0.5,
+            1.5,
+            2.5,
+            -0.5,
+            -3.7,
+            0.499_999_999_999_999_94,
+            4_503_599_627_370_495.5,
+            4_503_599_627_370_496.0,
+            1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::MIN_POSITIVE,
+        ];
+        let mut rng = crate::synth::Rng::new(2);
+        for _ in 0..10_000 {
+            let v = rng.range(-50.0, 5000.0);
+            values.push(v);
+            // Halves and their neighbours.
+            let half = v.floor() + 0.5;
+            values.extend([half, half.next_up(), half.next_down()]);
+        }
+        for v in values {
+            assert_eq!(round_px(v), v.round().max(0.0) as usize, "{v:?}");
+        }
+    }
 }
