@@ -77,11 +77,25 @@ pub fn for_each_work_row(image: LumaRef<'_>, grid: &WorkGrid, mut f: impl FnMut(
         let rows = (ye - ys) as u64;
         for (i, (o, &a)) in out.iter_mut().zip(&acc).enumerate() {
             let cols = (row_len - i * k).min(k) as u64;
-            let n = rows * cols;
-            *o = ((a + n / 2) / n) as u16;
+            *o = rounded_mean(a, rows * cols);
         }
         f(j, &out);
     }
+}
+
+/// `(sum + n / 2) / n` (the rounded mean of `n` samples summing to `sum`, at most 65535) by a
+/// floating-point division corrected to the exact integer quotient: a 64-bit integer division
+/// per working pixel cost more than summing its block.
+fn rounded_mean(sum: u64, n: u64) -> u16 {
+    let num = sum + n / 2;
+    // Both are far below 2^52, so the estimate is within one of the quotient.
+    let mut q = (num as f64 / n as f64) as u64;
+    if q * n > num {
+        q -= 1;
+    } else if (q + 1) * n <= num {
+        q += 1;
+    }
+    q as u16
 }
 
 /// Adds each sample of `row` to its column's sum (a band holds at most 2^16 rows of 16-bit
@@ -128,6 +142,25 @@ mod tests {
                     .collect()
             })
             .collect()
+    }
+
+    #[test]
+    fn rounded_mean_is_the_integer_quotient() {
+        let mut rng = crate::synth::Rng::new(8);
+        for _ in 0..100_000 {
+            let n = 1 + (rng.unit() * 4096.0) as u64;
+            let sum = (rng.unit() * (65_535 * n + 1) as f64) as u64;
+            assert_eq!(
+                u64::from(rounded_mean(sum, n)),
+                (sum + n / 2) / n,
+                "{sum} / {n}"
+            );
+        }
+        for n in [1u64, 2, 3, 4, 9, 16, 262_144] {
+            for sum in [0, n / 2, n / 2 + 1, 65_535 * n - 1, 65_535 * n] {
+                assert_eq!(u64::from(rounded_mean(sum, n)), (sum + n / 2) / n);
+            }
+        }
     }
 
     #[test]
