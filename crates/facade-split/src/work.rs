@@ -58,22 +58,23 @@ pub fn for_each_work_row(image: LumaRef<'_>, grid: &WorkGrid, mut f: impl FnMut(
     // Each band of k photo rows is summed down its columns first (one contiguous, vectorised
     // pass per row), then across each k-wide block once per band.
     let mut col = vec![0u32; row_len];
+    // 8-bit samples on the 16-bit scale.
+    let scale = match image.samples {
+        SamplesRef::U8(_) => 257,
+        SamplesRef::U16(_) => 1,
+    };
     for j in 0..grid.height {
         let ys = r.y0 as usize + j * k;
         let ye = (ys + k).min(r.y1 as usize);
         col.fill(0);
-        let mut scale = 1;
         for y in ys..ye {
             let start = y * stride + r.x0 as usize;
             match image.samples {
-                SamplesRef::U8(v) => {
-                    add_row(&v[start..start + row_len], &mut col);
-                    scale = 257;
-                }
+                SamplesRef::U8(v) => add_row(&v[start..start + row_len], &mut col),
                 SamplesRef::U16(v) => add_row(&v[start..start + row_len], &mut col),
             }
         }
-        add_blocks(&col, k, &mut acc, scale);
+        sum_blocks(&col, k, &mut acc, scale);
         let rows = (ye - ys) as u64;
         for (i, (o, &a)) in out.iter_mut().zip(&acc).enumerate() {
             let cols = (row_len - i * k).min(k) as u64;
@@ -107,7 +108,7 @@ fn add_row<T: Copy + Into<u32>>(row: &[T], col: &mut [u32]) {
 }
 
 /// Sets each of `acc` to `scale * sum(block)` of its `k`-wide block of `row`.
-fn add_blocks(row: &[u32], k: usize, acc: &mut [u64], scale: u64) {
+fn sum_blocks(row: &[u32], k: usize, acc: &mut [u64], scale: u64) {
     for (a, block) in acc.iter_mut().zip(row.chunks(k)) {
         let s: u64 = block.iter().map(|&s| u64::from(s)).sum();
         *a = s * scale;

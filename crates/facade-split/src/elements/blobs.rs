@@ -254,33 +254,32 @@ fn components(mask: &[bool], w: usize, h: usize) -> Vec<(WorkBox, usize)> {
         }
         let id = out.len() as u32;
         label[start] = id;
-        // Pixels on the stack carry their coordinates (no division per pixel).
-        stack.push((start % w, start / w));
+        stack.push(start);
         let (mut x0, mut y0, mut x1, mut y1, mut n) = (w, h, 0, 0, 0usize);
-        while let Some((x, y)) = stack.pop() {
-            let i = y * w + x;
+        while let Some(i) = stack.pop() {
+            let (x, y) = (i % w, i / w);
             n += 1;
             x0 = x0.min(x);
             x1 = x1.max(x);
             y0 = y0.min(y);
             y1 = y1.max(y);
-            let mut visit = |j: usize, p: (usize, usize)| {
+            let mut visit = |j: usize| {
                 if mask[j] && label[j] == u32::MAX {
                     label[j] = id;
-                    stack.push(p);
+                    stack.push(j);
                 }
             };
             if x > 0 {
-                visit(i - 1, (x - 1, y));
+                visit(i - 1);
             }
             if x + 1 < w {
-                visit(i + 1, (x + 1, y));
+                visit(i + 1);
             }
             if y > 0 {
-                visit(i - w, (x, y - 1));
+                visit(i - w);
             }
             if y + 1 < h {
-                visit(i + w, (x, y + 1));
+                visit(i + w);
             }
         }
         out.push((

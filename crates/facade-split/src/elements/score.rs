@@ -447,26 +447,6 @@ fn is_twin(o: &WorkBox, b: &WorkBox) -> bool {
         && (o.x0 - b.x0).abs() + (o.y0 - b.y0).abs() > 0.5
 }
 
-/// For each box, how many of `boxes` are its twins ([`is_twin`]): only boxes of a width within
-/// 15 % can be, so each box looks at that slice of the boxes sorted by width.
-fn twin_counts(boxes: &[WorkBox]) -> Vec<usize> {
-    let mut by_width: Vec<usize> = (0..boxes.len()).collect();
-    by_width.sort_by(|&i, &j| boxes[i].width().total_cmp(&boxes[j].width()));
-    let widths: Vec<f64> = by_width.iter().map(|&i| boxes[i].width()).collect();
-    boxes
-        .iter()
-        .map(|b| {
-            // close(p, q) holds for q in [0.85 p, p / 0.85]; a little slack for rounding.
-            let lo = widths.partition_point(|&q| q < 0.85 * b.width() - 1e-9);
-            let hi = widths.partition_point(|&q| q <= b.width() / 0.85 + 1e-9);
-            by_width[lo..hi]
-                .iter()
-                .filter(|&&j| is_twin(&boxes[j], b))
-                .count()
-        })
-        .collect()
-}
-
 /// The candidates sorted by left edge and by width, so the duplicate and twin checks of a new
 /// box look only at the boxes that can match ([`same_box`](super::candidates::same_box): left
 /// edges within 0.5; [`is_twin`]: widths within 15 %).
@@ -604,10 +584,13 @@ pub(crate) fn select(
     let areas: Vec<f64> = cands.iter().map(|c| c.b.width() * c.b.height()).collect();
     let typical = median(&areas);
     let mut boxes: Vec<WorkBox> = cands.iter().map(|c| c.b).collect();
+    let mut index = BoxIndex::new(&boxes);
     let mut f1: Vec<[f64; N_FEATURES]> = cands
         .iter()
-        .zip(twin_counts(&boxes))
-        .map(|(cand, twins)| features(&t, &cand.b, cand.source, twins, typical))
+        .map(|cand| {
+            let twins = index.twins(&boxes, &cand.b);
+            features(&t, &cand.b, cand.source, twins, typical)
+        })
         .collect();
     let mut s1: Vec<f64> = f1.iter().map(score).collect();
     let best = s1.iter().copied().fold(0.0, f64::max);
@@ -616,7 +599,6 @@ pub(crate) fn select(
         .map(|i| boxes[i])
         .collect();
     // Copies of the seeds where the split lines found no tile: scored like the rest.
-    let mut index = BoxIndex::new(&boxes);
     for b in super::repeat::repeats(work, &seeds) {
         if index.has_same(&boxes, &b) || !super::candidates::plausible(&b, work) {
             continue;
@@ -835,7 +817,7 @@ mod tests {
     }
 
     #[test]
-    fn twin_counts_match_the_pairwise_count() {
+    fn twins_of_the_index_match_the_pairwise_count() {
         let mut rng = crate::synth::Rng::new(5);
         let boxes: Vec<WorkBox> = (0..300)
             .map(|_| {
@@ -851,7 +833,8 @@ mod tests {
                 }
             })
             .collect();
-        let fast = twin_counts(&boxes);
+        let index = BoxIndex::new(&boxes);
+        let fast: Vec<usize> = boxes.iter().map(|b| index.twins(&boxes, b)).collect();
         let slow: Vec<usize> = boxes
             .iter()
             .map(|b| boxes.iter().filter(|o| is_twin(o, b)).count())

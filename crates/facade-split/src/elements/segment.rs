@@ -57,10 +57,9 @@ pub(crate) fn quantile(values: &[f64], q: f64) -> f64 {
     v[k]
 }
 
-/// The median of `values`, 0 when empty.
 /// `v.round().max(0.0) as usize` (halves away from zero, negative and NaN to 0, saturating)
-/// without the library call `f64::round` is on the baseline x86-64 target (no SSE4.1): the
-/// truncation and the fraction are exact for every value under 2^52.
+/// without the library call that `f64::round` is on the baseline x86-64 target (no SSE4.1):
+/// the truncation and the fraction are exact for every value under 2^52.
 pub(crate) fn round_px(v: f64) -> usize {
     if v.is_nan() || v <= 0.0 {
         return 0;
@@ -72,6 +71,7 @@ pub(crate) fn round_px(v: f64) -> usize {
     t + usize::from(v - t as f64 >= 0.5)
 }
 
+/// The median of `values`, 0 when empty.
 pub(crate) fn median(values: &[f64]) -> f64 {
     quantile(values, 0.5)
 }

@@ -123,12 +123,6 @@ fn colour_features(rgb: &[u8], src_w: usize, k: usize, w: usize, h: usize) -> (V
         let x1 = if c + 1 == w { src_w } else { (c + 1) * k };
         ((c * k).min(src_w), x1.min(src_w))
     };
-    let col_count: Vec<u32> = (0..w)
-        .map(|c| {
-            let (x0, x1) = span(c);
-            x1.saturating_sub(x0) as u32
-        })
-        .collect();
     // Each band of photo rows is first summed down its columns per photo pixel (one pass over
     // the row, no per-cell inner loops), then across each working column's span once.
     let (mut col_br, mut col_sat) = (vec![0i32; src_w], vec![0u32; src_w]);
@@ -148,7 +142,7 @@ fn colour_features(rgb: &[u8], src_w: usize, k: usize, w: usize, h: usize) -> (V
                 let (x0, x1) = span(c);
                 let sb: i64 = col_br[x0..x1].iter().map(|&v| i64::from(v)).sum();
                 let ss: u64 = col_sat[x0..x1].iter().map(|&v| u64::from(v)).sum();
-                let n = (col_count[c] * band_rows).max(1) as f32 * 255.0;
+                let n = (x1.saturating_sub(x0) as u32 * band_rows).max(1) as f32 * 255.0;
                 br[wy * w + c] = sb as f32 / n;
                 sat[wy * w + c] = ss as f32 / n;
             }
