@@ -6,15 +6,44 @@ use facade_core::Axis;
 use crate::Region;
 use crate::luma::{LumaRef, SamplesRef};
 
-impl LumaRef<'_> {
-    /// Sample `(x, y)` on the 16-bit scale.
-    fn at(&self, x: u32, y: u32) -> i32 {
-        let i = y as usize * self.width_px as usize + x as usize;
-        match self.samples {
-            SamplesRef::U8(v) => i32::from(v[i]) * 257,
-            SamplesRef::U16(v) => i32::from(v[i]),
+/// The summed absolute differences across boundaries `first..=last` (between columns or rows
+/// `b - 1` and `b`), every `stride`-th pixel along `along`, on the 16-bit scale (`scale` per
+/// sample unit). Across columns it runs along each photo row once for all the boundaries
+/// (contiguous reads, instead of a column pair at a time); integer sums, so in any order.
+fn energies<T: Copy + Into<i32>>(
+    v: &[T],
+    width_px: u32,
+    scale: i64,
+    axis: Axis,
+    (first, last): (u32, u32),
+    along: (u32, u32),
+    stride: usize,
+) -> Vec<i64> {
+    let w = width_px as usize;
+    let (first, last) = (first as usize, last as usize);
+    let mut sums = vec![0i64; last + 1 - first];
+    let at = |i: usize| -> i32 { v[i].into() };
+    match axis {
+        Axis::X => {
+            for y in (along.0 as usize..along.1 as usize).step_by(stride) {
+                let row = &v[y * w + first - 1..=y * w + last];
+                for (s, pair) in sums.iter_mut().zip(row.windows(2)) {
+                    let (a, b): (i32, i32) = (pair[0].into(), pair[1].into());
+                    *s += i64::from((b - a).abs());
+                }
+            }
+        }
+        Axis::Y => {
+            for (s, b) in sums.iter_mut().zip(first..=last) {
+                let (above, here) = ((b - 1) * w, b * w);
+                for x in (along.0 as usize..along.1 as usize).step_by(stride) {
+                    *s += i64::from((at(here + x) - at(above + x)).abs());
+                }
+            }
         }
     }
+    sums.iter_mut().for_each(|s| *s *= scale);
+    sums
 }
 
 /// The boundary in `position_px ± radius_px` (strictly inside the region) with the largest
@@ -41,19 +70,14 @@ pub fn refine(
     if first > last {
         return position_px;
     }
-    let energy: Vec<f64> = (first..=last)
-        .map(|b| {
-            let mut sum = 0i64;
-            for t in (along.0..along.1).step_by(stride.max(1) as usize) {
-                let d = match axis {
-                    Axis::X => image.at(b, t) - image.at(b - 1, t),
-                    Axis::Y => image.at(t, b) - image.at(t, b - 1),
-                };
-                sum += i64::from(d.abs());
-            }
-            sum as f64
-        })
-        .collect();
+    let stride = stride.max(1) as usize;
+    let energy: Vec<f64> = match image.samples {
+        SamplesRef::U8(v) => energies(v, image.width_px, 257, axis, (first, last), along, stride),
+        SamplesRef::U16(v) => energies(v, image.width_px, 1, axis, (first, last), along, stride),
+    }
+    .into_iter()
+    .map(|e| e as f64)
+    .collect();
     let smooth: Vec<f64> = (1..energy.len().saturating_sub(1))
         .map(|i| energy[i - 1] + 2.0 * energy[i] + energy[i + 1])
         .collect();
@@ -70,4 +94,73 @@ pub fn refine(
     let Some(k) = k_max else { return position_px };
     let k = crate::evidence::outermost(&padded, k, step, padded.len());
     f64::from(first) + k as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sample `(x, y)` on the 16-bit scale.
+    fn at(image: LumaRef<'_>, x: u32, y: u32) -> i32 {
+        let i = y as usize * image.width_px as usize + x as usize;
+        match image.samples {
+            SamplesRef::U8(v) => i32::from(v[i]) * 257,
+            SamplesRef::U16(v) => i32::from(v[i]),
+        }
+    }
+
+    /// The definition: a boundary at a time, a sample pair at a time.
+    fn naive(
+        image: LumaRef<'_>,
+        axis: Axis,
+        (first, last): (u32, u32),
+        along: (u32, u32),
+        stride: usize,
+    ) -> Vec<i64> {
+        (first..=last)
+            .map(|b| {
+                (along.0..along.1)
+                    .step_by(stride)
+                    .map(|t| {
+                        let d = match axis {
+                            Axis::X => at(image, b, t) - at(image, b - 1, t),
+                            Axis::Y => at(image, t, b) - at(image, t, b - 1),
+                        };
+                        i64::from(d.abs())
+                    })
+                    .sum()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn energies_match_the_pairwise_definition() {
+        let (w, h) = (41u32, 29u32);
+        let u8s: Vec<u8> = (0..w * h).map(|i| (i * 7919 % 251) as u8).collect();
+        let u16s: Vec<u16> = (0..w * h).map(|i| (i * 104_729 % 65_521) as u16).collect();
+        let images = [
+            LumaRef::from_u8(w, h, &u8s).unwrap(),
+            LumaRef::from_u16(w, h, &u16s).unwrap(),
+        ];
+        for image in images {
+            for stride in [1, 2, 5] {
+                for (axis, span, along) in [
+                    (Axis::X, (1, 40), (0, 29)),
+                    (Axis::X, (17, 23), (3, 20)),
+                    (Axis::Y, (1, 28), (0, 41)),
+                    (Axis::Y, (9, 12), (5, 33)),
+                ] {
+                    let got = match image.samples {
+                        SamplesRef::U8(v) => energies(v, w, 257, axis, span, along, stride),
+                        SamplesRef::U16(v) => energies(v, w, 1, axis, span, along, stride),
+                    };
+                    assert_eq!(
+                        got,
+                        naive(image, axis, span, along, stride),
+                        "{axis:?} {span:?} {along:?} stride {stride}"
+                    );
+                }
+            }
+        }
+    }
 }
