@@ -32,37 +32,59 @@ pub(super) struct Forest {
 }
 
 impl Forest {
-    /// The forest's sum for `x` (the features in the order the trees were fitted on).
-    fn raw(&self, x: &[f64]) -> f64 {
+    /// The features as the trees compare them: fitted on 32-bit features, so compared as
+    /// such (NaN goes right, as in the Python check); a feature the forest lacks reads 0.
+    fn inputs(&self, x: &[f64]) -> [f64; 32] {
         debug_assert_eq!(
             x.len(),
             self.n_features,
             "features the forest was fitted on"
         );
-        // The trees were fitted on 32-bit features: compare as they were (NaN goes right, as
-        // in the Python check); a feature the forest lacks reads 0.
         let mut xs = [0.0f64; 32];
         for (d, &v) in xs.iter_mut().zip(x) {
             *d = f64::from(v as f32);
         }
+        xs
+    }
+
+    /// The forest's sums for `G` feature vectors at once: each tree descends for all of them
+    /// before the next (the descents are independent chains the processor overlaps), and
+    /// each sum still adds its trees' leaves in order, as a lone descent would.
+    fn raw_group<const G: usize>(&self, xs: &[[f64; 32]; G]) -> [f64; G] {
         let (internal, leaves) = ((1usize << self.depth) - 1, 1usize << self.depth);
         let splits = self.feature.chunks_exact(internal);
         let thresholds = self.threshold.chunks_exact(internal);
-        let mut sum = 0.0;
+        let mut sums = [0.0f64; G];
         for ((f, t), l) in splits.zip(thresholds).zip(self.leaf.chunks_exact(leaves)) {
-            let mut i = 0;
+            let mut at = [0usize; G];
             for _ in 0..self.depth {
-                let v = xs[usize::from(f[i]) & 31];
-                i = 2 * i + 1 + usize::from(v > t[i] || v.is_nan());
+                for (i, x) in at.iter_mut().zip(xs) {
+                    let v = x[usize::from(f[*i]) & 31];
+                    *i = 2 * *i + 1 + usize::from(v > t[*i] || v.is_nan());
+                }
             }
-            sum += l[i - internal];
+            for (s, i) in sums.iter_mut().zip(at) {
+                *s += l[i - internal];
+            }
         }
-        self.base + self.shrink * sum
+        sums.map(|s| self.base + self.shrink * s)
     }
 
     /// The predicted overlap of `x`'s box with a window, 0..=1.
     pub(super) fn predict(&self, x: &[f64]) -> f64 {
-        self.raw(x).clamp(0.0, 1.0)
+        self.raw_group(&[self.inputs(x)])[0].clamp(0.0, 1.0)
+    }
+
+    /// [`predict`](Self::predict) of every vector, four at a time.
+    pub(super) fn predict_all<X: AsRef<[f64]>>(&self, rows: &[X]) -> Vec<f64> {
+        let mut out = Vec::with_capacity(rows.len());
+        let mut groups = rows.chunks_exact(4);
+        for g in &mut groups {
+            let xs = [0, 1, 2, 3].map(|k| self.inputs(g[k].as_ref()));
+            out.extend(self.raw_group(&xs).map(|v| v.clamp(0.0, 1.0)));
+        }
+        out.extend(groups.remainder().iter().map(|x| self.predict(x.as_ref())));
+        out
     }
 }
 
@@ -85,7 +107,7 @@ mod tests {
             (&REPETITION, N_FEATURES + N_FEATURES2),
         ] {
             assert_eq!(forest.n_features, n_features);
-            // `raw` keeps the features in a fixed array of 32.
+            // `inputs` keeps the features in a fixed array of 32.
             assert!(n_features <= 32);
             assert!((1..=8).contains(&forest.depth));
             let (internal, leaves) = ((1 << forest.depth) - 1, 1 << forest.depth);
@@ -132,5 +154,25 @@ mod tests {
             APPEARANCE.predict(&wall[..N_FEATURES]),
         );
         assert!(aw > 0.5 && an < 0.15, "appearance: window {aw}, wall {an}");
+    }
+
+    #[test]
+    fn grouped_predictions_are_the_lone_ones() {
+        let mut rng = crate::synth::Rng::new(3);
+        for n in [0usize, 1, 3, 4, 5, 9, 64] {
+            let rows: Vec<[f64; N_FEATURES + N_FEATURES2]> = (0..n)
+                .map(|_| std::array::from_fn(|_| rng.unit() * 6.0 - 3.0))
+                .collect();
+            let all = REPETITION.predict_all(&rows);
+            let lone: Vec<f64> = rows.iter().map(|x| REPETITION.predict(x)).collect();
+            assert_eq!(all, lone, "{n} rows");
+            let firsts: Vec<&[f64]> = rows.iter().map(|x| &x[..N_FEATURES]).collect();
+            let lone: Vec<f64> = firsts.iter().map(|x| APPEARANCE.predict(x)).collect();
+            assert_eq!(APPEARANCE.predict_all(&firsts), lone, "{n} rows");
+            // The test needs scores that differ.
+            if n >= 9 {
+                assert!(lone.iter().any(|&p| (p - lone[0]).abs() > 1e-3), "{lone:?}");
+            }
+        }
     }
 }

@@ -431,10 +431,15 @@ pub(crate) fn score(f: &[f64; N_FEATURES]) -> f64 {
 
 /// The second-stage score: the forest over the appearance and the repetition features, 0..=1.
 fn score2(f1: &[f64; N_FEATURES], f2: &[f64; N_FEATURES2]) -> f64 {
+    super::forest::REPETITION.predict(&joined(f1, f2))
+}
+
+/// The second forest's input: the appearance, then the repetition features.
+fn joined(f1: &[f64; N_FEATURES], f2: &[f64; N_FEATURES2]) -> [f64; N_FEATURES + N_FEATURES2] {
     let mut x = [0.0; N_FEATURES + N_FEATURES2];
     x[..N_FEATURES].copy_from_slice(f1);
     x[N_FEATURES..].copy_from_slice(f2);
-    super::forest::REPETITION.predict(&x)
+    x
 }
 
 /// `o` is a twin of `b`: another box of its size (widths and heights within 15 %) in its row or
@@ -447,34 +452,45 @@ fn is_twin(o: &WorkBox, b: &WorkBox) -> bool {
         && (o.x0 - b.x0).abs() + (o.y0 - b.y0).abs() > 0.5
 }
 
-/// The candidates sorted by left edge and by width, so the duplicate and twin checks of a new
+/// The candidates sorted by left edge and by size, so the duplicate and twin checks of a new
 /// box look only at the boxes that can match ([`same_box`](super::candidates::same_box): left
-/// edges within 0.5; [`is_twin`]: widths within 15 %).
+/// edges within 0.5; [`is_twin`]: widths and heights within 15 %).
 struct BoxIndex {
     by_x0: Vec<(f64, usize)>,
-    by_width: Vec<(f64, usize)>,
+    /// (width bucket, height bucket, box), sorted: a twin's buckets are within one of the
+    /// box's along each side ([`size_bucket`]).
+    by_size: Vec<(i64, i64, usize)>,
+}
+
+/// The bucket of a side on a log scale of steps a little wider than the 15 % that
+/// [`is_twin`] allows: two sides within 15 % (|ln p - ln q| <= -ln 0.85) are at most one
+/// bucket apart. Sides under 1e-9 share the lowest bucket (so 0 meets 0).
+fn size_bucket(side: f64) -> i64 {
+    const STEP: f64 = 1.05 * 0.162_518_929_497_774_9; // -ln(0.85), with 5 % slack
+    (side.max(1e-9).ln() / STEP).floor() as i64
 }
 
 impl BoxIndex {
     fn new(boxes: &[WorkBox]) -> Self {
         let mut index = Self {
             by_x0: boxes.iter().enumerate().map(|(i, b)| (b.x0, i)).collect(),
-            by_width: boxes
+            by_size: boxes
                 .iter()
                 .enumerate()
-                .map(|(i, b)| (b.width(), i))
+                .map(|(i, b)| (size_bucket(b.width()), size_bucket(b.height()), i))
                 .collect(),
         };
         index.by_x0.sort_by(|a, b| a.0.total_cmp(&b.0));
-        index.by_width.sort_by(|a, b| a.0.total_cmp(&b.0));
+        index.by_size.sort_unstable();
         index
     }
 
     fn insert(&mut self, b: &WorkBox, i: usize) {
         let at = self.by_x0.partition_point(|&(v, _)| v < b.x0);
         self.by_x0.insert(at, (b.x0, i));
-        let at = self.by_width.partition_point(|&(v, _)| v < b.width());
-        self.by_width.insert(at, (b.width(), i));
+        let key = (size_bucket(b.width()), size_bucket(b.height()), i);
+        let at = self.by_size.partition_point(|&k| k < key);
+        self.by_size.insert(at, key);
     }
 
     /// Some indexed box is [`same_box`](super::candidates::same_box) as `b`.
@@ -486,17 +502,24 @@ impl BoxIndex {
             .any(|&(_, i)| super::candidates::same_box(&boxes[i], b))
     }
 
-    /// How many indexed boxes are twins of `b` ([`is_twin`]).
+    /// How many indexed boxes are twins of `b` ([`is_twin`]): those of the 3 x 3 size
+    /// buckets around its own, each a contiguous run of the sorted index. A count, so the
+    /// order the boxes are visited in does not matter.
     fn twins(&self, boxes: &[WorkBox], b: &WorkBox) -> usize {
-        // close(p, q) holds for q in [0.85 p, p / 0.85]; a little slack for rounding.
-        let lo = self
-            .by_width
-            .partition_point(|&(q, _)| q < 0.85 * b.width() - 1e-9);
-        self.by_width[lo..]
-            .iter()
-            .take_while(|&&(q, _)| q <= b.width() / 0.85 + 1e-9)
-            .filter(|&&(_, i)| is_twin(&boxes[i], b))
-            .count()
+        let (bw, bh) = (size_bucket(b.width()), size_bucket(b.height()));
+        let mut count = 0;
+        let (h0, h1) = (bh.saturating_sub(1), bh.saturating_add(1));
+        for w in bw.saturating_sub(1)..=bw.saturating_add(1) {
+            let lo = self
+                .by_size
+                .partition_point(|&(kw, kh, _)| (kw, kh) < (w, h0));
+            count += self.by_size[lo..]
+                .iter()
+                .take_while(|&&(kw, kh, _)| (kw, kh) <= (w, h1))
+                .filter(|&&(_, _, i)| is_twin(&boxes[i], b))
+                .count();
+        }
+        count
     }
 }
 
@@ -592,7 +615,7 @@ pub(crate) fn select(
             features(&t, &cand.b, cand.source, twins, typical)
         })
         .collect();
-    let mut s1: Vec<f64> = f1.iter().map(score).collect();
+    let mut s1: Vec<f64> = super::forest::APPEARANCE.predict_all(&f1);
     let best = s1.iter().copied().fold(0.0, f64::max);
     let seeds: Vec<WorkBox> = suppress(&boxes, &s1, SEED_SCORE.min(SEED_RELATIVE * best))
         .into_iter()
@@ -616,7 +639,12 @@ pub(crate) fn select(
         .zip(&s1)
         .map(|(b, &s)| repetition_features(&t, b, s, &seed_set))
         .collect();
-    let s2: Vec<f64> = f1.iter().zip(&f2).map(|(a, b)| score2(a, b)).collect();
+    let s2: Vec<f64> = super::forest::REPETITION.predict_all(
+        &f1.iter()
+            .zip(&f2)
+            .map(|(a, b)| joined(a, b))
+            .collect::<Vec<_>>(),
+    );
     let mut kept: Vec<WorkBox> = suppress(&boxes, &s2, min_score)
         .into_iter()
         .map(|i| boxes[i])
