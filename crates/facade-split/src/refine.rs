@@ -22,7 +22,6 @@ fn energies<T: Copy + Into<i32>>(
     let w = width_px as usize;
     let (first, last) = (first as usize, last as usize);
     let mut sums = vec![0i64; last + 1 - first];
-    let at = |i: usize| -> i32 { v[i].into() };
     match axis {
         Axis::X => {
             for y in (along.0 as usize..along.1 as usize).step_by(stride) {
@@ -34,11 +33,27 @@ fn energies<T: Copy + Into<i32>>(
             }
         }
         Axis::Y => {
+            let (x0, x1) = (along.0 as usize, along.1 as usize);
             for (s, b) in sums.iter_mut().zip(first..=last) {
-                let (above, here) = ((b - 1) * w, b * w);
-                for x in (along.0 as usize..along.1 as usize).step_by(stride) {
-                    *s += i64::from((at(here + x) - at(above + x)).abs());
-                }
+                let (above, here) = (
+                    &v[(b - 1) * w + x0..(b - 1) * w + x1],
+                    &v[b * w + x0..b * w + x1],
+                );
+                // A local sum (adding to `*s` in memory waited on its store every sample).
+                let d = |(&a, &b): (&T, &T)| -> i64 {
+                    let (a, b): (i32, i32) = (a.into(), b.into());
+                    i64::from((b - a).abs())
+                };
+                *s = if stride == 1 {
+                    above.iter().zip(here).map(d).sum()
+                } else {
+                    above
+                        .iter()
+                        .step_by(stride)
+                        .zip(here.iter().step_by(stride))
+                        .map(d)
+                        .sum()
+                };
             }
         }
     }

@@ -88,9 +88,11 @@ pub fn for_each_work_row(image: LumaRef<'_>, grid: &WorkGrid, mut f: impl FnMut(
 /// floating-point division corrected to the exact integer quotient: a 64-bit integer division
 /// per working pixel cost more than summing its block.
 fn rounded_mean(sum: u64, n: u64) -> u16 {
-    let num = sum + n / 2;
-    // Both are far below 2^52, so the estimate is within one of the quotient.
-    let mut q = (num as f64 / n as f64) as u64;
+    // Both are far below 2^52, so the estimate is within one of the quotient; as signed
+    // integers (a single conversion instruction each way, where unsigned 64-bit ones take a
+    // sequence on x86-64).
+    let (num, n) = ((sum + n / 2) as i64, n as i64);
+    let mut q = (num as f64 / n as f64) as i64;
     if q * n > num {
         q -= 1;
     } else if (q + 1) * n <= num {
@@ -109,9 +111,33 @@ fn add_row<T: Copy + Into<u32>>(row: &[T], col: &mut [u32]) {
 
 /// Sets each of `acc` to `scale * sum(block)` of its `k`-wide block of `row`.
 fn sum_blocks(row: &[u32], k: usize, acc: &mut [u64], scale: u64) {
-    for (a, block) in acc.iter_mut().zip(row.chunks(k)) {
+    match k {
+        2 => sum_blocks_of::<2>(row, acc, scale),
+        3 => sum_blocks_of::<3>(row, acc, scale),
+        4 => sum_blocks_of::<4>(row, acc, scale),
+        _ => {
+            for (a, block) in acc.iter_mut().zip(row.chunks(k)) {
+                let s: u64 = block.iter().map(|&s| u64::from(s)).sum();
+                *a = s * scale;
+            }
+        }
+    }
+}
+
+/// [`sum_blocks`] for a block width known at compile time (unrolled; the usual factors),
+/// the last, partial block summed as it is.
+fn sum_blocks_of<const K: usize>(row: &[u32], acc: &mut [u64], scale: u64) {
+    let blocks = row.chunks_exact(K);
+    let rest = blocks.remainder();
+    let n = acc.len().min(row.len() / K);
+    for (a, block) in acc[..n].iter_mut().zip(blocks) {
         let s: u64 = block.iter().map(|&s| u64::from(s)).sum();
         *a = s * scale;
+    }
+    if let Some(a) = acc.get_mut(n)
+        && !rest.is_empty()
+    {
+        *a = rest.iter().map(|&s| u64::from(s)).sum::<u64>() * scale;
     }
 }
 

@@ -457,9 +457,10 @@ fn is_twin(o: &WorkBox, b: &WorkBox) -> bool {
 /// edges within 0.5; [`is_twin`]: widths and heights within 15 %).
 struct BoxIndex {
     by_x0: Vec<(f64, usize)>,
-    /// (width bucket, height bucket, box), sorted: a twin's buckets are within one of the
-    /// box's along each side ([`size_bucket`]).
-    by_size: Vec<(i64, i64, usize)>,
+    /// (width bucket, height bucket, the box itself, so a scan reads no other memory),
+    /// sorted by bucket: a twin's buckets are within one of the box's along each side
+    /// ([`size_bucket`]).
+    by_size: Vec<(i64, i64, WorkBox)>,
 }
 
 /// The bucket of a side on a log scale of steps a little wider than the 15 % that
@@ -476,21 +477,20 @@ impl BoxIndex {
             by_x0: boxes.iter().enumerate().map(|(i, b)| (b.x0, i)).collect(),
             by_size: boxes
                 .iter()
-                .enumerate()
-                .map(|(i, b)| (size_bucket(b.width()), size_bucket(b.height()), i))
+                .map(|b| (size_bucket(b.width()), size_bucket(b.height()), *b))
                 .collect(),
         };
         index.by_x0.sort_by(|a, b| a.0.total_cmp(&b.0));
-        index.by_size.sort_unstable();
+        index.by_size.sort_by_key(|&(kw, kh, _)| (kw, kh));
         index
     }
 
     fn insert(&mut self, b: &WorkBox, i: usize) {
         let at = self.by_x0.partition_point(|&(v, _)| v < b.x0);
         self.by_x0.insert(at, (b.x0, i));
-        let key = (size_bucket(b.width()), size_bucket(b.height()), i);
-        let at = self.by_size.partition_point(|&k| k < key);
-        self.by_size.insert(at, key);
+        let key = (size_bucket(b.width()), size_bucket(b.height()));
+        let at = self.by_size.partition_point(|&(kw, kh, _)| (kw, kh) <= key);
+        self.by_size.insert(at, (key.0, key.1, *b));
     }
 
     /// Some indexed box is [`same_box`](super::candidates::same_box) as `b`.
@@ -505,7 +505,7 @@ impl BoxIndex {
     /// How many indexed boxes are twins of `b` ([`is_twin`]): those of the 3 x 3 size
     /// buckets around its own, each a contiguous run of the sorted index. A count, so the
     /// order the boxes are visited in does not matter.
-    fn twins(&self, boxes: &[WorkBox], b: &WorkBox) -> usize {
+    fn twins(&self, b: &WorkBox) -> usize {
         let (bw, bh) = (size_bucket(b.width()), size_bucket(b.height()));
         let mut count = 0;
         let (h0, h1) = (bh.saturating_sub(1), bh.saturating_add(1));
@@ -516,7 +516,7 @@ impl BoxIndex {
             count += self.by_size[lo..]
                 .iter()
                 .take_while(|&&(kw, kh, _)| (kw, kh) <= (w, h1))
-                .filter(|&&(_, _, i)| is_twin(&boxes[i], b))
+                .filter(|(_, _, o)| is_twin(o, b))
                 .count();
         }
         count
@@ -611,7 +611,7 @@ pub(crate) fn select(
     let mut f1: Vec<[f64; N_FEATURES]> = cands
         .iter()
         .map(|cand| {
-            let twins = index.twins(&boxes, &cand.b);
+            let twins = index.twins(&cand.b);
             features(&t, &cand.b, cand.source, twins, typical)
         })
         .collect();
@@ -626,7 +626,7 @@ pub(crate) fn select(
         if index.has_same(&boxes, &b) || !super::candidates::plausible(&b, work) {
             continue;
         }
-        let twins = index.twins(&boxes, &b);
+        let twins = index.twins(&b);
         let f = features(&t, &b, Source::Repeat, twins, typical);
         s1.push(score(&f));
         f1.push(f);
@@ -653,7 +653,7 @@ pub(crate) fn select(
     // occluder or a reflection spoiled) is scored as a candidate of its own.
     let kept_set = Seeds::new(&t, kept.clone());
     for cell in grid_cells(&kept) {
-        let twins = index.twins(&boxes, &cell);
+        let twins = index.twins(&cell);
         let f = features(&t, &cell, Source::Union, twins, typical);
         let s = score2(&f, &repetition_features(&t, &cell, score(&f), &kept_set));
         if s >= GRID_MIN_SCORE && kept.iter().all(|k| overlap(k, &cell) <= MAX_OVERLAP) {
@@ -776,7 +776,7 @@ mod tests {
                 .any(|o| super::super::candidates::same_box(o, q));
             let slow_twins = boxes.iter().filter(|o| is_twin(o, q)).count();
             assert_eq!(index.has_same(&boxes, q), slow_same, "{q:?}");
-            assert_eq!(index.twins(&boxes, q), slow_twins, "{q:?}");
+            assert_eq!(index.twins(q), slow_twins, "{q:?}");
             same += usize::from(slow_same);
             twins += slow_twins;
         }
@@ -862,7 +862,7 @@ mod tests {
             })
             .collect();
         let index = BoxIndex::new(&boxes);
-        let fast: Vec<usize> = boxes.iter().map(|b| index.twins(&boxes, b)).collect();
+        let fast: Vec<usize> = boxes.iter().map(|b| index.twins(b)).collect();
         let slow: Vec<usize> = boxes
             .iter()
             .map(|b| boxes.iter().filter(|o| is_twin(o, b)).count())
