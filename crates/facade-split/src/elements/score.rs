@@ -34,123 +34,185 @@ const MAX_OVERLAP: f64 = 0.3;
 /// A row or column of a box with less than this share of contrast pixels is wall.
 const WALL_BAND_ON: f64 = 0.3;
 
-/// Summed-area table of a row-major `w` x `h` image: `(w + 1) x (h + 1)` sums.
-struct Sat {
+/// Summed-area tables of `N` row-major `w` x `h` images, interleaved: `(w + 1) x (h + 1)`
+/// entries of `N` sums each, so the corners of a box in every table are one cache line each
+/// (the features read most tables at the same corners).
+struct Sat<const N: usize> {
     w: usize,
-    s: Vec<f64>,
+    s: Vec<[f64; N]>,
 }
 
-impl Sat {
-    /// Summed-area tables of several images of one size in one pass: each table gets the
-    /// same additions in the same order as it would alone, but the tables' running row sums
-    /// are independent chains the processor overlaps (one table at a time waits on each add).
-    fn many<const N: usize>(vs: [&[f32]; N], w: usize, h: usize) -> [Self; N] {
-        let mut s: [Vec<f64>; N] = std::array::from_fn(|_| vec![0.0f64; (w + 1) * (h + 1)]);
+impl<const N: usize> Sat<N> {
+    /// The tables of the images whose pixel `i` (row-major) is `value(x, y)`, built in
+    /// `storage` (cleared first; its capacity is kept). Each table gets the same additions in
+    /// the same order as it would alone; the tables' running row sums are independent chains
+    /// the processor overlaps.
+    fn build(
+        w: usize,
+        h: usize,
+        mut storage: Vec<[f64; N]>,
+        mut value: impl FnMut(usize, usize) -> [f32; N],
+    ) -> Self {
+        storage.clear();
+        storage.reserve((w + 1) * (h + 1));
+        storage.extend(std::iter::repeat_n([0.0f64; N], w + 1));
         for y in 0..h {
             let mut row = [0.0f64; N];
-            let (above, here) = (y * (w + 1), (y + 1) * (w + 1));
+            let above = y * (w + 1);
+            storage.push([0.0; N]);
             for x in 0..w {
+                let v = value(x, y);
+                let up = storage[above + x + 1];
+                let mut here = [0.0f64; N];
                 for k in 0..N {
-                    row[k] += f64::from(vs[k][y * w + x]);
-                    s[k][here + x + 1] = s[k][above + x + 1] + row[k];
+                    row[k] += f64::from(v[k]);
+                    here[k] = up[k] + row[k];
                 }
+                storage.push(here);
             }
         }
-        s.map(|s| Self { w, s })
+        Self { w, s: storage }
     }
 
-    /// Sum over `[x0, x1) x [y0, y1)` (clamped, integer pixels).
-    fn sum(&self, x0: usize, y0: usize, x1: usize, y1: usize) -> f64 {
+    /// Mean of table `k` over the box `(x0, y0, x1, y1)`, 0 when it is empty.
+    fn mean(&self, k: usize, b: (usize, usize, usize, usize)) -> f64 {
+        let n = (b.2.saturating_sub(b.0) * b.3.saturating_sub(b.1)) as f64;
+        if n == 0.0 {
+            return 0.0;
+        }
+        self.sum(k, b.0, b.1, b.2, b.3) / n
+    }
+
+    /// Sum of table `k` over `[x0, x1) x [y0, y1)` (clamped, integer pixels).
+    fn sum(&self, k: usize, x0: usize, y0: usize, x1: usize, y1: usize) -> f64 {
         let w = self.w + 1;
-        self.s[y1 * w + x1] - self.s[y0 * w + x1] - self.s[y1 * w + x0] + self.s[y0 * w + x0]
+        self.s[y1 * w + x1][k] - self.s[y0 * w + x1][k] - self.s[y1 * w + x0][k]
+            + self.s[y0 * w + x0][k]
     }
 }
+
+/// The tables of [`Tables`], in this order.
+mod table {
+    pub const LUMA: usize = 0;
+    pub const LUMA2: usize = 1;
+    pub const ON: usize = 2;
+    pub const BLUE_RED: usize = 3;
+    pub const SATURATION: usize = 4;
+    pub const GRAD_X: usize = 5;
+    pub const GRAD_Y: usize = 6;
+    pub const VALID: usize = 7;
+    pub const COUNT: usize = 8;
+}
+
+thread_local! {
+    /// The storage of the last photo's tables, for the next photo on this thread (a batch
+    /// builds one photo after another: fresh megabytes would be page-faulted in again for
+    /// each). Kept only up to [`SPARE_MAX`] entries.
+    static SPARE: std::cell::RefCell<Vec<[f64; table::COUNT]>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+    /// The same for the luma table alone.
+    static SPARE_LUMA: std::cell::RefCell<Vec<[f64; 1]>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Takes the storage `spare` holds, leaving it empty.
+fn take_spare<const N: usize>(
+    spare: &'static std::thread::LocalKey<std::cell::RefCell<Vec<[f64; N]>>>,
+) -> Vec<[f64; N]> {
+    spare.with(|spare| std::mem::take(&mut *spare.borrow_mut()))
+}
+
+/// Keeps `storage` in `spare` for the next photo when it is small enough and larger than
+/// what `spare` holds.
+fn keep_spare<const N: usize>(
+    spare: &'static std::thread::LocalKey<std::cell::RefCell<Vec<[f64; N]>>>,
+    storage: Vec<[f64; N]>,
+) {
+    if storage.capacity() <= SPARE_MAX {
+        spare.with(|spare| {
+            let mut spare = spare.borrow_mut();
+            if spare.capacity() < storage.capacity() {
+                *spare = storage;
+            }
+        });
+    }
+}
+
+/// The largest table storage kept for the next photo (entries of 64 bytes: 32 MiB; a
+/// working image of the default size needs well under 200 000).
+const SPARE_MAX: usize = 1 << 19;
 
 /// Per-photo tables and statistics the features read.
 pub(crate) struct Tables {
     w: usize,
     h: usize,
-    luma: Sat,
-    luma2: Sat,
-    on: Sat,
-    blue_red: Sat,
-    saturation: Sat,
-    grad_x: Sat,
-    grad_y: Sat,
-    valid: Sat,
+    /// Luma, luma squared, contrast pixels, blue minus red, saturation, |dx| and |dy| of the
+    /// luma (0 at the last column and row), photo pixels: see [`table`].
+    sat: Sat<{ table::COUNT }>,
+    /// The luma table again on its own, for the descriptors, which read only it (a tenth of
+    /// the memory the interleaved tables take for it).
+    luma: Sat<1>,
     stats: [f64; 6],
+}
+
+impl Drop for Tables {
+    fn drop(&mut self) {
+        keep_spare(&SPARE, std::mem::take(&mut self.sat.s));
+        keep_spare(&SPARE_LUMA, std::mem::take(&mut self.luma.s));
+    }
 }
 
 impl Tables {
     pub fn new(work: &WorkImage, c: &Contrast) -> Self {
         let (w, h) = (work.width, work.height);
-        let on: Vec<f32> = c.on.iter().map(|&b| f32::from(u8::from(b))).collect();
-        let valid: Vec<f32> = work.valid.iter().map(|&b| f32::from(u8::from(b))).collect();
-        let l2: Vec<f32> = work.luma.iter().map(|v| v * v).collect();
-        let mut gx = vec![0.0f32; w * h];
-        let mut gy = vec![0.0f32; w * h];
-        for y in 0..h {
-            for x in 0..w {
-                let i = y * w + x;
-                if x + 1 < w {
-                    gx[i] = (work.luma[i + 1] - work.luma[i]).abs();
-                }
-                if y + 1 < h {
-                    gy[i] = (work.luma[i + w] - work.luma[i]).abs();
-                }
-            }
-        }
+        let luma = &work.luma;
         // Mean and standard deviation over the photo's pixels of luma, blue-red, saturation
-        // and both gradients, in one pass (each sum in the order it would have alone).
-        let channels = [
-            &work.luma[..],
-            &work.blue_red[..],
-            &work.saturation[..],
-            &gx[..],
-            &gy[..],
-        ];
+        // and both gradients, summed in pixel order in the same pass as the tables.
         let (mut n, mut sum, mut sum2) = (0.0f64, [0.0f64; 5], [0.0f64; 5]);
-        for (i, &ok) in work.valid.iter().enumerate() {
-            if ok {
+        let sat = Sat::build(w, h, take_spare(&SPARE), |x, y| {
+            let i = y * w + x;
+            let gx = if x + 1 < w {
+                (luma[i + 1] - luma[i]).abs()
+            } else {
+                0.0
+            };
+            let gy = if y + 1 < h {
+                (luma[i + w] - luma[i]).abs()
+            } else {
+                0.0
+            };
+            let (l, br, sat) = (luma[i], work.blue_red[i], work.saturation[i]);
+            if work.valid[i] {
                 n += 1.0;
-                for k in 0..5 {
-                    let x = f64::from(channels[k][i]);
-                    sum[k] += x;
-                    sum2[k] += x * x;
+                for (k, v) in [l, br, sat, gx, gy].into_iter().enumerate() {
+                    let v = f64::from(v);
+                    sum[k] += v;
+                    sum2[k] += v * v;
                 }
             }
-        }
+            [
+                l,
+                l * l,
+                f32::from(u8::from(c.on[i])),
+                br,
+                sat,
+                gx,
+                gy,
+                f32::from(u8::from(work.valid[i])),
+            ]
+        });
         let [(lm, ls), (_, brs), (_, sats), (gm, _), (gym, _)]: [(f64, f64); 5] =
             std::array::from_fn(|k| {
                 let mean = sum[k] / f64::max(n, 1.0);
                 let var = (sum2[k] / f64::max(n, 1.0) - mean * mean).max(0.0);
                 (mean, var.sqrt())
             });
-        let [luma, luma2, on, blue_red, saturation, grad_x, grad_y, valid] = Sat::many(
-            [
-                &work.luma,
-                &l2,
-                &on,
-                &work.blue_red,
-                &work.saturation,
-                &gx,
-                &gy,
-                &valid,
-            ],
-            w,
-            h,
-        );
+        let luma = Sat::build(w, h, take_spare(&SPARE_LUMA), |x, y| [luma[y * w + x]]);
         Self {
             w,
             h,
+            sat,
             luma,
-            luma2,
-            on,
-            blue_red,
-            saturation,
-            grad_x,
-            grad_y,
-            valid,
             stats: [
                 lm,
                 ls.max(1e-3),
@@ -167,12 +229,8 @@ impl Tables {
     }
 
     /// Mean of `t` over the box, 0 when it is empty.
-    fn mean(&self, t: &Sat, b: (usize, usize, usize, usize)) -> f64 {
-        let n = (b.2.saturating_sub(b.0) * b.3.saturating_sub(b.1)) as f64;
-        if n == 0.0 {
-            return 0.0;
-        }
-        t.sum(b.0, b.1, b.2, b.3) / n
+    fn mean(&self, t: usize, b: (usize, usize, usize, usize)) -> f64 {
+        self.sat.mean(t, b)
     }
 
     /// The longest run of rows (`rows`, else columns) of the box that are mostly wall (under
@@ -192,12 +250,12 @@ impl Tables {
         }
         // The contrast pixels of line i are the difference of the table's sums across the box
         // at lines i and i + 1 (counts, exact in f64, so in any order).
-        let s = &self.on;
+        let s = &self.sat;
         let across_at = |i: usize| {
             if rows {
-                s.sum(x0, 0, x1, i)
+                s.sum(table::ON, x0, 0, x1, i)
             } else {
-                s.sum(0, y0, i, y1)
+                s.sum(table::ON, 0, y0, i, y1)
             }
         };
         let start = if rows { y0 } else { x0 };
@@ -217,7 +275,7 @@ impl Tables {
     }
 
     /// Mean of `t` over the ring between the box and the box grown by `m` pixels.
-    fn ring_mean(&self, t: &Sat, inner: (usize, usize, usize, usize), m: usize) -> f64 {
+    fn ring_mean(&self, t: usize, inner: (usize, usize, usize, usize), m: usize) -> f64 {
         let outer = (
             inner.0.saturating_sub(m),
             inner.1.saturating_sub(m),
@@ -225,11 +283,11 @@ impl Tables {
             (inner.3 + m).min(self.h),
         );
         let (so, no) = (
-            t.sum(outer.0, outer.1, outer.2, outer.3),
+            self.sat.sum(t, outer.0, outer.1, outer.2, outer.3),
             ((outer.2 - outer.0) * (outer.3 - outer.1)) as f64,
         );
         let (si, ni) = (
-            t.sum(inner.0, inner.1, inner.2, inner.3),
+            self.sat.sum(t, inner.0, inner.1, inner.2, inner.3),
             ((inner.2 - inner.0) * (inner.3 - inner.1)) as f64,
         );
         if no - ni <= 0.0 {
@@ -276,7 +334,7 @@ impl Tables {
             std::array::from_fn(|j| range(y0 + j as f64 * ch, y0 + (j + 1) as f64 * ch, self.h));
         for (j, &(cy0, cy1)) in ys.iter().enumerate() {
             for (i, &(cx0, cx1)) in xs.iter().enumerate() {
-                d[j * DESC_CELLS + i] = self.mean(&self.luma, (cx0, cy0, cx1, cy1)) as f32;
+                d[j * DESC_CELLS + i] = self.luma.mean(0, (cx0, cy0, cx1, cy1)) as f32;
             }
         }
         let mean = d.iter().sum::<f32>() / d.len() as f32;
@@ -369,16 +427,16 @@ pub(crate) fn features(
     }
     let [lm, ls, brs, sats, gxm, gym] = t.stats;
     let m = round_px(b.width().min(b.height()) * 0.3).max(1);
-    let l_in = t.mean(&t.luma, ib);
-    let l2_in = t.mean(&t.luma2, ib);
-    let on_in = t.mean(&t.on, ib);
-    let br_in = t.mean(&t.blue_red, ib);
-    let sat_in = t.mean(&t.saturation, ib);
-    let valid_in = t.mean(&t.valid, ib);
-    let l_ring = t.ring_mean(&t.luma, ib, m);
-    let on_ring = t.ring_mean(&t.on, ib, m);
-    let br_ring = t.ring_mean(&t.blue_red, ib, m);
-    let sat_ring = t.ring_mean(&t.saturation, ib, m);
+    let l_in = t.mean(table::LUMA, ib);
+    let l2_in = t.mean(table::LUMA2, ib);
+    let on_in = t.mean(table::ON, ib);
+    let br_in = t.mean(table::BLUE_RED, ib);
+    let sat_in = t.mean(table::SATURATION, ib);
+    let valid_in = t.mean(table::VALID, ib);
+    let l_ring = t.ring_mean(table::LUMA, ib, m);
+    let on_ring = t.ring_mean(table::ON, ib, m);
+    let br_ring = t.ring_mean(table::BLUE_RED, ib, m);
+    let sat_ring = t.ring_mean(table::SATURATION, ib, m);
     let std_in = (l2_in - l_in * l_in).max(0.0).sqrt();
     // Edge strength across each side: |dy| in a 2-px band at the top and bottom edges,
     // |dx| at the left and right, relative to the photo's mean.
@@ -388,10 +446,10 @@ pub(crate) fn features(
     let (by0, by1) = band(ib.3);
     let (lx0, lx1) = bandx(ib.0);
     let (rx0, rx1) = bandx(ib.2);
-    let top = t.mean(&t.grad_y, (ib.0, ty0, ib.2, ty1)) / gym;
-    let bottom = t.mean(&t.grad_y, (ib.0, by0, ib.2, by1)) / gym;
-    let left = t.mean(&t.grad_x, (lx0, ib.1, lx1, ib.3)) / gxm;
-    let right = t.mean(&t.grad_x, (rx0, ib.1, rx1, ib.3)) / gxm;
+    let top = t.mean(table::GRAD_Y, (ib.0, ty0, ib.2, ty1)) / gym;
+    let bottom = t.mean(table::GRAD_Y, (ib.0, by0, ib.2, by1)) / gym;
+    let left = t.mean(table::GRAD_X, (lx0, ib.1, lx1, ib.3)) / gxm;
+    let right = t.mean(table::GRAD_X, (rx0, ib.1, rx1, ib.3)) / gxm;
     let edges = [top, bottom, left, right];
     let edge_mean = edges.iter().sum::<f64>() / 4.0;
     let edge_min = edges.iter().copied().fold(f64::INFINITY, f64::min);
@@ -723,7 +781,12 @@ mod tests {
         let b: Vec<f32> = (0..w * h)
             .map(|_| (rng.unit() * 100.0).floor() as f32)
             .collect();
-        let [sa, sb] = Sat::many([&a, &b], w, h);
+        let sat = Sat::build(w, h, Vec::new(), |x, y| [a[y * w + x], b[y * w + x]]);
+        // Storage kept from a larger photo, full of its sums, gives the same tables.
+        let used = vec![[f64::NAN, 7.0]; 3 * (w + 1) * (h + 1)];
+        let again = Sat::build(w, h, used, |x, y| [a[y * w + x], b[y * w + x]]);
+        assert_eq!(again.s.len(), sat.s.len());
+        assert!(again.s.iter().zip(&sat.s).all(|(p, q)| p == q));
         for _ in 0..200 {
             let (x0, y0) = (
                 (rng.unit() * w as f64) as usize,
@@ -736,12 +799,12 @@ mod tests {
                     .flat_map(|y| (x0..x1).map(move |x| f64::from(v[y * w + x])))
                     .sum()
             };
-            assert!((sa.sum(x0, y0, x1, y1) - direct(&a)).abs() < 1e-9);
+            assert!((sat.sum(0, x0, y0, x1, y1) - direct(&a)).abs() < 1e-9);
             // Whole numbers stay exact.
-            assert_eq!(sb.sum(x0, y0, x1, y1), direct(&b));
+            assert_eq!(sat.sum(1, x0, y0, x1, y1), direct(&b));
         }
         assert_eq!(
-            sa.sum(0, 0, w, h),
+            sat.sum(0, 0, 0, w, h),
             a.iter().map(|&v| f64::from(v)).sum::<f64>()
         );
     }
