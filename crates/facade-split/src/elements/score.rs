@@ -152,6 +152,11 @@ pub(crate) struct Tables {
     /// The luma table again on its own, for the descriptors, which read only it (a tenth of
     /// the memory the interleaved tables take for it).
     luma: Sat<1>,
+    /// Contrast pixels before each column of each row (`h` rows of `w + 1` counts), and
+    /// before each row of each column (`w` columns of `h + 1`): a line's count across a box
+    /// is two reads of a compact table ([`Tables::wall_band`] reads every line of a box).
+    on_rows: Vec<u32>,
+    on_cols: Vec<u32>,
     stats: [f64; 6],
 }
 
@@ -208,11 +213,24 @@ impl Tables {
                 (mean, var.sqrt())
             });
         let luma = Sat::build(w, h, take_spare(&SPARE_LUMA), |x, y| [luma[y * w + x]]);
+        let mut on_rows = Vec::with_capacity(h * (w + 1));
+        let mut on_cols = vec![0u32; w * (h + 1)];
+        for (y, row) in c.on.chunks_exact(w.max(1)).take(h).enumerate() {
+            let mut n = 0u32;
+            on_rows.push(0);
+            for (x, &on) in row.iter().enumerate() {
+                n += u32::from(on);
+                on_rows.push(n);
+                on_cols[x * (h + 1) + y + 1] = on_cols[x * (h + 1) + y] + u32::from(on);
+            }
+        }
         Self {
             w,
             h,
             sat,
             luma,
+            on_rows,
+            on_cols,
             stats: [
                 lm,
                 ls.max(1e-3),
@@ -248,28 +266,22 @@ impl Tables {
             // Every line is empty: mean 0, wall.
             return if len == 0 { 0.0 } else { 1.0 };
         }
-        // The contrast pixels of line i are the difference of the table's sums across the box
-        // at lines i and i + 1 (counts, exact in f64, so in any order).
-        let s = &self.sat;
-        let across_at = |i: usize| {
-            if rows {
-                s.sum(table::ON, x0, 0, x1, i)
-            } else {
-                s.sum(table::ON, 0, y0, i, y1)
-            }
+        // The contrast pixels of line i across the box, from the line's running counts.
+        let (line, stride, lo, hi, start) = if rows {
+            (&self.on_rows, self.w + 1, x0, x1, y0)
+        } else {
+            (&self.on_cols, self.h + 1, y0, y1, x0)
         };
-        let start = if rows { y0 } else { x0 };
         let (mut best, mut run) = (0usize, 0usize);
-        let mut prev = across_at(start);
         for i in start..start + len {
-            let next = across_at(i + 1);
-            if (next - prev) / (across as f64) < WALL_BAND_ON {
+            let counts = &line[i * stride..(i + 1) * stride];
+            let on = f64::from(counts[hi] - counts[lo]);
+            if on / (across as f64) < WALL_BAND_ON {
                 run += 1;
                 best = best.max(run);
             } else {
                 run = 0;
             }
-            prev = next;
         }
         best as f64 / len.max(1) as f64
     }
