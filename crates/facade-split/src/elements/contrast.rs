@@ -10,16 +10,26 @@ const WALL_WINDOW_FRAC: f64 = 0.04;
 /// so it stays bounded.
 const MIN_WALL_LEVEL: f32 = 0.05;
 
+/// The counts of `bins` (each under `B`) in four partial histograms added at the end: a run
+/// of one bin (a plain wall) would otherwise make each increment wait for the one before.
+fn histogram<const B: usize>(bins: impl Iterator<Item = usize>) -> [u64; B] {
+    let mut parts = [[0u64; B]; 4];
+    for (i, b) in bins.enumerate() {
+        parts[i & 3][b] += 1;
+    }
+    std::array::from_fn(|b| parts.iter().map(|p| p[b]).sum())
+}
+
 /// Median luminance of the photo's own pixels.
 fn median_luma(work: &WorkImage) -> f32 {
-    let mut hist = [0u64; 256];
-    let mut n = 0u64;
-    for (l, v) in work.luma.iter().zip(&work.valid) {
-        if *v {
-            hist[((l * 255.0) as usize).min(255)] += 1;
-            n += 1;
-        }
-    }
+    let hist: [u64; 256] = histogram(
+        work.luma
+            .iter()
+            .zip(&work.valid)
+            .filter(|(_, v)| **v)
+            .map(|(l, _)| ((l * 255.0) as usize).min(255)),
+    );
+    let n: u64 = hist.iter().sum();
     let mut seen = 0;
     for (b, c) in hist.iter().enumerate() {
         seen += c;
@@ -88,22 +98,24 @@ impl Contrast {
 /// Per row, the median valid luminance of the rows within [`WALL_WINDOW_FRAC`] of it.
 fn wall_levels(work: &WorkImage) -> Vec<f32> {
     let (w, h) = (work.width, work.height);
-    let mut hist = vec![[0u32; BINS]; h];
-    for (y, row_hist) in hist.iter_mut().enumerate() {
-        for x in 0..w {
-            let i = y * w + x;
-            if work.valid[i] {
-                let b = ((work.luma[i] * BINS as f32) as usize).min(BINS - 1);
-                row_hist[b] += 1;
-            }
-        }
-    }
+    let hist: Vec<[u64; BINS]> = (0..h)
+        .map(|y| {
+            let row = y * w..(y + 1) * w;
+            histogram(
+                work.luma[row.clone()]
+                    .iter()
+                    .zip(&work.valid[row])
+                    .filter(|(_, v)| **v)
+                    .map(|(l, _)| ((l * BINS as f32) as usize).min(BINS - 1)),
+            )
+        })
+        .collect();
     let radius = ((WALL_WINDOW_FRAC * h as f64).round() as usize).max(2);
     let mut levels = vec![0.5f32; h];
     let mut acc = [0u64; BINS];
-    let add = |acc: &mut [u64; BINS], row: &[u32; BINS], sign: i64| {
+    let add = |acc: &mut [u64; BINS], row: &[u64; BINS], sign: i64| {
         for (a, &c) in acc.iter_mut().zip(row) {
-            *a = (*a as i64 + sign * i64::from(c)) as u64;
+            *a = (*a as i64 + sign * c as i64) as u64;
         }
     };
     for row in hist.iter().take(radius.min(h)) {
@@ -139,11 +151,8 @@ fn wall_levels(work: &WorkImage) -> Vec<f32> {
 /// Otsu's threshold of values clipped to 0..=1 (128 bins); 1 when there is nothing to split.
 pub(crate) fn otsu(values: impl Iterator<Item = f64>) -> f64 {
     const N: usize = 128;
-    let mut hist = [0u64; N];
-    for v in values {
-        let b = super::segment::round_px(v.clamp(0.0, 1.0) * (N - 1) as f64);
-        hist[b] += 1;
-    }
+    let hist: [u64; N] =
+        histogram(values.map(|v| super::segment::round_px(v.clamp(0.0, 1.0) * (N - 1) as f64)));
     let total: u64 = hist.iter().sum();
     if total == 0 {
         return 1.0;
@@ -171,4 +180,31 @@ pub(crate) fn otsu(values: impl Iterator<Item = f64>) -> f64 {
         }
     }
     best_t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn partial_histograms_add_up_to_the_counts() {
+        let mut rng = crate::synth::Rng::new(6);
+        for n in [0usize, 1, 3, 4, 7, 1000] {
+            // Runs of one bin and scattered ones.
+            let bins: Vec<usize> = (0..n)
+                .map(|i| {
+                    if i % 50 < 30 {
+                        5
+                    } else {
+                        (rng.unit() * 16.0) as usize
+                    }
+                })
+                .collect();
+            let mut want = [0u64; 16];
+            for &b in &bins {
+                want[b] += 1;
+            }
+            assert_eq!(histogram::<16>(bins.iter().copied()), want, "{n} values");
+        }
+    }
 }

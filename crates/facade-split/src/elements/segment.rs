@@ -67,8 +67,9 @@ pub(crate) fn round_px(v: f64) -> usize {
     if v >= 4_503_599_627_370_496.0 {
         return v as usize;
     }
-    let t = v as usize;
-    t + usize::from(v - t as f64 >= 0.5)
+    // Signed conversions: one instruction each way (unsigned 64-bit ones are sequences).
+    let t = v as i64;
+    t as usize + usize::from(v - t as f64 >= 0.5)
 }
 
 /// The median of `values`, 0 when empty.
