@@ -522,15 +522,49 @@ fn is_twin(o: &WorkBox, b: &WorkBox) -> bool {
         && (o.x0 - b.x0).abs() + (o.y0 - b.y0).abs() > 0.5
 }
 
-/// The candidates sorted by left edge and by size, so the duplicate and twin checks of a new
-/// box look only at the boxes that can match ([`same_box`](super::candidates::same_box): left
-/// edges within 0.5; [`is_twin`]: widths and heights within 15 %).
+/// Items grouped by a sorted key: adding an item to an existing group is a push (a sorted
+/// vector of the items themselves moved its whole tail for every copy added), and the groups
+/// of a key range are contiguous.
+struct Buckets<K, V> {
+    keys: Vec<K>,
+    items: Vec<Vec<V>>,
+}
+
+impl<K: Ord + Copy, V> Buckets<K, V> {
+    fn new() -> Self {
+        Self {
+            keys: Vec::new(),
+            items: Vec::new(),
+        }
+    }
+
+    fn insert(&mut self, key: K, item: V) {
+        match self.keys.binary_search(&key) {
+            Ok(i) => self.items[i].push(item),
+            Err(i) => {
+                self.keys.insert(i, key);
+                self.items.insert(i, vec![item]);
+            }
+        }
+    }
+
+    /// The items of the keys in `lo..=hi`.
+    fn range(&self, lo: K, hi: K) -> impl Iterator<Item = &V> {
+        let a = self.keys.partition_point(|k| *k < lo);
+        let b = self.keys.partition_point(|k| *k <= hi);
+        self.items[a..b.max(a)].iter().flatten()
+    }
+}
+
+/// The candidates grouped by left edge and by size, so the duplicate and twin checks of a
+/// new box look only at the boxes that can match ([`same_box`](super::candidates::same_box):
+/// left edges within 0.5; [`is_twin`]: widths and heights within 15 %).
 struct BoxIndex {
-    by_x0: Vec<(f64, usize)>,
-    /// (width bucket, height bucket, the box itself, so a scan reads no other memory),
-    /// sorted by bucket: a twin's buckets are within one of the box's along each side
-    /// ([`size_bucket`]).
-    by_size: Vec<(i64, i64, WorkBox)>,
+    /// By the integer part of the left edge.
+    by_x0: Buckets<i64, WorkBox>,
+    /// By (width bucket, height bucket) ([`size_bucket`]): a twin's buckets are within one of
+    /// the box's along each side.
+    by_size: Buckets<(i64, i64), WorkBox>,
 }
 
 /// The bucket of a side on a log scale of steps a little wider than the 15 % that
@@ -544,52 +578,46 @@ fn size_bucket(side: f64) -> i64 {
 impl BoxIndex {
     fn new(boxes: &[WorkBox]) -> Self {
         let mut index = Self {
-            by_x0: boxes.iter().enumerate().map(|(i, b)| (b.x0, i)).collect(),
-            by_size: boxes
-                .iter()
-                .map(|b| (size_bucket(b.width()), size_bucket(b.height()), *b))
-                .collect(),
+            by_x0: Buckets::new(),
+            by_size: Buckets::new(),
         };
-        index.by_x0.sort_by(|a, b| a.0.total_cmp(&b.0));
-        index.by_size.sort_by_key(|&(kw, kh, _)| (kw, kh));
+        for b in boxes {
+            index.insert(b);
+        }
         index
     }
 
-    fn insert(&mut self, b: &WorkBox, i: usize) {
-        let at = self.by_x0.partition_point(|&(v, _)| v < b.x0);
-        self.by_x0.insert(at, (b.x0, i));
-        let key = (size_bucket(b.width()), size_bucket(b.height()));
-        let at = self.by_size.partition_point(|&(kw, kh, _)| (kw, kh) <= key);
-        self.by_size.insert(at, (key.0, key.1, *b));
+    fn insert(&mut self, b: &WorkBox) {
+        self.by_x0.insert(b.x0.floor() as i64, *b);
+        self.by_size
+            .insert((size_bucket(b.width()), size_bucket(b.height())), *b);
     }
 
     /// Some indexed box is [`same_box`](super::candidates::same_box) as `b`.
-    fn has_same(&self, boxes: &[WorkBox], b: &WorkBox) -> bool {
-        let lo = self.by_x0.partition_point(|&(v, _)| v < b.x0 - 0.5 - 1e-9);
-        self.by_x0[lo..]
-            .iter()
-            .take_while(|&&(v, _)| v < b.x0 + 0.5 + 1e-9)
-            .any(|&(_, i)| super::candidates::same_box(&boxes[i], b))
+    fn has_same(&self, b: &WorkBox) -> bool {
+        let (lo, hi) = (
+            (b.x0 - 0.5 - 1e-9).floor() as i64,
+            (b.x0 + 0.5 + 1e-9).floor() as i64,
+        );
+        self.by_x0
+            .range(lo, hi)
+            .any(|o| super::candidates::same_box(o, b))
     }
 
     /// How many indexed boxes are twins of `b` ([`is_twin`]): those of the 3 x 3 size
-    /// buckets around its own, each a contiguous run of the sorted index. A count, so the
-    /// order the boxes are visited in does not matter.
+    /// buckets around its own. A count, so the order the boxes are visited in does not
+    /// matter.
     fn twins(&self, b: &WorkBox) -> usize {
         let (bw, bh) = (size_bucket(b.width()), size_bucket(b.height()));
-        let mut count = 0;
         let (h0, h1) = (bh.saturating_sub(1), bh.saturating_add(1));
-        for w in bw.saturating_sub(1)..=bw.saturating_add(1) {
-            let lo = self
-                .by_size
-                .partition_point(|&(kw, kh, _)| (kw, kh) < (w, h0));
-            count += self.by_size[lo..]
-                .iter()
-                .take_while(|&&(kw, kh, _)| (kw, kh) <= (w, h1))
-                .filter(|(_, _, o)| is_twin(o, b))
-                .count();
-        }
-        count
+        (bw.saturating_sub(1)..=bw.saturating_add(1))
+            .map(|w| {
+                self.by_size
+                    .range((w, h0), (w, h1))
+                    .filter(|o| is_twin(o, b))
+                    .count()
+            })
+            .sum()
     }
 }
 
@@ -693,14 +721,14 @@ pub(crate) fn select(
         .collect();
     // Copies of the seeds where the split lines found no tile: scored like the rest.
     for b in super::repeat::repeats(work, &seeds) {
-        if index.has_same(&boxes, &b) || !super::candidates::plausible(&b, work) {
+        if index.has_same(&b) || !super::candidates::plausible(&b, work) {
             continue;
         }
         let twins = index.twins(&b);
         let f = features(&t, &b, Source::Repeat, twins, typical);
         s1.push(score(&f));
         f1.push(f);
-        index.insert(&b, boxes.len());
+        index.insert(&b);
         boxes.push(b);
     }
     let seed_set = Seeds::new(&t, seeds);
@@ -841,8 +869,8 @@ mod tests {
             .collect();
         let queries: Vec<WorkBox> = boxes.split_off(150);
         let mut index = BoxIndex::new(&boxes[..100]);
-        for (i, b) in boxes.iter().enumerate().skip(100) {
-            index.insert(b, i);
+        for b in boxes.iter().skip(100) {
+            index.insert(b);
         }
         let (mut same, mut twins) = (0, 0);
         for q in queries.iter().chain(&boxes) {
@@ -850,7 +878,7 @@ mod tests {
                 .iter()
                 .any(|o| super::super::candidates::same_box(o, q));
             let slow_twins = boxes.iter().filter(|o| is_twin(o, q)).count();
-            assert_eq!(index.has_same(&boxes, q), slow_same, "{q:?}");
+            assert_eq!(index.has_same(q), slow_same, "{q:?}");
             assert_eq!(index.twins(q), slow_twins, "{q:?}");
             same += usize::from(slow_same);
             twins += slow_twins;
