@@ -110,6 +110,38 @@ fn border_mask(luma: &[f32], w: usize, h: usize) -> Vec<bool> {
     valid
 }
 
+/// Adds each pixel's blue minus red and saturation (max - min channel) of the RGB8 `row` to
+/// its column's sums: sixteen pixels at a time, first split into one array per channel, so
+/// the arithmetic runs on whole vectors of bytes.
+fn add_colour_row(row: &[u8], col_br: &mut [i32], col_sat: &mut [u32]) {
+    const L: usize = 16;
+    let pixels = row.chunks_exact(3 * L);
+    let rest = pixels.remainder();
+    let (mut br, mut sat) = (col_br.chunks_exact_mut(L), col_sat.chunks_exact_mut(L));
+    for ((px, cb), cs) in pixels.zip(&mut br).zip(&mut sat) {
+        let (mut r, mut g, mut b) = ([0u8; L], [0u8; L], [0u8; L]);
+        for i in 0..L {
+            r[i] = px[3 * i];
+            g[i] = px[3 * i + 1];
+            b[i] = px[3 * i + 2];
+        }
+        for i in 0..L {
+            cb[i] += i32::from(b[i]) - i32::from(r[i]);
+            cs[i] += u32::from(r[i].max(g[i]).max(b[i]) - r[i].min(g[i]).min(b[i]));
+        }
+    }
+    let done = row.len() / (3 * L) * L;
+    for ((px, cb), cs) in rest
+        .chunks_exact(3)
+        .zip(&mut col_br[done..])
+        .zip(&mut col_sat[done..])
+    {
+        let (r, g, b) = (px[0], px[1], px[2]);
+        *cb += i32::from(b) - i32::from(r);
+        *cs += u32::from(r.max(g).max(b) - r.min(g).min(b));
+    }
+}
+
 /// Box-averaged blue minus red and saturation of an RGB8 photo on the working grid: integer
 /// sums per working column over each band of `k` photo rows (the last column and row also
 /// take the photo's remainder, as the luminance grid does).
@@ -129,11 +161,7 @@ fn colour_features(rgb: &[u8], src_w: usize, k: usize, w: usize, h: usize) -> (V
     let mut band_rows = 0u32;
     for y in 0..src_h {
         let row = &rgb[y * src_w * 3..(y + 1) * src_w * 3];
-        for ((px, cb), cs) in row.chunks_exact(3).zip(&mut col_br).zip(&mut col_sat) {
-            let (r, g, b) = (px[0], px[1], px[2]);
-            *cb += i32::from(b) - i32::from(r);
-            *cs += u32::from(r.max(g).max(b) - r.min(g).min(b));
-        }
+        add_colour_row(row, &mut col_br, &mut col_sat);
         band_rows += 1;
         let wy = (y / k).min(h - 1);
         let band_ends = y + 1 == src_h || ((y + 1) / k).min(h - 1) != wy;
