@@ -124,15 +124,19 @@ fn sum_blocks(row: &[u32], k: usize, acc: &mut [u64], scale: u64) {
     }
 }
 
-/// [`sum_blocks`] for a block width known at compile time (unrolled; the usual factors),
+/// [`sum_blocks`] for a block width known at compile time (unrolled; the usual factors;
+/// the column sums hold at most `K` rows),
 /// the last, partial block summed as it is.
 fn sum_blocks_of<const K: usize>(row: &[u32], acc: &mut [u64], scale: u64) {
     let blocks = row.chunks_exact(K);
     let rest = blocks.remainder();
     let n = acc.len().min(row.len() / K);
+    // A block of K columns of at most K rows of 16-bit samples sums to under 2^32 for K
+    // up to 256: 32-bit adds.
+    const { assert!(K <= 256) };
     for (a, block) in acc[..n].iter_mut().zip(blocks) {
-        let s: u64 = block.iter().map(|&s| u64::from(s)).sum();
-        *a = s * scale;
+        let s: u32 = block.iter().sum();
+        *a = u64::from(s) * scale;
     }
     if let Some(a) = acc.get_mut(n)
         && !rest.is_empty()
