@@ -119,7 +119,9 @@ thread_local! {
 fn take_spare<const N: usize>(
     spare: &'static std::thread::LocalKey<std::cell::RefCell<Vec<[f64; N]>>>,
 ) -> Vec<[f64; N]> {
-    spare.with(|spare| std::mem::take(&mut *spare.borrow_mut()))
+    spare
+        .try_with(|spare| std::mem::take(&mut *spare.borrow_mut()))
+        .unwrap_or_default()
 }
 
 /// Keeps `storage` in `spare` for the next photo when it is small enough and larger than
@@ -129,7 +131,8 @@ fn keep_spare<const N: usize>(
     storage: Vec<[f64; N]>,
 ) {
     if storage.capacity() <= SPARE_MAX {
-        spare.with(|spare| {
+        // Not at all while the thread's locals are being torn down.
+        let _ = spare.try_with(|spare| {
             let mut spare = spare.borrow_mut();
             if spare.capacity() < storage.capacity() {
                 *spare = storage;
@@ -565,6 +568,14 @@ struct BoxIndex {
     /// By (width bucket, height bucket) ([`size_bucket`]): a twin's buckets are within one of
     /// the box's along each side.
     by_size: Buckets<(i64, i64), WorkBox>,
+    /// Boxes with an infinite or NaN side, outside the buckets: an infinite side is "within
+    /// 15 %" of every positive one, so these are checked against every box.
+    odd: Vec<WorkBox>,
+}
+
+/// Both sides are finite (the size buckets hold the box's twins).
+fn finite_size(b: &WorkBox) -> bool {
+    b.width().is_finite() && b.height().is_finite()
 }
 
 /// The bucket of a side on a log scale of steps a little wider than the 15 % that
@@ -580,6 +591,7 @@ impl BoxIndex {
         let mut index = Self {
             by_x0: Buckets::new(),
             by_size: Buckets::new(),
+            odd: Vec::new(),
         };
         for b in boxes {
             index.insert(b);
@@ -589,8 +601,12 @@ impl BoxIndex {
 
     fn insert(&mut self, b: &WorkBox) {
         self.by_x0.insert(b.x0.floor() as i64, *b);
-        self.by_size
-            .insert((size_bucket(b.width()), size_bucket(b.height())), *b);
+        if finite_size(b) {
+            self.by_size
+                .insert((size_bucket(b.width()), size_bucket(b.height())), *b);
+        } else {
+            self.odd.push(*b);
+        }
     }
 
     /// Some indexed box is [`same_box`](super::candidates::same_box) as `b`.
@@ -608,16 +624,22 @@ impl BoxIndex {
     /// buckets around its own. A count, so the order the boxes are visited in does not
     /// matter.
     fn twins(&self, b: &WorkBox) -> usize {
+        let odd = self.odd.iter().filter(|o| is_twin(o, b)).count();
+        if !finite_size(b) {
+            let all = self.by_size.items.iter().flatten();
+            return odd + all.filter(|o| is_twin(o, b)).count();
+        }
         let (bw, bh) = (size_bucket(b.width()), size_bucket(b.height()));
         let (h0, h1) = (bh.saturating_sub(1), bh.saturating_add(1));
-        (bw.saturating_sub(1)..=bw.saturating_add(1))
+        let near: usize = (bw.saturating_sub(1)..=bw.saturating_add(1))
             .map(|w| {
                 self.by_size
                     .range((w, h0), (w, h1))
                     .filter(|o| is_twin(o, b))
                     .count()
             })
-            .sum()
+            .sum();
+        odd + near
     }
 }
 
@@ -964,6 +986,16 @@ mod tests {
                 }
             })
             .collect();
+        // An infinite side is within 15 % of every positive one; NaN of none.
+        let mut boxes = boxes;
+        for (x0, y0, x1, y1) in [
+            (0.0, 0.0, 10.0, f64::INFINITY),
+            (20.0, 0.0, 30.0, 12.0),
+            (0.0, 40.0, f64::INFINITY, 52.0),
+            (5.0, 40.0, f64::NAN, 52.0),
+        ] {
+            boxes.push(WorkBox { x0, y0, x1, y1 });
+        }
         let index = BoxIndex::new(&boxes);
         let fast: Vec<usize> = boxes.iter().map(|b| index.twins(b)).collect();
         let slow: Vec<usize> = boxes
