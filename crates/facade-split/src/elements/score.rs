@@ -367,14 +367,22 @@ impl Tables {
 /// The boxes the repetition features refer to, with their appearance descriptors.
 pub(crate) struct Seeds {
     boxes: Vec<WorkBox>,
-    descs: Vec<[f32; DESC_CELLS * DESC_CELLS]>,
+    /// The descriptors four boxes at a time, transposed: `groups[g][k][l]` is cell `k` of
+    /// box `4 g + l` (zeros past the last box), so one box's cell is a lane of a vector and
+    /// four dot products run as one.
+    groups: Vec<[[f32; 4]; DESC_CELLS * DESC_CELLS]>,
     /// The median of the boxes' areas (0 when there are none).
     median_area: f64,
 }
 
 impl Seeds {
     fn new(t: &Tables, boxes: Vec<WorkBox>) -> Self {
-        let descs = boxes.iter().map(|b| t.descriptor(b)).collect();
+        let mut groups = vec![[[0.0f32; 4]; DESC_CELLS * DESC_CELLS]; boxes.len().div_ceil(4)];
+        for (i, b) in boxes.iter().enumerate() {
+            for (k, &v) in t.descriptor(b).iter().enumerate() {
+                groups[i / 4][k][i % 4] = v;
+            }
+        }
         let areas: Vec<f64> = boxes.iter().map(|o| o.width() * o.height()).collect();
         let median_area = if boxes.is_empty() {
             0.0
@@ -383,7 +391,7 @@ impl Seeds {
         };
         Self {
             boxes,
-            descs,
+            groups,
             median_area,
         }
     }
@@ -394,32 +402,34 @@ impl Seeds {
     /// appearance forest doubts, the few seeds still say what a window looks like here.
     fn likeness(&self, t: &Tables, b: &WorkBox) -> f64 {
         let aspect = b.width() / b.height().max(1e-9);
-        let like: Vec<&[f32; DESC_CELLS * DESC_CELLS]> = self
+        let like: Vec<bool> = self
             .boxes
             .iter()
-            .zip(&self.descs)
-            .filter(|(s, _)| {
+            .map(|s| {
                 let ratio = aspect / (s.width() / s.height().max(1e-9));
                 (1.0 / DESC_MAX_ASPECT..=DESC_MAX_ASPECT).contains(&ratio)
                     && overlap(s, b) <= MAX_OVERLAP
             })
-            .map(|(_, sd)| sd)
             .collect();
-        if like.is_empty() {
+        if !like.contains(&true) {
             return 0.0;
         }
         let d = t.descriptor(b);
-        // Four seeds at a time: each dot product adds its terms in order, as a lone sum would
-        // (from -0.0, as `Sum` does), but the four chains overlap.
+        // Every seed's dot product, four at a time (each adds its terms in order from -0.0,
+        // as a lone `Sum` would), the best over the seeds alike (a maximum, in any order).
         let mut best = 0.0f32;
-        for group in like.chunks(4) {
+        for (g, group) in self.groups.iter().enumerate() {
+            let alike = &like[4 * g..(4 * g + 4).min(like.len())];
+            if !alike.contains(&true) {
+                continue;
+            }
             let mut acc = [-0.0f32; 4];
-            for (k, &p) in d.iter().enumerate() {
-                for (a, sd) in acc.iter_mut().zip(group) {
-                    *a += p * sd[k];
+            for (&p, cell) in d.iter().zip(group) {
+                for (a, &v) in acc.iter_mut().zip(cell) {
+                    *a += p * v;
                 }
             }
-            for &a in &acc[..group.len()] {
+            for (&a, _) in acc.iter().zip(alike).filter(|(_, ok)| **ok) {
                 best = best.max(a);
             }
         }
@@ -1004,5 +1014,62 @@ mod tests {
             .collect();
         assert_eq!(fast, slow);
         assert!(slow.iter().sum::<usize>() > 300, "the test needs twins");
+    }
+
+    #[test]
+    fn likeness_is_the_best_dot_product_over_the_seeds_alike() {
+        // A facade of windows, seeds of several shapes (some overlapping the queries).
+        let (w, h) = (160usize, 120usize);
+        let mut px = vec![170u8; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                if (x % 20) >= 5 && (x % 20) < 15 && (y % 30) >= 6 && (y % 30) < 24 {
+                    px[y * w + x] = (40 + (x * 7 + y * 3) % 50) as u8;
+                }
+            }
+        }
+        let image = crate::LumaRef::from_u8(w as u32, h as u32, &px).unwrap();
+        let work = WorkImage::new(image, None, 160);
+        let c = Contrast::new(&work, 0.08);
+        let t = Tables::new(&work, &c);
+        let mut rng = crate::synth::Rng::new(8);
+        let random_box = |rng: &mut crate::synth::Rng| {
+            let (x0, y0) = (rng.unit() * 140.0, rng.unit() * 100.0);
+            let (bw, bh) = (4.0 + rng.unit() * 16.0, 6.0 + rng.unit() * 20.0);
+            WorkBox {
+                x0,
+                y0,
+                x1: x0 + bw,
+                y1: y0 + bh,
+            }
+        };
+        let seeds: Vec<WorkBox> = (0..11).map(|_| random_box(&mut rng)).collect();
+        let set = Seeds::new(&t, seeds.clone());
+        let mut nonzero = 0;
+        for _ in 0..200 {
+            let b = random_box(&mut rng);
+            let aspect = b.width() / b.height().max(1e-9);
+            let d = t.descriptor(&b);
+            let want = seeds
+                .iter()
+                .filter(|s| {
+                    let ratio = aspect / (s.width() / s.height().max(1e-9));
+                    (1.0 / DESC_MAX_ASPECT..=DESC_MAX_ASPECT).contains(&ratio)
+                        && overlap(s, &b) <= MAX_OVERLAP
+                })
+                .map(|s| {
+                    let sd = t.descriptor(s);
+                    let mut dot = -0.0f32;
+                    for k in 0..d.len() {
+                        dot += d[k] * sd[k];
+                    }
+                    dot
+                })
+                .fold(0.0f32, f32::max);
+            let got = set.likeness(&t, &b);
+            assert_eq!(got, f64::from(want), "{b:?}");
+            nonzero += usize::from(got > 0.0);
+        }
+        assert!(nonzero > 20, "the test needs alike seeds: {nonzero}");
     }
 }
