@@ -531,19 +531,76 @@ fn is_twin(o: &WorkBox, b: &WorkBox) -> bool {
     let close = |p: f64, q: f64| (p - q).abs() <= 0.15 * p.max(q);
     close(o.width(), b.width())
         && close(o.height(), b.height())
-        && ((o.y0 - b.y0).abs() <= 0.15 * b.height() || (o.x0 - b.x0).abs() <= 0.15 * b.width())
+        && (same_row(o, b) || (o.x0 - b.x0).abs() <= 0.15 * b.width())
         && (o.x0 - b.x0).abs() + (o.y0 - b.y0).abs() > 0.5
+}
+
+/// `o`'s top is within 15 % of `b`'s height of `b`'s (the row part of [`is_twin`]).
+fn same_row(o: &WorkBox, b: &WorkBox) -> bool {
+    (o.y0 - b.y0).abs() <= 0.15 * b.height()
+}
+
+/// The boxes of one size bucket, sorted by top and by left edge, so a box's twins among them
+/// are found in two runs: those of its row, then those of its column outside its row.
+#[derive(Default)]
+struct SizeGroup {
+    by_y0: Vec<WorkBox>,
+    by_x0: Vec<WorkBox>,
+}
+
+impl SizeGroup {
+    fn insert(&mut self, b: WorkBox) {
+        let at = self.by_y0.partition_point(|o| o.y0 < b.y0);
+        self.by_y0.insert(at, b);
+        let at = self.by_x0.partition_point(|o| o.x0 < b.x0);
+        self.by_x0.insert(at, b);
+    }
+
+    /// How many of the group are twins of `b` (finite sides, so finite edges): each twin is
+    /// in `b`'s row ([`same_row`]) or, outside it, in its column, and the runs searched hold
+    /// those (with slack for rounding), so each is counted once.
+    fn twins(&self, b: &WorkBox) -> usize {
+        let (ty, tx) = (0.15 * b.height(), 0.15 * b.width());
+        let (sy, sx) = (
+            1e-9 * (1.0 + b.y0.abs() + ty),
+            1e-9 * (1.0 + b.x0.abs() + tx),
+        );
+        let lo = self.by_y0.partition_point(|o| o.y0 < b.y0 - ty - sy);
+        let row = self.by_y0[lo..]
+            .iter()
+            .take_while(|o| o.y0 <= b.y0 + ty + sy)
+            .filter(|o| same_row(o, b) && is_twin(o, b))
+            .count();
+        let lo = self.by_x0.partition_point(|o| o.x0 < b.x0 - tx - sx);
+        let column = self.by_x0[lo..]
+            .iter()
+            .take_while(|o| o.x0 <= b.x0 + tx + sx)
+            .filter(|o| !same_row(o, b) && is_twin(o, b))
+            .count();
+        row + column
+    }
 }
 
 /// Items grouped by a sorted key: adding an item to an existing group is a push (a sorted
 /// vector of the items themselves moved its whole tail for every copy added), and the groups
 /// of a key range are contiguous.
-struct Buckets<K, V> {
+struct Buckets<K, G> {
     keys: Vec<K>,
-    items: Vec<Vec<V>>,
+    items: Vec<G>,
 }
 
-impl<K: Ord + Copy, V> Buckets<K, V> {
+impl<K: Ord + Copy, V> Buckets<K, Vec<V>> {
+    fn insert(&mut self, key: K, item: V) {
+        self.group(key).push(item);
+    }
+
+    /// The items of the keys in `lo..=hi`.
+    fn range(&self, lo: K, hi: K) -> impl Iterator<Item = &V> {
+        self.groups(lo, hi).iter().flatten()
+    }
+}
+
+impl<K: Ord + Copy, G: Default> Buckets<K, G> {
     fn new() -> Self {
         Self {
             keys: Vec::new(),
@@ -551,21 +608,24 @@ impl<K: Ord + Copy, V> Buckets<K, V> {
         }
     }
 
-    fn insert(&mut self, key: K, item: V) {
-        match self.keys.binary_search(&key) {
-            Ok(i) => self.items[i].push(item),
+    /// The group of `key`, a new empty one if there was none.
+    fn group(&mut self, key: K) -> &mut G {
+        let i = match self.keys.binary_search(&key) {
+            Ok(i) => i,
             Err(i) => {
                 self.keys.insert(i, key);
-                self.items.insert(i, vec![item]);
+                self.items.insert(i, G::default());
+                i
             }
-        }
+        };
+        &mut self.items[i]
     }
 
-    /// The items of the keys in `lo..=hi`.
-    fn range(&self, lo: K, hi: K) -> impl Iterator<Item = &V> {
+    /// The groups of the keys in `lo..=hi`.
+    fn groups(&self, lo: K, hi: K) -> &[G] {
         let a = self.keys.partition_point(|k| *k < lo);
         let b = self.keys.partition_point(|k| *k <= hi);
-        self.items[a..b.max(a)].iter().flatten()
+        &self.items[a..b.max(a)]
     }
 }
 
@@ -574,10 +634,10 @@ impl<K: Ord + Copy, V> Buckets<K, V> {
 /// left edges within 0.5; [`is_twin`]: widths and heights within 15 %).
 struct BoxIndex {
     /// By the integer part of the left edge.
-    by_x0: Buckets<i64, WorkBox>,
+    by_x0: Buckets<i64, Vec<WorkBox>>,
     /// By (width bucket, height bucket) ([`size_bucket`]): a twin's buckets are within one of
     /// the box's along each side.
-    by_size: Buckets<(i64, i64), WorkBox>,
+    by_size: Buckets<(i64, i64), SizeGroup>,
     /// Boxes with an infinite or NaN side, outside the buckets: an infinite side is "within
     /// 15 %" of every positive one, so these are checked against every box.
     odd: Vec<WorkBox>,
@@ -613,7 +673,8 @@ impl BoxIndex {
         self.by_x0.insert(b.x0.floor() as i64, *b);
         if finite_size(b) {
             self.by_size
-                .insert((size_bucket(b.width()), size_bucket(b.height())), *b);
+                .group((size_bucket(b.width()), size_bucket(b.height())))
+                .insert(*b);
         } else {
             self.odd.push(*b);
         }
@@ -636,7 +697,7 @@ impl BoxIndex {
     fn twins(&self, b: &WorkBox) -> usize {
         let odd = self.odd.iter().filter(|o| is_twin(o, b)).count();
         if !finite_size(b) {
-            let all = self.by_size.items.iter().flatten();
+            let all = self.by_size.items.iter().flat_map(|g| &g.by_y0);
             return odd + all.filter(|o| is_twin(o, b)).count();
         }
         let (bw, bh) = (size_bucket(b.width()), size_bucket(b.height()));
@@ -644,9 +705,10 @@ impl BoxIndex {
         let near: usize = (bw.saturating_sub(1)..=bw.saturating_add(1))
             .map(|w| {
                 self.by_size
-                    .range((w, h0), (w, h1))
-                    .filter(|o| is_twin(o, b))
-                    .count()
+                    .groups((w, h0), (w, h1))
+                    .iter()
+                    .map(|g| g.twins(b))
+                    .sum::<usize>()
             })
             .sum();
         odd + near
