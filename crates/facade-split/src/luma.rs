@@ -33,6 +33,26 @@ pub enum SamplesRef<'a> {
     U16(&'a [u16]),
 }
 
+impl SamplesRef<'_> {
+    /// Units of the 16-bit scale per sample unit: 257 for 8-bit samples, 1 for 16-bit.
+    pub(crate) fn unit(&self) -> u16 {
+        match self {
+            SamplesRef::U8(_) => 257,
+            SamplesRef::U16(_) => 1,
+        }
+    }
+}
+
+/// Test samples of a `w` x `h` image, 8-bit and 16-bit: a fixed pseudo-random pattern with
+/// every level and strong steps between neighbours.
+#[cfg(test)]
+pub(crate) fn test_samples(w: u32, h: u32) -> (Vec<u8>, Vec<u16>) {
+    (
+        (0..w * h).map(|i| (i * 7919 % 251) as u8).collect(),
+        (0..w * h).map(|i| (i * 104_729 % 65_521) as u16).collect(),
+    )
+}
+
 fn check_len(width_px: u32, height_px: u32, found: usize) -> Result<(), SplitError> {
     let expected = width_px as usize * height_px as usize;
     if expected != found || expected == 0 {

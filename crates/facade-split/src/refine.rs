@@ -86,9 +86,12 @@ pub fn refine(
         return position_px;
     }
     let stride = stride.max(1) as usize;
+    let scale = i64::from(image.samples.unit());
     let energy: Vec<f64> = match image.samples {
-        SamplesRef::U8(v) => energies(v, image.width_px, 257, axis, (first, last), along, stride),
-        SamplesRef::U16(v) => energies(v, image.width_px, 1, axis, (first, last), along, stride),
+        SamplesRef::U8(v) => energies(v, image.width_px, scale, axis, (first, last), along, stride),
+        SamplesRef::U16(v) => {
+            energies(v, image.width_px, scale, axis, (first, last), along, stride)
+        }
     }
     .into_iter()
     .map(|e| e as f64)
@@ -151,8 +154,7 @@ mod tests {
     #[test]
     fn energies_match_the_pairwise_definition() {
         let (w, h) = (41u32, 29u32);
-        let u8s: Vec<u8> = (0..w * h).map(|i| (i * 7919 % 251) as u8).collect();
-        let u16s: Vec<u16> = (0..w * h).map(|i| (i * 104_729 % 65_521) as u16).collect();
+        let (u8s, u16s) = crate::luma::test_samples(w, h);
         let images = [
             LumaRef::from_u8(w, h, &u8s).unwrap(),
             LumaRef::from_u16(w, h, &u16s).unwrap(),

@@ -59,10 +59,7 @@ pub fn for_each_work_row(image: LumaRef<'_>, grid: &WorkGrid, mut f: impl FnMut(
     // pass per row), then across each k-wide block once per band.
     let mut col = vec![0u32; row_len];
     // 8-bit samples on the 16-bit scale.
-    let scale = match image.samples {
-        SamplesRef::U8(_) => 257,
-        SamplesRef::U16(_) => 1,
-    };
+    let scale = u64::from(image.samples.unit());
     for j in 0..grid.height {
         let ys = r.y0 as usize + j * k;
         let ye = (ys + k).min(r.y1 as usize);
@@ -124,9 +121,8 @@ fn sum_blocks(row: &[u32], k: usize, acc: &mut [u64], scale: u64) {
     }
 }
 
-/// [`sum_blocks`] for a block width known at compile time (unrolled; the usual factors;
-/// the column sums hold at most `K` rows),
-/// the last, partial block summed as it is.
+/// [`sum_blocks`] for a block width known at compile time (unrolled; the usual factors),
+/// the column sums holding at most `K` rows; the last, partial block summed as it is.
 fn sum_blocks_of<const K: usize>(row: &[u32], acc: &mut [u64], scale: u64) {
     let blocks = row.chunks_exact(K);
     let rest = blocks.remainder();
@@ -197,8 +193,7 @@ mod tests {
     #[test]
     fn working_rows_are_the_rounded_block_means() {
         let (w, h) = (53u32, 37u32);
-        let u8s: Vec<u8> = (0..w * h).map(|i| (i * 7919 % 251) as u8).collect();
-        let u16s: Vec<u16> = (0..w * h).map(|i| (i * 104_729 % 65_521) as u16).collect();
+        let (u8s, u16s) = crate::luma::test_samples(w, h);
         let images = [
             LumaRef::from_u8(w, h, &u8s).unwrap(),
             LumaRef::from_u16(w, h, &u16s).unwrap(),

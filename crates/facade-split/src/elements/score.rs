@@ -152,8 +152,8 @@ pub(crate) struct Tables {
     /// Luma, luma squared, contrast pixels, blue minus red, saturation, |dx| and |dy| of the
     /// luma (0 at the last column and row), photo pixels: see [`table`].
     sat: Sat<{ table::COUNT }>,
-    /// The luma table again on its own, for the descriptors, which read only it (a tenth of
-    /// the memory the interleaved tables take for it).
+    /// The luma table again on its own, for the descriptors, which read only it (an eighth
+    /// of the memory the interleaved tables take for it).
     luma: Sat<1>,
     /// Contrast pixels before each column of each row (`h` rows of `w + 1` counts), and
     /// before each row of each column (`w` columns of `h + 1`): a line's count across a box
