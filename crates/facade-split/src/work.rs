@@ -59,23 +59,30 @@ pub fn for_each_work_row(image: LumaRef<'_>, grid: &WorkGrid, mut f: impl FnMut(
     // pass per row), then across each k-wide block once per band.
     let mut col = vec![0u32; row_len];
     // 8-bit samples on the 16-bit scale.
-    let scale = u64::from(image.samples.unit());
+    let scale = image.samples.unit();
     for j in 0..grid.height {
         let ys = r.y0 as usize + j * k;
         let ye = (ys + k).min(r.y1 as usize);
-        col.fill(0);
         for y in ys..ye {
             let start = y * stride + r.x0 as usize;
+            // The band's first row sets the sums (no separate clearing pass).
             match image.samples {
-                SamplesRef::U8(v) => add_row(&v[start..start + row_len], &mut col),
-                SamplesRef::U16(v) => add_row(&v[start..start + row_len], &mut col),
+                SamplesRef::U8(v) => add_row(&v[start..start + row_len], &mut col, y == ys),
+                SamplesRef::U16(v) => add_row(&v[start..start + row_len], &mut col, y == ys),
             }
         }
-        sum_blocks(&col, k, &mut acc, scale);
-        let rows = (ye - ys) as u64;
-        for (i, (o, &a)) in out.iter_mut().zip(&acc).enumerate() {
-            let cols = (row_len - i * k).min(k) as u64;
-            *o = rounded_mean(a, rows * cols);
+        let rows = (ye - ys) as u32;
+        match k {
+            2 => mean_blocks_of::<2>(&col, rows, scale, &mut out),
+            3 => mean_blocks_of::<3>(&col, rows, scale, &mut out),
+            4 => mean_blocks_of::<4>(&col, rows, scale, &mut out),
+            _ => {
+                sum_blocks(&col, k, &mut acc, u64::from(scale));
+                for (i, (o, &a)) in out.iter_mut().zip(&acc).enumerate() {
+                    let cols = (row_len - i * k).min(k) as u64;
+                    *o = rounded_mean(a, u64::from(rows) * cols);
+                }
+            }
         }
         f(j, &out);
     }
@@ -98,46 +105,55 @@ fn rounded_mean(sum: u64, n: u64) -> u16 {
     q as u16
 }
 
-/// Adds each sample of `row` to its column's sum (a band holds at most 2^16 rows of 16-bit
-/// samples, far more than any working factor).
-fn add_row<T: Copy + Into<u32>>(row: &[T], col: &mut [u32]) {
-    for (c, &s) in col.iter_mut().zip(row) {
-        *c += s.into();
+/// Adds each sample of `row` to its column's sum, or with `first` sets the sums to the samples
+/// (a band holds at most 2^16 rows of 16-bit samples, far more than any working factor).
+fn add_row<T: Copy + Into<u32>>(row: &[T], col: &mut [u32], first: bool) {
+    if first {
+        for (c, &s) in col.iter_mut().zip(row) {
+            *c = s.into();
+        }
+    } else {
+        for (c, &s) in col.iter_mut().zip(row) {
+            *c += s.into();
+        }
     }
 }
 
 /// Sets each of `acc` to `scale * sum(block)` of its `k`-wide block of `row`.
 fn sum_blocks(row: &[u32], k: usize, acc: &mut [u64], scale: u64) {
-    match k {
-        2 => sum_blocks_of::<2>(row, acc, scale),
-        3 => sum_blocks_of::<3>(row, acc, scale),
-        4 => sum_blocks_of::<4>(row, acc, scale),
-        _ => {
-            for (a, block) in acc.iter_mut().zip(row.chunks(k)) {
-                let s: u64 = block.iter().map(|&s| u64::from(s)).sum();
-                *a = s * scale;
-            }
-        }
+    for (a, block) in acc.iter_mut().zip(row.chunks(k)) {
+        let s: u64 = block.iter().map(|&s| u64::from(s)).sum();
+        *a = s * scale;
     }
 }
 
-/// [`sum_blocks`] for a block width known at compile time (unrolled; the usual factors),
-/// the column sums holding at most `K` rows; the last, partial block summed as it is.
-fn sum_blocks_of<const K: usize>(row: &[u32], acc: &mut [u64], scale: u64) {
-    let blocks = row.chunks_exact(K);
+/// Sets each of `out` to the rounded mean, on the 16-bit scale (`scale` per sample unit), of
+/// its `K`-wide block of `col` (column sums of `rows <= K` photo rows), for a block width known
+/// at compile time (unrolled; the usual factors); the last, partial block as it is.
+fn mean_blocks_of<const K: usize>(col: &[u32], rows: u32, scale: u16, out: &mut [u16]) {
+    // A full block sums at most K * K samples of 65535; with half the divisor added, `num` stays
+    // below 2^23. Then `num * ceil(2^32 / n) >> 32` is the integer quotient: the multiplier
+    // exceeds 2^32 / n by under 1, which adds under 2^23 / 2^32 = 2^-9 to a quotient whose
+    // fraction is at most 1 - 1 / n, and n <= 64 (a 32 x 32 -> 64-bit multiply per block,
+    // vectorised, where a division is not).
+    const { assert!(2 <= K && K <= 8) };
+    let n = rows * K as u32;
+    // n >= 2, so the multiplier fits 32 bits.
+    let multiplier = (1u64 << 32).div_ceil(u64::from(n)) as u32;
+    let half = n / 2;
+    let scale = u32::from(scale);
+    let blocks = col.chunks_exact(K);
     let rest = blocks.remainder();
-    let n = acc.len().min(row.len() / K);
-    // A block of K columns of at most K rows of 16-bit samples sums to under 2^32 for K
-    // up to 256: 32-bit adds.
-    const { assert!(K <= 256) };
-    for (a, block) in acc[..n].iter_mut().zip(blocks) {
+    let full = out.len().min(col.len() / K);
+    for (o, block) in out[..full].iter_mut().zip(blocks) {
         let s: u32 = block.iter().sum();
-        *a = u64::from(s) * scale;
+        *o = ((u64::from(s * scale + half) * u64::from(multiplier)) >> 32) as u16;
     }
-    if let Some(a) = acc.get_mut(n)
+    if let Some(o) = out.get_mut(full)
         && !rest.is_empty()
     {
-        *a = rest.iter().map(|&s| u64::from(s)).sum::<u64>() * scale;
+        let s: u64 = rest.iter().map(|&s| u64::from(s)).sum();
+        *o = rounded_mean(s * u64::from(scale), u64::from(rows) * rest.len() as u64);
     }
 }
 
@@ -188,6 +204,43 @@ mod tests {
                 assert_eq!(u64::from(rounded_mean(sum, n)), (sum + n / 2) / n);
             }
         }
+    }
+
+    /// Every block sum a `K`-wide block of `rows` rows can have, at both scales: the f32
+    /// quotient is the integer one (the widest block allowed, 8 x 8, included).
+    fn check_every_block_sum<const K: usize>() {
+        for rows in 1..=K as u32 {
+            let n = rows * K as u32;
+            for scale in [1u16, 257] {
+                let most = 65_535 * n / u32::from(scale);
+                let all: Vec<u32> = (0..=most).collect();
+                for sums in all.chunks(1 << 14) {
+                    // One block per sum, the sum in its first column; then a partial block.
+                    let mut col = vec![0u32; sums.len() * K + 1];
+                    for (i, &s) in sums.iter().enumerate() {
+                        col[i * K] = s;
+                    }
+                    col[sums.len() * K] = 7;
+                    let mut out = vec![0u16; sums.len() + 1];
+                    mean_blocks_of::<K>(&col, rows, scale, &mut out);
+                    for (&s, &o) in sums.iter().zip(&out) {
+                        let num = s * u32::from(scale) + n / 2;
+                        assert_eq!(u32::from(o), num / n, "K {K}, rows {rows}, sum {s}");
+                    }
+                    // The partial last block: one column of `rows` rows.
+                    let want = (7 * u64::from(scale) + u64::from(rows) / 2) / u64::from(rows);
+                    assert_eq!(u64::from(out[sums.len()]), want);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn block_means_in_f32_are_the_integer_quotients() {
+        check_every_block_sum::<2>();
+        check_every_block_sum::<3>();
+        check_every_block_sum::<4>();
+        check_every_block_sum::<8>();
     }
 
     #[test]
