@@ -5,7 +5,7 @@ use facade_core::Axis;
 use crate::evidence::{evidence, outermost};
 use crate::peaks::{self, Peak};
 use crate::profile::{BandProfiles, ProfileAccumulator};
-use crate::refine::refine;
+use crate::refine::{Line, refine};
 use crate::work::{WorkGrid, for_each_work_row};
 use crate::{LumaRef, Params, Region, SplitError};
 
@@ -121,7 +121,7 @@ fn axis_splits(
     };
     let factor = f64::from(grid.factor);
     let (lo_px, hi_px) = (f64::from(lo), f64::from(hi));
-    let mut splits: Vec<Split> = found
+    let lines: Vec<Line> = found
         .iter()
         .map(|p| {
             let step = ev.step[p.index];
@@ -132,16 +132,25 @@ fn axis_splits(
                     position = q as f64;
                 }
             }
-            let mut position_px = lo_px + position * factor;
-            if params.refine && grid.factor > 1 {
-                let stride = (grid.factor / 4).max(1);
-                let radius = grid.factor.div_ceil(2);
-                position_px = refine(image, region, axis, position_px, radius, stride, step);
+            Line {
+                position_px: lo_px + position * factor,
+                step,
             }
-            Split {
-                position_px,
-                strength: p.prominence / mean(e),
-            }
+        })
+        .collect();
+    let positions = if params.refine && grid.factor > 1 {
+        let stride = (grid.factor / 4).max(1);
+        let radius = grid.factor.div_ceil(2);
+        refine(image, region, axis, &lines, radius, stride)
+    } else {
+        lines.iter().map(|l| l.position_px).collect()
+    };
+    let mut splits: Vec<Split> = found
+        .iter()
+        .zip(positions)
+        .map(|(p, position_px)| Split {
+            position_px,
+            strength: p.prominence / mean(e),
         })
         .filter(|s| s.position_px > lo_px && s.position_px < hi_px)
         .collect();
