@@ -62,12 +62,19 @@ pub struct ProfileAccumulator {
     height: usize,
     prev: Vec<u16>,
     row: usize,
-    /// X profile sums of the rows of the current band, per column.
-    col_energy: Vec<u64>,
-    /// Y-oriented energy per column (the X axis's cross profile), over all rows so far.
-    col_cross: Vec<u64>,
+    /// X profile sums of the rows of the current band, per column, since the last flush.
+    col_energy: Vec<u32>,
+    /// Y-oriented energy per column (the X axis's cross profile), since the last flush into
+    /// `cross_total`.
+    col_cross: Vec<u32>,
+    /// Y-oriented energy per column over all rows flushed so far.
+    cross_total: Vec<u64>,
+    /// The Y-oriented energy of each column of the last row (the Y profile's, summed per band).
+    row_energy: Vec<u32>,
+    /// Rows summed into `col_energy` and into `col_cross` since each was last flushed.
+    energy_rows: usize,
+    cross_rows: usize,
     x_bands: usize,
-    y_bands: usize,
     /// Column ranges of the Y profile's bands.
     y_band_cols: Vec<(usize, usize)>,
     pub x: BandProfiles,
@@ -86,8 +93,11 @@ impl ProfileAccumulator {
             row: 0,
             col_energy: vec![0; width + 1],
             col_cross: vec![0; width + 1],
+            cross_total: vec![0; width + 1],
+            row_energy: vec![0; width],
+            energy_rows: 0,
+            cross_rows: 0,
             x_bands,
-            y_bands,
             y_band_cols,
             x: BandProfiles::new(x_bands, width),
             y: BandProfiles::new(y_bands, height),
@@ -99,45 +109,68 @@ impl ProfileAccumulator {
         debug_assert_eq!(cur.len(), self.width);
         let y = self.row;
         // Row 0 has no vertical difference (see the first column in `row_kernel`).
-        for s in (0..self.y_bands).filter(|_| y > 0) {
-            let (c0, c1) = self.y_band_cols[s];
-            if c0 == c1 {
-                continue;
-            }
-            let sums = row_kernel(
-                &cur[c0..c1],
-                &self.prev[c0..c1],
-                c0.checked_sub(1).map(|c| cur[c]),
-                &mut self.col_energy[c0..c1],
-                &mut self.col_cross[c0..c1],
+        if y > 0 && !cur.is_empty() {
+            let cross = row_kernel(
+                cur,
+                &self.prev,
+                &mut self.col_energy,
+                &mut self.col_cross,
+                &mut self.row_energy,
             );
-            self.y.energy[s][y] += sums.energy as f64;
-            self.y.cross[y] += sums.cross as f64;
+            // Integer band sums, exact in f64 (as the per-band sums of the cross energy were).
+            for (s, &(c0, c1)) in self.y_band_cols.iter().enumerate() {
+                let e: u64 = self.row_energy[c0..c1].iter().map(|&e| u64::from(e)).sum();
+                self.y.energy[s][y] += e as f64;
+            }
+            self.y.cross[y] += cross as f64;
+        }
+        if y > 0 {
+            self.energy_rows += 1;
+            self.cross_rows += 1;
+        }
+        if self.cross_rows == ROWS_PER_FLUSH {
+            self.flush_cross();
         }
         self.prev.copy_from_slice(cur);
         self.row += 1;
         let band = y * self.x_bands / self.height;
         let next_band = (y + 1) * self.x_bands / self.height;
-        if next_band != band || self.row == self.height {
+        if next_band != band || self.row == self.height || self.energy_rows == ROWS_PER_FLUSH {
             self.flush_columns(band);
         }
         if self.row == self.height {
-            for (c, &v) in self.x.cross.iter_mut().zip(&self.col_cross) {
+            self.flush_cross();
+            for (c, &v) in self.x.cross.iter_mut().zip(&self.cross_total) {
                 *c = v as f64;
             }
         }
     }
 
+    /// Adds the current band's column sums to its X profile (a band may be flushed in parts:
+    /// integer-valued partial sums add exactly).
     fn flush_columns(&mut self, band: usize) {
         for (e, c) in self.x.energy[band]
             .iter_mut()
             .zip(self.col_energy.iter_mut())
         {
-            *e += *c as f64;
+            *e += f64::from(*c);
             *c = 0;
         }
+        self.energy_rows = 0;
+    }
+
+    fn flush_cross(&mut self) {
+        for (t, c) in self.cross_total.iter_mut().zip(self.col_cross.iter_mut()) {
+            *t += u64::from(*c);
+            *c = 0;
+        }
+        self.cross_rows = 0;
     }
 }
+
+/// Rows a 32-bit per-column sum takes before it is moved to a wider one: an oriented energy is
+/// at most `4 * 65535` (on the 16-bit scale, in quarters), and `2^14` of them fit 32 bits.
+const ROWS_PER_FLUSH: usize = 1 << 14;
 
 /// Index ranges of `bands` bands over `0..n`: index `t` is in band `t * bands / n`, the same
 /// rule that assigns rows to the X profile's bands (so transposing an image transposes its
@@ -148,40 +181,140 @@ fn band_ranges(n: usize, bands: usize) -> Vec<(usize, usize)> {
         .collect()
 }
 
-/// Row sums of one row segment.
-struct RowSums {
-    energy: u64,
-    cross: u64,
-}
-
-/// One row segment: returns the Y profile's energy and cross energy of the segment and adds the
-/// X profile's energy and cross energy per column into `col_energy` and `col_cross`. `left` is
-/// the sample left of the segment, if any (the image's first column has no horizontal
-/// difference).
+/// One row: adds the X profile's energy and the X axis's cross energy per column into
+/// `col_energy` and `col_cross`, sets `row_energy` to each column's Y-oriented energy (the Y
+/// profile's) and returns the row's cross energy (the Y axis's). The image's first column has
+/// no horizontal difference.
 fn row_kernel(
     cur: &[u16],
     prev: &[u16],
-    left: Option<u16>,
-    col_energy: &mut [u64],
-    col_cross: &mut [u64],
-) -> RowSums {
+    col_energy: &mut [u32],
+    col_cross: &mut [u32],
+    row_energy: &mut [u32],
+) -> u64 {
     let w = CROSS_WEIGHT_QUARTERS;
-    let (mut energy, mut cross) = (0u64, 0u64);
+    let mut cross = 0u64;
     // The image's first column has no horizontal difference, so its orientation is unknown:
     // it is left out rather than counted as purely vertical-gradient.
-    let skip = usize::from(left.is_none());
-    let mut l = i32::from(left.unwrap_or(cur[0]));
-    let cols = col_energy.iter_mut().zip(col_cross.iter_mut()).skip(skip);
-    for ((&c, &p), (ce, cc)) in cur.iter().zip(prev).skip(skip).zip(cols) {
-        let c = i32::from(c);
-        let (ay, ax) = ((c - i32::from(p)).abs(), (c - l).abs());
-        l = c;
-        let ey = (4 * ay - w * ax).max(0) as u64;
-        let ex = (4 * ax - w * ay).max(0) as u64;
-        energy += ey;
-        cross += ex;
-        *cc += ey;
-        *ce += ex;
+    row_energy[0] = 0;
+    let mut l = i32::from(cur[0]);
+    let (cur, prev) = (&cur[1..], &prev[1..]);
+    let (col_energy, col_cross) = (&mut col_energy[1..], &mut col_cross[1..]);
+    let row_energy = &mut row_energy[1..];
+    // 32-bit lanes (four to a vector, where 64-bit sums took two): the row's sum in runs of
+    // `ROWS_PER_FLUSH` columns, which fit 32 bits as the columns' sums do.
+    let runs = cur
+        .chunks(ROWS_PER_FLUSH)
+        .zip(prev.chunks(ROWS_PER_FLUSH))
+        .zip(col_energy.chunks_mut(ROWS_PER_FLUSH))
+        .zip(col_cross.chunks_mut(ROWS_PER_FLUSH))
+        .zip(row_energy.chunks_mut(ROWS_PER_FLUSH));
+    for ((((cur, prev), col_energy), col_cross), row_energy) in runs {
+        let mut run_cross = 0u32;
+        let cols = col_energy.iter_mut().zip(col_cross.iter_mut());
+        for (((&c, &p), (ce, cc)), re) in cur.iter().zip(prev).zip(cols).zip(row_energy) {
+            let c = i32::from(c);
+            let (ay, ax) = ((c - i32::from(p)).abs(), (c - l).abs());
+            l = c;
+            let ey = (4 * ay - w * ax).max(0) as u32;
+            let ex = (4 * ax - w * ay).max(0) as u32;
+            run_cross += ex;
+            *re = ey;
+            *cc += ey;
+            *ce += ex;
+        }
+        cross += u64::from(run_cross);
     }
-    RowSums { energy, cross }
+    cross
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The definition, one pixel at a time in 64-bit sums: both axes' band profiles.
+    fn naive(rows: &[Vec<u16>]) -> (BandProfiles, BandProfiles) {
+        let (h, w) = (rows.len(), rows[0].len());
+        let (x_bands, y_bands) = (STRIPS.min(h), STRIPS.min(w));
+        let band_of_col: Vec<usize> = {
+            let ranges = band_ranges(w, y_bands);
+            (0..w)
+                .map(|c| ranges.iter().position(|&(a, b)| a <= c && c < b).unwrap())
+                .collect()
+        };
+        let mut x_energy = vec![vec![0u64; w + 1]; x_bands];
+        let mut x_cross = vec![0u64; w + 1];
+        let mut y_energy = vec![vec![0u64; h + 1]; y_bands];
+        let mut y_cross = vec![0u64; h + 1];
+        let q = CROSS_WEIGHT_QUARTERS;
+        for y in 1..h {
+            for x in 1..w {
+                let c = i32::from(rows[y][x]);
+                let ay = (c - i32::from(rows[y - 1][x])).abs();
+                let ax = (c - i32::from(rows[y][x - 1])).abs();
+                let ey = (4 * ay - q * ax).max(0) as u64;
+                let ex = (4 * ax - q * ay).max(0) as u64;
+                y_energy[band_of_col[x]][y] += ey;
+                y_cross[y] += ex;
+                x_energy[y * x_bands / h][x] += ex;
+                x_cross[x] += ey;
+            }
+        }
+        let f = |v: Vec<u64>| v.into_iter().map(|e| e as f64).collect::<Vec<f64>>();
+        let x = BandProfiles {
+            energy: x_energy.into_iter().map(f).collect(),
+            cross: f(x_cross),
+        };
+        let y = BandProfiles {
+            energy: y_energy.into_iter().map(f).collect(),
+            cross: f(y_cross),
+        };
+        (x, y)
+    }
+
+    fn accumulate(rows: &[Vec<u16>]) -> (BandProfiles, BandProfiles) {
+        let mut acc = ProfileAccumulator::new(rows[0].len(), rows.len());
+        for row in rows {
+            acc.push_row(row);
+        }
+        (acc.x, acc.y)
+    }
+
+    #[test]
+    fn profiles_are_the_per_pixel_sums_past_the_32_bit_runs() {
+        let mut rng = crate::synth::Rng::new(5);
+        let random: Vec<Vec<u16>> = (0..29)
+            .map(|_| (0..37).map(|_| (rng.unit() * 65_535.0) as u16).collect())
+            .collect();
+        // Rows alternating black and white: the largest vertical-edge energy at every pixel,
+        // in more rows than a 32-bit column sum holds (the cross sums of the X axis).
+        let tall: Vec<Vec<u16>> = (0..ROWS_PER_FLUSH + 40)
+            .map(|y| vec![if y % 2 == 0 { 0 } else { 65_535 }; 3])
+            .collect();
+        // Columns alternating: the largest horizontal-edge energy, in a row segment longer
+        // than a 32-bit run and in bands of more rows than a 32-bit column sum holds.
+        let wide: Vec<Vec<u16>> = (0..3)
+            .map(|_| {
+                (0..8 * ROWS_PER_FLUSH + 24)
+                    .map(|x| if x % 2 == 0 { 0 } else { 65_535 })
+                    .collect()
+            })
+            .collect();
+        let tall_stripes: Vec<Vec<u16>> = (0..8 * ROWS_PER_FLUSH + 80)
+            .map(|_| vec![0, 65_535])
+            .collect();
+        for (name, rows) in [
+            ("random", &random),
+            ("tall", &tall),
+            ("wide", &wide),
+            ("tall stripes", &tall_stripes),
+        ] {
+            assert_eq!(accumulate(rows), naive(rows), "{name}");
+        }
+        // The sums would have wrapped in 32 bits.
+        let (x, _) = accumulate(&tall);
+        assert!(x.cross[1] > f64::from(u32::MAX));
+        let (x, _) = accumulate(&tall_stripes);
+        assert!(x.energy[0][1] > f64::from(u32::MAX));
+    }
 }
