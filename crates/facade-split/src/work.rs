@@ -63,13 +63,10 @@ pub fn for_each_work_row(image: LumaRef<'_>, grid: &WorkGrid, mut f: impl FnMut(
     for j in 0..grid.height {
         let ys = r.y0 as usize + j * k;
         let ye = (ys + k).min(r.y1 as usize);
-        for y in ys..ye {
-            let start = y * stride + r.x0 as usize;
-            // The band's first row sets the sums (no separate clearing pass).
-            match image.samples {
-                SamplesRef::U8(v) => add_row(&v[start..start + row_len], &mut col, y == ys),
-                SamplesRef::U16(v) => add_row(&v[start..start + row_len], &mut col, y == ys),
-            }
+        let first = ys * stride + r.x0 as usize;
+        match image.samples {
+            SamplesRef::U8(v) => sum_band(&v[first..], stride, ye - ys, &mut col),
+            SamplesRef::U16(v) => sum_band(&v[first..], stride, ye - ys, &mut col),
         }
         let rows = (ye - ys) as u32;
         match k {
@@ -105,16 +102,41 @@ fn rounded_mean(sum: u64, n: u64) -> u16 {
     q as u16
 }
 
-/// Adds each sample of `row` to its column's sum, or with `first` sets the sums to the samples
-/// (a band holds at most 2^16 rows of 16-bit samples, far more than any working factor).
-fn add_row<T: Copy + Into<u32>>(row: &[T], col: &mut [u32], first: bool) {
-    if first {
-        for (c, &s) in col.iter_mut().zip(row) {
-            *c = s.into();
+/// Sets `col` to the column sums of `rows` photo rows starting at `v[0]`, `stride` samples
+/// apart (a band holds at most 2^16 rows of 16-bit samples, far more than any working
+/// factor). Up to four rows at a time: each column sum is read and written once per four rows.
+fn sum_band<T: Copy + Into<u32>>(v: &[T], stride: usize, rows: usize, col: &mut [u32]) {
+    let n = col.len();
+    let row = |i: usize| &v[i * stride..i * stride + n];
+    let mut done = 0;
+    while done < rows {
+        let set = done == 0;
+        match rows - done {
+            1 => add_rows(set, [row(done)], col),
+            2 => add_rows(set, [row(done), row(done + 1)], col),
+            3 => add_rows(set, [row(done), row(done + 1), row(done + 2)], col),
+            _ => add_rows(
+                set,
+                [row(done), row(done + 1), row(done + 2), row(done + 3)],
+                col,
+            ),
+        }
+        done += (rows - done).min(4);
+    }
+}
+
+/// Adds the column sums of `R` rows to `col`, or with `set` sets `col` to them.
+fn add_rows<T: Copy + Into<u32>, const R: usize>(set: bool, rows: [&[T]; R], col: &mut [u32]) {
+    let n = col.len();
+    let rows = rows.map(|r| &r[..n]);
+    let sum = |i: usize| -> u32 { rows.iter().map(|r| r[i].into()).sum() };
+    if set {
+        for (i, c) in col.iter_mut().enumerate() {
+            *c = sum(i);
         }
     } else {
-        for (c, &s) in col.iter_mut().zip(row) {
-            *c += s.into();
+        for (i, c) in col.iter_mut().enumerate() {
+            *c += sum(i);
         }
     }
 }
