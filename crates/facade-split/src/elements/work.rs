@@ -166,13 +166,28 @@ fn colour_features(rgb: &[u8], src_w: usize, k: usize, w: usize, h: usize) -> (V
         let wy = (y / k).min(h - 1);
         let band_ends = y + 1 == src_h || ((y + 1) / k).min(h - 1) != wy;
         if band_ends {
-            for c in 0..w {
+            let (br, sat) = (
+                &mut br[wy * w..(wy + 1) * w],
+                &mut sat[wy * w..(wy + 1) * w],
+            );
+            // The columns before the last span k photo columns each: one divisor, and for the
+            // usual factors unrolled 32-bit sums.
+            let full = w.saturating_sub(1).min(src_w / k);
+            let n = (k as u32 * band_rows).max(1) as f32 * 255.0;
+            let (col_b, col_s) = (&col_br[..full * k], &col_sat[..full * k]);
+            let (br_full, sat_full) = (&mut br[..full], &mut sat[..full]);
+            match k {
+                2 => block_means::<2>(col_b, col_s, n, br_full, sat_full),
+                3 => block_means::<3>(col_b, col_s, n, br_full, sat_full),
+                4 => block_means::<4>(col_b, col_s, n, br_full, sat_full),
+                _ => (0..full).for_each(|c| {
+                    (br_full[c], sat_full[c]) = span_mean(col_b, col_s, (c * k, (c + 1) * k), n);
+                }),
+            }
+            for c in full..w {
                 let (x0, x1) = span(c);
-                let sb: i64 = col_br[x0..x1].iter().map(|&v| i64::from(v)).sum();
-                let ss: u64 = col_sat[x0..x1].iter().map(|&v| u64::from(v)).sum();
                 let n = (x1.saturating_sub(x0) as u32 * band_rows).max(1) as f32 * 255.0;
-                br[wy * w + c] = sb as f32 / n;
-                sat[wy * w + c] = ss as f32 / n;
+                (br[c], sat[c]) = span_mean(&col_br, &col_sat, (x0, x1), n);
             }
             col_br.fill(0);
             col_sat.fill(0);
@@ -180,6 +195,32 @@ fn colour_features(rgb: &[u8], src_w: usize, k: usize, w: usize, h: usize) -> (V
         }
     }
     (br, sat)
+}
+
+/// The means of the column sums `x0..x1`: their sums over the divisor `n`.
+fn span_mean(col_br: &[i32], col_sat: &[u32], (x0, x1): (usize, usize), n: f32) -> (f32, f32) {
+    let sb: i64 = col_br[x0..x1].iter().map(|&v| i64::from(v)).sum();
+    let ss: u64 = col_sat[x0..x1].iter().map(|&v| u64::from(v)).sum();
+    (sb as f32 / n, ss as f32 / n)
+}
+
+/// [`span_mean`] of each `K`-wide block of the column sums, for a block width known at compile
+/// time. A block of `K` columns of at most `K` rows of 8-bit values sums to well under 2^24,
+/// so the 32-bit sum converts to the same `f32` as the 64-bit one.
+fn block_means<const K: usize>(
+    col_br: &[i32],
+    col_sat: &[u32],
+    n: f32,
+    br: &mut [f32],
+    sat: &mut [f32],
+) {
+    const { assert!(K <= 8) };
+    let blocks = col_br.chunks_exact(K).zip(col_sat.chunks_exact(K));
+    for ((b, s), (ob, os)) in blocks.zip(br.iter_mut().zip(sat.iter_mut())) {
+        let sb: i32 = b.iter().sum();
+        let ss: u32 = s.iter().sum();
+        (*ob, *os) = (sb as f32 / n, ss as f32 / n);
+    }
 }
 
 #[cfg(test)]
@@ -206,27 +247,30 @@ mod tests {
 
     #[test]
     fn colour_features_match_the_definition() {
-        // 23 x 17 photo pixels on a 5 x 4 grid of 4-pixel cells: the last column and row take
-        // the remainder.
-        let (src_w, src_h, k, w, h) = (23usize, 17usize, 4, 5, 4);
+        // 53 x 17 photo pixels on grids of k-pixel cells (the unrolled widths and others):
+        // the last column and row take the remainder.
+        let (src_w, src_h) = (53usize, 17usize);
         let rgb: Vec<u8> = (0..src_w * src_h * 3)
             .map(|i| (i * 7919 % 251) as u8)
             .collect();
-        let (br, sat) = colour_features(&rgb, src_w, k, w, h);
-        let (nbr, nsat) = naive(&rgb, src_w, k, w, h);
-        for i in 0..w * h {
-            assert!(
-                (br[i] - nbr[i]).abs() < 1e-5,
-                "blue-red {i}: {} {}",
-                br[i],
-                nbr[i]
-            );
-            assert!(
-                (sat[i] - nsat[i]).abs() < 1e-5,
-                "saturation {i}: {} {}",
-                sat[i],
-                nsat[i]
-            );
+        for k in [1, 2, 3, 4, 5, 9] {
+            let (w, h) = (src_w.div_ceil(k), src_h.div_ceil(k));
+            let (br, sat) = colour_features(&rgb, src_w, k, w, h);
+            let (nbr, nsat) = naive(&rgb, src_w, k, w, h);
+            for i in 0..w * h {
+                assert!(
+                    (br[i] - nbr[i]).abs() < 1e-5,
+                    "k {k}, blue-red {i}: {} {}",
+                    br[i],
+                    nbr[i]
+                );
+                assert!(
+                    (sat[i] - nsat[i]).abs() < 1e-5,
+                    "k {k}, saturation {i}: {} {}",
+                    sat[i],
+                    nsat[i]
+                );
+            }
         }
     }
 }
