@@ -8,7 +8,7 @@ use super::blobs::segment_blobs;
 use super::contrast::Contrast;
 use super::segment::{MAX_ASPECT, MIN_ASPECT, WorkBox, stretched_work_px};
 use super::work::WorkImage;
-use crate::{LumaRef, Params, Region, detect_axis, detect_region};
+use crate::{LumaRef, Params, Region, detect_axis};
 use facade_core::Axis;
 
 /// Where a candidate came from.
@@ -37,8 +37,9 @@ fn tile_grid(image: LumaRef<'_>, work: &WorkImage) -> Vec<Vec<WorkBox>> {
     };
     let full = Region::new(0, 0, image.width_px(), image.height_px());
     let mut ys = vec![0.0];
-    if let Ok(top) = detect_region(image, full, &split) {
-        ys.extend(top.y.positions_px());
+    // The floors alone: the full photo's vertical lines are not used (each strip has its own).
+    if let Ok(floors) = detect_axis(image, full, Axis::Y, &split) {
+        ys.extend(floors.positions_px());
     }
     ys.push(f64::from(image.height_px()));
     let mut strips = Vec::new();
