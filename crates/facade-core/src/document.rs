@@ -96,6 +96,10 @@ pub struct Facade {
     pub(crate) sizing: Vec<SizingOverride>,
     /// The next id to hand out for shapes, groups and materials; larger than every id in use.
     pub(crate) next_id: u64,
+    /// Set on the working copy of a [`Facade::batch`]: its edits leave the check of the whole
+    /// document to the end of the batch. Never saved; false outside a batch.
+    #[serde(skip)]
+    pub(crate) in_batch: bool,
 }
 
 impl Facade {
@@ -134,6 +138,7 @@ impl Facade {
             rectified_from: None,
             sizing: Vec::new(),
             next_id: next_id + 1,
+            in_batch: false,
         };
         doc.frame_defaults();
         Ok(doc)
@@ -265,13 +270,38 @@ impl Facade {
         self.groups.iter().find(|g| g.id == id)
     }
 
-    /// Runs `f` on a copy and keeps the copy only if `f` succeeds and the result is valid.
+    /// Runs `f` on a copy and keeps the copy only if `f` succeeds and the result is valid
+    /// (inside a [`Facade::batch`], valid is checked once, at the batch's end).
     fn transact<T>(&mut self, f: impl FnOnce(&mut Self) -> EditResult<T>) -> EditResult<T> {
         let mut copy = self.clone();
         let out = f(&mut copy)?;
         // In every build, not only in debug ones: a bad result must never reach the history,
         // where undo or redo would restore it.
-        crate::validate::check(&copy).map_err(EditError::from)?;
+        if !self.in_batch {
+            crate::validate::check(&copy).map_err(EditError::from)?;
+        }
+        *self = copy;
+        Ok(out)
+    }
+
+    /// Runs `f`, a sequence of edits, as one edit: each edit in it still succeeds or fails as
+    /// a whole, but the whole document is checked once, after `f`, instead of after each edit,
+    /// and the result is kept only if `f` succeeds and the result is valid. A failed batch
+    /// leaves the document as it was. For automatic steps of many edits (the build's
+    /// modeling), where checking after each edit cost more than the edits.
+    pub fn batch<T, E: From<EditError>>(
+        &mut self,
+        f: impl FnOnce(&mut Self) -> Result<T, E>,
+    ) -> Result<T, E> {
+        if self.in_batch {
+            // Nested: the outer batch checks.
+            return f(self);
+        }
+        let mut copy = self.clone();
+        copy.in_batch = true;
+        let out = f(&mut copy)?;
+        copy.in_batch = false;
+        crate::validate::check(&copy).map_err(|p| E::from(EditError::from(p)))?;
         *self = copy;
         Ok(out)
     }
@@ -695,6 +725,68 @@ mod tests {
             "{r:?}"
         );
         assert_eq!(d, before, "the document is as it was");
+    }
+
+    /// The edits of a build's modeling, on `d`: splits, a depth, a material, a group.
+    fn some_edits(d: &mut Facade) -> EditResult<()> {
+        // The top floor, 100 x 40 px.
+        let floor = d.tree().leaves().next().map(|l| l.id).expect("a leaf");
+        let cols = d.split(floor, Axis::X, &[30.0, 60.0])?;
+        let rows = d.split(cols[1], Axis::Y, &[10.0, 25.0])?;
+        d.set_depth(&rows[1..2], -0.25)?;
+        d.set_material(&rows[1..2], Material::GLASS)?;
+        d.create_group(&[cols[0], cols[2]], "piers")?;
+        Ok(())
+    }
+
+    #[test]
+    fn a_batch_is_its_edits_one_by_one_checked_once() {
+        let mut one_by_one = doc();
+        some_edits(&mut one_by_one).expect("edits");
+        let mut batched = doc();
+        batched.batch(some_edits).expect("batch");
+        assert_eq!(batched, one_by_one);
+        assert!(!batched.in_batch, "the flag does not outlive the batch");
+        // Nested batches are the outer one.
+        let mut nested = doc();
+        nested.batch(|d| d.batch(some_edits)).expect("nested batch");
+        assert_eq!(nested, one_by_one);
+    }
+
+    #[test]
+    fn a_failed_or_invalid_batch_leaves_the_document_as_it_was() {
+        let mut d = doc();
+        let before = d.clone();
+        // An edit fails halfway through: the splits before it are undone too.
+        let r = d.batch(|d| {
+            some_edits(d)?;
+            let leaf = d.tree().leaves().next().map(|l| l.id).expect("a leaf");
+            d.split(leaf, Axis::X, &[-5.0])
+        });
+        assert!(r.is_err(), "{r:?}");
+        assert_eq!(d, before);
+        // Each edit passes, but the result is not a valid document: refused at the end.
+        let r = d.batch(|d| {
+            some_edits(d)?;
+            d.next_id = 0;
+            Ok::<_, EditError>(())
+        });
+        assert!(
+            matches!(&r, Err(EditError::Invalid { place, .. }) if place == "next_id"),
+            "{r:?}"
+        );
+        assert_eq!(d, before);
+        // And an edit inside a batch is not checked on its own (the batch's end is).
+        let r = d.batch(|d| {
+            d.transact(|c| {
+                c.next_id = 0;
+                Ok(())
+            })?;
+            d.next_id = before.next_id + 100;
+            Ok::<_, EditError>(())
+        });
+        assert!(r.is_ok(), "{r:?}");
+        assert_eq!(d.next_id, before.next_id + 100);
     }
 
     #[test]
