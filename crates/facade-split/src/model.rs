@@ -30,9 +30,12 @@ pub(crate) fn model(
     options: &BuildOptions,
 ) -> Result<Modeled, SplitError> {
     let root = doc.tree().root();
-    let mut made: Made = Vec::new();
-    partition(doc, root, non_overlapping(elements, None), &mut made)?;
-    finish(doc, &made, options)
+    // Hundreds of edits, checked as one (each check reads the whole document).
+    doc.batch(|doc| {
+        let mut made: Made = Vec::new();
+        partition(doc, root, non_overlapping(elements, None), &mut made)?;
+        finish(doc, &made, options)
+    })
 }
 
 /// What [`model_leaves`] did.
@@ -57,25 +60,27 @@ pub fn model_leaves(
     options: &BuildOptions,
 ) -> Result<LeafModel, SplitError> {
     let mut new = doc.clone();
-    let mut made: Made = Vec::new();
     let mut skipped_edited = 0;
-    for &leaf in leaves {
-        let Some(shape) = new.tree().get(leaf) else {
-            continue;
-        };
-        let Some(attrs) = shape.leaf() else {
-            continue;
-        };
-        let untouched = !attrs.is_edited() && new.group_of(leaf).is_none();
-        if !untouched {
-            skipped_edited += 1;
-            continue;
+    let modeled = new.batch(|new| {
+        let mut made: Made = Vec::new();
+        for &leaf in leaves {
+            let Some(shape) = new.tree().get(leaf) else {
+                continue;
+            };
+            let Some(attrs) = shape.leaf() else {
+                continue;
+            };
+            let untouched = !attrs.is_edited() && new.group_of(leaf).is_none();
+            if !untouched {
+                skipped_edited += 1;
+                continue;
+            }
+            let r = shape.rect;
+            let boxes = non_overlapping(elements, Some([r.x0, r.y0, r.x1, r.y1]));
+            partition(new, leaf, boxes, &mut made)?;
         }
-        let r = shape.rect;
-        let boxes = non_overlapping(elements, Some([r.x0, r.y0, r.x1, r.y1]));
-        partition(&mut new, leaf, boxes, &mut made)?;
-    }
-    let modeled = finish(&mut new, &made, options)?;
+        finish(new, &made, options)
+    })?;
     Ok(LeafModel {
         doc: new,
         windows: modeled.windows.len(),
