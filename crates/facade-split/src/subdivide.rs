@@ -37,12 +37,16 @@ pub fn subdivide(
 ) -> Result<Facade, SplitError> {
     let mut doc = Facade::new(photo, metres_per_px)?;
     let root = doc.tree().root();
-    subdivide_leaf(&mut doc, root, image, &options.params)?;
-    if options.groups {
-        for (i, members) in groups::propose_groups(image, &doc).iter().enumerate() {
-            doc.create_group(members, &format!("similar tiles {}", i + 1))?;
+    // The floors' and tiles' splits and the groups, checked as one edit.
+    doc.batch(|doc| {
+        subdivide_leaf(doc, root, image, &options.params)?;
+        if options.groups {
+            for (i, members) in groups::propose_groups(image, doc).iter().enumerate() {
+                doc.create_group(members, &format!("similar tiles {}", i + 1))?;
+            }
         }
-    }
+        Ok::<_, SplitError>(())
+    })?;
     Ok(doc)
 }
 
