@@ -71,7 +71,7 @@ pub struct Group {
 }
 
 /// A facade document.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Facade {
     pub(crate) format_version: u32,
@@ -97,9 +97,82 @@ pub struct Facade {
     /// The next id to hand out for shapes, groups and materials; larger than every id in use.
     pub(crate) next_id: u64,
     /// Set on the working copy of a [`Facade::batch`]: its edits leave the check of the whole
-    /// document to the end of the batch. Never saved; false outside a batch.
+    /// document to the end of the batch. Never saved, never cloned (a clone is a document
+    /// outside any batch) and not compared: false everywhere but on that copy.
     #[serde(skip)]
     pub(crate) in_batch: bool,
+}
+
+impl Clone for Facade {
+    fn clone(&self) -> Self {
+        // Every field named, so a new one cannot be left out.
+        let Self {
+            format_version,
+            photo,
+            metres_per_px,
+            min_shape_px,
+            tree,
+            groups,
+            materials,
+            light,
+            camera,
+            render,
+            rectified_from,
+            sizing,
+            next_id,
+            in_batch: _,
+        } = self;
+        Self {
+            format_version: *format_version,
+            photo: photo.clone(),
+            metres_per_px: *metres_per_px,
+            min_shape_px: *min_shape_px,
+            tree: tree.clone(),
+            groups: groups.clone(),
+            materials: materials.clone(),
+            light: light.clone(),
+            camera: camera.clone(),
+            render: render.clone(),
+            rectified_from: rectified_from.clone(),
+            sizing: sizing.clone(),
+            next_id: *next_id,
+            in_batch: false,
+        }
+    }
+}
+
+impl PartialEq for Facade {
+    fn eq(&self, other: &Self) -> bool {
+        let Self {
+            format_version,
+            photo,
+            metres_per_px,
+            min_shape_px,
+            tree,
+            groups,
+            materials,
+            light,
+            camera,
+            render,
+            rectified_from,
+            sizing,
+            next_id,
+            in_batch: _,
+        } = self;
+        *format_version == other.format_version
+            && *photo == other.photo
+            && *metres_per_px == other.metres_per_px
+            && *min_shape_px == other.min_shape_px
+            && *tree == other.tree
+            && *groups == other.groups
+            && *materials == other.materials
+            && *light == other.light
+            && *camera == other.camera
+            && *render == other.render
+            && *rectified_from == other.rectified_from
+            && *sizing == other.sizing
+            && *next_id == other.next_id
+    }
 }
 
 impl Facade {
@@ -274,6 +347,7 @@ impl Facade {
     /// (inside a [`Facade::batch`], valid is checked once, at the batch's end).
     fn transact<T>(&mut self, f: impl FnOnce(&mut Self) -> EditResult<T>) -> EditResult<T> {
         let mut copy = self.clone();
+        copy.in_batch = self.in_batch;
         let out = f(&mut copy)?;
         // In every build, not only in debug ones: a bad result must never reach the history,
         // where undo or redo would restore it.
@@ -287,21 +361,21 @@ impl Facade {
     /// Runs `f`, a sequence of edits, as one edit: each edit in it still succeeds or fails as
     /// a whole, but the whole document is checked once, after `f`, instead of after each edit,
     /// and the result is kept only if `f` succeeds and the result is valid. A failed batch
-    /// leaves the document as it was. For automatic steps of many edits (the build's
-    /// modeling), where checking after each edit cost more than the edits.
+    /// leaves the document as it was (a nested one too: the outer batch goes on from the
+    /// document before it, and checks the result at its end). For automatic steps of many
+    /// edits (the build's modeling), where checking after each edit cost more than the edits.
     pub fn batch<T, E: From<EditError>>(
         &mut self,
         f: impl FnOnce(&mut Self) -> Result<T, E>,
     ) -> Result<T, E> {
-        if self.in_batch {
-            // Nested: the outer batch checks.
-            return f(self);
-        }
+        let outer = self.in_batch;
         let mut copy = self.clone();
         copy.in_batch = true;
         let out = f(&mut copy)?;
-        copy.in_batch = false;
-        crate::validate::check(&copy).map_err(|p| E::from(EditError::from(p)))?;
+        copy.in_batch = outer;
+        if !outer {
+            crate::validate::check(&copy).map_err(|p| E::from(EditError::from(p)))?;
+        }
         *self = copy;
         Ok(out)
     }
@@ -776,6 +850,29 @@ mod tests {
             "{r:?}"
         );
         assert_eq!(d, before);
+        // A nested batch that fails is undone, and the outer one goes on without it.
+        let mut outer = doc();
+        outer
+            .batch(|d| {
+                let inner = d.batch(|d| {
+                    some_edits(d)?;
+                    let leaf = d.tree().leaves().next().map(|l| l.id).expect("a leaf");
+                    d.split(leaf, Axis::X, &[-5.0])
+                });
+                assert!(inner.is_err());
+                assert_eq!(*d, before, "the inner batch's edits are undone");
+                // A clone made inside a batch is a document outside it: its edits are checked.
+                let mut c = d.clone();
+                assert!(d.in_batch && !c.in_batch);
+                let r = c.transact(|c| {
+                    c.next_id = 0;
+                    Ok(())
+                });
+                assert!(matches!(r, Err(EditError::Invalid { .. })), "{r:?}");
+                Ok::<_, EditError>(())
+            })
+            .expect("the outer batch");
+        assert_eq!(outer, before);
         // And an edit inside a batch is not checked on its own (the batch's end is).
         let r = d.batch(|d| {
             d.transact(|c| {
