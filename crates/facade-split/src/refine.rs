@@ -101,9 +101,10 @@ pub fn refine(
         .iter()
         .map(|line| {
             let centre = line.position_px.round() as i64;
-            let first = (centre - i64::from(radius_px) - 1).max(i64::from(lo) + 1) as u32;
-            let last = (centre + i64::from(radius_px) + 1).min(i64::from(hi) - 1) as u32;
-            (first <= last).then_some((first, last))
+            let first = (centre - i64::from(radius_px) - 1).max(i64::from(lo) + 1);
+            let last = (centre + i64::from(radius_px) + 1).min(i64::from(hi) - 1);
+            // Compared before narrowing: a line far outside the region has no window.
+            (first <= last).then_some((first as u32, last as u32))
         })
         .collect();
     let windows: Vec<(u32, u32)> = spans.iter().flatten().copied().collect();
@@ -185,6 +186,37 @@ mod tests {
                     .sum()
             })
             .collect()
+    }
+
+    #[test]
+    fn lines_without_a_window_keep_their_positions_in_order() {
+        let (w, h) = (41u32, 29u32);
+        let (u8s, _) = crate::luma::test_samples(w, h);
+        let image = LumaRef::from_u8(w, h, &u8s).unwrap();
+        let region = Region::new(10, 0, 30, h);
+        let line = |position_px: f64| Line {
+            position_px,
+            step: 1.0,
+        };
+        // Far left of the region, inside it, far right, non-finite, inside again.
+        let lines = [
+            line(-1e6),
+            line(15.0),
+            line(1e6),
+            line(f64::NAN),
+            line(25.0),
+        ];
+        let got = refine(image, region, Axis::X, &lines, 2, 1);
+        assert_eq!(got.len(), lines.len());
+        assert_eq!(got[0], -1e6);
+        assert_eq!(got[2], 1e6);
+        assert!(got[3].is_nan());
+        // The ones inside match each refined alone, and stay near where they were.
+        for i in [1, 4] {
+            let alone = refine(image, region, Axis::X, &lines[i..=i], 2, 1);
+            assert_eq!(got[i], alone[0]);
+            assert!((got[i] - lines[i].position_px).abs() <= 3.0, "{}", got[i]);
+        }
     }
 
     #[test]
