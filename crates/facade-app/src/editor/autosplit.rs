@@ -207,14 +207,18 @@ fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<JobResult, Str
         AutoSplitKind::SubdivideLeaves(leaves) => {
             let mut new = doc.clone();
             let mut made = 0;
-            for &leaf in leaves {
-                if !new.tree().get(leaf).is_some_and(|s| s.is_leaf()) {
-                    continue;
+            // One batch of edits, checked once.
+            new.batch(|new| {
+                for &leaf in leaves {
+                    if !new.tree().get(leaf).is_some_and(|s| s.is_leaf()) {
+                        continue;
+                    }
+                    facade_split::subdivide::subdivide_leaf(new, leaf, image, &params)?;
+                    made += 1;
                 }
-                facade_split::subdivide::subdivide_leaf(&mut new, leaf, image, &params)
-                    .map_err(|e| e.to_string())?;
-                made += 1;
-            }
+                Ok::<_, facade_split::SplitError>(())
+            })
+            .map_err(|e| e.to_string())?;
             let leaves_now = new.tree().leaves().count();
             Ok(JobResult {
                 doc: Some(new),
