@@ -88,9 +88,9 @@ const MAX_UNION: usize = 3;
 /// All candidates of a photo.
 pub(crate) fn candidates(image: LumaRef<'_>, work: &WorkImage, c: &Contrast) -> Vec<Candidate> {
     let strips = tile_grid(image, work);
-    let mut out: Vec<Candidate> = Vec::new();
-    let push = |b: WorkBox, source: Source, out: &mut Vec<Candidate>| {
-        if plausible(&b, work) && !out.iter().any(|o| same_box(&o.b, &b)) {
+    let mut out = Distinct::default();
+    let push = |b: WorkBox, source: Source, out: &mut Distinct| {
+        if plausible(&b, work) && !out.has_same(&b) {
             out.push(Candidate { b, source });
         }
     };
@@ -138,7 +138,37 @@ pub(crate) fn candidates(image: LumaRef<'_>, work: &WorkImage, c: &Contrast) -> 
         };
         push(grown, Source::Blob, &mut out);
     }
-    out
+    out.candidates
+}
+
+/// The candidates so far, indexed by the integer part of their left edge: a new box's
+/// duplicates ([`same_box`]: left edges within 0.5) are in the two buckets around its own,
+/// where scanning every candidate for each new one was quadratic. Only plausible boxes, whose
+/// edges are finite, are pushed or looked for.
+#[derive(Default)]
+struct Distinct {
+    candidates: Vec<Candidate>,
+    by_x0: std::collections::BTreeMap<i64, Vec<usize>>,
+}
+
+impl Distinct {
+    fn has_same(&self, b: &WorkBox) -> bool {
+        // With slack for the rounding of the bounds.
+        let lo = (b.x0 - 0.5 - 1e-9).floor() as i64;
+        let hi = (b.x0 + 0.5 + 1e-9).floor() as i64;
+        self.by_x0
+            .range(lo..=hi)
+            .flat_map(|(_, at)| at)
+            .any(|&i| same_box(&self.candidates[i].b, b))
+    }
+
+    fn push(&mut self, c: Candidate) {
+        self.by_x0
+            .entry(c.b.x0.floor() as i64)
+            .or_default()
+            .push(self.candidates.len());
+        self.candidates.push(c);
+    }
 }
 
 pub(crate) fn same_box(a: &WorkBox, b: &WorkBox) -> bool {
@@ -226,6 +256,44 @@ fn inner_x(work: &WorkImage, b: &WorkBox) -> Option<WorkBox> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_indexed_duplicates_are_the_scanned_ones() {
+        // Boxes on a coarse lattice of edges (many exact and near duplicates, differences of
+        // exactly 0.5 and just under), added when no earlier one is the same box, both ways.
+        let mut rng = crate::synth::Rng::new(21);
+        let mut distinct = Distinct::default();
+        let mut scanned: Vec<WorkBox> = Vec::new();
+        for _ in 0..4000 {
+            let edge = |rng: &mut crate::synth::Rng| {
+                let base = (rng.unit() * 40.0).floor() * 0.25 - 2.0;
+                base + [0.0, 1e-12, -1e-12, 0.499_999_999][(rng.unit() * 4.0) as usize % 4]
+            };
+            let (x0, y0) = (edge(&mut rng), edge(&mut rng));
+            let b = WorkBox {
+                x0,
+                y0,
+                x1: x0 + 1.0 + (rng.unit() * 3.0).floor() * 0.5,
+                y1: y0 + 1.0 + (rng.unit() * 3.0).floor() * 0.5,
+            };
+            let seen = scanned.iter().any(|o| same_box(o, &b));
+            assert_eq!(distinct.has_same(&b), seen, "{b:?}");
+            if !seen {
+                scanned.push(b);
+                distinct.push(Candidate {
+                    b,
+                    source: Source::Tile,
+                });
+            }
+        }
+        assert!(
+            scanned.len() > 100 && scanned.len() < 3000,
+            "{}",
+            scanned.len()
+        );
+        let got: Vec<WorkBox> = distinct.candidates.iter().map(|c| c.b).collect();
+        assert_eq!(got, scanned);
+    }
 
     /// A 120 x 80 wall (grey 160) with, at x 30..90, y 20..60, a window at 45..75 (light, 200)
     /// between two dark shutters (40) when `shutters`, else plain wall there.
