@@ -29,11 +29,19 @@ struct Bits {
 impl Bits {
     fn from_bools(mask: &[bool], w: usize, h: usize) -> Self {
         let words = w.div_ceil(64).max(1);
-        let mut data = vec![0u64; words * h];
+        let mut data = Vec::with_capacity(words * h);
         for y in 0..h {
-            for (x, &v) in mask[y * w..(y + 1) * w].iter().enumerate() {
-                data[y * words + x / 64] |= u64::from(v) << (x % 64);
-            }
+            // Each word gathered in a register (or-ing each pixel into the word in memory
+            // made every pixel wait for the one before).
+            let row = &mask[y * w..(y + 1) * w];
+            let start = data.len();
+            data.extend(row.chunks(64).map(|chunk| {
+                chunk
+                    .iter()
+                    .enumerate()
+                    .fold(0u64, |word, (i, &v)| word | u64::from(v) << i)
+            }));
+            data.resize(start + words, 0);
         }
         Self { w, h, words, data }
     }
@@ -402,6 +410,29 @@ mod tests {
                     components(&mask, w, h),
                     "{w} x {h} at {density}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn bits_hold_the_mask_and_nothing_past_the_width() {
+        let mut rng = crate::synth::Rng::new(12);
+        for (w, h) in [
+            (1, 3),
+            (23, 17),
+            (63, 2),
+            (64, 9),
+            (65, 4),
+            (150, 40),
+            (0, 3),
+        ] {
+            let mask: Vec<bool> = (0..w * h).map(|_| rng.unit() < 0.5).collect();
+            let bits = Bits::from_bools(&mask, w, h);
+            assert_eq!(bits.data.len(), bits.words * h);
+            assert_eq!(bits.to_bools(), mask, "{w} x {h}");
+            for y in 0..h {
+                let last = bits.data[y * bits.words + bits.words - 1];
+                assert_eq!(last & !bits.tail(), 0, "{w} x {h}: bits past the width");
             }
         }
     }
