@@ -56,11 +56,13 @@ impl Contrast {
         let wall = wall_levels(work);
         let scale = median_luma(work).max(MIN_WALL_LEVEL);
         for (y, &level) in wall.iter().enumerate() {
-            for x in 0..w {
-                let i = y * w + x;
-                if work.valid[i] {
-                    signed[i] = (level - work.luma[i]) / scale;
-                }
+            let row = y * w..(y + 1) * w;
+            let pixels = work.luma[row.clone()].iter().zip(&work.valid[row.clone()]);
+            // Every pixel's quotient (finite: the scale is positive), then the valid ones kept:
+            // a select, so it runs four to a vector, where a conditional store did not.
+            for (s, (&l, &valid)) in signed[row].iter_mut().zip(pixels) {
+                let c = (level - l) / scale;
+                *s = if valid { c } else { 0.0 };
             }
         }
         let samples = signed
