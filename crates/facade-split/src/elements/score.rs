@@ -55,21 +55,22 @@ impl<const N: usize> Sat<N> {
     ) -> Self {
         storage.clear();
         storage.reserve((w + 1) * (h + 1));
-        storage.extend(std::iter::repeat_n([0.0f64; N], w + 1));
+        // Each row of the tables is summed into `here` from the one above, then appended: the
+        // loop over the pixels makes no call (a push may grow the storage), so what `value`
+        // keeps (the statistics summed alongside) can stay in registers.
+        let (mut above, mut here) = (vec![[0.0f64; N]; w + 1], vec![[0.0f64; N]; w + 1]);
+        storage.extend_from_slice(&above);
         for y in 0..h {
             let mut row = [0.0f64; N];
-            let above = y * (w + 1);
-            storage.push([0.0; N]);
-            for x in 0..w {
+            for (x, (h, up)) in here[1..].iter_mut().zip(&above[1..]).enumerate() {
                 let v = value(x, y);
-                let up = storage[above + x + 1];
-                let mut here = [0.0f64; N];
                 for k in 0..N {
                     row[k] += f64::from(v[k]);
-                    here[k] = up[k] + row[k];
+                    h[k] = up[k] + row[k];
                 }
-                storage.push(here);
             }
+            storage.extend_from_slice(&here);
+            std::mem::swap(&mut above, &mut here);
         }
         Self { w, s: storage }
     }
