@@ -71,7 +71,7 @@ pub struct Group {
 }
 
 /// A facade document.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Facade {
     pub(crate) format_version: u32,
@@ -97,81 +97,26 @@ pub struct Facade {
     /// The next id to hand out for shapes, groups and materials; larger than every id in use.
     pub(crate) next_id: u64,
     /// Set on the working copy of a [`Facade::batch`]: its edits leave the check of the whole
-    /// document to the end of the batch. Never saved, never cloned (a clone is a document
-    /// outside any batch) and not compared: false everywhere but on that copy.
+    /// document to the end of the batch. Never saved, cloned or compared.
     #[serde(skip)]
-    pub(crate) in_batch: bool,
+    pub(crate) in_batch: InBatch,
 }
 
-impl Clone for Facade {
+/// Whether a document is the working copy of a [`Facade::batch`]. A clone is never one (a
+/// document copied inside a batch is outside it, and its edits are checked), and it never makes
+/// two documents differ.
+#[derive(Debug, Default)]
+pub(crate) struct InBatch(pub(crate) bool);
+
+impl Clone for InBatch {
     fn clone(&self) -> Self {
-        // Every field named, so a new one cannot be left out.
-        let Self {
-            format_version,
-            photo,
-            metres_per_px,
-            min_shape_px,
-            tree,
-            groups,
-            materials,
-            light,
-            camera,
-            render,
-            rectified_from,
-            sizing,
-            next_id,
-            in_batch: _,
-        } = self;
-        Self {
-            format_version: *format_version,
-            photo: photo.clone(),
-            metres_per_px: *metres_per_px,
-            min_shape_px: *min_shape_px,
-            tree: tree.clone(),
-            groups: groups.clone(),
-            materials: materials.clone(),
-            light: light.clone(),
-            camera: camera.clone(),
-            render: render.clone(),
-            rectified_from: rectified_from.clone(),
-            sizing: sizing.clone(),
-            next_id: *next_id,
-            in_batch: false,
-        }
+        Self(false)
     }
 }
 
-impl PartialEq for Facade {
-    fn eq(&self, other: &Self) -> bool {
-        let Self {
-            format_version,
-            photo,
-            metres_per_px,
-            min_shape_px,
-            tree,
-            groups,
-            materials,
-            light,
-            camera,
-            render,
-            rectified_from,
-            sizing,
-            next_id,
-            in_batch: _,
-        } = self;
-        *format_version == other.format_version
-            && *photo == other.photo
-            && *metres_per_px == other.metres_per_px
-            && *min_shape_px == other.min_shape_px
-            && *tree == other.tree
-            && *groups == other.groups
-            && *materials == other.materials
-            && *light == other.light
-            && *camera == other.camera
-            && *render == other.render
-            && *rectified_from == other.rectified_from
-            && *sizing == other.sizing
-            && *next_id == other.next_id
+impl PartialEq for InBatch {
+    fn eq(&self, _: &Self) -> bool {
+        true
     }
 }
 
@@ -211,7 +156,7 @@ impl Facade {
             rectified_from: None,
             sizing: Vec::new(),
             next_id: next_id + 1,
-            in_batch: false,
+            in_batch: InBatch(false),
         };
         doc.frame_defaults();
         Ok(doc)
@@ -347,11 +292,11 @@ impl Facade {
     /// (inside a [`Facade::batch`], valid is checked once, at the batch's end).
     fn transact<T>(&mut self, f: impl FnOnce(&mut Self) -> EditResult<T>) -> EditResult<T> {
         let mut copy = self.clone();
-        copy.in_batch = self.in_batch;
+        copy.in_batch.0 = self.in_batch.0;
         let out = f(&mut copy)?;
         // In every build, not only in debug ones: a bad result must never reach the history,
         // where undo or redo would restore it.
-        if !self.in_batch {
+        if !self.in_batch.0 {
             crate::validate::check(&copy).map_err(EditError::from)?;
         }
         *self = copy;
@@ -368,11 +313,11 @@ impl Facade {
         &mut self,
         f: impl FnOnce(&mut Self) -> Result<T, E>,
     ) -> Result<T, E> {
-        let outer = self.in_batch;
+        let outer = self.in_batch.0;
         let mut copy = self.clone();
-        copy.in_batch = true;
+        copy.in_batch.0 = true;
         let out = f(&mut copy)?;
-        copy.in_batch = outer;
+        copy.in_batch.0 = outer;
         if !outer {
             crate::validate::check(&copy).map_err(|p| E::from(EditError::from(p)))?;
         }
@@ -820,7 +765,7 @@ mod tests {
         let mut batched = doc();
         batched.batch(some_edits).expect("batch");
         assert_eq!(batched, one_by_one);
-        assert!(!batched.in_batch, "the flag does not outlive the batch");
+        assert!(!batched.in_batch.0, "the flag does not outlive the batch");
         // Nested batches are the outer one.
         let mut nested = doc();
         nested.batch(|d| d.batch(some_edits)).expect("nested batch");
@@ -863,7 +808,7 @@ mod tests {
                 assert_eq!(*d, before, "the inner batch's edits are undone");
                 // A clone made inside a batch is a document outside it: its edits are checked.
                 let mut c = d.clone();
-                assert!(d.in_batch && !c.in_batch);
+                assert!(d.in_batch.0 && !c.in_batch.0);
                 let r = c.transact(|c| {
                     c.next_id = 0;
                     Ok(())
