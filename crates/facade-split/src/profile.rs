@@ -123,19 +123,17 @@ impl ProfileAccumulator {
                 self.y.energy[s][y] += e as f64;
             }
             self.y.cross[y] += cross as f64;
-        }
-        if y > 0 {
             self.energy_rows += 1;
             self.cross_rows += 1;
         }
-        if self.cross_rows == ROWS_PER_FLUSH {
+        if self.cross_rows == U32_TERMS {
             self.flush_cross();
         }
         self.prev.copy_from_slice(cur);
         self.row += 1;
         let band = y * self.x_bands / self.height;
         let next_band = (y + 1) * self.x_bands / self.height;
-        if next_band != band || self.row == self.height || self.energy_rows == ROWS_PER_FLUSH {
+        if next_band != band || self.row == self.height || self.energy_rows == U32_TERMS {
             self.flush_columns(band);
         }
         if self.row == self.height {
@@ -168,9 +166,10 @@ impl ProfileAccumulator {
     }
 }
 
-/// Rows a 32-bit per-column sum takes before it is moved to a wider one: an oriented energy is
-/// at most `4 * 65535` (on the 16-bit scale, in quarters), and `2^14` of them fit 32 bits.
-const ROWS_PER_FLUSH: usize = 1 << 14;
+/// Oriented energies a 32-bit sum holds: one is at most `4 * 65535` (on the 16-bit scale, in
+/// quarters), and `2^14` of them fit 32 bits. Per-column sums are moved to wider ones after
+/// this many rows, and a row is summed in runs of this many columns.
+const U32_TERMS: usize = 1 << 14;
 
 /// Index ranges of `bands` bands over `0..n`: index `t` is in band `t * bands / n`, the same
 /// rule that assigns rows to the X profile's bands (so transposing an image transposes its
@@ -202,13 +201,13 @@ fn row_kernel(
     let (col_energy, col_cross) = (&mut col_energy[1..], &mut col_cross[1..]);
     let row_energy = &mut row_energy[1..];
     // 32-bit lanes (four to a vector, where 64-bit sums took two): the row's sum in runs of
-    // `ROWS_PER_FLUSH` columns, which fit 32 bits as the columns' sums do.
+    // `U32_TERMS` columns.
     let runs = cur
-        .chunks(ROWS_PER_FLUSH)
-        .zip(prev.chunks(ROWS_PER_FLUSH))
-        .zip(col_energy.chunks_mut(ROWS_PER_FLUSH))
-        .zip(col_cross.chunks_mut(ROWS_PER_FLUSH))
-        .zip(row_energy.chunks_mut(ROWS_PER_FLUSH));
+        .chunks(U32_TERMS)
+        .zip(prev.chunks(U32_TERMS))
+        .zip(col_energy.chunks_mut(U32_TERMS))
+        .zip(col_cross.chunks_mut(U32_TERMS))
+        .zip(row_energy.chunks_mut(U32_TERMS));
     for ((((cur, prev), col_energy), col_cross), row_energy) in runs {
         let mut run_cross = 0u32;
         let cols = col_energy.iter_mut().zip(col_cross.iter_mut());
@@ -288,21 +287,20 @@ mod tests {
             .collect();
         // Rows alternating black and white: the largest vertical-edge energy at every pixel,
         // in more rows than a 32-bit column sum holds (the cross sums of the X axis).
-        let tall: Vec<Vec<u16>> = (0..ROWS_PER_FLUSH + 40)
+        let tall: Vec<Vec<u16>> = (0..U32_TERMS + 40)
             .map(|y| vec![if y % 2 == 0 { 0 } else { 65_535 }; 3])
             .collect();
         // Columns alternating: the largest horizontal-edge energy, in a row segment longer
         // than a 32-bit run and in bands of more rows than a 32-bit column sum holds.
         let wide: Vec<Vec<u16>> = (0..3)
             .map(|_| {
-                (0..8 * ROWS_PER_FLUSH + 24)
+                (0..8 * U32_TERMS + 24)
                     .map(|x| if x % 2 == 0 { 0 } else { 65_535 })
                     .collect()
             })
             .collect();
-        let tall_stripes: Vec<Vec<u16>> = (0..8 * ROWS_PER_FLUSH + 80)
-            .map(|_| vec![0, 65_535])
-            .collect();
+        let tall_stripes: Vec<Vec<u16>> =
+            (0..8 * U32_TERMS + 80).map(|_| vec![0, 65_535]).collect();
         for (name, rows) in [
             ("random", &random),
             ("tall", &tall),

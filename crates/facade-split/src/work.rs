@@ -44,7 +44,6 @@ impl WorkGrid {
 pub fn for_each_work_row(image: LumaRef<'_>, grid: &WorkGrid, mut f: impl FnMut(usize, &[u16])) {
     let r = grid.region;
     let k = grid.factor as usize;
-    let mut acc = vec![0u64; grid.width];
     let mut out = vec![0u16; grid.width];
     let row_len = r.width_px() as usize;
     let stride = image.width_px as usize;
@@ -74,10 +73,10 @@ pub fn for_each_work_row(image: LumaRef<'_>, grid: &WorkGrid, mut f: impl FnMut(
             3 => mean_blocks_of::<3>(&col, rows, scale, &mut out),
             4 => mean_blocks_of::<4>(&col, rows, scale, &mut out),
             _ => {
-                sum_blocks(&col, k, &mut acc, u64::from(scale));
-                for (i, (o, &a)) in out.iter_mut().zip(&acc).enumerate() {
-                    let cols = (row_len - i * k).min(k) as u64;
-                    *o = rounded_mean(a, u64::from(rows) * cols);
+                for (o, block) in out.iter_mut().zip(col.chunks(k)) {
+                    let s: u64 = block.iter().map(|&s| u64::from(s)).sum();
+                    let n = u64::from(rows) * block.len() as u64;
+                    *o = rounded_mean(s * u64::from(scale), n);
                 }
             }
         }
@@ -138,14 +137,6 @@ fn add_rows<T: Copy + Into<u32>, const R: usize>(set: bool, rows: [&[T]; R], col
         for (i, c) in col.iter_mut().enumerate() {
             *c += sum(i);
         }
-    }
-}
-
-/// Sets each of `acc` to `scale * sum(block)` of its `k`-wide block of `row`.
-fn sum_blocks(row: &[u32], k: usize, acc: &mut [u64], scale: u64) {
-    for (a, block) in acc.iter_mut().zip(row.chunks(k)) {
-        let s: u64 = block.iter().map(|&s| u64::from(s)).sum();
-        *a = s * scale;
     }
 }
 
@@ -228,8 +219,8 @@ mod tests {
         }
     }
 
-    /// Every block sum a `K`-wide block of `rows` rows can have, at both scales: the f32
-    /// quotient is the integer one (the widest block allowed, 8 x 8, included).
+    /// Every block sum a `K`-wide block of `rows` rows can have, at both scales: the quotient
+    /// by the reciprocal is the integer one (the widest block allowed, 8 x 8, included).
     fn check_every_block_sum<const K: usize>() {
         for rows in 1..=K as u32 {
             let n = rows * K as u32;
@@ -258,7 +249,7 @@ mod tests {
     }
 
     #[test]
-    fn block_means_in_f32_are_the_integer_quotients() {
+    fn block_means_by_the_reciprocal_are_the_integer_quotients() {
         check_every_block_sum::<2>();
         check_every_block_sum::<3>();
         check_every_block_sum::<4>();

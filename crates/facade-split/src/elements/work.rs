@@ -205,8 +205,8 @@ fn span_mean(col_br: &[i32], col_sat: &[u32], (x0, x1): (usize, usize), n: f32) 
 }
 
 /// [`span_mean`] of each `K`-wide block of the column sums, for a block width known at compile
-/// time. A block of `K` columns of at most `K` rows of 8-bit values sums to well under 2^24,
-/// so the 32-bit sum converts to the same `f32` as the 64-bit one.
+/// time. A block of `K` columns of a band's rows of 8-bit values sums far below 2^31, so the
+/// 32-bit sum is the 64-bit one and converts to the same `f32`.
 fn block_means<const K: usize>(
     col_br: &[i32],
     col_sat: &[u32],
