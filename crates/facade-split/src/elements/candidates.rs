@@ -6,6 +6,7 @@
 
 use super::blobs::segment_blobs;
 use super::contrast::Contrast;
+use super::score::SameIndex;
 use super::segment::{MAX_ASPECT, MIN_ASPECT, WorkBox, stretched_work_px};
 use super::work::WorkImage;
 use crate::{LumaRef, Params, Region, detect_axis};
@@ -141,32 +142,20 @@ pub(crate) fn candidates(image: LumaRef<'_>, work: &WorkImage, c: &Contrast) -> 
     out.candidates
 }
 
-/// The candidates so far, indexed by the integer part of their left edge: a new box's
-/// duplicates ([`same_box`]: left edges within 0.5) are in the two buckets around its own,
-/// where scanning every candidate for each new one was quadratic. Only plausible boxes, whose
-/// edges are finite, are pushed or looked for.
+/// The candidates so far, with an index of their left edges for the duplicate check.
 #[derive(Default)]
 struct Distinct {
     candidates: Vec<Candidate>,
-    by_x0: std::collections::BTreeMap<i64, Vec<usize>>,
+    index: SameIndex,
 }
 
 impl Distinct {
     fn has_same(&self, b: &WorkBox) -> bool {
-        // With slack for the rounding of the bounds.
-        let lo = (b.x0 - 0.5 - 1e-9).floor() as i64;
-        let hi = (b.x0 + 0.5 + 1e-9).floor() as i64;
-        self.by_x0
-            .range(lo..=hi)
-            .flat_map(|(_, at)| at)
-            .any(|&i| same_box(&self.candidates[i].b, b))
+        self.index.has_same(b)
     }
 
     fn push(&mut self, c: Candidate) {
-        self.by_x0
-            .entry(c.b.x0.floor() as i64)
-            .or_default()
-            .push(self.candidates.len());
+        self.index.insert(&c.b);
         self.candidates.push(c);
     }
 }

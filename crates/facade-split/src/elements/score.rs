@@ -590,6 +590,15 @@ struct Buckets<K, G> {
     items: Vec<G>,
 }
 
+impl<K, G> Default for Buckets<K, G> {
+    fn default() -> Self {
+        Self {
+            keys: Vec::new(),
+            items: Vec::new(),
+        }
+    }
+}
+
 impl<K: Ord + Copy, V> Buckets<K, Vec<V>> {
     fn insert(&mut self, key: K, item: V) {
         self.group(key).push(item);
@@ -602,13 +611,6 @@ impl<K: Ord + Copy, V> Buckets<K, Vec<V>> {
 }
 
 impl<K: Ord + Copy, G: Default> Buckets<K, G> {
-    fn new() -> Self {
-        Self {
-            keys: Vec::new(),
-            items: Vec::new(),
-        }
-    }
-
     /// The group of `key`, a new empty one if there was none.
     fn group(&mut self, key: K) -> &mut G {
         let i = match self.keys.binary_search(&key) {
@@ -630,12 +632,36 @@ impl<K: Ord + Copy, G: Default> Buckets<K, G> {
     }
 }
 
+/// Boxes by the integer part of their left edge: a box's duplicates
+/// ([`same_box`](super::candidates::same_box): left edges within 0.5) are in the two buckets
+/// around its own, where a scan of every box was quadratic over a photo's candidates.
+#[derive(Default)]
+pub(crate) struct SameIndex(Buckets<i64, Vec<WorkBox>>);
+
+impl SameIndex {
+    pub(crate) fn insert(&mut self, b: &WorkBox) {
+        self.0.insert(b.x0.floor() as i64, *b);
+    }
+
+    /// Some indexed box is [`same_box`](super::candidates::same_box) as `b`.
+    pub(crate) fn has_same(&self, b: &WorkBox) -> bool {
+        // With slack for the rounding of the bounds.
+        let (lo, hi) = (
+            (b.x0 - 0.5 - 1e-9).floor() as i64,
+            (b.x0 + 0.5 + 1e-9).floor() as i64,
+        );
+        self.0
+            .range(lo, hi)
+            .any(|o| super::candidates::same_box(o, b))
+    }
+}
+
 /// The candidates grouped by left edge and by size, so the duplicate and twin checks of a
 /// new box look only at the boxes that can match ([`same_box`](super::candidates::same_box):
 /// left edges within 0.5; [`is_twin`]: widths and heights within 15 %).
 struct BoxIndex {
     /// By the integer part of the left edge.
-    by_x0: Buckets<i64, Vec<WorkBox>>,
+    by_x0: SameIndex,
     /// By (width bucket, height bucket) ([`size_bucket`]): a twin's buckets are within one of
     /// the box's along each side.
     by_size: Buckets<(i64, i64), SizeGroup>,
@@ -660,8 +686,8 @@ fn size_bucket(side: f64) -> i64 {
 impl BoxIndex {
     fn new(boxes: &[WorkBox]) -> Self {
         let mut index = Self {
-            by_x0: Buckets::new(),
-            by_size: Buckets::new(),
+            by_x0: SameIndex::default(),
+            by_size: Buckets::default(),
             odd: Vec::new(),
         };
         for b in boxes {
@@ -671,7 +697,7 @@ impl BoxIndex {
     }
 
     fn insert(&mut self, b: &WorkBox) {
-        self.by_x0.insert(b.x0.floor() as i64, *b);
+        self.by_x0.insert(b);
         if finite_size(b) {
             self.by_size
                 .group((size_bucket(b.width()), size_bucket(b.height())))
@@ -683,13 +709,7 @@ impl BoxIndex {
 
     /// Some indexed box is [`same_box`](super::candidates::same_box) as `b`.
     fn has_same(&self, b: &WorkBox) -> bool {
-        let (lo, hi) = (
-            (b.x0 - 0.5 - 1e-9).floor() as i64,
-            (b.x0 + 0.5 + 1e-9).floor() as i64,
-        );
-        self.by_x0
-            .range(lo, hi)
-            .any(|o| super::candidates::same_box(o, b))
+        self.by_x0.has_same(b)
     }
 
     /// How many indexed boxes are twins of `b` ([`is_twin`]): those of the 3 x 3 size
