@@ -39,7 +39,8 @@ impl Coarse {
             1
         };
         let (w, h) = (work.width / scale, work.height / scale);
-        let mut v = vec![0.0f32; w * h];
+        // A block past the end: the correlation reads whole blocks of positions.
+        let mut v = vec![0.0f32; w * h + BLOCK];
         let norm = 1.0 / (scale * scale) as f32;
         for y in 0..h {
             for x in 0..w {
@@ -94,6 +95,168 @@ pub(crate) fn repeats(work: &WorkImage, seeds: &[WorkBox]) -> Vec<WorkBox> {
     out
 }
 
+/// The correlation of a template's samples at every position where the patch lies inside
+/// the coarse image, as (correlation, x, y) of the positions at [`MIN_NCC`] or more. It runs
+/// inside `pulp`'s dispatch, compiled for the widest vectors the processor has (AVX2 where
+/// there is one): the same additions in the same order at any width, so the same results.
+struct Search<'a> {
+    c: &'a Coarse,
+    /// (offset x, offset y, zero-mean value) on the grid of offsets `sx` x `sy`.
+    samples: &'a [(usize, usize, f32)],
+    sx: &'a [usize],
+    sy: &'a [usize],
+    /// Positions along each axis.
+    nx: usize,
+    ny: usize,
+    /// The template's norm (root of its summed squares).
+    norm: f32,
+}
+
+/// Positions per block of the correlation's loops: a block's sums stay in registers (eight
+/// AVX2 vectors of f32, or four of f64 for each of two sums) while the samples add to them.
+const BLOCK: usize = 64;
+const BLOCK64: usize = 16;
+
+/// `out[x] = sum over (off, t) of t * v[off + x]`, the terms added in order, a block of
+/// positions at a time; `out.len()` is a multiple of [`BLOCK`] and `v` holds `off + out.len()`
+/// values for every `off`.
+#[inline(always)]
+fn weighted_sums(v: &[f32], terms: &[(usize, f32)], out: &mut [f32]) {
+    for (i, o) in out.chunks_exact_mut(BLOCK).enumerate() {
+        let x0 = i * BLOCK;
+        let mut acc = [0.0f32; BLOCK];
+        for &(off, t) in terms {
+            let row = v[off + x0..]
+                .first_chunk::<BLOCK>()
+                .expect("the coarse image is padded by a block");
+            for (a, &p) in acc.iter_mut().zip(row) {
+                *a += t * p;
+            }
+        }
+        o.copy_from_slice(&acc);
+    }
+}
+
+/// `sum[x]` and `squares[x]`: the sums over `offs` of `v[off + x]` and of its square, in
+/// f64, added in order, a block of [`BLOCK64`] positions at a time; `sum.len()` is a
+/// multiple of it and `v` holds `off + sum.len()` values for every `off`.
+#[inline(always)]
+fn grid_sums(v: &[f32], offs: &[usize], sum: &mut [f64], squares: &mut [f64]) {
+    for (i, (os, oq)) in sum
+        .chunks_exact_mut(BLOCK64)
+        .zip(squares.chunks_exact_mut(BLOCK64))
+        .enumerate()
+    {
+        let x0 = i * BLOCK64;
+        let (mut rs, mut rq) = ([0.0f64; BLOCK64], [0.0f64; BLOCK64]);
+        for &off in offs {
+            let row = v[off + x0..]
+                .first_chunk::<BLOCK64>()
+                .expect("the coarse image is padded by a block");
+            for ((s, q), &p) in rs.iter_mut().zip(&mut rq).zip(row) {
+                let p = f64::from(p);
+                *s += p;
+                *q += p * p;
+            }
+        }
+        os.copy_from_slice(&rs);
+        oq.copy_from_slice(&rq);
+    }
+}
+
+/// `sa[x]` and `sb[x]`: the sums over `offs` of `a[off + x]` and `b[off + x]`, as in
+/// [`grid_sums`].
+#[inline(always)]
+fn pair_sums(a: &[f64], b: &[f64], offs: &[usize], sa: &mut [f64], sb: &mut [f64]) {
+    for (i, (oa, ob)) in sa
+        .chunks_exact_mut(BLOCK64)
+        .zip(sb.chunks_exact_mut(BLOCK64))
+        .enumerate()
+    {
+        let x0 = i * BLOCK64;
+        let (mut ra, mut rb) = ([0.0f64; BLOCK64], [0.0f64; BLOCK64]);
+        for &off in offs {
+            let (pa, pb) = (
+                a[off + x0..].first_chunk::<BLOCK64>(),
+                b[off + x0..].first_chunk::<BLOCK64>(),
+            );
+            let (pa, pb) = (
+                pa.expect("the grid sums are padded by a block"),
+                pb.expect("the grid sums are padded by a block"),
+            );
+            for (((ra, rb), &pa), &pb) in ra.iter_mut().zip(&mut rb).zip(pa).zip(pb) {
+                *ra += pa;
+                *rb += pb;
+            }
+        }
+        oa.copy_from_slice(&ra);
+        ob.copy_from_slice(&rb);
+    }
+}
+
+impl pulp::WithSimd for Search<'_> {
+    type Output = Vec<(f32, usize, usize)>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
+        let Self {
+            c,
+            samples,
+            sx,
+            sy,
+            nx,
+            ny,
+            norm,
+        } = self;
+        let n64 = samples.len() as f64;
+        // Positions rounded up to whole blocks: the sums at the extra ones are computed and
+        // never read.
+        let nxb = nx.next_multiple_of(BLOCK);
+        // The image's sums under the sample grid at every position (for its mean and variance
+        // there) do not depend on the template: sums of v and v^2 over the grid's columns for
+        // every row (h1, h2), then over its rows, in f64 (the variance is a difference of sums).
+        let (mut h1, mut h2) = (vec![0.0f64; c.h * nxb], vec![0.0f64; c.h * nxb]);
+        for r in 0..c.h {
+            let offs: Vec<usize> = sx.iter().map(|&dx| r * c.w + dx).collect();
+            let row = r * nxb..(r + 1) * nxb;
+            grid_sums(&c.v, &offs, &mut h1[row.clone()], &mut h2[row]);
+        }
+        // The grid sums' rows are read a block past the last one.
+        h1.extend([0.0; BLOCK]);
+        h2.extend([0.0; BLOCK]);
+        let mut hits: Vec<(f32, usize, usize)> = Vec::new();
+        // One row of positions at a time, each position's terms added in the order a loop over
+        // the samples would.
+        let (mut st, mut s1, mut s2) = (vec![0.0f32; nxb], vec![0.0f64; nxb], vec![0.0f64; nxb]);
+        let mut ncc = vec![0.0f64; nx];
+        let mut terms: Vec<(usize, f32)> = Vec::with_capacity(samples.len());
+        for y in 0..ny {
+            let rows: Vec<usize> = sy.iter().map(|&dy| (y + dy) * nxb).collect();
+            pair_sums(&h1, &h2, &rows, &mut s1, &mut s2);
+            terms.clear();
+            terms.extend(samples.iter().map(|&(dx, dy, t)| ((y + dy) * c.w + dx, t)));
+            weighted_sums(&c.v, &terms, &mut st);
+            // Every position's correlation first (a loop without branches, vectorised), the
+            // flat ones (no variance) at minus infinity; then the hits.
+            for (((r, &a), &q), &t) in ncc.iter_mut().zip(&s1).zip(&s2).zip(&st) {
+                let var = q - a * a / n64;
+                let v = f64::from(t) / (f64::from(norm) * var.sqrt());
+                *r = if var <= 1e-6 * n64 {
+                    f64::NEG_INFINITY
+                } else {
+                    v
+                };
+            }
+            for (x, &v) in ncc.iter().enumerate() {
+                if v >= MIN_NCC {
+                    hits.push((v as f32, x, y));
+                }
+            }
+        }
+        hits
+    }
+}
+
 /// The copies of one seed.
 fn copies(c: &Coarse, work: &WorkImage, seed: &WorkBox) -> Vec<WorkBox> {
     let k = c.scale;
@@ -133,61 +296,15 @@ fn copies(c: &Coarse, work: &WorkImage, seed: &WorkBox) -> Vec<WorkBox> {
     let norm = norm.sqrt();
     // Correlation at every position where the patch lies inside the image.
     let (nx, ny) = (c.w - tw + 1, c.h - th + 1);
-    // The image's sums under the sample grid at every position (for its mean and variance
-    // there) do not depend on the template: sums of v and v^2 over the grid's columns for
-    // every row (h1, h2), then over its rows, in f64 (the variance is a difference of sums).
-    let (mut h1, mut h2) = (vec![0.0f64; c.h * nx], vec![0.0f64; c.h * nx]);
-    for r in 0..c.h {
-        let (a, q) = (&mut h1[r * nx..(r + 1) * nx], &mut h2[r * nx..(r + 1) * nx]);
-        for &dx in &sx {
-            let row = &c.v[r * c.w + dx..r * c.w + dx + nx];
-            for ((a, q), &v) in a.iter_mut().zip(q.iter_mut()).zip(row) {
-                let v = f64::from(v);
-                *a += v;
-                *q += v * v;
-            }
-        }
-    }
-    let mut hits: Vec<(f32, usize, usize)> = Vec::new();
-    // One row of positions at a time, each sample adding to all of them: the inner loops run
-    // over contiguous pixels (vectorised), in the same order per position as a loop over the
-    // samples would.
-    let (mut st, mut s1, mut s2) = (vec![0.0f32; nx], vec![0.0f64; nx], vec![0.0f64; nx]);
-    let n64 = f64::from(n);
-    for y in 0..ny {
-        st.fill(0.0);
-        s1.fill(0.0);
-        s2.fill(0.0);
-        for &dy in &sy {
-            let r = (y + dy) * nx;
-            for (((a, q), &u), &w) in s1
-                .iter_mut()
-                .zip(s2.iter_mut())
-                .zip(&h1[r..r + nx])
-                .zip(&h2[r..r + nx])
-            {
-                *a += u;
-                *q += w;
-            }
-        }
-        for &(dx, dy, t) in &samples {
-            let start = (y + dy) * c.w + dx;
-            let row = &c.v[start..start + nx];
-            for (a, &v) in st.iter_mut().zip(row) {
-                *a += t * v;
-            }
-        }
-        for x in 0..nx {
-            let var = s2[x] - s1[x] * s1[x] / n64;
-            if var <= 1e-6 * n64 {
-                continue;
-            }
-            let ncc = f64::from(st[x]) / (f64::from(norm) * var.sqrt());
-            if ncc >= MIN_NCC {
-                hits.push((ncc as f32, x, y));
-            }
-        }
-    }
+    let mut hits = pulp::Arch::new().dispatch(Search {
+        c,
+        samples: &samples,
+        sx: &sx,
+        sy: &sy,
+        nx,
+        ny,
+        norm,
+    });
     // Local maxima: best first, each suppressing the positions within half the box of it.
     hits.sort_by(|a, b| b.0.total_cmp(&a.0));
     let (rx, ry) = (
@@ -258,6 +375,120 @@ mod tests {
             }
         }
         (px, boxes)
+    }
+
+    /// The correlation as its definition reads, one position at a time: each position's
+    /// terms in the order of the samples, its grid sums row by row.
+    fn correlate_one_by_one(search: &Search<'_>) -> Vec<(f32, usize, usize)> {
+        let c = search.c;
+        let n = search.samples.len() as f64;
+        let mut hits = Vec::new();
+        for y in 0..search.ny {
+            for x in 0..search.nx {
+                let mut st = 0.0f32;
+                for &(dx, dy, t) in search.samples {
+                    st += t * c.v[(y + dy) * c.w + dx + x];
+                }
+                let (mut s1, mut s2) = (0.0f64, 0.0f64);
+                for &dy in search.sy {
+                    let (mut a, mut q) = (0.0f64, 0.0f64);
+                    for &dx in search.sx {
+                        let v = f64::from(c.v[(y + dy) * c.w + dx + x]);
+                        a += v;
+                        q += v * v;
+                    }
+                    s1 += a;
+                    s2 += q;
+                }
+                let var = s2 - s1 * s1 / n;
+                if var <= 1e-6 * n {
+                    continue;
+                }
+                let ncc = f64::from(st) / (f64::from(search.norm) * var.sqrt());
+                if ncc >= MIN_NCC {
+                    hits.push((ncc as f32, x, y));
+                }
+            }
+        }
+        hits
+    }
+
+    #[test]
+    fn the_blocked_correlation_is_the_one_position_at_a_time_one() {
+        let mut rng = crate::synth::Rng::new(7);
+        // Widths around the blocks' sizes (positions 1, 15-17, 63-65, 129 and more per row).
+        for (w, h, tw, th, stride) in [
+            (12, 9, 12, 6, 1),
+            (40, 30, 24, 12, 2),
+            (70, 44, 6, 5, 1),
+            (90, 60, 26, 20, 3),
+            (200, 70, 72, 30, 4),
+            (150, 120, 22, 31, 2),
+        ] {
+            // Noise with the patch at (3, 2) pasted again at a few places, so there are hits.
+            let mut v: Vec<f32> = (0..w * h).map(|_| rng.unit() as f32).collect();
+            let patch: Vec<f32> = (0..th)
+                .flat_map(|y| (0..tw).map(move |x| (y, x)))
+                .map(|(y, x)| v[(2 + y).min(h - 1) * w + (3 + x).min(w - 1)])
+                .collect();
+            for _ in 0..3 {
+                let (ox, oy) = (
+                    rng.range(0.0, (w - tw + 1) as f64) as usize,
+                    rng.range(0.0, (h - th + 1) as f64) as usize,
+                );
+                for y in 0..th {
+                    for x in 0..tw {
+                        let noise = 0.2 * rng.unit() as f32;
+                        v[(oy + y) * w + ox + x] = patch[y * tw + x] + noise;
+                    }
+                }
+            }
+            v.extend([0.0; BLOCK]);
+            let c = Coarse {
+                w,
+                h,
+                v,
+                scale: 1.0,
+            };
+            let sx: Vec<usize> = (0..tw).step_by(stride).collect();
+            let sy: Vec<usize> = (0..th).step_by(stride).collect();
+            let mut samples: Vec<(usize, usize, f32)> = Vec::new();
+            for &dy in &sy {
+                for &dx in &sx {
+                    samples.push((dx, dy, patch[dy * tw + dx]));
+                }
+            }
+            let mean = samples.iter().map(|s| s.2).sum::<f32>() / samples.len() as f32;
+            for s in &mut samples {
+                s.2 -= mean;
+            }
+            let norm = samples.iter().map(|s| s.2 * s.2).sum::<f32>().sqrt();
+            let search = Search {
+                c: &c,
+                samples: &samples,
+                sx: &sx,
+                sy: &sy,
+                nx: w - tw + 1,
+                ny: h - th + 1,
+                norm,
+            };
+            let want = correlate_one_by_one(&search);
+            assert!(!want.is_empty(), "{w} x {h}: the pasted copies correlate");
+            let scalar = pulp::Scalar::new();
+            let got = pulp::WithSimd::with_simd(
+                Search {
+                    samples: &samples,
+                    ..search
+                },
+                scalar,
+            );
+            assert_eq!(got, want, "{w} x {h}, template {tw} x {th} / {stride}");
+            let got = pulp::Arch::new().dispatch(Search {
+                samples: &samples,
+                ..search
+            });
+            assert_eq!(got, want, "{w} x {h}, dispatched");
+        }
     }
 
     #[test]
