@@ -44,7 +44,7 @@ struct Sat<const N: usize> {
 
 impl<const N: usize> Sat<N> {
     /// The tables of the images whose pixel `i` (row-major) is `value(x, y)`, built in
-    /// `storage` (cleared first; its capacity is kept). Each table gets the same additions in
+    /// `storage` (what it holds is overwritten). Each table gets the same additions in
     /// the same order as it would alone; the tables' running row sums are independent chains
     /// the processor overlaps.
     fn build(
@@ -53,14 +53,18 @@ impl<const N: usize> Sat<N> {
         mut storage: Vec<[f64; N]>,
         mut value: impl FnMut(usize, usize) -> [f32; N],
     ) -> Self {
-        storage.clear();
-        storage.reserve((w + 1) * (h + 1));
-        // Each row of the tables is summed into `here` from the one above, then appended: the
-        // loop over the pixels makes no call (a push may grow the storage), so what `value`
-        // keeps (the statistics summed alongside) can stay in registers.
-        let (mut above, mut here) = (vec![[0.0f64; N]; w + 1], vec![[0.0f64; N]; w + 1]);
-        storage.extend_from_slice(&above);
+        // The storage keeps its length from the last photo, so a photo of a similar size
+        // writes its tables over the last ones' (no fill first); every entry is written.
+        let stride = w + 1;
+        storage.resize(stride * (h + 1), [0.0; N]);
+        storage[..stride].fill([0.0; N]);
         for y in 0..h {
+            // Row `y + 1` of the tables from row `y`, written in place: the loop over the
+            // pixels makes no call, so what `value` keeps (the statistics summed alongside)
+            // can stay in registers.
+            let (done, rest) = storage.split_at_mut((y + 1) * stride);
+            let (above, here) = (&done[y * stride..], &mut rest[..stride]);
+            here[0] = [0.0; N];
             let mut row = [0.0f64; N];
             for (x, (h, up)) in here[1..].iter_mut().zip(&above[1..]).enumerate() {
                 let v = value(x, y);
@@ -69,8 +73,6 @@ impl<const N: usize> Sat<N> {
                     h[k] = up[k] + row[k];
                 }
             }
-            storage.extend_from_slice(&here);
-            std::mem::swap(&mut above, &mut here);
         }
         Self { w, s: storage }
     }
