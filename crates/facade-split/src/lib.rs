@@ -50,6 +50,7 @@ mod peaks;
 mod profile;
 pub mod rectify;
 mod refine;
+mod simd;
 pub mod subdivide;
 pub mod synth;
 mod synth_paint;

@@ -7,6 +7,7 @@
 
 use super::segment::WorkBox;
 use super::work::WorkImage;
+use crate::simd::{Kernel, wide};
 
 /// Normalised cross-correlation a position needs to give a candidate (chosen on
 /// cmp_b0001-0060 from 0.4, 0.5, 0.6 and 0.7: window F1 0.711, 0.713, 0.706, 0.700).
@@ -97,8 +98,9 @@ pub(crate) fn repeats(work: &WorkImage, seeds: &[WorkBox]) -> Vec<WorkBox> {
 
 /// The correlation of a template's samples at every position where the patch lies inside
 /// the coarse image, as (correlation, x, y) of the positions at [`MIN_NCC`] or more. It runs
-/// inside `pulp`'s dispatch, compiled for the widest vectors the processor has (AVX2 where
-/// there is one): the same additions in the same order at any width, so the same results.
+/// in [`wide`], compiled for the widest vectors the processor has: the
+/// same additions in the same order at any width, so the same results.
+#[derive(Clone, Copy)]
 struct Search<'a> {
     c: &'a Coarse,
     /// (offset x, offset y, zero-mean value) on the grid of offsets `sx` x `sy`.
@@ -194,11 +196,11 @@ fn pair_sums(a: &[f64], b: &[f64], offs: &[usize], sa: &mut [f64], sb: &mut [f64
     }
 }
 
-impl pulp::WithSimd for Search<'_> {
+impl Kernel for Search<'_> {
     type Output = Vec<(f32, usize, usize)>;
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
+    fn run(self) -> Self::Output {
         let Self {
             c,
             samples,
@@ -296,7 +298,7 @@ fn copies(c: &Coarse, work: &WorkImage, seed: &WorkBox) -> Vec<WorkBox> {
     let norm = norm.sqrt();
     // Correlation at every position where the patch lies inside the image.
     let (nx, ny) = (c.w - tw + 1, c.h - th + 1);
-    let mut hits = pulp::Arch::new().dispatch(Search {
+    let search = Search {
         c,
         samples: &samples,
         sx: &sx,
@@ -304,7 +306,8 @@ fn copies(c: &Coarse, work: &WorkImage, seed: &WorkBox) -> Vec<WorkBox> {
         nx,
         ny,
         norm,
-    });
+    };
+    let mut hits = wide(search);
     // Local maxima: best first, each suppressing the positions within half the box of it.
     hits.sort_by(|a, b| b.0.total_cmp(&a.0));
     let (rx, ry) = (
@@ -474,19 +477,13 @@ mod tests {
             };
             let want = correlate_one_by_one(&search);
             assert!(!want.is_empty(), "{w} x {h}: the pasted copies correlate");
-            let scalar = pulp::Scalar::new();
-            let got = pulp::WithSimd::with_simd(
-                Search {
-                    samples: &samples,
-                    ..search
-                },
-                scalar,
+            // Compiled for the baseline, and for the widest vectors.
+            assert_eq!(
+                search.run(),
+                want,
+                "{w} x {h}, template {tw} x {th} / {stride}"
             );
-            assert_eq!(got, want, "{w} x {h}, template {tw} x {th} / {stride}");
-            let got = pulp::Arch::new().dispatch(Search {
-                samples: &samples,
-                ..search
-            });
+            let got = wide(search);
             assert_eq!(got, want, "{w} x {h}, dispatched");
         }
     }

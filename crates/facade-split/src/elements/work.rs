@@ -1,6 +1,7 @@
 //! The working image of element detection: box-downsampled luminance in 0..=1 and a mask of
 //! the pixels that belong to the photo (not a black border left by rectification).
 
+use crate::simd::{Kernel, wide};
 use crate::work::{WorkGrid, for_each_work_row};
 use crate::{LumaRef, Region};
 
@@ -40,13 +41,14 @@ impl WorkImage {
             Some(rgb)
                 if rgb.len() == 3 * image.width_px() as usize * image.height_px() as usize =>
             {
-                colour_features(
+                let src_w = image.width_px() as usize;
+                wide(Colour {
                     rgb,
-                    image.width_px() as usize,
-                    factor as usize,
-                    width,
-                    height,
-                )
+                    src_w,
+                    k: factor as usize,
+                    w: width,
+                    h: height,
+                })
             }
             _ => (vec![0.0; width * height], vec![0.0; width * height]),
         };
@@ -113,6 +115,7 @@ fn border_mask(luma: &[f32], w: usize, h: usize) -> Vec<bool> {
 /// Adds each pixel's blue minus red and saturation (max - min channel) of the RGB8 `row` to
 /// its column's sums: sixteen pixels at a time, first split into one array per channel, so
 /// the arithmetic runs on whole vectors of bytes.
+#[inline(always)]
 fn add_colour_row(row: &[u8], col_br: &mut [i32], col_sat: &mut [u32]) {
     const L: usize = 16;
     let pixels = row.chunks_exact(3 * L);
@@ -144,7 +147,33 @@ fn add_colour_row(row: &[u8], col_br: &mut [i32], col_sat: &mut [u32]) {
 
 /// Box-averaged blue minus red and saturation of an RGB8 photo on the working grid: integer
 /// sums per working column over each band of `k` photo rows (the last column and row also
-/// take the photo's remainder, as the luminance grid does).
+/// take the photo's remainder, as the luminance grid does), an RGB8 photo `src_w` pixels
+/// wide on a `w` x `h` working grid of factor `k`. Run with [`wide`].
+struct Colour<'a> {
+    rgb: &'a [u8],
+    src_w: usize,
+    k: usize,
+    w: usize,
+    h: usize,
+}
+
+impl Kernel for Colour<'_> {
+    type Output = (Vec<f32>, Vec<f32>);
+
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        let Self {
+            rgb,
+            src_w,
+            k,
+            w,
+            h,
+        } = self;
+        colour_features(rgb, src_w, k, w, h)
+    }
+}
+
+#[inline(always)]
 fn colour_features(rgb: &[u8], src_w: usize, k: usize, w: usize, h: usize) -> (Vec<f32>, Vec<f32>) {
     let src_h = rgb.len() / (3 * src_w);
     let k = k.max(1);
@@ -198,6 +227,7 @@ fn colour_features(rgb: &[u8], src_w: usize, k: usize, w: usize, h: usize) -> (V
 }
 
 /// The means of the column sums `x0..x1`: their sums over the divisor `n`.
+#[inline(always)]
 fn span_mean(col_br: &[i32], col_sat: &[u32], (x0, x1): (usize, usize), n: f32) -> (f32, f32) {
     let sb: i64 = col_br[x0..x1].iter().map(|&v| i64::from(v)).sum();
     let ss: u64 = col_sat[x0..x1].iter().map(|&v| u64::from(v)).sum();
@@ -207,6 +237,7 @@ fn span_mean(col_br: &[i32], col_sat: &[u32], (x0, x1): (usize, usize), n: f32) 
 /// [`span_mean`] of each `K`-wide block of the column sums, for a block width known at compile
 /// time. A block of `K` columns of a band's rows of 8-bit values sums far below 2^31, so the
 /// 32-bit sum is the 64-bit one and converts to the same `f32`.
+#[inline(always)]
 fn block_means<const K: usize>(
     col_br: &[i32],
     col_sat: &[u32],
@@ -257,6 +288,15 @@ mod tests {
             let (w, h) = (src_w.div_ceil(k), src_h.div_ceil(k));
             let (br, sat) = colour_features(&rgb, src_w, k, w, h);
             let (nbr, nsat) = naive(&rgb, src_w, k, w, h);
+            // The widest vectors' build gives the same values.
+            let at_width = wide(Colour {
+                rgb: &rgb,
+                src_w,
+                k,
+                w,
+                h,
+            });
+            assert_eq!(at_width, (br.clone(), sat.clone()), "k {k}");
             for i in 0..w * h {
                 assert!(
                     (br[i] - nbr[i]).abs() < 1e-5,
