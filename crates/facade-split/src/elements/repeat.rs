@@ -218,8 +218,10 @@ impl Kernel for Search<'_> {
         // there) do not depend on the template: sums of v and v^2 over the grid's columns for
         // every row (h1, h2), then over its rows, in f64 (the variance is a difference of sums).
         let (mut h1, mut h2) = (vec![0.0f64; c.h * nxb], vec![0.0f64; c.h * nxb]);
+        let mut offs: Vec<usize> = Vec::with_capacity(sx.len().max(sy.len()));
         for r in 0..c.h {
-            let offs: Vec<usize> = sx.iter().map(|&dx| r * c.w + dx).collect();
+            offs.clear();
+            offs.extend(sx.iter().map(|&dx| r * c.w + dx));
             let row = r * nxb..(r + 1) * nxb;
             grid_sums(&c.v, &offs, &mut h1[row.clone()], &mut h2[row]);
         }
@@ -233,8 +235,9 @@ impl Kernel for Search<'_> {
         let mut ncc = vec![0.0f64; nx];
         let mut terms: Vec<(usize, f32)> = Vec::with_capacity(samples.len());
         for y in 0..ny {
-            let rows: Vec<usize> = sy.iter().map(|&dy| (y + dy) * nxb).collect();
-            pair_sums(&h1, &h2, &rows, &mut s1, &mut s2);
+            offs.clear();
+            offs.extend(sy.iter().map(|&dy| (y + dy) * nxb));
+            pair_sums(&h1, &h2, &offs, &mut s1, &mut s2);
             terms.clear();
             terms.extend(samples.iter().map(|&(dx, dy, t)| ((y + dy) * c.w + dx, t)));
             weighted_sums(&c.v, &terms, &mut st);
