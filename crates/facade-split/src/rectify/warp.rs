@@ -4,9 +4,12 @@
 //! the scale (the local footprint is at most 1.25 input pixels across) the input is sampled
 //! with the Catmull-Rom bicubic; where it shrinks, `n x n` bilinear taps spread over the
 //! footprint (n = its size in input pixels, at most 4) are averaged, so minified parts do not
-//! alias. Samples outside the input clamp to its edge.
+//! alias. Samples outside the input clamp to its edge. The loop runs under
+//! [`crate::simd::wide`] (AVX2 where the processor has it), with the same operations in the
+//! same order, so the output is the same byte for byte.
 
 use super::homography::Homography;
+use crate::simd::{Kernel, wide};
 
 /// An interleaved 8-bit image (1 to 4 channels, row-major, no padding).
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -29,6 +32,7 @@ impl From<image::RgbImage> for Image8 {
     }
 }
 
+#[inline(always)]
 fn catmull_rom(t: f32) -> [f32; 4] {
     let t2 = t * t;
     let t3 = t2 * t;
@@ -68,10 +72,10 @@ pub fn warp_with(
 ) -> Image8 {
     let cubic = filter == Filter::Bicubic;
     let data = match src.channels {
-        1 => warp_n::<1>(src, map, width_px, height_px, cubic),
-        2 => warp_n::<2>(src, map, width_px, height_px, cubic),
-        3 => warp_n::<3>(src, map, width_px, height_px, cubic),
-        _ => warp_n::<4>(src, map, width_px, height_px, cubic),
+        1 => wide(Warp::<1>::new(src, map, width_px, height_px, cubic)),
+        2 => wide(Warp::<2>::new(src, map, width_px, height_px, cubic)),
+        3 => wide(Warp::<3>::new(src, map, width_px, height_px, cubic)),
+        _ => wide(Warp::<4>::new(src, map, width_px, height_px, cubic)),
     };
     Image8 {
         width_px,
@@ -82,21 +86,61 @@ pub fn warp_with(
 }
 
 /// `floor` as an integer, without a libm call (exact for |v| < 2^52).
+#[inline(always)]
 fn floor_i(v: f64) -> i64 {
     let t = v as i64;
     if (t as f64) > v { t - 1 } else { t }
 }
 
+/// The resampling of one image, run with [`wide`].
+struct Warp<'a, const C: usize> {
+    src: &'a Image8,
+    /// The inverse map (output pixels -> input pixels), `None` when `map` is singular.
+    inv: Option<Homography>,
+    width_px: u32,
+    height_px: u32,
+    cubic: bool,
+}
+
+impl<'a, const C: usize> Warp<'a, C> {
+    fn new(src: &'a Image8, map: &Homography, width_px: u32, height_px: u32, cubic: bool) -> Self {
+        Self {
+            src,
+            inv: map.inverse(),
+            width_px,
+            height_px,
+            cubic,
+        }
+    }
+}
+
+impl<const C: usize> Kernel for Warp<'_, C> {
+    type Output = Vec<u8>;
+
+    #[inline(always)]
+    fn run(self) -> Vec<u8> {
+        let Self {
+            src,
+            inv,
+            width_px,
+            height_px,
+            cubic,
+        } = self;
+        warp_n::<C>(src, inv, width_px, height_px, cubic)
+    }
+}
+
+#[inline(always)]
 fn warp_n<const C: usize>(
     src: &Image8,
-    map: &Homography,
+    inv: Option<Homography>,
     width_px: u32,
     height_px: u32,
     cubic: bool,
 ) -> Vec<u8> {
     let (ow, oh) = (width_px as usize, height_px as usize);
     let mut data = vec![0u8; ow * oh * C];
-    let Some(inv) = map.inverse() else {
+    let Some(inv) = inv else {
         return data;
     };
     let m = inv.0;
@@ -131,19 +175,20 @@ fn warp_n<const C: usize>(
                 (m[3] - m[6] * y) * rw,
                 (m[4] - m[7] * y) * rw,
             ];
-            // Input pixels per output pixel along the output axes (the footprint's sides).
-            let span = (j[0] * j[0] + j[2] * j[2])
-                .max(j[1] * j[1] + j[3] * j[3])
-                .sqrt();
+            // The square of the input pixels per output pixel along the output axes (the
+            // footprint's longer side).
+            let span2 = (j[0] * j[0] + j[2] * j[2]).max(j[1] * j[1] + j[3] * j[3]);
             let mut acc = [0.0f32; C];
-            if span <= 1.25 {
+            // `span <= 1.25` for `span = span2.sqrt()`, with no root where its rounding
+            // cannot matter.
+            if span2 <= 1.5625 || (span2 <= 1.5626 && span2.sqrt() <= 1.25) {
                 if cubic {
                     sampler.bicubic(x - 0.5, y - 0.5, &mut acc);
                 } else {
                     sampler.bilinear(x - 0.5, y - 0.5, &mut acc);
                 }
             } else {
-                let n = span.ceil().min(4.0) as usize;
+                let n = span2.sqrt().ceil().min(4.0) as usize;
                 let mut tap = [0.0f32; C];
                 for a in 0..n {
                     for b in 0..n {
@@ -179,6 +224,7 @@ struct Sampler<'a, const C: usize> {
 }
 
 impl<const C: usize> Sampler<'_, C> {
+    #[inline(always)]
     fn px(&self, x: i64, y: i64, c: usize) -> f32 {
         let x = x.clamp(0, self.w - 1) as usize;
         let y = y.clamp(0, self.h - 1) as usize;
@@ -186,6 +232,7 @@ impl<const C: usize> Sampler<'_, C> {
     }
 
     /// Catmull-Rom at continuous index coordinates (pixel `i` at `i`).
+    #[inline(always)]
     fn bicubic(&self, x: f64, y: f64, out: &mut [f32; C]) {
         let (fx, fy) = (floor_i(x), floor_i(y));
         let (wx, wy) = (
@@ -198,18 +245,20 @@ impl<const C: usize> Sampler<'_, C> {
             // vectorises), then the horizontal one.
             let stride = self.w as usize * C;
             let base = iy as usize * stride + ix as usize * C;
-            let mut col = [[0.0f32; C]; 4];
+            // Sample `k * C + c` of the 4 x C of a row is lane `k * C + c` (16 lanes hold
+            // the 4 x C <= 16 of any channel count; the rest stay 0).
+            let mut col = [0.0f32; 16];
             for (r, &wyr) in wy.iter().enumerate() {
-                let row = &self.data[base + r * stride..base + r * stride + 4 * C];
-                for (k, taps) in col.iter_mut().enumerate() {
-                    for (c, t) in taps.iter_mut().enumerate() {
-                        *t += wyr * f32::from(row[k * C + c]);
-                    }
+                let mut bytes = [0u8; 16];
+                bytes[..4 * C].copy_from_slice(&self.data[base + r * stride..][..4 * C]);
+                let v = bytes.map(f32::from);
+                for (t, v) in col.iter_mut().zip(v) {
+                    *t += wyr * v;
                 }
             }
             for (k, &wxk) in wx.iter().enumerate() {
                 for c in 0..C {
-                    out[c] += wxk * col[k][c];
+                    out[c] += wxk * col[k * C + c];
                 }
             }
         } else {
@@ -224,6 +273,7 @@ impl<const C: usize> Sampler<'_, C> {
         }
     }
 
+    #[inline(always)]
     fn bilinear(&self, x: f64, y: f64, out: &mut [f32; C]) {
         let (ix, iy) = (floor_i(x), floor_i(y));
         let (tx, ty) = ((x - ix as f64) as f32, (y - iy as f64) as f32);
@@ -285,6 +335,98 @@ mod tests {
                     shifted.data[(y * 37 + x) * 2],
                     src.data[(y * 40 + x + 3) * 2]
                 );
+            }
+        }
+    }
+
+    /// A `w x h` image of `c` channels of pseudo-random bytes.
+    fn noise(w: u32, h: u32, c: u8, seed: u64) -> Image8 {
+        let mut rng = crate::synth::Rng::new(seed);
+        Image8 {
+            width_px: w,
+            height_px: h,
+            channels: c,
+            data: (0..w * h * u32::from(c))
+                .map(|_| (rng.unit() * 256.0) as u8)
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn the_dispatched_warp_is_the_baseline_one() {
+        // A turned view (magnified, minified and edge-clamped parts), an exact 1.25 px
+        // footprint (the bicubic's limit) and a strong shrink, for each channel count and
+        // filter: `wide` (AVX2 where the processor has it) against the loop compiled for the
+        // baseline, byte for byte.
+        let turned = Homography::from_points(
+            &[(0.0, 0.0), (60.0, 0.0), (60.0, 44.0), (0.0, 44.0)],
+            &[(3.0, 5.0), (70.0, -4.0), (66.0, 58.0), (-2.0, 41.0)],
+        )
+        .expect("a valid quad");
+        let maps = [
+            turned,
+            Homography::scale_translate(0.8, 0.8, 0.3, -0.2),
+            Homography::scale_translate(0.3, 0.45, 0.0, 0.0),
+        ];
+        for c in 1..=4u8 {
+            let src = noise(61, 45, c, u64::from(c));
+            for map in &maps {
+                for cubic in [false, true] {
+                    let at_width = match c {
+                        1 => wide(Warp::<1>::new(&src, map, 70, 60, cubic)),
+                        2 => wide(Warp::<2>::new(&src, map, 70, 60, cubic)),
+                        3 => wide(Warp::<3>::new(&src, map, 70, 60, cubic)),
+                        _ => wide(Warp::<4>::new(&src, map, 70, 60, cubic)),
+                    };
+                    let baseline = match c {
+                        1 => Warp::<1>::new(&src, map, 70, 60, cubic).run(),
+                        2 => Warp::<2>::new(&src, map, 70, 60, cubic).run(),
+                        3 => Warp::<3>::new(&src, map, 70, 60, cubic).run(),
+                        _ => Warp::<4>::new(&src, map, 70, 60, cubic).run(),
+                    };
+                    assert_eq!(at_width, baseline, "{c} channels, cubic {cubic}, {map:?}");
+                    // Not all black: the warp ran.
+                    assert!(baseline.iter().any(|&v| v > 0));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn footprints_up_to_one_and_a_quarter_pixels_are_sampled_bicubically() {
+        // Shrunk by 0.801 (a footprint of 1.248 input pixels) every output pixel is the
+        // Catmull-Rom sample at its centre's preimage; by 0.79 (1.266 pixels) the footprint
+        // is averaged instead, which differs on noise.
+        let src = noise(50, 40, 3, 9);
+        let sampler = Sampler::<3> {
+            data: &src.data,
+            w: 50,
+            h: 40,
+        };
+        for (scale, bicubic) in [(0.801, true), (0.79, false)] {
+            let out = warp(
+                &src,
+                &Homography::scale_translate(scale, scale, 0.0, 0.0),
+                36,
+                28,
+            );
+            let mut same = 0;
+            for v in 0..28usize {
+                for u in 0..36usize {
+                    let (x, y) = ((u as f64 + 0.5) / scale, (v as f64 + 0.5) / scale);
+                    let mut acc = [0.0f32; 3];
+                    sampler.bicubic(x - 0.5, y - 0.5, &mut acc);
+                    let want = acc.map(|a| (a.clamp(0.0, 255.0) + 0.5) as u8);
+                    let got = &out.data[(v * 36 + u) * 3..][..3];
+                    // The preimage as the warp computes it may differ in the last bits.
+                    let near = got.iter().zip(want).all(|(&g, w)| g.abs_diff(w) <= 1);
+                    same += usize::from(near);
+                }
+            }
+            if bicubic {
+                assert_eq!(same, 36 * 28, "scale {scale}");
+            } else {
+                assert!(same < 36 * 28 / 2, "scale {scale}: {same} bicubic pixels");
             }
         }
     }
