@@ -15,6 +15,7 @@
 
 use std::f64::consts::PI;
 
+use crate::simd::{Kernel, wide};
 use crate::work::{WorkGrid, for_each_work_row};
 use crate::{LumaRef, Region};
 
@@ -123,6 +124,59 @@ fn smooth(px: &[f32], w: usize, h: usize) -> Vec<f32> {
     out
 }
 
+/// The 2x2 gradients of a working image, computed with [`wide`] (the divisions and roots
+/// of a row at a time: the same operations on each pixel as one at a time).
+struct Gradients {
+    /// `|g|` at `(x, y)` (centred at working coordinate `(x + 1, y + 1)`), `(w - 1) x (h - 1)`.
+    mag: Vec<f32>,
+    /// Unit level-line direction `(-gy, gx) / |g|` (angle `atan2(gx, -gy)`), as `(cos, sin)`;
+    /// `(0, 0)` where `|g|` is 0.
+    dir: Vec<(f32, f32)>,
+    /// The largest `|g|`.
+    max_mag: f32,
+}
+
+impl Gradients {
+    /// The kernel; `work` is at least 2 x 2.
+    fn of(work: &Work) -> GradientsOf<'_> {
+        GradientsOf(work)
+    }
+}
+
+struct GradientsOf<'a>(&'a Work);
+
+impl Kernel for GradientsOf<'_> {
+    type Output = Gradients;
+
+    #[inline(always)]
+    fn run(self) -> Gradients {
+        let work = self.0;
+        let (w, h) = (work.w, work.h);
+        let (gw, gh) = (w - 1, h - 1);
+        let mut mag = vec![0.0f32; gw * gh];
+        let mut dir = vec![(0.0f32, 0.0f32); gw * gh];
+        let mut max_mag = 0.0f32;
+        for y in 0..gh {
+            let (up, down) = (&work.px[y * w..][..w], &work.px[(y + 1) * w..][..w]);
+            let (mags, dirs) = (&mut mag[y * gw..][..gw], &mut dir[y * gw..][..gw]);
+            for x in 0..gw {
+                let (a, b, c, d) = (up[x], up[x + 1], down[x], down[x + 1]);
+                let gx = 0.5 * (b + d - a - c);
+                let gy = 0.5 * (c + d - a - b);
+                let m = (gx * gx + gy * gy).sqrt();
+                mags[x] = m;
+                dirs[x] = if m > 0.0 {
+                    (-gy / m, gx / m)
+                } else {
+                    (0.0, 0.0)
+                };
+            }
+            max_mag = mags.iter().fold(max_mag, |acc, &m| acc.max(m));
+        }
+        Gradients { mag, dir, max_mag }
+    }
+}
+
 /// Detects line segments in `image` at a working scale whose longer side is at most `work_px`;
 /// coordinates are input pixels.
 pub fn detect(image: LumaRef<'_>, work_px: u32) -> Vec<Segment> {
@@ -133,28 +187,8 @@ pub fn detect(image: LumaRef<'_>, work_px: u32) -> Vec<Segment> {
     }
     // 2x2 gradient at (x, y) is centred at working coordinate (x + 1, y + 1).
     let (gw, gh) = (w - 1, h - 1);
-    let mut mag = vec![0.0f32; gw * gh];
-    // Unit level-line direction (-gy, gx) / |g| (angle atan2(gx, -gy)), as (cos, sin).
-    let mut dir = vec![(0.0f32, 0.0f32); gw * gh];
+    let Gradients { mag, dir, max_mag } = wide(Gradients::of(&work));
     let threshold = (2.0 / TAU.sin()) as f32;
-    let mut max_mag = 0.0f32;
-    for y in 0..gh {
-        for x in 0..gw {
-            let a = work.px[y * w + x];
-            let b = work.px[y * w + x + 1];
-            let c = work.px[(y + 1) * w + x];
-            let d = work.px[(y + 1) * w + x + 1];
-            let gx = 0.5 * (b + d - a - c);
-            let gy = 0.5 * (c + d - a - b);
-            let m = (gx * gx + gy * gy).sqrt();
-            let i = y * gw + x;
-            mag[i] = m;
-            if m > 0.0 {
-                dir[i] = (-gy / m, gx / m);
-            }
-            max_mag = max_mag.max(m);
-        }
-    }
     if max_mag <= threshold {
         return Vec::new();
     }
@@ -345,6 +379,37 @@ mod tests {
             }
         }
         v
+    }
+
+    #[test]
+    fn the_dispatched_gradients_are_the_baseline_ones() {
+        // `wide` (AVX2 where the processor has it) against the loop compiled for the
+        // baseline, bit for bit, on noise with flat patches (zero gradients, no direction).
+        let mut rng = crate::synth::Rng::new(5);
+        let (w, h) = (67usize, 41usize);
+        let px: Vec<f32> = (0..w * h)
+            .map(|i| if (i % w) < 10 { 0.5 } else { rng.unit() as f32 })
+            .collect();
+        let work = Work {
+            w,
+            h,
+            px,
+            factor: 1.0,
+        };
+        let a = wide(Gradients::of(&work));
+        let b = Gradients::of(&work).run();
+        let bits = |g: &Gradients| {
+            let dirs = g.dir.iter().flat_map(|&(c, s)| [c.to_bits(), s.to_bits()]);
+            let mags = g.mag.iter().map(|m| m.to_bits());
+            (mags.chain(dirs).collect::<Vec<_>>(), g.max_mag.to_bits())
+        };
+        assert_eq!(bits(&a), bits(&b));
+        assert_eq!(a.mag.len(), (w - 1) * (h - 1));
+        // The flat patch has no gradient and no direction; elsewhere directions are unit.
+        assert_eq!((a.mag[3], a.dir[3]), (0.0, (0.0, 0.0)));
+        let (c, s) = a.dir[(w - 1) * 20 + 40];
+        assert!((c * c + s * s - 1.0).abs() < 1e-5, "{c} {s}");
+        assert!(a.max_mag > 0.0 && a.mag.iter().all(|&m| m <= a.max_mag));
     }
 
     #[test]
