@@ -1,5 +1,8 @@
 //! Vanishing points of line segments by MSAC (RANSAC with a truncated quadratic score) and a
-//! least-squares refinement.
+//! least-squares refinement. A hypothesis is scored 64 lines at a time under
+//! [`crate::simd::wide`], and its scoring stops once even the lines left could not lift it
+//! above the best so far (it could not win); the scores that are kept are those of the
+//! line-by-line sum, bit for bit.
 //!
 //! Coordinates are normalised: `(p - c) / f0` for pixel `p`, image centre `c` and the assumed
 //! focal length `f0`, so a vanishing point is a unit 3-vector that is also the 3-D direction of
@@ -13,6 +16,7 @@
 
 use super::homography::{V3, cross, dot, smallest_eigenvector, unit};
 use super::segments::Segment;
+use crate::simd::{Kernel, wide};
 
 /// A segment in normalised coordinates with what the fit needs.
 #[derive(Clone, Copy, Debug)]
@@ -87,6 +91,101 @@ fn score(lines: &[Line], v: V3) -> f64 {
         .sum()
 }
 
+/// Lines [`Scores::above`] takes at a time.
+const BLOCK: usize = 64;
+
+/// The fields of the lines that [`score`] reads, one array each, padded to whole blocks
+/// with lines of no length (which add exactly 0).
+struct Scores {
+    mid_x: Vec<f64>,
+    mid_y: Vec<f64>,
+    dir_x: Vec<f64>,
+    dir_y: Vec<f64>,
+    tol: Vec<f64>,
+    len: Vec<f64>,
+    /// `rest[b]`: the total length of block `b` and the blocks after it.
+    rest: Vec<f64>,
+}
+
+impl Scores {
+    fn new(lines: &[Line]) -> Self {
+        let n = lines.len().div_ceil(BLOCK) * BLOCK;
+        let field = |f: &dyn Fn(&Line) -> f64, pad: f64| {
+            let mut v: Vec<f64> = lines.iter().map(f).collect();
+            v.resize(n, pad);
+            v
+        };
+        let len = field(&|l| l.len, 0.0);
+        let mut rest: Vec<f64> = len.chunks_exact(BLOCK).map(|b| b.iter().sum()).collect();
+        for b in (0..rest.len().saturating_sub(1)).rev() {
+            rest[b] += rest[b + 1];
+        }
+        Self {
+            mid_x: field(&|l| l.mid.0, 0.0),
+            mid_y: field(&|l| l.mid.1, 0.0),
+            dir_x: field(&|l| l.dir.0, 0.0),
+            dir_y: field(&|l| l.dir.1, 0.0),
+            tol: field(&|l| l.sin_tol, 1.0),
+            len,
+            rest,
+        }
+    }
+
+    /// [`score`] of `v` (the same operations, the lines summed in the same order) where it
+    /// exceeds `floor`; else at most `floor`, skipping the last blocks once even their whole
+    /// length could not lift the sum above it.
+    fn above(&self, v: V3, floor: f64) -> f64 {
+        wide(ScoreAbove {
+            scores: self,
+            v,
+            floor,
+        })
+    }
+}
+
+struct ScoreAbove<'a> {
+    scores: &'a Scores,
+    v: V3,
+    floor: f64,
+}
+
+impl Kernel for ScoreAbove<'_> {
+    type Output = f64;
+
+    #[inline(always)]
+    fn run(self) -> f64 {
+        let Self {
+            scores: t,
+            v,
+            floor,
+        } = self;
+        let mut sum = 0.0f64;
+        let fields = t.mid_x.chunks_exact(BLOCK).zip(t.mid_y.chunks_exact(BLOCK));
+        let dirs = t.dir_x.chunks_exact(BLOCK).zip(t.dir_y.chunks_exact(BLOCK));
+        let weights = t.tol.chunks_exact(BLOCK).zip(t.len.chunks_exact(BLOCK));
+        for (((mx, my), (dx, dy)), ((tol, len), &rest)) in
+            fields.zip(dirs).zip(weights.zip(&t.rest))
+        {
+            // The sum so far and every remaining length, with room for the roundings of
+            // both sums (relative 1e-6, far above n times the unit roundoff).
+            if (sum + rest) * (1.0 + 1e-6) < floor {
+                return sum.min(floor);
+            }
+            let mut part = [0.0f64; BLOCK];
+            for (k, p) in part.iter_mut().enumerate() {
+                // `sin_to`, then the contribution, as `score` computes them.
+                let (tx, ty) = (v[0] - mx[k] * v[2], v[1] - my[k] * v[2]);
+                let r = (tx * tx + ty * ty).sqrt();
+                let s = ((dx[k] * ty - dy[k] * tx) / r).abs();
+                let c = len[k] * (1.0 - (s / tol[k]).powi(2));
+                *p = if r >= 1e-12 && s < tol[k] { c } else { 0.0 };
+            }
+            sum = part.iter().fold(sum, |a, &c| a + c);
+        }
+        sum
+    }
+}
+
 /// A vanishing point and the lines consistent with it.
 #[derive(Clone, Debug)]
 pub(crate) struct Vp {
@@ -140,6 +239,7 @@ pub(crate) fn estimate(
     if reject(prior) {
         best.0 = 0.0;
     }
+    let scores = Scores::new(lines);
     if lines.len() >= 2 {
         for _ in 0..iterations {
             let i = pick(&mut rng);
@@ -153,7 +253,7 @@ pub(crate) fn estimate(
             if reject(v) {
                 continue;
             }
-            let s = score(lines, v);
+            let s = scores.above(v, best.0);
             if s > best.0 {
                 best = (s, v);
             }
@@ -194,4 +294,91 @@ pub(crate) fn estimate(
 /// The angle in degrees between two vanishing directions (0..=90).
 pub(crate) fn angle_deg(a: V3, b: V3) -> f64 {
     dot(a, b).abs().min(1.0).acos().to_degrees()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `n` lines of random midpoints, directions, tolerances and lengths, some of them
+    /// through `through` (a midpoint on the vanishing point: no direction to it).
+    fn random_lines(n: usize, seed: u64, through: (f64, f64)) -> Vec<Line> {
+        let mut rng = crate::synth::Rng::new(seed);
+        (0..n)
+            .map(|index| {
+                let a = rng.unit() * std::f64::consts::TAU;
+                let mid = if index % 17 == 5 {
+                    through
+                } else {
+                    (rng.unit() * 2.0 - 1.0, rng.unit() * 2.0 - 1.0)
+                };
+                Line {
+                    l: [a.sin(), -a.cos(), 0.0],
+                    mid,
+                    dir: (a.cos(), a.sin()),
+                    len: 1.0 + rng.unit() * 200.0,
+                    sin_tol: 0.01 + rng.unit() * 0.05,
+                    index,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn blocked_scores_are_the_line_by_line_ones() {
+        // Counts on either side of a block; vanishing points finite, at infinity and on some
+        // lines' midpoints.
+        for n in [1usize, 63, 64, 65, 200] {
+            let lines = random_lines(n, n as u64, (0.25, -0.5));
+            let scores = Scores::new(&lines);
+            for v in [
+                [0.0, 1.0, 0.0],
+                [1.0, 0.0, 0.0],
+                unit([0.25, -0.5, 1.0]).expect("unit"),
+                unit([3.0, 40.0, 1.0]).expect("unit"),
+            ] {
+                let want = score(&lines, v);
+                // No floor: every line, bit for bit, at the dispatched and baseline widths.
+                let all = scores.above(v, f64::NEG_INFINITY);
+                assert_eq!(all.to_bits(), want.to_bits(), "{n} lines, {v:?}");
+                let baseline = ScoreAbove {
+                    scores: &scores,
+                    v,
+                    floor: f64::NEG_INFINITY,
+                }
+                .run();
+                assert_eq!(baseline.to_bits(), want.to_bits());
+                // Under the score the exact score; above it at most the floor.
+                for floor in [0.0, 0.5 * want, 0.999 * want, want, 1.001 * want, 1e9] {
+                    let got = scores.above(v, floor);
+                    if want > floor {
+                        assert_eq!(got.to_bits(), want.to_bits(), "floor {floor}");
+                    } else {
+                        assert!(got <= floor, "floor {floor}: {got} > it");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_floor_out_of_reach_skips_the_remaining_blocks() {
+        // A block of lines pointing away from `v` (they add nothing), then nine of lines
+        // pointing at it (each adds its whole length). With a floor above the score but
+        // under the score and the first block's length, the first block is summed and then
+        // nothing: what comes back is 0, where the full sum would be the score.
+        let mut lines = random_lines(10 * BLOCK, 3, (0.0, 0.0));
+        for (i, l) in lines.iter_mut().enumerate() {
+            l.mid = (0.0, 0.0);
+            l.dir = if i < BLOCK { (1.0, 0.0) } else { (0.0, 1.0) };
+        }
+        let v = [0.0, 1.0, 0.0];
+        let scores = Scores::new(&lines);
+        let full = score(&lines, v);
+        let away: f64 = lines[..BLOCK].iter().map(|l| l.len).sum();
+        assert!(full > 0.0 && score(&lines[..BLOCK], v) == 0.0);
+        assert_eq!(scores.above(v, full + 0.5 * away), 0.0, "full {full}");
+        // A floor the score exceeds gets the score.
+        assert_eq!(scores.above(v, 0.99 * full).to_bits(), full.to_bits());
+    }
 }
