@@ -3,8 +3,11 @@
 
 #[path = "support/cli.rs"]
 mod cli;
+#[path = "support/within.rs"]
+mod within;
 
 use cli::{facade, stderr};
+use within::facade_within;
 
 use std::path::{Path, PathBuf};
 
@@ -154,6 +157,110 @@ fn render_refuses_impossible_sizes_with_exit_2() {
         dir.path(),
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // A size the frame takes but whose EXR layers one buffer of the device cannot hold
+    // (16 bytes a pixel, 4 GiB here) is refused before rendering, not a panic.
+    let o = facade(
+        &[
+            "render",
+            "wall.facade",
+            "--out",
+            "f.png",
+            "--exr",
+            "f.exr",
+            "--size",
+            "16384x16384",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("EXR layers"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+    assert!(!dir.path().join("f.png").exists() && !dir.path().join("f.exr").exists());
+}
+
+/// A JPEG of `w x h`, a gradient.
+fn write_jpeg(path: &Path, w: u32, h: u32) {
+    let img = image::RgbImage::from_fn(w, h, |x, y| {
+        image::Rgb([(x * 255 / w) as u8, (y * 255 / h) as u8, 200])
+    });
+    img.save(path).unwrap();
+}
+
+#[test]
+fn skies_and_changed_photos_are_read_like_photos() {
+    // The sky and a changed photo (--allow-changed-photo) are read as every photo is: a JPEG
+    // cut short, a FIFO are refused with exit 2 naming the file (a cut sky used to render
+    // with its missing part filled, a FIFO sky to hang).
+    let dir = tempfile::tempdir().unwrap();
+    write_jpeg(&dir.path().join("wall.jpg"), 64, 48);
+    assert!(facade(&["new", "wall.jpg"], dir.path()).status.success());
+    write_jpeg(&dir.path().join("sky.jpg"), 256, 128);
+    let sky = std::fs::read(dir.path().join("sky.jpg")).unwrap();
+    std::fs::write(dir.path().join("cut.jpg"), &sky[..sky.len() / 2]).unwrap();
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(dir.path().join("pipe.jpg"))
+            .status()
+            .unwrap()
+            .success()
+    );
+    let render = |sky: &str| {
+        facade_within(
+            &[
+                "render",
+                "wall.facade",
+                "--out",
+                "f.png",
+                "--size",
+                "32x24",
+                "--sky",
+                sky,
+            ],
+            dir.path(),
+            std::time::Duration::from_secs(120),
+        )
+    };
+    for (bad, want) in [("cut.jpg", "truncated"), ("pipe.jpg", "not a regular file")] {
+        let o = render(bad);
+        assert_eq!(o.status.code(), Some(2), "{bad}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(bad) && e.contains(want), "{e}");
+        assert!(!dir.path().join("f.png").exists());
+    }
+    let o = render("sky.jpg");
+    assert!(o.status.success(), "the whole sky renders: {}", stderr(&o));
+    assert!(dir.path().join("f.png").exists());
+
+    // The document's photo cut short, used with --allow-changed-photo.
+    let photo = std::fs::read(dir.path().join("wall.jpg")).unwrap();
+    std::fs::write(dir.path().join("wall.jpg"), &photo[..photo.len() / 2]).unwrap();
+    for args in [
+        vec![
+            "render",
+            "wall.facade",
+            "--out",
+            "g.png",
+            "--size",
+            "32x24",
+            "--allow-changed-photo",
+        ],
+        vec![
+            "export",
+            "wall.facade",
+            "--gltf",
+            "g.glb",
+            "--allow-changed-photo",
+        ],
+    ] {
+        let o = facade(&args, dir.path());
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains("wall.jpg") && e.contains("truncated"),
+            "{args:?}: {e}"
+        );
+    }
+    assert!(!dir.path().join("g.png").exists() && !dir.path().join("g.glb").exists());
 }
 
 #[test]

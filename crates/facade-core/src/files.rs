@@ -99,6 +99,26 @@ fn same_file(a: &fs::Metadata, b: &Path) -> bool {
 pub const MAX_PHOTO_SIDE_PX: u32 = 16_384;
 /// The largest decoded photo buffer, in bytes (2 GiB: a 16384 x 16384 RGB16 photo is 1.5 GiB).
 pub const MAX_PHOTO_DECODED_BYTES: u64 = 2 << 30;
+/// The largest image file any command reads (photos, skies), in bytes.
+pub const MAX_PHOTO_FILE_BYTES: u64 = 512 << 20;
+
+/// How far from the end of a JPEG file its end-of-image marker is looked for (trailers after
+/// it, such as multi-picture data, are common).
+pub const JPEG_TAIL_BYTES: u64 = 1 << 16;
+
+/// True for a JPEG whose first bytes are `head` (it starts with SOI, `FF D8`) and whose last
+/// [`JPEG_TAIL_BYTES`] (or fewer), `tail`, hold no EOI marker (`FF D9`): a decoder would fill
+/// the missing part silently. Entropy-coded data never holds `FF D9` (every `FF` there is
+/// stuffed), so a cut file has none near its end.
+pub fn jpeg_is_truncated(head: &[u8], tail: &[u8]) -> bool {
+    head.starts_with(&[0xFF, 0xD8]) && !tail.windows(2).any(|w| w == [0xFF, 0xD9])
+}
+
+/// [`jpeg_is_truncated`] of a whole file's bytes.
+pub fn jpeg_bytes_truncated(bytes: &[u8]) -> bool {
+    let start = (bytes.len() as u64).saturating_sub(JPEG_TAIL_BYTES).max(2) as usize;
+    jpeg_is_truncated(bytes, bytes.get(start..).unwrap_or(&[]))
+}
 
 /// Checks one output path against the policy (see the module docs).
 pub fn check_output(

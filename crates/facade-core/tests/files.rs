@@ -119,3 +119,30 @@ fn saves_keep_permissions_and_remove_stale_temporaries() {
     assert!(!stale.exists(), "stale temporary left behind");
     assert!(unrelated.exists(), "another file's temporary was removed");
 }
+
+#[test]
+fn a_jpeg_without_its_end_marker_near_its_end_is_truncated() {
+    use facade_core::{JPEG_TAIL_BYTES, jpeg_bytes_truncated};
+    let mut whole = vec![0xFF, 0xD8, 0xFF, 0xE0, 0x00, 0x10];
+    whole.extend(std::iter::repeat_n(0x55, 1000));
+    whole.extend([0xFF, 0xD9]);
+    assert!(!jpeg_bytes_truncated(&whole));
+    // Cut anywhere before the marker: truncated.
+    for cut in [2, 3, 500, whole.len() - 1] {
+        assert!(jpeg_bytes_truncated(&whole[..cut]), "cut at {cut}");
+    }
+    // A trailer after the marker (multi-picture data) within the tail is fine; one longer
+    // than the tail hides the marker, which is then taken as missing.
+    let mut trailed = whole.clone();
+    trailed.extend(std::iter::repeat_n(0x11, 4096));
+    assert!(!jpeg_bytes_truncated(&trailed));
+    trailed.extend(std::iter::repeat_n(0x11, JPEG_TAIL_BYTES as usize));
+    assert!(jpeg_bytes_truncated(&trailed));
+    // Not a JPEG (no SOI), empty, one byte: never called truncated here (other formats and
+    // the decoder's own errors cover them).
+    for other in [&b"\x89PNG\r\n"[..], &[], &[0xFF]] {
+        assert!(!jpeg_bytes_truncated(other));
+    }
+    // The SOI's own bytes are not taken as the end marker: FF D8 D9 is cut.
+    assert!(jpeg_bytes_truncated(&[0xFF, 0xD8, 0xD9]));
+}

@@ -146,6 +146,25 @@ impl RenderContext {
         Ok(())
     }
 
+    /// Checks that the EXR layers of a `width x height` frame fit one buffer of the device:
+    /// the widest layer is read back at [`LAYER_BYTES_PER_PX`] per pixel, rows padded as a
+    /// copy needs them.
+    pub fn check_layers_size(&self, width: u32, height: u32) -> RenderResult<()> {
+        let row = u64::from(width) * u64::from(LAYER_BYTES_PER_PX);
+        let align = u64::from(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        let bytes = row.div_ceil(align) * align * u64::from(height);
+        let max = self.device.limits().max_buffer_size;
+        if bytes > max {
+            return Err(RenderError::LayersTooLarge {
+                width,
+                height,
+                bytes,
+                max,
+            });
+        }
+        Ok(())
+    }
+
     /// One line naming the adapter and backend, for logs and reports.
     pub fn describe(&self) -> String {
         format!(
@@ -154,6 +173,9 @@ impl RenderContext {
         )
     }
 }
+
+/// Bytes per pixel of the widest EXR layer as it is read back (four 32-bit floats).
+pub const LAYER_BYTES_PER_PX: u32 = 16;
 
 /// Chooses the best adapter: a real GPU over a software one (or the reverse when asked), and
 /// Vulkan/Metal/DX12 over GL.

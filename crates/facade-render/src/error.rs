@@ -18,6 +18,16 @@ pub enum RenderError {
         "image size {width}x{height} is not allowed: each side must be 1..={max} pixels on this device"
     )]
     InvalidSize { width: u32, height: u32, max: u32 },
+    #[error(
+        "a {width}x{height} frame with EXR layers needs {bytes} bytes per layer, over the {max} \
+         bytes one buffer of this device holds; render the EXR smaller (--size)"
+    )]
+    LayersTooLarge {
+        width: u32,
+        height: u32,
+        bytes: u64,
+        max: u64,
+    },
     #[error("nothing to write: give --out PNG and/or --exr PATH")]
     NoOutput,
     #[error("the last frame did not keep its blurred AO: render it with layers to read it")]
@@ -63,6 +73,7 @@ impl RenderError {
         matches!(
             self,
             Self::InvalidSize { .. }
+                | Self::LayersTooLarge { .. }
                 | Self::NoOutput
                 | Self::UnknownBackend(_)
                 | Self::Photo(_)

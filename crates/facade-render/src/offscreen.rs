@@ -61,6 +61,9 @@ pub fn render_offscreen(
     req: &OffscreenRequest<'_>,
 ) -> RenderResult<OffscreenFrame> {
     ctx.check_size(req.width_px, req.height_px)?;
+    if req.layers {
+        ctx.check_layers_size(req.width_px, req.height_px)?;
+    }
     let scene = Scene::from_facade_with(req.doc, req.settings);
     let to_sun = req
         .doc

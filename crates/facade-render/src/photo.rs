@@ -1,12 +1,49 @@
 //! The photo of a document as an image: found, checked against its hash, decoded, and fitted to
 //! the device's texture limit.
 
+use std::io::Read as _;
 use std::path::Path;
 
 use facade_core::{Facade, PhotoError};
 use image::RgbaImage;
 
 use crate::{RenderError, RenderResult};
+
+/// Reads and decodes an image file (a photo, a sky) as every command does: only a regular
+/// file of at most [`facade_core::MAX_PHOTO_FILE_BYTES`] is read (a FIFO or a device is
+/// refused before anything blocks on it), a JPEG cut short is refused (a decoder would fill
+/// the missing part), and a header over the shared limits is refused before any pixel buffer
+/// exists. The error says what is wrong with the file.
+pub(crate) fn read_image_file(path: &Path) -> Result<image::DynamicImage, String> {
+    let (file, size) = facade_core::open_input(path, facade_core::MAX_PHOTO_FILE_BYTES)
+        .map_err(|e| e.to_string())?;
+    let mut bytes = Vec::with_capacity(size as usize);
+    file.take(facade_core::MAX_PHOTO_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read it: {e}"))?;
+    if facade_core::jpeg_bytes_truncated(&bytes) {
+        return Err(
+            "the JPEG data ends before its end-of-image marker: the file is truncated".into(),
+        );
+    }
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(facade_core::MAX_PHOTO_SIDE_PX);
+    limits.max_image_height = Some(facade_core::MAX_PHOTO_SIDE_PX);
+    limits.max_alloc = Some(facade_core::MAX_PHOTO_DECODED_BYTES);
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+        .with_guessed_format()
+        .map_err(|e| e.to_string())?;
+    reader.limits(limits);
+    reader.decode().map_err(|e| match e {
+        image::ImageError::Limits(_) => format!(
+            "it is over the limit every command shares, {} px per side or {} bytes decoded; \
+             downscale it first",
+            facade_core::MAX_PHOTO_SIDE_PX,
+            facade_core::MAX_PHOTO_DECODED_BYTES
+        ),
+        other => other.to_string(),
+    })
+}
 
 /// A decoded photo, with what was noticed while loading it.
 #[derive(Clone, Debug)]
@@ -40,31 +77,10 @@ impl PhotoImage {
             }
             Err(e) => return Err(e.into()),
         };
-        let decode_err = |detail: String| RenderError::PhotoDecode {
-            path: path.clone(),
-            detail,
-        };
-        // The decode limits every command shares: a header beyond them is refused before any
-        // pixel buffer exists.
-        let mut limits = image::Limits::default();
-        limits.max_image_width = Some(facade_core::MAX_PHOTO_SIDE_PX);
-        limits.max_image_height = Some(facade_core::MAX_PHOTO_SIDE_PX);
-        limits.max_alloc = Some(facade_core::MAX_PHOTO_DECODED_BYTES);
-        let mut reader = image::ImageReader::open(&path)
-            .map_err(|e| decode_err(e.to_string()))?
-            .with_guessed_format()
-            .map_err(|e| decode_err(e.to_string()))?;
-        reader.limits(limits);
-        let rgba = reader
-            .decode()
-            .map_err(|e| match e {
-                image::ImageError::Limits(_) => decode_err(format!(
-                    "it is over the limit every command shares, {} px per side or {} bytes \
-                     decoded; downscale it first",
-                    facade_core::MAX_PHOTO_SIDE_PX,
-                    facade_core::MAX_PHOTO_DECODED_BYTES
-                )),
-                other => decode_err(other.to_string()),
+        let rgba = read_image_file(&path)
+            .map_err(|detail| RenderError::PhotoDecode {
+                path: path.clone(),
+                detail,
             })?
             .to_rgba8();
         let want = (doc.photo().width_px, doc.photo().height_px);

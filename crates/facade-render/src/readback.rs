@@ -185,7 +185,11 @@ impl crate::Renderer {
         };
         let full_precision = layers.data.texture.format() == wgpu::TextureFormat::Rgba32Float;
         let texels: Vec<[f32; 4]> = if full_precision {
-            bytemuck::pod_collect_to_vec(&read_texture(ctx, &layers.data.texture, 16)?)
+            bytemuck::pod_collect_to_vec(&read_texture(
+                ctx,
+                &layers.data.texture,
+                crate::context::LAYER_BYTES_PER_PX,
+            )?)
         } else {
             read_rgba16f(ctx, &layers.data.texture)?
         };

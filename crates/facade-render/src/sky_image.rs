@@ -367,7 +367,7 @@ fn sky_err(path: &Path, detail: String) -> RenderError {
 
 /// Opens an image as linear RGBA floats (8-bit images are taken as sRGB).
 fn open_linear(path: &Path) -> RenderResult<image::Rgba32FImage> {
-    let img = image::open(path).map_err(|e| sky_err(path, e.to_string()))?;
+    let img = crate::photo::read_image_file(path).map_err(|detail| sky_err(path, detail))?;
     let (w, h) = (img.width(), img.height());
     if w == 0 || h == 0 {
         return Err(sky_err(path, "the image is empty".into()));

@@ -175,13 +175,8 @@ pub fn luma_of_rgb8(width_px: u32, height_px: u32, rgb: &[u8]) -> Result<Luma, S
     Luma::from_u16(width_px, height_px, samples)
 }
 
-/// How far from the end of a JPEG file its end-of-image marker is looked for (trailers after
-/// it, such as multi-picture data, are common).
-const JPEG_TAIL_BYTES: u64 = 1 << 16;
-
-/// True for a JPEG (it starts with SOI, `FF D8`) whose last [`JPEG_TAIL_BYTES`] hold no EOI
-/// marker (`FF D9`): the decoder would fill the missing part silently. Entropy-coded data
-/// never holds `FF D9` (every `FF` there is stuffed), so a cut file has none near its end.
+/// [`facade_core::jpeg_is_truncated`] of a seekable file, reading only its first two bytes
+/// and its last [`facade_core::JPEG_TAIL_BYTES`].
 fn jpeg_is_truncated<R: std::io::Read + Seek>(mut r: R) -> bool {
     use std::io::SeekFrom;
     let mut head = [0u8; 2];
@@ -191,7 +186,7 @@ fn jpeg_is_truncated<R: std::io::Read + Seek>(mut r: R) -> bool {
     let Ok(len) = r.seek(SeekFrom::End(0)) else {
         return false;
     };
-    let start = len.saturating_sub(JPEG_TAIL_BYTES).max(2);
+    let start = len.saturating_sub(facade_core::JPEG_TAIL_BYTES).max(2);
     if r.seek(SeekFrom::Start(start)).is_err() {
         return false;
     }
@@ -199,5 +194,5 @@ fn jpeg_is_truncated<R: std::io::Read + Seek>(mut r: R) -> bool {
     if r.read_to_end(&mut tail).is_err() {
         return false;
     }
-    !tail.windows(2).any(|w| w == [0xFF, 0xD9])
+    facade_core::jpeg_is_truncated(&head, &tail)
 }
