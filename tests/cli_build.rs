@@ -6,35 +6,17 @@
 mod cli;
 #[path = "support/photos.rs"]
 mod photos;
+#[path = "support/within.rs"]
+mod within;
 
 use cli::{facade, stderr};
 use photos::write_facade_photo;
+use within::facade_within;
 
-use std::path::Path;
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
+use std::time::Duration;
 
 use facade_split::synth::{SynthSpec, generate};
-
-/// Runs facade with a deadline; a command that would hang fails the test instead.
-fn facade_within(args: &[&str], cwd: &Path, limit: Duration) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_facade"))
-        .args(args)
-        .current_dir(cwd)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn facade");
-    let start = Instant::now();
-    while child.try_wait().expect("wait").is_none() {
-        if start.elapsed() > limit {
-            let _ = child.kill();
-            panic!("facade {args:?} still running after {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.wait_with_output().expect("output")
-}
 
 #[test]
 fn build_writes_a_modeled_document_that_checks_and_exports() {
@@ -247,6 +229,13 @@ fn bad_inputs_are_refused_with_exit_2_and_never_hang() {
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+    // `split` reads its images the same way (it used to open a FIFO and wait on it).
+    for args in [&["split", "pipe.png"][..], &["split", "pipe.png", "--json"]] {
+        let o = facade_within(args, dir.path(), Duration::from_secs(20));
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+        assert!(stderr(&o).contains("pipe.png"), "{}", stderr(&o));
+    }
 
     for bad in [
         ["--storey-m", "nan"],

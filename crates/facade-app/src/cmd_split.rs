@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context;
-use facade_split::{LoadLimits, Params, SplitError, SubdivideOptions};
+use facade_split::{Params, SplitError, SubdivideOptions};
 
 use crate::cli::BadInput;
 
@@ -197,7 +197,7 @@ fn is_image_name(path: &Path) -> bool {
 
 /// Detects, prints and (with --out) writes the document for one image.
 fn run_one(path: &Path, args: &SplitArgs, params: &Params) -> anyhow::Result<()> {
-    let luma = facade_split::load_luma(path, LoadLimits::default())?;
+    let luma = crate::service::read_luma(path)?;
     let start = Instant::now();
     let splits = facade_split::top_level_splits(luma.view(), params)?;
     let detect_ms = start.elapsed().as_secs_f64() * 1e3;

@@ -14,7 +14,7 @@ use image::ImageEncoder as _;
 use crate::cli::BadInput;
 
 /// Largest photo file read, in bytes (512 MiB).
-pub const MAX_PHOTO_BYTES: u64 = 512 << 20;
+pub const MAX_PHOTO_BYTES: u64 = facade_core::MAX_PHOTO_FILE_BYTES;
 
 /// One photo of a batch and where its document goes.
 #[derive(Clone, Debug, PartialEq)]
@@ -96,6 +96,17 @@ pub fn extension_of(path: &Path) -> Option<String> {
     path.extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase)
+}
+
+/// The luminance of the photo at `path`, read as a regular file within the limits (special
+/// files refused before anything blocks on them) and decoded with them.
+pub fn read_luma(path: &Path) -> anyhow::Result<Luma> {
+    let bytes = read_input(path, MAX_PHOTO_BYTES)?;
+    Ok(facade_split::decode_luma(
+        &bytes,
+        path,
+        LoadLimits::default(),
+    )?)
 }
 
 /// Reads and decodes `path` as a regular file within the limits.

@@ -89,14 +89,14 @@ impl AutoSplitter {
                 }
                 let luma = match luma {
                     Some(l) => l,
-                    None => match facade_split::load_luma(&photo, LoadLimits::default()) {
+                    None => match crate::service::read_luma(&photo) {
                         Ok(l) => {
                             let l = Arc::new(l);
                             let _ = tx.send(Outcome::Luma(l.clone()));
                             l
                         }
                         Err(e) => {
-                            let _ = tx.send(Outcome::Failed(e.to_string()));
+                            let _ = tx.send(Outcome::Failed(format!("{e:#}")));
                             return;
                         }
                     },

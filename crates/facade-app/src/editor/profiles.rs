@@ -34,9 +34,9 @@ impl Profiles {
         let luma = self
             .luma
             .get_or_insert_with(|| {
-                facade_split::load_luma(photo, facade_split::LoadLimits::default())
+                crate::service::read_luma(photo)
                     .map(Arc::new)
-                    .map_err(|e| e.to_string())
+                    .map_err(|e| format!("{e:#}"))
             })
             .clone()?;
         let key = (shape, <[f64; 4]>::from(rect));
