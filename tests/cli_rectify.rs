@@ -191,6 +191,44 @@ fn build_rectify_and_new_corners_record_the_source_photo() {
     assert!(check.status.success(), "{}", stderr(&check));
 }
 
+#[test]
+fn a_batch_with_a_leftover_rectified_copy_builds_the_others() {
+    // A batch build cut off between a photo's rectified copy and its document leaves the
+    // copy alone: the rerun refuses that photo (it does not replace the file), builds the new
+    // one, keeps the built one, and says so in its summary.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("in")).unwrap();
+    write_turned(&dir.path().join("in/a.png"), -25.0, 8.0);
+    write_turned(&dir.path().join("in/b.png"), 20.0, -6.0);
+    let build = ["build", "in", "--rectify", "--out-dir", "out"];
+    let o = facade(&build, dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::remove_file(dir.path().join("out/a.facade")).unwrap();
+    let copy = std::fs::read(dir.path().join("out/a.rectified.png")).unwrap();
+    write_turned(&dir.path().join("in/c.png"), 10.0, 12.0);
+    let o = facade(&build, dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("a.rectified.png") && e.contains("--force"),
+        "{e}"
+    );
+    assert!(
+        e.contains("1 built, 1 skipped") && e.contains(", 1 failed"),
+        "{e}"
+    );
+    assert!(dir.path().join("out/c.facade").exists());
+    assert!(!dir.path().join("out/a.facade").exists());
+    assert_eq!(
+        std::fs::read(dir.path().join("out/a.rectified.png")).unwrap(),
+        copy
+    );
+    // With --force the leftover is replaced and the photo built.
+    let o = facade(&[&build[..], &["--force"]].concat(), dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("out/a.facade").exists());
+}
+
 /// `jpeg` with an APP1 EXIF segment saying FocalLengthIn35mmFilm = `mm` (big-endian TIFF).
 fn with_exif_focal(jpeg: &[u8], mm: u16) -> Vec<u8> {
     let mut tiff = b"MM\x00\x2a\x00\x00\x00\x08".to_vec();

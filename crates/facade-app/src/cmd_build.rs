@@ -180,7 +180,16 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
     let jobs = plan_jobs(args, &photos, rectify)?;
     let bar = crate::cmd_split::progress_bar(jobs.len());
     let (mut built, mut skipped, mut failed) = (0usize, 0usize, empty_folders);
-    for job in &jobs {
+    for plan in &jobs {
+        let job = match plan {
+            Plan::Job(job) => job,
+            Plan::Refused(e) => {
+                failed += 1;
+                bar.suspend(|| eprintln!("error: {e:#}"));
+                bar.inc(1);
+                continue;
+            }
+        };
         bar.set_message(crate::cmd_split::file_name(&job.photo));
         if job.skip {
             skipped += 1;
@@ -218,10 +227,10 @@ fn plan_jobs(
     args: &BuildArgs,
     photos: &[PathBuf],
     rectify: Option<service::RectifyRequest>,
-) -> anyhow::Result<Vec<PhotoJob>> {
+) -> anyhow::Result<Vec<Plan>> {
     let outputs: Vec<PathBuf> = photos.iter().map(|p| args.output_for(p)).collect();
     facade_core::check_distinct(&outputs.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
-    let mut jobs: Vec<PhotoJob> = Vec::with_capacity(photos.len());
+    let mut jobs: Vec<Plan> = Vec::with_capacity(photos.len());
     for (photo, out) in photos.iter().zip(outputs) {
         service::require_utf8(photo)?;
         let skip = match facade_core::check_output(&out, &[photo.as_path()], args.force) {
@@ -232,23 +241,60 @@ fn plan_jobs(
         let rectify = match rectify {
             Some(request) if !skip => {
                 let png = service::rectified_png_beside(&out);
-                service::check_outputs_with_extensions(
+                let checked = service::check_outputs_with_extensions(
                     &[(Some(png.as_path()), "png")],
                     &[photo.as_path()],
                     args.force,
-                )?;
+                );
+                match checked {
+                    Ok(()) => {}
+                    // The rectified copy of a photo whose document is missing (a build cut
+                    // off between the two writes, or a file of the user's) is not replaced;
+                    // in a batch that photo fails and the others go on.
+                    Err(e)
+                        if matches!(
+                            e.downcast_ref::<facade_core::OutputError>(),
+                            Some(facade_core::OutputError::Exists { .. })
+                        ) =>
+                    {
+                        let refused = leftover_copy(&png, &out);
+                        if photos.len() == 1 {
+                            return Err(refused);
+                        }
+                        jobs.push(Plan::Refused(refused));
+                        continue;
+                    }
+                    Err(e) => return Err(e),
+                }
                 Some((request, png))
             }
             _ => None,
         };
-        jobs.push(PhotoJob {
+        jobs.push(Plan::Job(PhotoJob {
             photo: photo.clone(),
             document: out,
             skip,
             rectify,
-        });
+        }));
     }
     Ok(jobs)
+}
+
+/// A photo of the batch: its job, or why it is not built.
+enum Plan {
+    Job(PhotoJob),
+    Refused(anyhow::Error),
+}
+
+/// The refusal of an existing rectified copy whose document does not exist.
+fn leftover_copy(png: &Path, document: &Path) -> anyhow::Error {
+    BadInput(format!(
+        "{} exists but its document {} does not (a build cut off, or a file of yours); it is \
+         not replaced: remove it, or pass --force to replace it",
+        png.display(),
+        document.display()
+    ))
+    .into()
 }
 
 fn build_one(job: &PhotoJob, options: &BuildOptions, json: bool) -> anyhow::Result<()> {
