@@ -130,6 +130,22 @@ fn a_photo_without_lines_and_bad_corners_exit_2_naming_the_file() {
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("convex"), "{}", stderr(&o));
+    // A convex quadrilateral of 5 px sides on a 200 x 150 photo is no facade: said so, not
+    // called non-convex.
+    let o = facade(
+        &[
+            "rectify",
+            "flat.png",
+            "--out",
+            "r.png",
+            "--corners",
+            "100,100,105,100,105,105,100,105",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("too small"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("convex"), "{}", stderr(&o));
     let o = facade(
         &[
             "rectify",

@@ -256,8 +256,7 @@ fn write_document(
         groups: args.groups,
     };
     let doc = facade_split::subdivide(luma.view(), photo_ref, args.metres_per_px, &options)?;
-    doc.save(doc_path)
-        .with_context(|| format!("cannot write {}", doc_path.display()))?;
+    doc.save(doc_path)?;
     Ok(())
 }
 

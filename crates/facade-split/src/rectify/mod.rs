@@ -323,16 +323,25 @@ pub fn from_corners(
     // Convex, not collinear: every turn has the same sign and a real area.
     let quad = [tl, tr, br, bl];
     let min_turn = 1e-3 * diag * diag;
-    for k in 0..4 {
+    let turns: [f64; 4] = std::array::from_fn(|k| {
         let (a, b, c) = (quad[k], quad[(k + 1) % 4], quad[(k + 2) % 4]);
-        let turn = (b.0 - a.0) * (c.1 - b.1) - (b.1 - a.1) * (c.0 - b.0);
-        if turn <= min_turn {
-            return Err(SplitError::BadCorners {
-                reason: "the corners do not form a convex quadrilateral (three are collinear, \
-                         one lies inside the others, or two coincide)"
-                    .into(),
-            });
-        }
+        (b.0 - a.0) * (c.1 - b.1) - (b.1 - a.1) * (c.0 - b.0)
+    });
+    if turns.iter().any(|&t| t <= 0.0) {
+        return Err(SplitError::BadCorners {
+            reason: "the corners do not form a convex quadrilateral (three are collinear, \
+                     one lies inside the others, or two coincide)"
+                .into(),
+        });
+    }
+    if turns.iter().any(|&t| t <= min_turn) {
+        return Err(SplitError::BadCorners {
+            reason: format!(
+                "the corners enclose too small or too thin a quadrilateral: its sides must be \
+                 about {:.0} px or more on this {width_px} x {height_px} px photo",
+                min_turn.sqrt().ceil()
+            ),
+        });
     }
     let cam = Camera::new(width_px, height_px);
     let line = |a, b| cross(cam.norm(a), cam.norm(b));
