@@ -58,7 +58,8 @@ pub struct BuildArgs {
     pub sills: bool,
     /// Element threshold: the overlap with a window (0..=1) the detector must predict for a
     /// candidate box to keep it as a window or door; lower finds more elements and more false
-    /// ones.
+    /// ones. On a photo whose best box scores below 0.81, it is scaled by that score over 0.81
+    /// (when that score is at least 0.5).
     #[arg(long, value_name = "S", allow_negative_numbers = true, default_value_t = facade_split::ElementParams::default().min_score)]
     pub min_score: f64,
     /// Detail: the working image's longer side in pixels (32..=4096; more for elongated

@@ -133,7 +133,10 @@ pub struct ElementParams {
     pub min_contrast: f64,
     /// A candidate is an element when its second-stage score (the overlap with a window the
     /// forest predicts for its box) reaches this (default 0.35, chosen on cmp_b0001-0060 for
-    /// window F1; range 0..=1): lower finds more windows and more false ones.
+    /// window F1; range 0..=1): lower finds more windows and more false ones. On a photo
+    /// whose best box scores below 0.81 (a style the forests doubt), the threshold is scaled
+    /// by that best score over 0.81 (0.43 of it at the default), when that best is at least
+    /// 0.5 (a box the forests believe; below, `min_score` holds).
     pub min_score: f64,
     /// Use the repetition of the facade (default true): see the module docs.
     pub consensus: bool,

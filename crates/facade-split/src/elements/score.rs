@@ -25,6 +25,17 @@ const SEED_SCORE: f64 = 0.5;
 /// so the repetition still has boxes to refer to.
 const SEED_RELATIVE: f64 = 0.8;
 
+/// A photo whose best second-stage score is below this is one the forests doubt (a style
+/// unlike the training photos', where the true windows still rank above the rest): its
+/// threshold is scaled by its best score over this ([`photo_min_score`]). Chosen on
+/// cmp_b0001-0060 as 0.43 of the best score at the default threshold of 0.35.
+const CONFIDENT_BEST: f64 = 0.35 / 0.43;
+/// The threshold is relative only on a photo with a box the forests believe, one scoring at
+/// least this: where no box does (a plain wall, noise), the scores are no ranking of windows
+/// and the given threshold holds. On cmp-dev every photo's best box scores more (no result
+/// changes between 0.45 and 0.55); a plain wall of noise scores less.
+const BELIEVED_BEST: f64 = 0.5;
+
 /// An empty grid cell scoring at least this in the second stage is restored.
 const GRID_MIN_SCORE: f64 = 0.5;
 /// A candidate overlapping an accepted one by more than this share of the smaller box is
@@ -747,6 +758,16 @@ fn overlap(a: &WorkBox, b: &WorkBox) -> f64 {
             .max(1e-9)
 }
 
+/// The second-stage score a box of this photo needs: `min_score`, scaled down on a photo whose
+/// best box scores `best` below [`CONFIDENT_BEST`] (but at least [`BELIEVED_BEST`]) by
+/// `best / CONFIDENT_BEST`; never above `min_score`.
+fn photo_min_score(min_score: f64, best: f64) -> f64 {
+    if best < BELIEVED_BEST {
+        return min_score;
+    }
+    min_score * (best / CONFIDENT_BEST).min(1.0)
+}
+
 /// Greedy non-maximum suppression: indices of the best non-overlapping candidates scoring at
 /// least `min_score`, best first.
 fn suppress(boxes: &[WorkBox], scores: &[f64], min_score: f64) -> Vec<usize> {
@@ -860,6 +881,8 @@ pub(crate) fn select(
             .map(|(a, b)| joined(a, b))
             .collect::<Vec<_>>(),
     );
+    let best2 = s2.iter().copied().fold(0.0, f64::max);
+    let min_score = photo_min_score(min_score, best2);
     let mut kept: Vec<WorkBox> = suppress(&boxes, &s2, min_score)
         .into_iter()
         .map(|i| boxes[i])
@@ -929,6 +952,30 @@ fn grid_cells(kept: &[WorkBox]) -> Vec<WorkBox> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_doubtful_photos_threshold_is_relative_to_its_best_box_within_bounds() {
+        // A confident photo keeps the given threshold; one whose best box scores low gets
+        // the threshold scaled by its best; one without a believable box keeps the given one.
+        assert_eq!(photo_min_score(0.35, 0.9), 0.35);
+        assert_eq!(photo_min_score(0.6, 1.0), 0.6);
+        let doubtful = photo_min_score(0.35, 0.6);
+        assert!((doubtful - 0.43 * 0.6).abs() < 1e-12, "{doubtful}");
+        let doubtful = photo_min_score(0.5, 0.6);
+        assert!(
+            (doubtful - 0.5 * 0.6 / CONFIDENT_BEST).abs() < 1e-12,
+            "{doubtful}"
+        );
+        assert_eq!(photo_min_score(0.35, 0.49), 0.35);
+        assert_eq!(photo_min_score(0.35, 0.0), 0.35);
+        for (m, b) in [(0.0, 0.0), (1.0, 1.0), (0.5, 0.2), (0.2, 0.7), (1.0, 0.5)] {
+            let t = photo_min_score(m, b);
+            assert!(
+                t.is_finite() && t <= m && t >= m * BELIEVED_BEST / CONFIDENT_BEST,
+                "{m} {b}: {t}"
+            );
+        }
+    }
 
     #[test]
     fn summed_area_tables_match_direct_sums() {
