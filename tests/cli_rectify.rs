@@ -117,46 +117,29 @@ fn a_photo_without_lines_and_bad_corners_exit_2_naming_the_file() {
         !dir.path().join("r.png").exists(),
         "nothing is written on failure"
     );
-    let o = facade(
-        &[
-            "rectify",
-            "flat.png",
-            "--out",
-            "r.png",
-            "--corners",
-            "0,0,10,10,20,20,30,30",
-        ],
-        dir.path(),
-    );
+    let with_corners = |corners: &str| {
+        facade(
+            &[
+                "rectify",
+                "flat.png",
+                "--out",
+                "r.png",
+                "--corners",
+                corners,
+            ],
+            dir.path(),
+        )
+    };
+    let o = with_corners("0,0,10,10,20,20,30,30");
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("convex"), "{}", stderr(&o));
     // A convex quadrilateral of 5 px sides on a 200 x 150 photo is no facade: said so, not
     // called non-convex.
-    let o = facade(
-        &[
-            "rectify",
-            "flat.png",
-            "--out",
-            "r.png",
-            "--corners",
-            "100,100,105,100,105,105,100,105",
-        ],
-        dir.path(),
-    );
+    let o = with_corners("100,100,105,100,105,105,100,105");
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("too small"), "{}", stderr(&o));
     assert!(!stderr(&o).contains("convex"), "{}", stderr(&o));
-    let o = facade(
-        &[
-            "rectify",
-            "flat.png",
-            "--out",
-            "r.png",
-            "--corners",
-            "1,2,3",
-        ],
-        dir.path(),
-    );
+    let o = with_corners("1,2,3");
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
 
