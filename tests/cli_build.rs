@@ -275,6 +275,21 @@ fn every_command_that_writes_follows_the_output_policy() {
         "it is the input",
     );
     refused(&["split", "wall.png", "--groups"], "--groups needs --out");
+    // A document is written as .facade only: not as an image's or another format's name.
+    refused(
+        &["build", "wall.png", "--out", "b.png"],
+        "must end in .facade",
+    );
+    refused(
+        &["new", "wall.png", "--out", "n.json"],
+        "must end in .facade",
+    );
+    refused(&["split", "wall.png", "--out", "s"], "must end in .facade");
+    for name in ["b.png", "n.json", "s"] {
+        assert!(!d.join(name).exists(), "{name} was written");
+    }
+    let upper = facade(&["new", "wall.png", "--out", "Upper.FACADE"], d);
+    assert!(upper.status.success(), "{}", stderr(&upper));
     // A document under another extension, named as its own output.
     std::fs::copy(d.join("wall.facade"), d.join("scene.glb")).unwrap();
     refused(

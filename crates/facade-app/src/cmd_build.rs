@@ -156,6 +156,9 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
+    if let Some(out) = &args.out {
+        service::require_document_extension(out)?;
+    }
     if let Some(dump) = &args.dump_candidates {
         if photos.len() != 1 {
             return Err(BadInput(format!(

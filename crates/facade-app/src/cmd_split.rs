@@ -107,6 +107,7 @@ pub fn run(args: &SplitArgs) -> anyhow::Result<()> {
         crate::service::require_utf8(&files[0])?;
         crate::service::require_utf8(out)?;
         facade_core::check_output(out, &[files[0].as_path()], args.force)?;
+        crate::service::require_document_extension(out)?;
     } else if args.groups {
         return Err(BadInput("--groups needs --out DOC: groups live in a document".into()).into());
     }

@@ -305,6 +305,19 @@ pub struct BuiltPhoto {
     pub build_ms: f64,
 }
 
+/// A document is written under the `.facade` extension (any case): a document named `b.png`
+/// would be taken for an image by every other tool, and `facade` finds documents by it.
+pub fn require_document_extension(path: &Path) -> Result<(), BadInput> {
+    let ext = facade_core::DOCUMENT_EXTENSION;
+    if extension_of(path).as_deref() == Some(ext) {
+        return Ok(());
+    }
+    Err(BadInput(format!(
+        "{} must end in .{ext}: that is the format written (a facade document)",
+        path.display()
+    )))
+}
+
 /// Documents store paths as JSON strings: a path that is not UTF-8 is refused up front.
 pub fn require_utf8(path: &Path) -> Result<(), BadInput> {
     if path.to_str().is_some() {
