@@ -117,6 +117,7 @@ fn outputs_never_replace_an_input_or_a_special_file() {
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("front.png"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("it is the input"), "{}", stderr(&o));
     assert_eq!(
         std::fs::read(&photo).unwrap(),
         before,

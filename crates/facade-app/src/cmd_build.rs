@@ -58,7 +58,7 @@ pub struct BuildArgs {
     pub sills: bool,
     /// Element threshold: the overlap with a window (0..=1) the detector must predict for a
     /// candidate box to keep it as a window or door; lower finds more elements and more false
-    /// ones. On a photo whose best box scores below 0.81, it is scaled by that score over 0.81
+    /// ones. On a photo whose best box scores below 0.814, it is scaled by that score over 0.814
     /// (when that score is at least 0.5).
     #[arg(long, value_name = "S", allow_negative_numbers = true, default_value_t = facade_split::ElementParams::default().min_score)]
     pub min_score: f64,
@@ -156,9 +156,6 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
-    if let Some(out) = &args.out {
-        service::require_document_extension(out)?;
-    }
     if let Some(dump) = &args.dump_candidates {
         if photos.len() != 1 {
             return Err(BadInput(format!(
@@ -242,6 +239,9 @@ fn plan_jobs(
             Err(facade_core::OutputError::Exists { .. }) => true,
             Err(e) => return Err(e.into()),
         };
+        // After the input policy (so an input named as the output is called that), before
+        // the skip: an existing image named as the document is no document to keep.
+        service::require_document_extension(&out)?;
         let rectify = match rectify {
             Some(request) if !skip => {
                 let png = service::rectified_png_beside(&out);

@@ -62,10 +62,7 @@ fn initial_document(file: Option<&Path>) -> anyhow::Result<(Facade, Option<PathB
         let (doc, photo) = crate::sample::build(&dir).context("cannot make the built-in sample")?;
         return Ok((doc, None, photo));
     };
-    if file
-        .extension()
-        .is_some_and(|e| e == facade_core::DOCUMENT_EXTENSION)
-    {
+    if crate::service::extension_of(file).as_deref() == Some(facade_core::DOCUMENT_EXTENSION) {
         let doc = Facade::load(file)?;
         let photo = match doc.verify_photo(file) {
             Ok(p) => p,

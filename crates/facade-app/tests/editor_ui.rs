@@ -211,6 +211,17 @@ fn save_and_reopen_and_toggle_ao() {
     h.get_by_label("Ambient occlusion").click();
     h.run();
     assert!(!h.state().session.doc().render_settings().ssao.enabled);
+    // A document is saved as .facade only: under an image's name it is refused, said so in
+    // the status line, and nothing is written.
+    let wrong = dir.path().join("copy.png");
+    save_as(&mut h, &wrong);
+    assert!(!wrong.exists(), "a document was written as copy.png");
+    assert!(h.state().session.is_dirty());
+    assert!(
+        h.state().status.contains("must end in .facade"),
+        "{}",
+        h.state().status
+    );
     let other = dir.path().join("copy.facade");
     h.key_press_modifiers(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::S);
     h.run();

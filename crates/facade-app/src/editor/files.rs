@@ -144,6 +144,7 @@ impl EditorApp {
     }
 
     fn save_as(&mut self, path: &Path) -> anyhow::Result<String> {
+        crate::service::require_document_extension(path)?;
         let doc = rebased(self.session.doc(), &self.photo_path, path);
         doc.save(path)?;
         self.session.rebase(doc);

@@ -134,8 +134,8 @@ pub struct ElementParams {
     /// A candidate is an element when its second-stage score (the overlap with a window the
     /// forest predicts for its box) reaches this (default 0.35, chosen on cmp_b0001-0060 for
     /// window F1; range 0..=1): lower finds more windows and more false ones. On a photo
-    /// whose best box scores below 0.81 (a style the forests doubt), the threshold is scaled
-    /// by that best score over 0.81 (0.43 of it at the default), when that best is at least
+    /// whose best box scores below 0.814 (a style the forests doubt), the threshold is scaled
+    /// by that best score over 0.814 (0.43 of it at the default), when that best is at least
     /// 0.5 (a box the forests believe; below, `min_score` holds).
     pub min_score: f64,
     /// Use the repetition of the facade (default true): see the module docs.
@@ -145,12 +145,17 @@ pub struct ElementParams {
     pub dump_candidates: Option<std::path::PathBuf>,
 }
 
+impl ElementParams {
+    /// The default [`ElementParams::min_score`].
+    pub const DEFAULT_MIN_SCORE: f64 = 0.35;
+}
+
 impl Default for ElementParams {
     fn default() -> Self {
         Self {
             max_work_px: 384,
             min_contrast: 0.08,
-            min_score: 0.35,
+            min_score: Self::DEFAULT_MIN_SCORE,
             consensus: true,
             dump_candidates: None,
         }

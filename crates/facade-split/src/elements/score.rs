@@ -29,7 +29,7 @@ const SEED_RELATIVE: f64 = 0.8;
 /// unlike the training photos', where the true windows still rank above the rest): its
 /// threshold is scaled by its best score over this ([`photo_min_score`]). Chosen on
 /// cmp_b0001-0060 as 0.43 of the best score at the default threshold of 0.35.
-const CONFIDENT_BEST: f64 = 0.35 / 0.43;
+const CONFIDENT_BEST: f64 = super::ElementParams::DEFAULT_MIN_SCORE / 0.43;
 /// The threshold is relative only on a photo with a box the forests believe, one scoring at
 /// least this: where no box does (a plain wall, noise), the scores are no ranking of windows
 /// and the given threshold holds. On cmp-dev every photo's best box scores more (no result
@@ -832,7 +832,8 @@ pub(crate) fn repetition_features(
 pub(crate) type Dumped = (WorkBox, [f64; N_FEATURES], [f64; N_FEATURES2], f64);
 
 /// Scores every candidate in two stages (appearance, then agreement with the confident ones'
-/// repetition) and keeps the best non-overlapping ones scoring at least `min_score`.
+/// repetition) and keeps the best non-overlapping ones scoring at least the photo's threshold
+/// ([`photo_min_score`] of `min_score`).
 pub(crate) fn select(
     work: &WorkImage,
     c: &Contrast,
