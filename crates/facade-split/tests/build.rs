@@ -59,6 +59,20 @@ fn recovers_generated_windows_recessed_and_glazed() {
             worst >= 0.9,
             "seed {seed}: worst window IoU {worst:.3} ({ious:?})"
         );
+        // The threshold the photo got: the given one on a facade the forests are sure of, a
+        // share of its best score otherwise, never more than the given one.
+        let (e, given) = (&built.elements, BuildOptions::default().elements.min_score);
+        assert!(
+            e.best_score > 0.5 && e.best_score <= 1.0,
+            "{}",
+            e.best_score
+        );
+        assert!(e.score_threshold <= given, "{}", e.score_threshold);
+        if e.best_score >= given / 0.43 {
+            assert_eq!(e.score_threshold, given);
+        } else {
+            assert!((e.score_threshold - 0.43 * e.best_score).abs() < 1e-9);
+        }
         assert!(
             built.windows.len() <= f.windows_px.len(),
             "seed {seed}: {} windows for {} true ones",
@@ -168,6 +182,16 @@ fn a_plain_wall_has_no_windows() {
         built.windows
     );
     assert!(built.doors.is_empty());
+    // No box it believes: the given threshold held.
+    assert!(
+        built.elements.best_score < 0.5,
+        "{}",
+        built.elements.best_score
+    );
+    assert_eq!(
+        built.elements.score_threshold,
+        BuildOptions::default().elements.min_score
+    );
 }
 
 #[test]

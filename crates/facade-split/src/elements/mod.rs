@@ -94,6 +94,11 @@ pub struct Elements {
     pub floor_pitch_px: Option<f64>,
     /// The contrast threshold Otsu chose (dimensionless, relative darkness).
     pub contrast_threshold: f64,
+    /// The best second-stage score of the photo's candidates (0..=1; 0 without candidates).
+    pub best_score: f64,
+    /// The second-stage score a box needed on this photo: [`ElementParams::min_score`], or
+    /// less on a photo whose best box scores under 0.814 (see there).
+    pub score_threshold: f64,
     /// Time spent in each stage.
     pub timings: ElementTimings,
 }
@@ -189,12 +194,12 @@ pub fn detect_elements_rgb(
     let contrast_ms = ms(t);
     let t = Instant::now();
     let cands = candidates::candidates(image, &work, &contrast);
-    let (kept, all) = score::select(&work, &contrast, &cands, params.min_score);
+    let selected = score::select(&work, &contrast, &cands, params.min_score);
     if let Some(path) = &params.dump_candidates {
-        dump(path, &work, &all);
+        dump(path, &work, &selected.dumped);
     }
     let mut found = segment::Found {
-        rows: blobs::rows_of(kept),
+        rows: blobs::rows_of(selected.kept),
         threshold: contrast.threshold,
     };
     let candidates_ms = ms(t);
@@ -203,6 +208,8 @@ pub fn detect_elements_rgb(
         consensus::apply(&mut found, &contrast, &work);
     }
     let mut elements = found.into_elements(&work);
+    elements.best_score = selected.best_score;
+    elements.score_threshold = selected.score_threshold;
     elements.timings = ElementTimings {
         work_ms,
         contrast_ms,

@@ -828,6 +828,17 @@ pub(crate) fn repetition_features(
     ]
 }
 
+/// What [`select`] kept and how it decided.
+pub(crate) struct Selected {
+    pub kept: Vec<WorkBox>,
+    /// Every candidate with its features and second-stage score, for the training dump.
+    pub dumped: Vec<Dumped>,
+    /// The photo's best second-stage score.
+    pub best_score: f64,
+    /// The second-stage score a box needed on this photo ([`photo_min_score`]).
+    pub score_threshold: f64,
+}
+
 /// Features of every candidate, for the training dump.
 pub(crate) type Dumped = (WorkBox, [f64; N_FEATURES], [f64; N_FEATURES2], f64);
 
@@ -839,7 +850,7 @@ pub(crate) fn select(
     c: &Contrast,
     cands: &[Candidate],
     min_score: f64,
-) -> (Vec<WorkBox>, Vec<Dumped>) {
+) -> Selected {
     let t = Tables::new(work, c);
     let areas: Vec<f64> = cands.iter().map(|c| c.b.width() * c.b.height()).collect();
     let typical = median(&areas);
@@ -906,7 +917,12 @@ pub(crate) fn select(
         .zip(s2)
         .map(|(((b, a), c), s)| (b, a, c, s))
         .collect();
-    (kept, dumped)
+    Selected {
+        kept,
+        dumped,
+        best_score: best2,
+        score_threshold: min_score,
+    }
 }
 
 /// The empty cells of the grid the kept boxes form: rows are boxes of one top and bottom

@@ -121,6 +121,8 @@ impl Found {
             rows_px,
             floor_pitch_px,
             contrast_threshold: self.threshold,
+            best_score: 0.0,
+            score_threshold: 0.0,
             timings: super::ElementTimings::default(),
         }
     }
