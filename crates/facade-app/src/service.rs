@@ -1,7 +1,6 @@
 //! The service layer under the CLI and the editor: whole-document operations on files, with
 //! the input and output policy applied (see `facade_core::check_output`, `open_input`).
 
-use std::io::Read as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -83,12 +82,7 @@ pub fn load_document(path: &Path) -> anyhow::Result<facade_core::Facade> {
 /// The bytes of `path`, read only when it is a regular file of at most `max_bytes` (special
 /// files are refused before anything blocks on them).
 pub fn read_input(path: &Path, max_bytes: u64) -> anyhow::Result<Vec<u8>> {
-    let (file, size) = facade_core::open_input(path, max_bytes)?;
-    let mut bytes = Vec::with_capacity(size as usize);
-    file.take(max_bytes + 1)
-        .read_to_end(&mut bytes)
-        .with_context(|| format!("cannot read {}", path.display()))?;
-    Ok(bytes)
+    Ok(facade_core::read_input(path, max_bytes)?)
 }
 
 /// The extension of `path` in lower case, when it has one.

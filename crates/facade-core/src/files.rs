@@ -211,3 +211,18 @@ pub fn open_input(path: &Path, max_bytes: u64) -> Result<(fs::File, u64), InputE
     let file = fs::File::open(path).map_err(open_err)?;
     Ok((file, meta.len()))
 }
+
+/// The bytes of `path`, read only when it is a regular file of at most `max_bytes`
+/// ([`open_input`]); a failed read is an [`InputError::Open`] with its cause.
+pub fn read_input(path: &Path, max_bytes: u64) -> Result<Vec<u8>, InputError> {
+    use std::io::Read as _;
+    let (file, size) = open_input(path, max_bytes)?;
+    let mut bytes = Vec::with_capacity(size as usize);
+    file.take(max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|source| InputError::Open {
+            path: path.to_owned(),
+            source,
+        })?;
+    Ok(bytes)
+}

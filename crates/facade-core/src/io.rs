@@ -63,21 +63,16 @@ impl Facade {
         };
         // Only a regular file within the size limit is opened: a FIFO would block and a device
         // never end.
-        let (file, size) =
-            crate::files::open_input(path, MAX_DOCUMENT_BYTES).map_err(|e| match e {
-                InputError::Open { source, .. } => read_err(source),
-                InputError::NotRegular { .. } => {
-                    read_err(io::Error::new(io::ErrorKind::InvalidInput, e.to_string()))
-                }
-                InputError::TooLarge { size, .. } => DocumentError::TooLarge {
-                    path: path.to_owned(),
-                    size,
-                },
-            })?;
-        let mut bytes = Vec::with_capacity(size as usize);
-        file.take(MAX_DOCUMENT_BYTES + 1)
-            .read_to_end(&mut bytes)
-            .map_err(read_err)?;
+        let bytes = crate::files::read_input(path, MAX_DOCUMENT_BYTES).map_err(|e| match e {
+            InputError::Open { source, .. } => read_err(source),
+            InputError::NotRegular { .. } => {
+                read_err(io::Error::new(io::ErrorKind::InvalidInput, e.to_string()))
+            }
+            InputError::TooLarge { size, .. } => DocumentError::TooLarge {
+                path: path.to_owned(),
+                size,
+            },
+        })?;
         Self::from_json(&bytes).map_err(|e| e.at(path))
     }
 

@@ -29,7 +29,7 @@ pub use error::{EditError, EditResult};
 pub use files::{
     InputError, JPEG_TAIL_BYTES, MAX_PHOTO_DECODED_BYTES, MAX_PHOTO_FILE_BYTES, MAX_PHOTO_SIDE_PX,
     OutputError, OutputState, check_distinct, check_output, check_outputs, jpeg_bytes_truncated,
-    jpeg_is_truncated, open_input,
+    jpeg_is_truncated, open_input, read_input,
 };
 pub use geometry::{LeafBox, PickHit, Ray, ray_box};
 pub use history::{CoalesceKey, History};

@@ -4,7 +4,9 @@
 use std::os::unix::fs::PermissionsExt as _;
 use std::path::Path;
 
-use facade_core::{InputError, OutputError, OutputState, check_output, check_outputs, open_input};
+use facade_core::{
+    InputError, OutputError, OutputState, check_output, check_outputs, open_input, read_input,
+};
 
 fn mkfifo(path: &Path) {
     let ok = std::process::Command::new("mkfifo")
@@ -98,6 +100,19 @@ fn inputs_must_be_regular_files_within_the_limit() {
     assert!(matches!(
         open_input(&dir.path().join("none"), 10),
         Err(InputError::Open { .. })
+    ));
+    // Reading follows the same policy and gives the whole file.
+    std::fs::write(&big, (0..2048u32).map(|i| i as u8).collect::<Vec<_>>()).unwrap();
+    let bytes = read_input(&big, 2048).expect("at the limit");
+    assert_eq!(bytes.len(), 2048);
+    assert_eq!((bytes[0], bytes[255], bytes[2047]), (0, 255, 255));
+    assert!(matches!(
+        read_input(&big, 2047),
+        Err(InputError::TooLarge { size: 2048, .. })
+    ));
+    assert!(matches!(
+        read_input(&fifo, 1 << 20),
+        Err(InputError::NotRegular { .. })
     ));
 }
 

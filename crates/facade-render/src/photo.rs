@@ -1,7 +1,6 @@
 //! The photo of a document as an image: found, checked against its hash, decoded, and fitted to
 //! the device's texture limit.
 
-use std::io::Read as _;
 use std::path::Path;
 
 use facade_core::{Facade, PhotoError};
@@ -15,12 +14,12 @@ use crate::{RenderError, RenderResult};
 /// the missing part), and a header over the shared limits is refused before any pixel buffer
 /// exists. The error says what is wrong with the file.
 pub(crate) fn read_image_file(path: &Path) -> Result<image::DynamicImage, String> {
-    let (file, size) = facade_core::open_input(path, facade_core::MAX_PHOTO_FILE_BYTES)
-        .map_err(|e| e.to_string())?;
-    let mut bytes = Vec::with_capacity(size as usize);
-    file.take(facade_core::MAX_PHOTO_FILE_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("cannot read it: {e}"))?;
+    let bytes = facade_core::read_input(path, facade_core::MAX_PHOTO_FILE_BYTES).map_err(|e| {
+        match std::error::Error::source(&e) {
+            Some(cause) => format!("{e}: {cause}"),
+            None => e.to_string(),
+        }
+    })?;
     if facade_core::jpeg_bytes_truncated(&bytes) {
         return Err(
             "the JPEG data ends before its end-of-image marker: the file is truncated".into(),
