@@ -317,16 +317,8 @@ fn build_one(job: &PhotoJob, options: &BuildOptions, json: bool) -> anyhow::Resu
         ),
         ScaleSource::Given => {}
     }
-    let e = &b.elements;
-    if e.score_threshold < options.elements.min_score {
-        tracing::info!(
-            "{}: element threshold {:.2} instead of {:.2}: its best box scores {:.2}, a style \
-             the detector doubts",
-            job.photo.display(),
-            e.score_threshold,
-            options.elements.min_score,
-            e.best_score
-        );
+    if let Some(note) = b.elements.threshold_note(options.elements.min_score) {
+        tracing::info!("{}: {note}", job.photo.display());
     }
     if json {
         let round = |v: f64| (v * 100.0).round() / 100.0;

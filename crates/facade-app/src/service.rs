@@ -302,12 +302,16 @@ pub struct BuiltPhoto {
 /// A document is written under the `.facade` extension (any case): a document named `b.png`
 /// would be taken for an image by every other tool, and `facade` finds documents by it.
 pub fn require_document_extension(path: &Path) -> Result<(), BadInput> {
-    let ext = facade_core::DOCUMENT_EXTENSION;
+    require_extension(path, facade_core::DOCUMENT_EXTENSION)
+}
+
+/// `path` must end in `.ext` (any case), the extension of the format written to it.
+fn require_extension(path: &Path, ext: &str) -> Result<(), BadInput> {
     if extension_of(path).as_deref() == Some(ext) {
         return Ok(());
     }
     Err(BadInput(format!(
-        "{} must end in .{ext}: that is the format written (a facade document)",
+        "{} must end in .{ext}: that is the format written",
         path.display()
     )))
 }
@@ -413,13 +417,8 @@ pub fn check_outputs_with_extensions(
 ) -> anyhow::Result<()> {
     let outputs: Vec<&Path> = named.iter().filter_map(|(p, _)| *p).collect();
     for (path, ext) in named {
-        let Some(path) = path else { continue };
-        if extension_of(path).as_deref() != Some(*ext) {
-            return Err(BadInput(format!(
-                "{} must end in .{ext}: that is the format written",
-                path.display()
-            ))
-            .into());
+        if let Some(path) = path {
+            require_extension(path, ext)?;
         }
     }
     facade_core::check_outputs(&outputs, inputs, force)?;

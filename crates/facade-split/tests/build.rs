@@ -70,8 +70,16 @@ fn recovers_generated_windows_recessed_and_glazed() {
         assert!(e.score_threshold <= given, "{}", e.score_threshold);
         if e.best_score >= given / 0.43 {
             assert_eq!(e.score_threshold, given);
+            assert_eq!(e.threshold_note(given), None);
         } else {
             assert!((e.score_threshold - 0.43 * e.best_score).abs() < 1e-9);
+            let note = e
+                .threshold_note(given)
+                .expect("a lowered threshold is said");
+            assert!(
+                note.contains(&format!("{:.2}", e.score_threshold)),
+                "{note}"
+            );
         }
         assert!(
             built.windows.len() <= f.windows_px.len(),
@@ -192,6 +200,7 @@ fn a_plain_wall_has_no_windows() {
         built.elements.score_threshold,
         BuildOptions::default().elements.min_score
     );
+    assert_eq!(built.elements.threshold_note(0.35), None);
 }
 
 #[test]
@@ -355,4 +364,24 @@ fn a_rotated_photo_gives_the_transposed_windows() {
     let (a, b) = (area(&built.windows), area(&turned.windows));
     assert!(a > 0.0, "no windows upright");
     assert!(b.is_finite(), "transposed area {b}");
+}
+
+#[test]
+fn a_lowered_threshold_is_said_with_its_numbers() {
+    let mut e = facade_split::Elements {
+        elements: Vec::new(),
+        rows_px: Vec::new(),
+        floor_pitch_px: None,
+        contrast_threshold: 0.1,
+        best_score: 0.6,
+        score_threshold: 0.258,
+        timings: Default::default(),
+    };
+    let note = e.threshold_note(0.35).expect("lowered");
+    assert!(
+        note.contains("0.26") && note.contains("0.35") && note.contains("0.60"),
+        "{note}"
+    );
+    e.score_threshold = 0.35;
+    assert_eq!(e.threshold_note(0.35), None);
 }

@@ -166,12 +166,8 @@ fn auto_model(
             m.skipped_edited
         ));
     }
-    if elements.score_threshold < options.elements.min_score {
-        message.push_str(&format!(
-            "; element threshold {:.2} instead of {:.2} (the best box scores {:.2}: a style the \
-             detector doubts)",
-            elements.score_threshold, options.elements.min_score, elements.best_score
-        ));
+    if let Some(note) = elements.threshold_note(options.elements.min_score) {
+        message.push_str(&format!("; {note}"));
     }
     Ok(JobResult {
         doc: Some(m.doc),

@@ -117,6 +117,18 @@ pub struct ElementTimings {
 }
 
 impl Elements {
+    /// A sentence for the log when this photo's threshold was lowered below `min_score` (the
+    /// one asked for; see [`ElementParams::min_score`]), naming both and the best score.
+    pub fn threshold_note(&self, min_score: f64) -> Option<String> {
+        (self.score_threshold < min_score).then(|| {
+            format!(
+                "element threshold {:.2} instead of {:.2}: the best box scores {:.2}, a style \
+                 the detector doubts",
+                self.score_threshold, min_score, self.best_score
+            )
+        })
+    }
+
     /// The boxes of one kind.
     pub fn boxes(&self, kind: ElementKind) -> Vec<BoxPx> {
         self.elements
