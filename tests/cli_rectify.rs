@@ -155,6 +155,15 @@ fn build_rectify_and_new_corners_record_the_source_photo() {
         line["windows"].as_array().is_some_and(|w| !w.is_empty()),
         "{line}"
     );
+    // The boxes and lines are in the rectified photo's pixels, and the line says so.
+    assert_eq!(line["image"], "street.rectified.png", "{line}");
+    assert_eq!(line["source_image"], "street.png", "{line}");
+    let rect = image::image_dimensions(dir.path().join("street.rectified.png")).unwrap();
+    assert_eq!(
+        (line["width"].as_u64(), line["height"].as_u64()),
+        (Some(u64::from(rect.0)), Some(u64::from(rect.1))),
+        "{line}"
+    );
     let doc: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("street.facade")).unwrap()).unwrap();
     assert_eq!(doc["photo"]["path"], "street.rectified.png");
@@ -226,6 +235,58 @@ fn a_batch_with_a_leftover_rectified_copy_builds_the_others() {
     let o = facade(&[&build[..], &["--force"]].concat(), dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(dir.path().join("out/a.facade").exists());
+}
+
+#[test]
+fn no_output_replaces_another_photo_of_the_command_or_the_original() {
+    // A rectified copy is named STEM.rectified.png beside the document: with --force it
+    // must still not replace a photo of the same batch that carries that name.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("d")).unwrap();
+    write_turned(&dir.path().join("d/a.png"), -25.0, 8.0);
+    write_turned(&dir.path().join("d/a.rectified.png"), 20.0, -6.0);
+    let other = std::fs::read(dir.path().join("d/a.rectified.png")).unwrap();
+    for args in [
+        &[
+            "build",
+            "d/a.png",
+            "d/a.rectified.png",
+            "--rectify",
+            "--force",
+        ][..],
+        &["build", "d", "--rectify", "--force"][..],
+    ] {
+        let o = facade(args, dir.path());
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains("a.rectified.png") && e.contains("input"), "{e}");
+        assert_eq!(
+            std::fs::read(dir.path().join("d/a.rectified.png")).unwrap(),
+            other,
+            "{args:?}"
+        );
+        assert!(!dir.path().join("d/a.facade").exists(), "{args:?}");
+    }
+    // A document of a rectified photo stands on the original too: render refuses to write
+    // over it, even with --force (export's .glb name cannot be a photo's).
+    std::fs::remove_file(dir.path().join("d/a.rectified.png")).unwrap();
+    let o = facade(&["build", "d/a.png", "--rectify"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let original = std::fs::read(dir.path().join("d/a.png")).unwrap();
+    let render = [
+        "render",
+        "d/a.facade",
+        "--out",
+        "d/a.png",
+        "--force",
+        "--size",
+        "64x48",
+    ];
+    let o = facade(&render, dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(std::fs::read(dir.path().join("d/a.png")).unwrap(), original);
+    let e = stderr(&o);
+    assert!(e.contains("it is the input") && e.contains("a.png"), "{e}");
 }
 
 /// `jpeg` with an APP1 EXIF segment saying FocalLengthIn35mmFilm = `mm` (big-endian TIFF).

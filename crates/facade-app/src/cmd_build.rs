@@ -231,10 +231,14 @@ fn plan_jobs(
 ) -> anyhow::Result<Vec<Plan>> {
     let outputs: Vec<PathBuf> = photos.iter().map(|p| args.output_for(p)).collect();
     facade_core::check_distinct(&outputs.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
+    // Every output is checked against every photo of the command, not only its own: a
+    // rectified copy must never replace another photo of the batch.
+    let inputs =
+        facade_core::InputSet::new(&photos.iter().map(PathBuf::as_path).collect::<Vec<_>>());
     let mut jobs: Vec<Plan> = Vec::with_capacity(photos.len());
     for (photo, out) in photos.iter().zip(outputs) {
         service::require_utf8(photo)?;
-        let skip = match facade_core::check_output(&out, &[photo.as_path()], args.force) {
+        let skip = match facade_core::check_output_in(&out, &inputs, args.force) {
             Ok(_) => false,
             Err(facade_core::OutputError::Exists { .. }) => true,
             Err(e) => return Err(e.into()),
@@ -245,22 +249,13 @@ fn plan_jobs(
         let rectify = match rectify {
             Some(request) if !skip => {
                 let png = service::rectified_png_beside(&out);
-                let checked = service::check_outputs_with_extensions(
-                    &[(Some(png.as_path()), "png")],
-                    &[photo.as_path()],
-                    args.force,
-                );
-                match checked {
-                    Ok(()) => {}
+                service::require_extension(&png, "png")?;
+                match facade_core::check_output_in(&png, &inputs, args.force) {
+                    Ok(_) => {}
                     // The rectified copy of a photo whose document is missing (a build cut
                     // off between the two writes, or a file of the user's) is not replaced;
                     // in a batch that photo fails and the others go on.
-                    Err(e)
-                        if matches!(
-                            e.downcast_ref::<facade_core::OutputError>(),
-                            Some(facade_core::OutputError::Exists { .. })
-                        ) =>
-                    {
+                    Err(facade_core::OutputError::Exists { .. }) => {
                         let refused = leftover_copy(&png, &out);
                         if photos.len() == 1 {
                             return Err(refused);
@@ -268,7 +263,7 @@ fn plan_jobs(
                         jobs.push(Plan::Refused(refused));
                         continue;
                     }
-                    Err(e) => return Err(e),
+                    Err(e) => return Err(e.into()),
                 }
                 Some((request, png))
             }
@@ -336,8 +331,13 @@ fn build_one(job: &PhotoJob, options: &BuildOptions, json: bool) -> anyhow::Resu
         });
         let mut line = line;
         if let Some(from) = b.doc.rectified_from() {
+            // The coordinates are the rectified photo's: the line names that photo, so a
+            // scorer never reads them as the original's, and the original beside it.
+            let rectified = b.doc.photo_path(&job.document);
+            line["image"] = serde_json::json!(crate::cmd_split::file_name(&rectified));
+            line["source_image"] = serde_json::json!(crate::cmd_split::file_name(&job.photo));
             line["homography"] = serde_json::json!(from.homography);
-            line["rectified_photo"] = serde_json::json!(b.doc.photo().path.display().to_string());
+            line["rectified_photo"] = serde_json::json!(rectified.display().to_string());
         }
         crate::cmd_doc::write_stdout_line(&line.to_string())?;
     }

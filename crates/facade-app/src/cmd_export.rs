@@ -32,10 +32,10 @@ pub struct ExportArgs {
 /// Runs `facade export`.
 pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
     let doc = Facade::load(&args.doc)?;
-    let photo_path = doc.photo_path(&args.doc);
+    let sources = doc.input_paths(&args.doc);
     crate::service::check_outputs_with_extensions(
         &[(Some(args.gltf.as_path()), "glb")],
-        &[args.doc.as_path(), photo_path.as_path()],
+        &sources.iter().map(PathBuf::as_path).collect::<Vec<_>>(),
         args.force,
     )?;
     let photo = PhotoImage::load(&doc, &args.doc, args.allow_changed_photo)?;

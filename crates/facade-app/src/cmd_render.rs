@@ -2,7 +2,7 @@
 //! renders one frame of a document offscreen.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use facade_core::{Facade, OrbitCamera};
 use facade_render::glam::DVec3;
@@ -144,8 +144,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     }
     let backend: Backend = args.backend.parse()?;
     let doc = crate::service::load_document(&args.doc)?;
-    let photo_path = doc.photo_path(&args.doc);
-    let mut inputs = vec![args.doc.as_path(), photo_path.as_path()];
+    let sources = doc.input_paths(&args.doc);
+    let mut inputs: Vec<&Path> = sources.iter().map(PathBuf::as_path).collect();
     inputs.extend(args.sky.as_deref());
     crate::service::check_outputs_with_extensions(
         &[(args.out.as_deref(), "png"), (args.exr.as_deref(), "exr")],

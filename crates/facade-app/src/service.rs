@@ -306,7 +306,7 @@ pub fn require_document_extension(path: &Path) -> Result<(), BadInput> {
 }
 
 /// `path` must end in `.ext` (any case), the extension of the format written to it.
-fn require_extension(path: &Path, ext: &str) -> Result<(), BadInput> {
+pub(crate) fn require_extension(path: &Path, ext: &str) -> Result<(), BadInput> {
     if extension_of(path).as_deref() == Some(ext) {
         return Ok(());
     }

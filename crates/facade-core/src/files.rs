@@ -76,20 +76,40 @@ fn kind_of(meta: &fs::Metadata) -> &'static str {
     "not a regular file"
 }
 
-/// True when `a` and `b` name the same existing file.
-fn same_file(a: &fs::Metadata, b: &Path) -> bool {
-    let Ok(mb) = fs::metadata(b) else {
-        return false;
-    };
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::MetadataExt as _;
-        a.dev() == mb.dev() && a.ino() == mb.ino()
+/// The identity of an existing file (device and inode), the same through any link or path.
+#[cfg(unix)]
+fn file_id(meta: &fs::Metadata) -> Option<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt as _;
+    Some((meta.dev(), meta.ino()))
+}
+
+#[cfg(not(unix))]
+fn file_id(_meta: &fs::Metadata) -> Option<(u64, u64)> {
+    None
+}
+
+/// The files a command reads, by identity, looked up once: every output of a batch is checked
+/// against all of its inputs ([`check_output_in`]) without a pass over the inputs each time.
+#[derive(Debug, Default)]
+pub struct InputSet {
+    ids: std::collections::HashMap<(u64, u64), PathBuf>,
+}
+
+impl InputSet {
+    /// The existing files among `inputs` (one that cannot be read is no file to protect).
+    pub fn new(inputs: &[&Path]) -> Self {
+        let mut ids = std::collections::HashMap::with_capacity(inputs.len());
+        for input in inputs {
+            if let Some(id) = fs::metadata(input).ok().as_ref().and_then(file_id) {
+                ids.entry(id).or_insert_with(|| input.to_path_buf());
+            }
+        }
+        Self { ids }
     }
-    #[cfg(not(unix))]
-    {
-        let _ = (a, mb);
-        false
+
+    /// The input that is the file `meta` describes, if any.
+    fn find(&self, meta: &fs::Metadata) -> Option<&Path> {
+        file_id(meta).and_then(|id| self.ids.get(&id).map(PathBuf::as_path))
     }
 }
 
@@ -126,6 +146,15 @@ pub fn check_output(
     inputs: &[&Path],
     force: bool,
 ) -> Result<OutputState, OutputError> {
+    check_output_in(path, &InputSet::new(inputs), force)
+}
+
+/// [`check_output`] against a batch's inputs looked up once.
+pub fn check_output_in(
+    path: &Path,
+    inputs: &InputSet,
+    force: bool,
+) -> Result<OutputState, OutputError> {
     let owned = || path.to_owned();
     match fs::symlink_metadata(path) {
         Ok(meta) if meta.file_type().is_symlink() => Err(OutputError::Symlink { path: owned() }),
@@ -134,7 +163,7 @@ pub fn check_output(
             kind: kind_of(&meta),
         }),
         Ok(meta) => {
-            if let Some(input) = inputs.iter().find(|i| same_file(&meta, i)) {
+            if let Some(input) = inputs.find(&meta) {
                 return Err(OutputError::IsInput {
                     path: owned(),
                     input: input.to_path_buf(),

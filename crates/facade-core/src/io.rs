@@ -176,6 +176,21 @@ impl Facade {
         dir.join(&self.photo.path)
     }
 
+    /// The original photo a rectified document photo was made from
+    /// ([`Facade::rectified_from`]), resolved against the document's folder like the photo.
+    pub fn original_photo_path(&self, document_path: &Path) -> Option<PathBuf> {
+        let dir = document_path.parent().unwrap_or(Path::new(""));
+        self.rectified_from().map(|from| dir.join(&from.path))
+    }
+
+    /// The files the document stands on, which no output of a command reading it may
+    /// replace: the document itself, its photo and the original photo, if any.
+    pub fn input_paths(&self, document_path: &Path) -> Vec<PathBuf> {
+        let mut paths = vec![document_path.to_path_buf(), self.photo_path(document_path)];
+        paths.extend(self.original_photo_path(document_path));
+        paths
+    }
+
     /// Checks that the photo exists and has the recorded content hash.
     pub fn verify_photo(&self, document_path: &Path) -> Result<PathBuf, PhotoError> {
         let path = self.photo_path(document_path);

@@ -27,9 +27,9 @@ pub use document::{FORMAT_VERSION, Facade, Group, PhotoRef, RectifiedFrom, Sizin
 pub use edit::{Edit, EditSession, Revisions};
 pub use error::{EditError, EditResult};
 pub use files::{
-    InputError, JPEG_TAIL_BYTES, MAX_PHOTO_DECODED_BYTES, MAX_PHOTO_FILE_BYTES, MAX_PHOTO_SIDE_PX,
-    OutputError, OutputState, check_distinct, check_output, check_outputs, jpeg_bytes_truncated,
-    jpeg_is_truncated, open_input, read_input,
+    InputError, InputSet, JPEG_TAIL_BYTES, MAX_PHOTO_DECODED_BYTES, MAX_PHOTO_FILE_BYTES,
+    MAX_PHOTO_SIDE_PX, OutputError, OutputState, check_distinct, check_output, check_output_in,
+    check_outputs, jpeg_bytes_truncated, jpeg_is_truncated, open_input, read_input,
 };
 pub use geometry::{LeafBox, PickHit, Ray, ray_box};
 pub use history::{CoalesceKey, History};

@@ -166,8 +166,13 @@ impl EditorApp {
             PathAction::ExportExr => "exr",
             _ => "glb",
         };
+        let original = self
+            .doc_path
+            .as_deref()
+            .and_then(|d| self.session.doc().original_photo_path(d));
         let mut inputs = vec![self.photo_path.as_path()];
         inputs.extend(self.doc_path.as_deref());
+        inputs.extend(original.as_deref());
         crate::service::check_outputs_with_extensions(&[(Some(&out), ext)], &inputs, true)?;
         let doc = self.session.doc().clone();
         let photo_path = self.photo_path.clone();
