@@ -396,6 +396,17 @@ fn non_utf8_photo_paths_are_refused_not_a_panic() {
         );
     }
     assert!(!dir.path().join("x.facade").exists());
+    // In a folder, that photo fails and the batch goes on.
+    write_facade_photo(&dir.path().join("good.png"), 6);
+    let o = Command::new(env!("CARGO_BIN_EXE_facade"))
+        .args(["build", ".", "--out-dir", "out"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("not valid UTF-8") && e.contains("1 built, 0 skipped, 1 failed"), "{e}");
+    assert!(dir.path().join("out/good.facade").exists());
 }
 
 /// Special files never hang a read: a FIFO document, and documents whose photo is a FIFO or

@@ -237,7 +237,14 @@ fn plan_jobs(
         facade_core::InputSet::new(&photos.iter().map(PathBuf::as_path).collect::<Vec<_>>());
     let mut jobs: Vec<Plan> = Vec::with_capacity(photos.len());
     for (photo, out) in photos.iter().zip(outputs) {
-        service::require_utf8(photo)?;
+        // A name a document cannot store fails that photo; in a batch the others go on.
+        if let Err(e) = service::require_utf8(photo) {
+            if photos.len() == 1 {
+                return Err(e.into());
+            }
+            jobs.push(Plan::Refused(e.into()));
+            continue;
+        }
         let skip = match facade_core::check_output_in(&out, &inputs, args.force) {
             Ok(_) => false,
             Err(facade_core::OutputError::Exists { .. }) => true,
