@@ -372,6 +372,33 @@ fn every_command_that_writes_follows_the_output_policy() {
     );
 }
 
+/// A batch whose photos would give one document twice, or one that asks for --corners over
+/// several photos, is refused before any work: the message names both photos, and no output
+/// folder is left behind.
+#[test]
+fn a_refused_batch_names_the_clash_and_leaves_no_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    for d in ["d1", "d2"] {
+        std::fs::create_dir(dir.path().join(d)).unwrap();
+        write_facade_photo(&dir.path().join(d).join("a.png"), 6);
+    }
+    let o = facade(&["build", "d1", "d2", "--out-dir", "coll"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("d1/a.png and d2/a.png would both be built as coll/a.facade"),
+        "{e}"
+    );
+    assert!(!dir.path().join("coll").exists());
+    let corners = "0,0,10,0,10,10,0,10";
+    let o = facade(
+        &["build", "d1", "d2", "--corners", corners, "--out-dir", "mc"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!dir.path().join("mc").exists());
+}
+
 /// Documents store paths as text: a photo path that is not UTF-8 is refused with a message
 /// (exit 2), never a panic, in every command that writes a document.
 #[test]
@@ -405,8 +432,28 @@ fn non_utf8_photo_paths_are_refused_not_a_panic() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
-    assert!(e.contains("not valid UTF-8") && e.contains("1 built, 0 skipped, 1 failed"), "{e}");
+    assert!(
+        e.contains("not valid UTF-8") && e.contains("1 built, 0 skipped, 1 failed"),
+        "{e}"
+    );
     assert!(dir.path().join("out/good.facade").exists());
+    // An --out-dir that is a file is named as such (exit 2), and the file is kept.
+    std::fs::write(dir.path().join("taken.facade"), b"mine").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_facade"))
+        .args(["build", "good.png", "--out-dir", "taken.facade"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("taken.facade is not a folder"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read(dir.path().join("taken.facade")).unwrap(),
+        b"mine"
+    );
 }
 
 /// Special files never hang a read: a FIFO document, and documents whose photo is a FIFO or

@@ -9,7 +9,6 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Context as _;
 use facade_split::{BuildOptions, Scale, ScaleSource};
 
 use crate::cli::BadInput;
@@ -166,10 +165,6 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
         }
         facade_core::check_output(dump, &[photos[0].as_path()], true)?;
     }
-    if let Some(dir) = &args.out_dir {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the folder {}", dir.display()))?;
-    }
     let rectify = crate::cmd_rectify::rectify_plan(args.rectify, &args.rectify_how)?;
     if matches!(rectify, Some(service::RectifyRequest::Corners(_))) && photos.len() != 1 {
         return Err(BadInput(format!(
@@ -178,7 +173,13 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
-    let jobs = plan_jobs(args, &photos, rectify)?;
+    let outputs: Vec<PathBuf> = photos.iter().map(|p| args.output_for(p)).collect();
+    check_distinct_documents(&photos, &outputs)?;
+    // Only now, so a command refused for its arguments leaves no empty folder behind.
+    if let Some(dir) = &args.out_dir {
+        create_out_dir(dir)?;
+    }
+    let jobs = plan_jobs(args, &photos, &outputs, rectify)?;
     let bar = crate::cmd_split::progress_bar(jobs.len());
     let (mut built, mut skipped, mut failed) = (0usize, 0usize, empty_folders);
     for plan in &jobs {
@@ -222,21 +223,58 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Two photos of one batch may not give the same document (one stem in two folders, or
+/// `a.jpg` beside `a.png`): refused before any work, naming both photos.
+fn check_distinct_documents(photos: &[PathBuf], outputs: &[PathBuf]) -> Result<(), BadInput> {
+    let mut seen = std::collections::HashMap::with_capacity(outputs.len());
+    for (photo, out) in photos.iter().zip(outputs) {
+        let abs = std::path::absolute(out).unwrap_or_else(|_| out.clone());
+        if let Some(first) = seen.insert(abs, photo) {
+            return Err(BadInput(format!(
+                "{} and {} would both be built as {}; rename one, or build them into \
+                 separate --out-dir folders",
+                first.display(),
+                photo.display(),
+                out.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Creates `--out-dir` (and its parents); a path that is a file or a special file, or a
+/// folder that cannot be made, is the user's to fix (exit 2), named with the reason.
+fn create_out_dir(dir: &Path) -> Result<(), BadInput> {
+    if let Ok(meta) = std::fs::metadata(dir)
+        && !meta.is_dir()
+    {
+        return Err(BadInput(format!(
+            "--out-dir {} is not a folder; name a folder (it is made when missing)",
+            dir.display()
+        )));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| {
+        BadInput(format!(
+            "cannot create the output folder {}: {e}",
+            dir.display()
+        ))
+    })
+}
+
 /// Checks every output path before any work: refused paths fail the command, existing
 /// documents are skipped unless --force.
 fn plan_jobs(
     args: &BuildArgs,
     photos: &[PathBuf],
+    outputs: &[PathBuf],
     rectify: Option<service::RectifyRequest>,
 ) -> anyhow::Result<Vec<Plan>> {
-    let outputs: Vec<PathBuf> = photos.iter().map(|p| args.output_for(p)).collect();
-    facade_core::check_distinct(&outputs.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
     // Every output is checked against every photo of the command, not only its own: a
     // rectified copy must never replace another photo of the batch.
     let inputs =
         facade_core::InputSet::new(&photos.iter().map(PathBuf::as_path).collect::<Vec<_>>());
     let mut jobs: Vec<Plan> = Vec::with_capacity(photos.len());
-    for (photo, out) in photos.iter().zip(outputs) {
+    for (photo, out) in photos.iter().zip(outputs.iter().cloned()) {
         // A name a document cannot store fails that photo; in a batch the others go on.
         if let Err(e) = service::require_utf8(photo) {
             if photos.len() == 1 {
