@@ -399,6 +399,24 @@ fn a_refused_batch_names_the_clash_and_leaves_no_folder() {
     assert!(!dir.path().join("mc").exists());
 }
 
+/// `--verbose` prints the log's information lines (the scale and why) on stderr; without it
+/// only the summary.
+#[test]
+fn verbose_says_how_the_scale_was_chosen() {
+    let dir = tempfile::tempdir().unwrap();
+    write_facade_photo(&dir.path().join("f.png"), 6);
+    let o = facade(&["build", "f.png", "-v"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("INFO") && e.contains("m/px from the median storey pitch"),
+        "{e}"
+    );
+    let o = facade(&["build", "f.png", "--force"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("INFO"), "{}", stderr(&o));
+}
+
 /// Documents store paths as text: a photo path that is not UTF-8 is refused with a message
 /// (exit 2), never a panic, in every command that writes a document.
 #[test]

@@ -29,6 +29,10 @@ pub struct Cli {
     /// With no subcommand: shrink the window to zero size and back while running (smoke tests).
     #[arg(long, hide = true)]
     pub smoke_resize: bool,
+    /// Also print the log's information lines on stderr (the scale a build chose and why, a
+    /// lowered element threshold, ...); without it only warnings and errors are printed.
+    #[arg(long, short, global = true)]
+    pub verbose: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -77,6 +81,9 @@ pub fn main() -> ExitCode {
             return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
         }
     };
+    if cli.verbose && !matches!(cli.command, None | Some(Command::Edit(_))) {
+        crate::logging::init_cli_verbose();
+    }
     let result = match &cli.command {
         Some(Command::Demo(args)) => crate::cmd_demo::run(args),
         Some(Command::New(args)) => crate::cmd_doc::new(args),

@@ -121,3 +121,14 @@ pub fn init() {
             .try_init();
     });
 }
+
+/// For a CLI command run with `--verbose`: information lines and above on stderr, as
+/// `info: ...` (the editor keeps its own subscriber, [`init`]).
+pub fn init_cli_verbose() {
+    let _ = tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_max_level(tracing::Level::INFO)
+        .with_target(false)
+        .without_time()
+        .try_init();
+}
