@@ -417,6 +417,34 @@ fn verbose_says_how_the_scale_was_chosen() {
     assert!(!stderr(&o).contains("INFO"), "{}", stderr(&o));
 }
 
+/// A --json line that cannot be written (standard output on a full disk) is a runtime
+/// failure (exit 1) that stops the batch; the photo is counted as built, its document is
+/// written, and a rerun skips it.
+#[test]
+fn a_full_standard_output_stops_the_batch_and_keeps_the_documents() {
+    let dir = tempfile::tempdir().unwrap();
+    write_facade_photo(&dir.path().join("f.png"), 6);
+    write_facade_photo(&dir.path().join("g.png"), 5);
+    let o = Command::new(env!("CARGO_BIN_EXE_facade"))
+        .args(["build", "f.png", "g.png", "--json"])
+        .current_dir(dir.path())
+        .stdout(std::fs::File::create("/dev/full").unwrap())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("1 built, 0 skipped, 0 failed") && e.contains("No space left"),
+        "{e}"
+    );
+    assert!(dir.path().join("f.facade").exists());
+    assert!(!dir.path().join("g.facade").exists());
+    let o = facade(&["build", "f.png", "g.png", "--json"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 1);
+    assert!(stderr(&o).contains("1 built, 1 skipped"), "{}", stderr(&o));
+}
+
 /// Documents store paths as text: a photo path that is not UTF-8 is refused with a message
 /// (exit 2), never a panic, in every command that writes a document.
 #[test]

@@ -182,6 +182,7 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
     let jobs = plan_jobs(args, &photos, &outputs, rectify)?;
     let bar = crate::cmd_split::progress_bar(jobs.len());
     let (mut built, mut skipped, mut failed) = (0usize, 0usize, empty_folders);
+    let mut stdout_failed = None;
     for plan in &jobs {
         let job = match plan {
             Plan::Job(job) => job,
@@ -197,7 +198,15 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
             skipped += 1;
         } else {
             match build_one(job, &options, args.json) {
-                Ok(()) => built += 1,
+                Ok(line) => {
+                    built += 1;
+                    // Standard output that cannot be written (a full disk) ends the batch:
+                    // every later line would be lost too. The document is written.
+                    if let Some(Err(e)) = line.map(|l| crate::cmd_doc::write_stdout_line(&l)) {
+                        stdout_failed = Some(e);
+                        break;
+                    }
+                }
                 Err(e) => {
                     failed += 1;
                     bar.suspend(|| eprintln!("error: {e:#}"));
@@ -213,6 +222,12 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
         ""
     };
     eprintln!("build: {built} built, {skipped} skipped{skipped_note}, {failed} failed");
+    if let Some(e) = stdout_failed {
+        return Err(e.context(format!(
+            "the --json line of the last photo built was lost, and the batch stopped after \
+             {built} built; the documents are written, so a rerun skips them"
+        )));
+    }
     if failed > 0 {
         return Err(BadInput(format!(
             "{failed} of {} inputs failed (see above)",
@@ -341,7 +356,8 @@ fn leftover_copy(png: &Path, document: &Path) -> anyhow::Error {
     .into()
 }
 
-fn build_one(job: &PhotoJob, options: &BuildOptions, json: bool) -> anyhow::Result<()> {
+/// Builds one photo; with `json`, returns its line for standard output.
+fn build_one(job: &PhotoJob, options: &BuildOptions, json: bool) -> anyhow::Result<Option<String>> {
     let done = service::build_photo(job, options)?;
     let b = &done.built;
     match b.scale {
@@ -384,7 +400,7 @@ fn build_one(job: &PhotoJob, options: &BuildOptions, json: bool) -> anyhow::Resu
             line["homography"] = serde_json::json!(from.homography);
             line["rectified_photo"] = serde_json::json!(rectified.display().to_string());
         }
-        crate::cmd_doc::write_stdout_line(&line.to_string())?;
+        return Ok(Some(line.to_string()));
     }
-    Ok(())
+    Ok(None)
 }
