@@ -248,6 +248,11 @@ fn bad_inputs_are_refused_with_exit_2_and_never_hang() {
         assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
         assert!(stderr(&o).contains(&bad[0][2..]), "{bad:?}: {}", stderr(&o));
     }
+    // A huge value is echoed as the user wrote it, not in 309 digits.
+    let o = facade(&["build", "ok.png", "--width-m", "1e308"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("got 1e308"), "{}", stderr(&o));
+    assert!(stderr(&o).len() < 200, "{}", stderr(&o));
 }
 
 /// The same output policy in `new`, `split --out`, `render` and `export`: inputs and special

@@ -105,7 +105,8 @@ impl BuildArgs {
                 Ok(v)
             } else {
                 Err(BadInput(format!(
-                    "--{name} must be between {lo} and {hi}, got {v}"
+                    "--{name} must be between {lo} and {hi}, got {}",
+                    facade_core::Num(v)
                 )))
             }
         };

@@ -80,7 +80,10 @@ pub fn parse_corners(s: &str) -> Result<Corners, String> {
         ));
     }
     if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-        return Err(format!("corner coordinates must be finite, got {v}"));
+        return Err(format!(
+            "corner coordinates must be finite, got {}",
+            facade_core::Num(*v)
+        ));
     }
     Ok(Corners([
         (values[0], values[1]),
@@ -97,7 +100,8 @@ impl RectifyHow {
             && !(f.is_finite() && (1.0..=1e6).contains(&f))
         {
             return Err(BadInput(format!(
-                "--focal-px must be between 1 and 1000000 pixels, got {f}"
+                "--focal-px must be between 1 and 1000000 pixels, got {}",
+                facade_core::Num(f)
             )));
         }
         Ok(match self.corners {

@@ -60,7 +60,8 @@ impl SplitArgs {
                 Ok(v)
             } else {
                 Err(BadInput(format!(
-                    "--{name} must be between 0 and 0.5, got {v}"
+                    "--{name} must be between 0 and 0.5, got {}",
+                    facade_core::Num(v)
                 )))
             }
         };

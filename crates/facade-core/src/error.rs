@@ -2,6 +2,22 @@
 
 use crate::{Axis, GroupId, MaterialId, ShapeId};
 
+/// A number a user gave, shown in a message: as Rust writes it, except that a very large or
+/// very small one is written with an exponent (`1e308`, not 309 digits).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        if v.is_finite() && v != 0.0 && !(1e-4..1e9).contains(&v.abs()) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
+    }
+}
+
 /// Why an edit was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EditError {
@@ -11,9 +27,9 @@ pub enum EditError {
     UnknownGroup(GroupId),
     #[error("material {0} does not exist")]
     UnknownMaterial(MaterialId),
-    #[error("{what} must be a finite number, got {value}")]
+    #[error("{what} must be a finite number, got {}", Num(*value))]
     NotFinite { what: &'static str, value: f64 },
-    #[error("{what} must lie in {min}..={max}, got {value}")]
+    #[error("{what} must lie in {min}..={max}, got {}", Num(*value))]
     OutOfRange {
         what: &'static str,
         value: f64,
@@ -94,5 +110,24 @@ pub(crate) fn in_range(what: &'static str, value: f64, min: f64, max: f64) -> Ed
             min,
             max,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Num;
+
+    #[test]
+    fn user_numbers_are_shown_short() {
+        let shown = |v: f64| Num(v).to_string();
+        assert_eq!(shown(1e308), "1e308");
+        assert_eq!(shown(-2.5e-300), "-2.5e-300");
+        assert_eq!(shown(5e-8), "5e-8");
+        assert_eq!(shown(0.35), "0.35");
+        assert_eq!(shown(10000.0), "10000");
+        assert_eq!(shown(0.0), "0");
+        assert_eq!(shown(f64::NAN), "NaN");
+        assert_eq!(shown(f64::INFINITY), "inf");
+        assert!(shown(f64::MAX).len() < 30);
     }
 }

@@ -25,7 +25,7 @@ pub mod validate;
 pub mod ranges;
 pub use document::{FORMAT_VERSION, Facade, Group, PhotoRef, RectifiedFrom, SizingOverride};
 pub use edit::{Edit, EditSession, Revisions};
-pub use error::{EditError, EditResult};
+pub use error::{EditError, EditResult, Num};
 pub use files::{
     InputError, InputSet, JPEG_TAIL_BYTES, MAX_PHOTO_DECODED_BYTES, MAX_PHOTO_FILE_BYTES,
     MAX_PHOTO_SIDE_PX, OutputError, OutputState, check_distinct, check_output, check_output_in,

@@ -224,7 +224,8 @@ impl Grammar {
                 Ok(())
             } else {
                 Err(RulesError::Invalid(format!(
-                    "{what} must be a finite number above 0, got {v}"
+                    "{what} must be a finite number above 0, got {}",
+                    crate::Num(v)
                 )))
             }
         };
@@ -462,7 +463,7 @@ impl Grammar {
 /// Why rules could not be made, read or evaluated.
 #[derive(Debug, thiserror::Error)]
 pub enum RulesError {
-    #[error("{what} must be a finite number above 0, got {value}")]
+    #[error("{what} must be a finite number above 0, got {}", crate::Num(*value))]
     BadSize { what: &'static str, value: f64 },
     #[error(
         "{symbol} needs at least {need_m:.3} m along {axis} for its fixed parts and smallest \

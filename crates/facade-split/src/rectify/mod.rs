@@ -314,7 +314,10 @@ pub fn from_corners(
         if !(x.is_finite() && y.is_finite()) || x < -w || x > 2.0 * w || y < -h || y > 2.0 * h {
             return Err(SplitError::BadCorners {
                 reason: format!(
-                    "corner ({x}, {y}) is not a finite point within one photo size of the {width_px} x {height_px} px photo"
+                    "corner ({}, {}) is not a finite point within one photo size of the \
+                     {width_px} x {height_px} px photo",
+                    facade_core::Num(x),
+                    facade_core::Num(y)
                 ),
             });
         }
