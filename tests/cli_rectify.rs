@@ -238,6 +238,31 @@ fn a_batch_with_a_leftover_rectified_copy_builds_the_others() {
 }
 
 #[test]
+fn rectification_options_without_rectify_are_refused() {
+    // --focal-px and --crop only mean something to a rectification: without --rectify they
+    // would be ignored silently, so they are refused (exit 2) and nothing is written.
+    let dir = tempfile::tempdir().unwrap();
+    write_turned(&dir.path().join("street.png"), -25.0, 8.0);
+    for (flag, value) in [("--focal-px", "900"), ("--crop", "inscribed")] {
+        for cmd in ["build", "new"] {
+            let o = facade(&[cmd, "street.png", flag, value], dir.path());
+            assert_eq!(o.status.code(), Some(2), "{cmd} {flag}: {}", stderr(&o));
+            assert!(
+                stderr(&o).contains(&format!("{flag} needs --rectify")),
+                "{}",
+                stderr(&o)
+            );
+            assert!(!dir.path().join("street.facade").exists());
+        }
+    }
+    let o = facade(
+        &["build", "street.png", "--rectify", "--crop", "inscribed"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
 fn no_output_replaces_another_photo_of_the_command_or_the_original() {
     // A rectified copy is named STEM.rectified.png beside the document: with --force it
     // must still not replace a photo of the same batch that carries that name.

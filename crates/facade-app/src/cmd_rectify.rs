@@ -46,9 +46,10 @@ pub struct RectifyHow {
     #[arg(long, value_name = "PX", conflicts_with = "corners")]
     pub focal_px: Option<f64>,
     /// What to keep: `facade`, the whole extent of the facade's lines (corners the photo does
-    /// not cover repeat its edge), or `inscribed`, the largest rectangle the photo covers.
-    #[arg(long, value_enum, default_value_t = CropArg::Facade, conflicts_with = "corners")]
-    pub crop: CropArg,
+    /// not cover repeat its edge; the default), or `inscribed`, the largest rectangle the
+    /// photo covers.
+    #[arg(long, value_enum, conflicts_with = "corners")]
+    pub crop: Option<CropArg>,
 }
 
 /// `--crop`.
@@ -108,7 +109,7 @@ impl RectifyHow {
             Some(Corners(c)) => RectifyRequest::Corners(c),
             None => RectifyRequest::Automatic {
                 focal_px: self.focal_px,
-                crop: match self.crop {
+                crop: match self.crop.unwrap_or_default() {
                     CropArg::Facade => facade_split::rectify::Crop::Facade,
                     CropArg::Inscribed => facade_split::rectify::Crop::Inscribed,
                 },
@@ -122,6 +123,9 @@ pub fn rectify_plan(rectify: bool, how: &RectifyHow) -> Result<Option<RectifyReq
     if !rectify && how.corners.is_none() {
         if how.focal_px.is_some() {
             return Err(BadInput("--focal-px needs --rectify".into()));
+        }
+        if how.crop.is_some() {
+            return Err(BadInput("--crop needs --rectify".into()));
         }
         return Ok(None);
     }
