@@ -220,11 +220,17 @@ fn skies_and_changed_photos_are_read_like_photos() {
             std::time::Duration::from_secs(120),
         )
     };
-    for (bad, want) in [("cut.jpg", "truncated"), ("pipe.jpg", "not a regular file")] {
+    for (bad, want) in [
+        ("cut.jpg", "truncated"),
+        ("pipe.jpg", "not a regular file"),
+        ("none.jpg", "No such file"),
+    ] {
         let o = render(bad);
         assert_eq!(o.status.code(), Some(2), "{bad}: {}", stderr(&o));
         let e = stderr(&o);
         assert!(e.contains(bad) && e.contains(want), "{e}");
+        // The file is named once, by the message that says it is the sky.
+        assert_eq!(e.matches(bad).count(), 1, "{e}");
         assert!(!dir.path().join("f.png").exists());
     }
     let o = render("sky.jpg");

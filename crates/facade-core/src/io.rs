@@ -43,7 +43,7 @@ pub enum PhotoError {
     #[error("the photo {} of this document cannot be read", path.display())]
     Missing { path: PathBuf, source: io::Error },
     #[error(
-        "the photo {} changed since the document was made (hash {found}, expected {expected}); re-split it, or allow a changed photo",
+        "the photo {} changed since the document was made (hash {found}, expected {expected}); rebuild the document from it, or allow the changed photo (--allow-changed-photo)",
         path.display()
     )]
     Changed {

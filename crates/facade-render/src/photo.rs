@@ -14,12 +14,17 @@ use crate::{RenderError, RenderResult};
 /// the missing part), and a header over the shared limits is refused before any pixel buffer
 /// exists. The error says what is wrong with the file.
 pub(crate) fn read_image_file(path: &Path) -> Result<image::DynamicImage, String> {
-    let bytes = facade_core::read_input(path, facade_core::MAX_PHOTO_FILE_BYTES).map_err(|e| {
-        match std::error::Error::source(&e) {
-            Some(cause) => format!("{e}: {cause}"),
-            None => e.to_string(),
-        }
-    })?;
+    // The caller names the file, so the reason alone.
+    let bytes =
+        facade_core::read_input(path, facade_core::MAX_PHOTO_FILE_BYTES).map_err(|e| match e {
+            facade_core::InputError::Open { source, .. } => source.to_string(),
+            facade_core::InputError::NotRegular { kind, .. } => {
+                format!("it is {kind}, not a regular file; only regular files are read")
+            }
+            facade_core::InputError::TooLarge { size, max, .. } => {
+                format!("it is {size} bytes; files over {max} bytes are refused")
+            }
+        })?;
     if facade_core::jpeg_bytes_truncated(&bytes) {
         return Err(
             "the JPEG data ends before its end-of-image marker: the file is truncated".into(),
