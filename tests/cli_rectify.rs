@@ -263,6 +263,46 @@ fn rectification_options_without_rectify_are_refused() {
 }
 
 #[test]
+fn a_rebuild_in_place_leaves_its_own_copies_out_of_the_list() {
+    // The rectified copies go beside the photos; a rerun over the same folder must not take
+    // them for photos (its list, and so its shards, stay the same), and --force rebuilds.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("p")).unwrap();
+    write_turned(&dir.path().join("p/a.png"), -25.0, 8.0);
+    write_turned(&dir.path().join("p/b.png"), 20.0, -6.0);
+    let o = facade(&["build", "p", "--rectify"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("p/a.rectified.png").exists());
+    let o = facade(&["build", "p", "--rectify"], dir.path());
+    assert!(stderr(&o).contains("0 built, 2 skipped"), "{}", stderr(&o));
+    let o = facade(
+        &["build", "p", "--rectify", "--force", "--json"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("2 built, 0 skipped, 0 failed"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 2);
+    assert!(!dir.path().join("p/a.rectified.rectified.png").exists());
+    // Without a document recording it, a file of that name is a photo like any other, and
+    // b.png's copy may not replace it.
+    std::fs::remove_file(dir.path().join("p/b.facade")).unwrap();
+    let copy = std::fs::read(dir.path().join("p/b.rectified.png")).unwrap();
+    let o = facade(&["build", "p", "--rectify", "--force"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("it is the input p/b.rectified.png"), "{e}");
+    assert!(e.contains("2 built, 0 skipped, 1 failed"), "{e}");
+    assert_eq!(
+        std::fs::read(dir.path().join("p/b.rectified.png")).unwrap(),
+        copy
+    );
+}
+
+#[test]
 fn no_output_replaces_another_photo_of_the_command_or_the_original() {
     // A rectified copy is named STEM.rectified.png beside the document: with --force it
     // must still not replace a photo of the same batch that carries that name.
@@ -312,6 +352,25 @@ fn no_output_replaces_another_photo_of_the_command_or_the_original() {
     assert_eq!(std::fs::read(dir.path().join("d/a.png")).unwrap(), original);
     let e = stderr(&o);
     assert!(e.contains("it is the input") && e.contains("a.png"), "{e}");
+    // Nor does resize, whose photo goes beside its output document as OUT.png.
+    let o = facade(
+        &["build", "d/a.png", "--rectify", "--out", "d/b.facade"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let resize = [
+        "resize",
+        "d/b.facade",
+        "--width-m",
+        "30",
+        "--out",
+        "d/a.facade",
+        "--force",
+    ];
+    let o = facade(&resize, dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("it is the input"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(dir.path().join("d/a.png")).unwrap(), original);
 }
 
 /// `jpeg` with an APP1 EXIF segment saying FocalLengthIn35mmFilm = `mm` (big-endian TIFF).

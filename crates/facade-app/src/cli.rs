@@ -29,8 +29,9 @@ pub struct Cli {
     /// With no subcommand: shrink the window to zero size and back while running (smoke tests).
     #[arg(long, hide = true)]
     pub smoke_resize: bool,
-    /// Also print the log's information lines on stderr (the scale a build chose and why, a
-    /// lowered element threshold, ...); without it only warnings and errors are printed.
+    /// CLI commands: also print the log's information lines on stderr (the scale a build
+    /// chose and why, a lowered element threshold, ...). The editor shows them in its log
+    /// panel.
     #[arg(long, short, global = true)]
     pub verbose: bool,
 }

@@ -160,12 +160,12 @@ fn load_for_bench(
     flags: &BenchFlags,
 ) -> anyhow::Result<(Facade, PhotoImage)> {
     let doc = crate::service::load_document(doc_path)?;
-    let photo_path = doc.photo_path(doc_path);
+    let sources = doc.input_paths(doc_path);
     check_out(
         bench,
         out,
         files,
-        &[doc_path, photo_path.as_path()],
+        &sources.iter().map(PathBuf::as_path).collect::<Vec<_>>(),
         flags.force,
     )?;
     let photo = PhotoImage::load(&doc, doc_path, flags.allow_changed_photo).map_err(classify)?;

@@ -1,11 +1,15 @@
 //! `facade build`: photos become modeled facade documents (windows recessed and glazed, doors
 //! recessed), one photo or thousands, resumable and shardable.
 //!
-//! `--json` prints one line per built photo: `{"image", "width", "height", "splits_x",
-//! "splits_y", "windows", "doors", "build_ms", "document"}` in photo pixels. A photo whose
-//! document exists is skipped unless `--force`; a summary line on stderr counts built, skipped
-//! and failed photos; any failure exits 2. `--shard K/N` takes photos K, K+N, K+2N, ... of the
-//! sorted list (K from 0), so N workers together build each photo exactly once.
+//! `--json` prints one line per photo built in this run: `{"image", "width", "height",
+//! "splits_x", "splits_y", "windows", "doors", "build_ms", "document"}` in the pixels of the
+//! photo the document models (with `--rectify`, the rectified copy, which `image` names, and
+//! `source_image`, `homography`, `rectified_photo`). A photo whose document exists is skipped
+//! unless `--force`; a summary line on stderr counts built, skipped and failed photos; a
+//! failed photo exits 2 (after the others are built), standard output that cannot be written
+//! exits 1. `--shard K/N` takes photos K, K+N, K+2N, ... of the sorted list (K from 0), so N
+//! workers together build each photo exactly once; with `--rectify`, a folder's listing leaves
+//! out the rectified copies its earlier builds wrote, so a rerun sees the same list.
 
 use std::path::{Path, PathBuf};
 
@@ -145,7 +149,9 @@ impl BuildArgs {
 /// Runs `facade build`.
 pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
     let options = args.options()?;
-    let (mut photos, empty_folders) = crate::cmd_split::expand_inputs(&args.inputs)?;
+    let rectify = crate::cmd_rectify::rectify_plan(args.rectify, &args.rectify_how)?;
+    let own = |p: &Path| rectify.is_some() && own_rectified_copy(args, p);
+    let (mut photos, empty_folders) = crate::cmd_split::expand_inputs_except(&args.inputs, &own)?;
     if let Some((k, n)) = args.shard {
         photos = photos.into_iter().skip(k).step_by(n).collect();
     }
@@ -166,7 +172,6 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
         }
         facade_core::check_output(dump, &[photos[0].as_path()], true)?;
     }
-    let rectify = crate::cmd_rectify::rectify_plan(args.rectify, &args.rectify_how)?;
     if matches!(rectify, Some(service::RectifyRequest::Corners(_))) && photos.len() != 1 {
         return Err(BadInput(format!(
             "--corners takes exactly one photo, got {}",
@@ -204,7 +209,7 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
                     // Standard output that cannot be written (a full disk) ends the batch:
                     // every later line would be lost too. The document is written.
                     if let Some(Err(e)) = line.map(|l| crate::cmd_doc::write_stdout_line(&l)) {
-                        stdout_failed = Some(e);
+                        stdout_failed = Some((job.photo.clone(), e));
                         break;
                     }
                 }
@@ -223,10 +228,12 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
         ""
     };
     eprintln!("build: {built} built, {skipped} skipped{skipped_note}, {failed} failed");
-    if let Some(e) = stdout_failed {
+    if let Some((lost, e)) = stdout_failed {
         return Err(e.context(format!(
-            "the --json line of the last photo built was lost, and the batch stopped after \
-             {built} built; the documents are written, so a rerun skips them"
+            "the --json line of {} was lost, and the batch stopped after {built} built; the \
+             documents are written, so a rerun skips them: rebuild that photo with --force \
+             for its line",
+            lost.display()
         )));
     }
     if failed > 0 {
@@ -237,6 +244,28 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
         .into());
     }
     Ok(())
+}
+
+/// True when `p` is the rectified copy an earlier `build --rectify` of this command wrote: it
+/// is named `STEM.rectified.png`, and the document this command gives photo `STEM` exists and
+/// records `p` as its photo. Such a copy is an output, not a photo to build (a rerun in place
+/// must see the same list, or its shards would shift); any other file of that name is kept
+/// as a photo, and the output policy protects it.
+fn own_rectified_copy(args: &BuildArgs, p: &Path) -> bool {
+    let Some(name) = p.file_name().and_then(|n| n.to_str()) else {
+        return false;
+    };
+    let suffix = ".rectified.png";
+    if name.len() <= suffix.len() || !name.to_ascii_lowercase().ends_with(suffix) {
+        return false;
+    }
+    let photo = p.with_file_name(format!("{}.png", &name[..name.len() - suffix.len()]));
+    let document = args.output_for(&photo);
+    let Ok(doc) = facade_core::Facade::load(&document) else {
+        return false;
+    };
+    let recorded = doc.photo_path(&document);
+    doc.rectified_from().is_some() && facade_core::InputSet::new(&[recorded.as_path()]).contains(p)
 }
 
 /// Two photos of one batch may not give the same document (one stem in two folders, or
@@ -260,20 +289,26 @@ fn check_distinct_documents(photos: &[PathBuf], outputs: &[PathBuf]) -> Result<(
 
 /// Creates `--out-dir` (and its parents); a path that is a file or a special file, or a
 /// folder that cannot be made, is the user's to fix (exit 2), named with the reason.
-fn create_out_dir(dir: &Path) -> Result<(), BadInput> {
+fn create_out_dir(dir: &Path) -> anyhow::Result<()> {
     if let Ok(meta) = std::fs::metadata(dir)
         && !meta.is_dir()
     {
-        return Err(BadInput(format!(
+        return Err(anyhow::Error::from(BadInput(format!(
             "--out-dir {} is not a folder; name a folder (it is made when missing)",
             dir.display()
-        )));
+        ))));
     }
     std::fs::create_dir_all(dir).map_err(|e| {
-        BadInput(format!(
-            "cannot create the output folder {}: {e}",
-            dir.display()
-        ))
+        let message = format!("cannot create the output folder {}: {e}", dir.display());
+        // A folder the user may not write to (or a file in its path) is theirs to fix; a
+        // full disk or an I/O error is a runtime failure.
+        match e.kind() {
+            std::io::ErrorKind::PermissionDenied
+            | std::io::ErrorKind::NotADirectory
+            | std::io::ErrorKind::AlreadyExists
+            | std::io::ErrorKind::ReadOnlyFilesystem => BadInput(message).into(),
+            _ => anyhow::anyhow!(message),
+        }
     })
 }
 
@@ -322,6 +357,12 @@ fn plan_jobs(
                             return Err(refused);
                         }
                         jobs.push(Plan::Refused(refused));
+                        continue;
+                    }
+                    // The copy's name is another photo of the batch: that photo is kept
+                    // and this one fails; the others go on.
+                    Err(e @ facade_core::OutputError::IsInput { .. }) if photos.len() > 1 => {
+                        jobs.push(Plan::Refused(e.into()));
                         continue;
                     }
                     Err(e) => return Err(e.into()),
@@ -399,7 +440,7 @@ fn build_one(job: &PhotoJob, options: &BuildOptions, json: bool) -> anyhow::Resu
             line["image"] = serde_json::json!(crate::cmd_split::file_name(&rectified));
             line["source_image"] = serde_json::json!(crate::cmd_split::file_name(&job.photo));
             line["homography"] = serde_json::json!(from.homography);
-            line["rectified_photo"] = serde_json::json!(rectified.display().to_string());
+            line["rectified_photo"] = serde_json::json!(b.doc.photo().path.display().to_string());
         }
         return Ok(Some(line.to_string()));
     }

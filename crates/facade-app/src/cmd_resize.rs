@@ -105,12 +105,18 @@ pub fn run(args: &ResizeArgs) -> anyhow::Result<()> {
         (_, Some(d)) => d.photo_path(&args.source),
         _ => unreachable!("a grammar or a document"),
     };
+    // A rectified document stands on its original photo too: never written over.
+    let original = doc
+        .as_ref()
+        .and_then(|d| d.original_photo_path(&args.source));
+    let mut inputs = vec![args.source.as_path(), source_photo.as_path()];
+    inputs.extend(original.as_deref());
     crate::service::check_outputs_with_extensions(
         &[
             (Some(args.out.as_path()), facade_core::DOCUMENT_EXTENSION),
             (Some(photo_out.as_path()), "png"),
         ],
-        &[args.source.as_path(), source_photo.as_path()],
+        &inputs,
         args.force,
     )?;
     let expected = match (&grammar, &doc) {

@@ -157,6 +157,15 @@ pub(crate) fn file_name(path: &Path) -> String {
 /// folders held none. Like a bad file in a batch, an empty folder is reported here and the
 /// rest goes on (the caller counts it as failed); with nothing at all to do it is the error.
 pub(crate) fn expand_inputs(inputs: &[PathBuf]) -> anyhow::Result<(Vec<PathBuf>, usize)> {
+    expand_inputs_except(inputs, &|_| false)
+}
+
+/// [`expand_inputs`], leaving out the images of a folder's listing for which `own` is true
+/// (outputs of the command itself; a photo named on the command line is always kept).
+pub(crate) fn expand_inputs_except(
+    inputs: &[PathBuf],
+    own: &dyn Fn(&Path) -> bool,
+) -> anyhow::Result<(Vec<PathBuf>, usize)> {
     let mut files = Vec::new();
     let mut empty = Vec::new();
     for input in inputs {
@@ -167,7 +176,7 @@ pub(crate) fn expand_inputs(inputs: &[PathBuf]) -> anyhow::Result<(Vec<PathBuf>,
         let mut found: Vec<PathBuf> = std::fs::read_dir(input)
             .with_context(|| format!("cannot list folder {}", input.display()))?
             .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.is_file() && is_image_name(p))
+            .filter(|p| p.is_file() && is_image_name(p) && !own(p))
             .collect();
         if found.is_empty() {
             empty.push(format!(

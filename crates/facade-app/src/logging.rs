@@ -123,7 +123,9 @@ pub fn init() {
 }
 
 /// For a CLI command run with `--verbose`: information lines and above on stderr, as
-/// `info: ...` (the editor keeps its own subscriber, [`init`]).
+/// ` INFO ...` (the editor keeps its own subscriber, [`init`], and shows them in its log
+/// panel). Without it a CLI command installs no subscriber: its warnings and errors are
+/// printed directly.
 pub fn init_cli_verbose() {
     let _ = tracing_subscriber::fmt()
         .with_writer(std::io::stderr)

@@ -10,7 +10,7 @@ pub struct Num(pub f64);
 impl std::fmt::Display for Num {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let v = self.0;
-        if v.is_finite() && v != 0.0 && !(1e-4..1e9).contains(&v.abs()) {
+        if v.is_finite() && v != 0.0 && !(1e-4..1e15).contains(&v.abs()) {
             write!(f, "{v:e}")
         } else {
             write!(f, "{v}")
@@ -129,5 +129,6 @@ mod tests {
         assert_eq!(shown(f64::NAN), "NaN");
         assert_eq!(shown(f64::INFINITY), "inf");
         assert!(shown(f64::MAX).len() < 30);
+        assert_eq!(shown(4294967295.0), "4294967295");
     }
 }

@@ -107,6 +107,11 @@ impl InputSet {
         Self { ids }
     }
 
+    /// True when `path` is one of the inputs (the same file through any link or path).
+    pub fn contains(&self, path: &Path) -> bool {
+        fs::metadata(path).is_ok_and(|m| self.find(&m).is_some())
+    }
+
     /// The input that is the file `meta` describes, if any.
     fn find(&self, meta: &fs::Metadata) -> Option<&Path> {
         file_id(meta).and_then(|id| self.ids.get(&id).map(PathBuf::as_path))

@@ -166,10 +166,11 @@ impl EditorApp {
             PathAction::ExportExr => "exr",
             _ => "glb",
         };
+        // An untitled document's original is recorded by its absolute path.
         let original = self
-            .doc_path
-            .as_deref()
-            .and_then(|d| self.session.doc().original_photo_path(d));
+            .session
+            .doc()
+            .original_photo_path(self.doc_path.as_deref().unwrap_or(Path::new("")));
         let mut inputs = vec![self.photo_path.as_path()];
         inputs.extend(self.doc_path.as_deref());
         inputs.extend(original.as_deref());
