@@ -587,3 +587,23 @@ fn pass_settings_in_a_document_are_checked_and_run_the_pass() {
         }
     }
 }
+
+#[test]
+fn a_wgpu_backend_that_names_no_backend_is_refused_clearly() {
+    // WGPU_BACKEND=foo used to select no backend at all, and the message then said no driver
+    // was installed; it is the variable's value that is wrong (exit 2), and it says so.
+    let dir = tempfile::tempdir().unwrap();
+    write_jpeg(&dir.path().join("wall.jpg"), 64, 48);
+    assert!(facade(&["new", "wall.jpg"], dir.path()).status.success());
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_facade"))
+        .args(["render", "wall.facade", "--out", "f.png", "--size", "32x24"])
+        .env("WGPU_BACKEND", "foo")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("WGPU_BACKEND=\"foo\" names no backend"), "{e}");
+    assert!(!e.contains("Install a driver"), "{e}");
+    assert!(!dir.path().join("f.png").exists());
+}

@@ -30,15 +30,45 @@ impl std::str::FromStr for Backend {
 }
 
 impl Backend {
-    /// The wgpu backend set this choice stands for.
-    pub fn backends(self) -> wgpu::Backends {
-        match self {
-            Self::Auto => wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all()),
+    /// The wgpu backend set this choice stands for. `Auto` reads `WGPU_BACKEND` when it is set
+    /// (a comma-separated list): a value that names no backend is refused, not taken as none.
+    pub fn backends(self) -> RenderResult<wgpu::Backends> {
+        Ok(match self {
+            Self::Auto => match std::env::var("WGPU_BACKEND") {
+                Ok(v) if !v.trim().is_empty() => {
+                    let b = wgpu::Backends::from_comma_list(&v);
+                    if b.is_empty() {
+                        return Err(RenderError::UnknownBackendEnv(v));
+                    }
+                    b
+                }
+                _ => wgpu::Backends::all(),
+            },
             Self::Vulkan => wgpu::Backends::VULKAN,
             Self::Gl => wgpu::Backends::GL,
             Self::Metal => wgpu::Backends::METAL,
             Self::Dx12 => wgpu::Backends::DX12,
-        }
+        })
+    }
+}
+
+/// A backend set in words for messages ("Vulkan, GL").
+fn backend_names(b: wgpu::Backends) -> String {
+    let names: Vec<&str> = [
+        (wgpu::Backends::VULKAN, "Vulkan"),
+        (wgpu::Backends::GL, "GL"),
+        (wgpu::Backends::METAL, "Metal"),
+        (wgpu::Backends::DX12, "DX12"),
+        (wgpu::Backends::BROWSER_WEBGPU, "WebGPU"),
+    ]
+    .into_iter()
+    .filter(|(f, _)| b.contains(*f))
+    .map(|(_, n)| n)
+    .collect();
+    if names.is_empty() {
+        "none".into()
+    } else {
+        names.join(", ")
     }
 }
 
@@ -73,7 +103,7 @@ impl RenderContext {
         let _guard = CREATE_LOCK
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner);
-        let backends = options.backend.backends();
+        let backends = options.backend.backends()?;
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle().with_env();
         desc.backends = backends;
         let instance = wgpu::Instance::new(desc);
@@ -88,7 +118,7 @@ impl RenderContext {
         surface: &wgpu::Surface<'_>,
         options: &ContextOptions,
     ) -> RenderResult<Self> {
-        let backends = options.backend.backends();
+        let backends = options.backend.backends()?;
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
             force_fallback_adapter: options.prefer_software,
@@ -96,7 +126,7 @@ impl RenderContext {
             apply_limit_buckets: false,
         }))
         .map_err(|e| RenderError::NoAdapter {
-            backends: format!("{backends:?}"),
+            backends: backend_names(backends),
             detail: e.to_string(),
         })?;
         Self::from_adapter(instance, adapter)
@@ -212,7 +242,7 @@ fn pick_adapter(
         .into_iter()
         .max_by_key(score)
         .ok_or_else(|| RenderError::NoAdapter {
-            backends: format!("{backends:?}"),
+            backends: backend_names(backends),
             detail: if names.is_empty() {
                 "none is installed".into()
             } else {

@@ -34,6 +34,11 @@ pub enum RenderError {
     AoNotKept,
     #[error("unknown backend {0:?}: use auto, vulkan, gl, metal or dx12")]
     UnknownBackend(String),
+    #[error(
+        "WGPU_BACKEND={0:?} names no backend: use a comma-separated list of vulkan, gl, metal or \
+         dx12, or unset it"
+    )]
+    UnknownBackendEnv(String),
     #[error(transparent)]
     Photo(#[from] facade_core::PhotoError),
     #[error("cannot decode the photo {}: {detail}", path.display())]
@@ -76,6 +81,7 @@ impl RenderError {
                 | Self::LayersTooLarge { .. }
                 | Self::NoOutput
                 | Self::UnknownBackend(_)
+                | Self::UnknownBackendEnv(_)
                 | Self::Photo(_)
                 | Self::PhotoDecode { .. }
                 | Self::PhotoSize { .. }
