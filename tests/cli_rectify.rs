@@ -287,6 +287,19 @@ fn a_rebuild_in_place_leaves_its_own_copies_out_of_the_list() {
     );
     assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 2);
     assert!(!dir.path().join("p/a.rectified.rectified.png").exists());
+    // A document whose copy was deleted is not skipped as done: that photo fails, naming both.
+    std::fs::remove_file(dir.path().join("p/a.rectified.png")).unwrap();
+    let o = facade(&["build", "p", "--rectify"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("a.facade exists but its rectified photo"), "{e}");
+    assert!(
+        e.contains("0 built, 1 skipped") && e.contains("1 failed"),
+        "{e}"
+    );
+    let o = facade(&["build", "p", "--rectify", "--force"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("p/a.rectified.png").exists());
     // Without a document recording it, a file of that name is a photo like any other, and
     // b.png's copy may not replace it.
     std::fs::remove_file(dir.path().join("p/b.facade")).unwrap();

@@ -342,6 +342,24 @@ fn plan_jobs(
         // After the input policy (so an input named as the output is called that), before
         // the skip: an existing image named as the document is no document to keep.
         service::require_document_extension(&out)?;
+        // A document of an earlier --rectify build stands on its copy: without it, skipping
+        // would keep a document nothing can open.
+        if skip && rectify.is_some() {
+            let png = service::rectified_png_beside(&out);
+            if !png.exists() {
+                let refused: anyhow::Error = BadInput(format!(
+                    "{} exists but its rectified photo {} does not; --force rebuilds both",
+                    out.display(),
+                    png.display()
+                ))
+                .into();
+                if photos.len() == 1 {
+                    return Err(refused);
+                }
+                jobs.push(Plan::Refused(refused));
+                continue;
+            }
+        }
         let rectify = match rectify {
             Some(request) if !skip => {
                 let png = service::rectified_png_beside(&out);
