@@ -607,3 +607,32 @@ fn a_wgpu_backend_that_names_no_backend_is_refused_clearly() {
     assert!(!e.contains("Install a driver"), "{e}");
     assert!(!dir.path().join("f.png").exists());
 }
+
+#[test]
+fn check_reports_the_files_own_format() {
+    // A format-1 document reads as the current format; check says which format the file is.
+    let (dir, doc) = setup();
+    assert!(facade(&["new", "wall.png"], dir.path()).status.success());
+    let current = facade(&["check", "wall.facade"], dir.path());
+    assert!(current.status.success(), "{}", stderr(&current));
+    let v: serde_json::Value = serde_json::from_slice(&current.stdout).unwrap();
+    assert_eq!(v["format_version"], facade_core::FORMAT_VERSION);
+    assert!(v.get("reads_as_format_version").is_none(), "{v}");
+    let good = std::fs::read_to_string(&doc).unwrap();
+    let old = good.replace(
+        &format!("\"format_version\": {}", facade_core::FORMAT_VERSION),
+        "\"format_version\": 1",
+    );
+    assert_ne!(old, good);
+    std::fs::write(&doc, old).unwrap();
+    let o = facade(&["check", "wall.facade"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["format_version"], 1, "{v}");
+    assert_eq!(
+        v["reads_as_format_version"],
+        facade_core::FORMAT_VERSION,
+        "{v}"
+    );
+    assert!(stderr(&o).contains("is format 1"), "{}", stderr(&o));
+}

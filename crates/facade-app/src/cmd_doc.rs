@@ -127,9 +127,15 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
         eprintln!("warning: {message}");
     }
     let (w, h) = doc.size_m();
-    let summary = serde_json::json!({
+    // The file's own format (an older one is read as the current one, and saved so).
+    let file_version = facade_core::read_input(&args.document, facade_core::MAX_DOCUMENT_BYTES)
+        .ok()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+        .and_then(|v| v.get("format_version").and_then(serde_json::Value::as_u64))
+        .unwrap_or(u64::from(doc.format_version()));
+    let mut summary = serde_json::json!({
         "document": args.document.display().to_string(),
-        "format_version": doc.format_version(),
+        "format_version": file_version,
         "photo": doc.photo().path.display().to_string(),
         "width_px": doc.photo().width_px,
         "height_px": doc.photo().height_px,
@@ -138,6 +144,15 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
         "leaves": doc.tree().leaves().count(),
         "groups": doc.groups().len(),
     });
+    if file_version != u64::from(doc.format_version()) {
+        summary["reads_as_format_version"] = doc.format_version().into();
+        eprintln!(
+            "warning: {} is format {file_version}; it reads as format {} and is saved so \
+             when edited",
+            args.document.display(),
+            doc.format_version()
+        );
+    }
     write_stdout_line(&summary.to_string())
 }
 
