@@ -87,14 +87,18 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     let (k, n) = s
         .split_once('/')
         .ok_or_else(|| format!("expected K/N such as 0/4, got {s:?}"))?;
-    let k: usize = k
-        .trim()
-        .parse()
-        .map_err(|_| format!("K in {s:?} is not a whole number"))?;
-    let n: usize = n
-        .trim()
-        .parse()
-        .map_err(|_| format!("N in {s:?} is not a whole number"))?;
+    let whole = |v: &str, what: &str| {
+        v.trim().parse::<usize>().map_err(|e| {
+            let why = match e.kind() {
+                std::num::IntErrorKind::PosOverflow => "is too large",
+                _ if v.trim().starts_with('-') => "is negative",
+                _ => "is not a whole number",
+            };
+            format!("{what} in {s:?} {why}: K/N takes whole numbers with 0 <= K < N")
+        })
+    };
+    let k = whole(k, "K")?;
+    let n = whole(n, "N")?;
     if n == 0 || k >= n {
         return Err(format!("need 0 <= K < N, got {k}/{n}"));
     }
@@ -463,4 +467,26 @@ fn build_one(job: &PhotoJob, options: &BuildOptions, json: bool) -> anyhow::Resu
         return Ok(Some(line.to_string()));
     }
     Ok(None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_shard;
+
+    #[test]
+    fn shards_parse_and_say_what_is_wrong() {
+        assert_eq!(parse_shard("0/4"), Ok((0, 4)));
+        assert_eq!(parse_shard(" 3 / 4 "), Ok((3, 4)));
+        for (bad, why) in [
+            ("1/-2", "N in \"1/-2\" is negative"),
+            ("0/99999999999999999999", "is too large"),
+            ("x/4", "K in \"x/4\" is not a whole number"),
+            ("4/4", "need 0 <= K < N"),
+            ("0/0", "need 0 <= K < N"),
+            ("3", "expected K/N"),
+        ] {
+            let e = parse_shard(bad).unwrap_err();
+            assert!(e.contains(why), "{bad}: {e}");
+        }
+    }
 }
