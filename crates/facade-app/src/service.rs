@@ -310,6 +310,15 @@ pub(crate) fn require_extension(path: &Path, ext: &str) -> Result<(), BadInput> 
     if extension_of(path).as_deref() == Some(ext) {
         return Ok(());
     }
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_ascii_lowercase());
+    if name.as_deref() == Some(&format!(".{ext}")) {
+        return Err(BadInput(format!(
+            "{} has no name before .{ext}: name the file, such as out.{ext}",
+            path.display()
+        )));
+    }
     Err(BadInput(format!(
         "{} must end in .{ext}: that is the format written",
         path.display()
@@ -513,4 +522,21 @@ pub fn export_glb(
     let scene = facade_render::Scene::from_facade_faces(doc, doc.render_settings(), faces);
     facade_render::export::glb::write_glb(out, &scene, &embedded)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::require_extension;
+    use std::path::Path;
+
+    #[test]
+    fn an_output_must_carry_its_formats_extension() {
+        assert!(require_extension(Path::new("a/b.PNG"), "png").is_ok());
+        let e = require_extension(Path::new("b.jpg"), "png").unwrap_err().0;
+        assert!(e.contains("b.jpg must end in .png"), "{e}");
+        let e = require_extension(Path::new("d/.facade"), "facade")
+            .unwrap_err()
+            .0;
+        assert!(e.contains("d/.facade has no name before .facade"), "{e}");
+    }
 }
