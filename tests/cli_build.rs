@@ -450,6 +450,30 @@ fn a_full_standard_output_stops_the_batch_and_keeps_the_documents() {
     assert!(stderr(&o).contains("1 built, 1 skipped"), "{}", stderr(&o));
 }
 
+/// A FIFO named like a photo in a batch's folder fails with its reason and is counted; it
+/// neither hangs the batch nor vanishes from it.
+#[test]
+fn a_fifo_in_a_folder_fails_alone_and_is_counted() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("in")).unwrap();
+    write_facade_photo(&dir.path().join("in/good.png"), 6);
+    let made = Command::new("mkfifo")
+        .arg(dir.path().join("in/pipe.jpg"))
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let o = facade_within(
+        &["build", "in", "--out-dir", "out"],
+        dir.path(),
+        Duration::from_secs(60),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("pipe.jpg") && e.contains("FIFO"), "{e}");
+    assert!(e.contains("1 built, 0 skipped, 1 failed"), "{e}");
+    assert!(dir.path().join("out/good.facade").exists());
+}
+
 /// Documents store paths as text: a photo path that is not UTF-8 is refused with a message
 /// (exit 2), never a panic, in every command that writes a document.
 #[test]

@@ -176,7 +176,9 @@ pub(crate) fn expand_inputs_except(
         let mut found: Vec<PathBuf> = std::fs::read_dir(input)
             .with_context(|| format!("cannot list folder {}", input.display()))?
             .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.is_file() && is_image_name(p) && !own(p))
+            // Not only regular files: a FIFO or a broken link named like an image is listed,
+            // so it fails with its reason and is counted, instead of vanishing from the batch.
+            .filter(|p| !p.is_dir() && is_image_name(p) && !own(p))
             .collect();
         if found.is_empty() {
             empty.push(format!(
