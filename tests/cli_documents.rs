@@ -111,6 +111,13 @@ fn changed_or_missing_photo_exits_2() {
         dir.path(),
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    // Allowed, the change is reported without the advice to allow it.
+    assert!(stderr(&o).contains("using it anyway"), "{}", stderr(&o));
+    assert!(
+        !stderr(&o).contains("--allow-changed-photo"),
+        "{}",
+        stderr(&o)
+    );
     std::fs::remove_file(dir.path().join("wall.png")).unwrap();
     let o = facade(&["check", "wall.facade"], dir.path());
     assert_eq!(o.status.code(), Some(2));

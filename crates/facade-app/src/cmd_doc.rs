@@ -99,8 +99,12 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
     let doc = crate::service::load_document(&args.document)?;
     match doc.verify_photo(&args.document) {
         Ok(_) => {}
-        Err(e @ facade_core::PhotoError::Changed { .. }) if args.allow_changed_photo => {
-            eprintln!("warning: {e}");
+        // Allowed: said as render and export say it, without the advice to allow it.
+        Err(facade_core::PhotoError::Changed { path, .. }) if args.allow_changed_photo => {
+            eprintln!(
+                "warning: the photo {} changed since the document was made; using it anyway",
+                path.display()
+            );
         }
         Err(e) => return Err(e.into()),
     }
