@@ -41,6 +41,7 @@ fn build_writes_a_modeled_document_that_checks_and_exports() {
         dir.path(),
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("wrote front.glb"), "{}", stderr(&o));
     assert!(dir.path().join("front.glb").metadata().unwrap().len() > 1000);
     // Resumable: the document exists, so the photo is skipped; --force rebuilds it.
     let o = facade(&["build", "front.png", "--json"], dir.path());

@@ -242,6 +242,7 @@ fn skies_and_changed_photos_are_read_like_photos() {
     }
     let o = render("sky.jpg");
     assert!(o.status.success(), "the whole sky renders: {}", stderr(&o));
+    assert!(stderr(&o).contains("wrote f.png"), "{}", stderr(&o));
     assert!(dir.path().join("f.png").exists());
 
     // The document's photo cut short, used with --allow-changed-photo.

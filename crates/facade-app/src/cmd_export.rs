@@ -48,5 +48,7 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
         &doc.photo_path(&args.doc),
         &args.gltf,
         args.closed,
-    )
+    )?;
+    eprintln!("wrote {}", args.gltf.display());
+    Ok(())
 }

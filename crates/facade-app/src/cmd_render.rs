@@ -181,6 +181,12 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         exr: args.exr.as_deref(),
     };
     let stats = crate::service::render_to_files(&job)?;
+    for written in [args.out.as_deref(), args.exr.as_deref()]
+        .into_iter()
+        .flatten()
+    {
+        eprintln!("wrote {}", written.display());
+    }
     if args.stats {
         writeln!(std::io::stdout().lock(), "{}", stats.to_json())?;
     }
