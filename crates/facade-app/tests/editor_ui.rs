@@ -570,6 +570,32 @@ fn the_rectify_tool_drags_corners_previews_and_applies_as_one_undo_step() {
         auto[0]
     );
     assert!(h.state().rectify.as_ref().unwrap().problem.is_none());
+    // A fast drag (the whole move in one frame after the press, as on a slow software
+    // renderer): the corner ends under the pointer, not thrown elsewhere.
+    let handle = h.get_by_label("Corner 3").rect().center();
+    let target = handle + Vec2::new(-40.0, -25.0);
+    h.hover_at(handle);
+    h.event(egui::Event::PointerButton {
+        pos: handle,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+    h.hover_at(target);
+    h.run();
+    h.event(egui::Event::PointerButton {
+        pos: target,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+    let now = h.get_by_label("Corner 3").rect().center();
+    assert!(
+        (now - target).length() < 2.0,
+        "the handle is at {now:?}, the pointer at {target:?}"
+    );
     // Back to the automatic corners, then apply.
     h.get_by_label("Automatic corners").click();
     h.run();

@@ -11,6 +11,9 @@ use facade_split::rectify::{self, Image8, OutputLimits, RectifyOptions};
 use super::UiCommand;
 use crate::service::{self, RectifyRequest};
 
+/// Space around the source photo for the corner handles (screen points).
+const HANDLE_MARGIN: f32 = 12.0;
+
 /// Accessibility label of the source view (its corner handles are "Corner 1" .. "Corner 4").
 pub const SOURCE_LABEL: &str = "Rectify source";
 /// Longer side of the preview, pixels.
@@ -32,6 +35,8 @@ pub struct RectifyTool {
     preview_dirty: bool,
     /// The last problem with the corners (shown under the preview).
     pub problem: Option<String>,
+    /// The corner being dragged and its offset from the pointer, in source pixels.
+    grab: Option<(usize, (f64, f64))>,
 }
 
 /// The source photo of `doc` (the original when it was rectified) and the corners to start
@@ -106,6 +111,7 @@ pub fn open(
         preview_tex: None,
         preview_dirty: true,
         problem: None,
+        grab: None,
     })
 }
 
@@ -249,10 +255,21 @@ impl RectifyTool {
 
     fn source_view(&mut self, ui: &mut egui::Ui) {
         let Some(tex) = &self.source_tex else { return };
-        let size = fit(tex.size_vec2(), ui.available_size());
-        let (rect, response) = ui.allocate_exact_size(size, egui::Sense::hover());
+        // A margin around the photo, so a handle on its edge lies inside this view and not on
+        // the window's border (where the window's resize grip would take the press).
+        let margin = HANDLE_MARGIN;
+        let size = fit(
+            tex.size_vec2(),
+            (ui.available_size() - egui::vec2(2.0 * margin, 2.0 * margin))
+                .max(egui::vec2(1.0, 1.0)),
+        );
+        let (outer, response) = ui.allocate_exact_size(
+            size + egui::vec2(2.0 * margin, 2.0 * margin),
+            egui::Sense::hover(),
+        );
+        let rect = outer.shrink(margin);
         response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, SOURCE_LABEL));
-        let painter = ui.painter_at(rect.expand(12.0));
+        let painter = ui.painter_at(outer);
         painter.image(
             tex.id(),
             rect,
@@ -274,10 +291,34 @@ impl RectifyTool {
             r.widget_info(|| {
                 egui::WidgetInfo::labeled(egui::Role::Button, true, format!("Corner {}", i + 1))
             });
-            if r.dragged() {
-                let d = r.drag_delta();
-                let (x, y) = self.corners[i];
-                self.set_corner(i, (x + f64::from(d.x) / k, y + f64::from(d.y) / k));
+            // The corner follows the pointer, kept at the offset it was grabbed at: placed
+            // from the pointer's position, not summed from per-frame moves, so a fast drag
+            // over slow frames (or a view that moved) cannot lose or throw the corner.
+            let to_source = |p: egui::Pos2| {
+                (
+                    f64::from(p.x - rect.min.x) / k,
+                    f64::from(p.y - rect.min.y) / k,
+                )
+            };
+            if r.drag_started() {
+                let origin = ui
+                    .input(|inp| inp.pointer.press_origin())
+                    .or(r.interact_pointer_pos());
+                if let Some(o) = origin {
+                    let (ox, oy) = to_source(o);
+                    let (x, y) = self.corners[i];
+                    self.grab = Some((i, (x - ox, y - oy)));
+                }
+            }
+            if r.dragged()
+                && let (Some((g, (dx, dy))), Some(p)) = (self.grab, r.interact_pointer_pos())
+                && g == i
+            {
+                let (px, py) = to_source(p);
+                self.set_corner(i, (px + dx, py + dy));
+            }
+            if r.drag_stopped() {
+                self.grab = None;
             }
             let fill = if r.hovered() || r.dragged() {
                 egui::Color32::from_rgb(255, 230, 120)
