@@ -1185,3 +1185,25 @@ fn an_export_proposes_its_own_name_and_never_writes_over_the_photo() {
         "the photo is untouched"
     );
 }
+
+#[test]
+fn a_split_shape_is_selected_from_the_shapes_tree() {
+    // Clicking a split node's label selects it (so a whole floor can be auto-subdivided or
+    // modeled); only its triangle folds it.
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let doc = h.state().session.doc().clone();
+    let root = doc.tree().root();
+    let floor = doc.tree().get(root).unwrap().children()[1];
+    let label = format!("{floor} split {} (3)", Axis::X);
+    h.get_by_label(&label).click();
+    h.run();
+    let selected = &h.state().session.selection.selected;
+    assert!(
+        selected.contains(&floor) && selected.len() == 1,
+        "{selected:?}"
+    );
+    // The click did not unfold it (a floor starts folded): its tiles are still not listed.
+    let tile = doc.tree().get(floor).unwrap().children()[2];
+    assert!(h.query_by_label_contains(&format!("{tile} ")).is_none());
+}

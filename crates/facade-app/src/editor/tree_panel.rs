@@ -122,13 +122,18 @@ fn node(ui: &mut egui::Ui, session: &EditSession, id: ShapeId, cmds: &mut Vec<Ui
     if shape.is_leaf() {
         clicked(ui.selectable_label(selected, label), cmds);
     } else {
-        egui::CollapsingHeader::new(label)
-            .id_salt(id)
-            .default_open(shape.parent.is_none())
-            .show(ui, |ui| {
-                for c in shape.children() {
-                    node(ui, session, *c, cmds);
-                }
-            });
+        // The triangle folds the node; its label selects it, like a leaf's (a split shape
+        // is selected to auto-subdivide or model it as a whole).
+        egui::collapsing_header::CollapsingState::load_with_default_open(
+            ui.ctx(),
+            ui.make_persistent_id(("shape node", id)),
+            shape.parent.is_none(),
+        )
+        .show_header(ui, |ui| clicked(ui.selectable_label(selected, label), cmds))
+        .body(|ui| {
+            for c in shape.children() {
+                node(ui, session, *c, cmds);
+            }
+        });
     }
 }
