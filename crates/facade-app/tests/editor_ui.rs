@@ -447,6 +447,48 @@ fn auto_subdivide_with_a_selection_splits_only_the_selection() {
 }
 
 #[test]
+fn auto_subdivide_of_an_edited_selection_asks_first() {
+    // A selected leaf with a depth edit: subdividing it replaces the edit, so the editor asks,
+    // and runs only on "Subdivide them".
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let tile = leaf_at(&h, 120.0, 120.0);
+    h.state_mut()
+        .session
+        .apply(&facade_core::Edit::SetDepth {
+            shapes: vec![tile],
+            depth_m: -0.6,
+        })
+        .unwrap();
+    click_photo(&mut h, 120.0, 120.0, Modifiers::NONE);
+    let before = h.state().session.doc().clone();
+    h.get_by_label("Auto-subdivide").click();
+    h.run();
+    let warning = h
+        .state()
+        .confirm_replace
+        .clone()
+        .expect("a confirmation is asked");
+    assert!(warning.contains("1 of them have edits"), "{warning}");
+    assert!(
+        h.state().splitter.job.is_none(),
+        "nothing runs before the answer"
+    );
+    h.get_by_label("Subdivide them").click();
+    wait_for_job(&mut h);
+    let doc = h.state().session.doc().clone();
+    assert!(
+        doc.tree().get(tile).is_some_and(|s| !s.is_leaf()),
+        "the tile was split: {}",
+        h.state().status
+    );
+    assert!(h.state().confirm_replace.is_none());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(*h.state().session.doc(), before, "one Ctrl+Z undoes it");
+}
+
+#[test]
 fn auto_subdivide_of_the_whole_facade_asks_before_replacing_it() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(dir.path());
@@ -531,11 +573,27 @@ fn the_rectify_tool_drags_corners_previews_and_applies_as_one_undo_step() {
     let mut app = EditorApp::new(doc, Some(doc_path), photo.clone());
     app.state_dir = dir.path().join("state");
     let mut h = harness_of(app);
+    // Some work on the old photo, which applying replaces: the tool says so beside Apply.
+    let root = h.state().session.doc().tree().root();
+    h.state_mut()
+        .session
+        .apply(&facade_core::Edit::Split {
+            shape: root,
+            axis: Axis::Y,
+            positions: vec![100.0],
+        })
+        .unwrap();
     let before = h.state().session.doc().clone();
     h.get_by_label("Edit").click();
     h.run();
     h.get_by_label("Rectify photo\u{2026}").click();
     h.run();
+    assert!(
+        h.query_by_label_contains(
+            "Applying replaces the document made for the old photo: its 3 shape(s)"
+        )
+        .is_some()
+    );
     let tool = h.state().rectify.as_ref().expect("the tool is open");
     let auto = tool
         .automatic

@@ -222,11 +222,14 @@ fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<JobResult, Str
                 Ok::<_, facade_split::SplitError>(())
             })
             .map_err(|e| e.to_string())?;
-            let leaves_now = new.tree().leaves().count();
+            let (before, leaves_now) = (doc.tree().leaves().count(), new.tree().leaves().count());
             Ok(JobResult {
                 doc: Some(new),
                 suggestions: Vec::new(),
-                message: format!("{made} shape(s) subdivided; {leaves_now} leaves"),
+                message: format!(
+                    "{made} selected shape(s) subdivided (with the members of their groups); \
+                     {before} -> {leaves_now} leaves"
+                ),
             })
         }
         AutoSplitKind::Leaves(axis, leaves) => {

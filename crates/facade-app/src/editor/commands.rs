@@ -139,20 +139,30 @@ impl EditorApp {
                     ),
                     // The same selection rule as Auto model: the selected shapes, or the whole
                     // facade when nothing is selected.
+                    // Edits on those leaves, or on the other members of their groups (a
+                    // split applies to every member), are replaced: ask first.
                     None if !s.selection.selected.is_empty() => {
-                        super::autosplit::AutoSplitKind::SubdivideLeaves(
-                            s.selection
-                                .selected
-                                .iter()
-                                .flat_map(|&id| s.doc().tree().leaves_under(id))
-                                .collect(),
-                        )
+                        let leaves: Vec<_> = s
+                            .selection
+                            .selected
+                            .iter()
+                            .flat_map(|&id| s.doc().tree().leaves_under(id))
+                            .collect();
+                        let warning = subdivide_warning(s, &leaves);
+                        let kind = super::autosplit::AutoSplitKind::SubdivideLeaves(leaves);
+                        if let Some(warning) = warning {
+                            self.confirm_replace = Some(warning);
+                            self.confirm_kind = Some(kind);
+                            return;
+                        }
+                        kind
                     }
                     // Nothing selected: the whole document is replaced, so ask first when
                     // there is anything to lose.
                     None => match replace_warning(s) {
                         Some(warning) => {
                             self.confirm_replace = Some(warning);
+                            self.confirm_kind = Some(super::autosplit::AutoSplitKind::Subdivide);
                             return;
                         }
                         None => super::autosplit::AutoSplitKind::Subdivide,
@@ -162,7 +172,11 @@ impl EditorApp {
             }
             UiCommand::ReplaceBySubdivide => {
                 self.confirm_replace = None;
-                self.start_job(super::autosplit::AutoSplitKind::Subdivide);
+                let kind = self
+                    .confirm_kind
+                    .take()
+                    .unwrap_or(super::autosplit::AutoSplitKind::Subdivide);
+                self.start_job(kind);
             }
             UiCommand::AutoModel => {
                 let selected = s.selection.selected.iter().copied().collect();
@@ -344,9 +358,55 @@ impl EditorApp {
     }
 }
 
-/// What auto-subdividing the whole photo would replace, when there is anything: splits (made by
-/// hand or earlier), groups, edited leaves, or undo steps of this session.
-fn replace_warning(s: &facade_core::EditSession) -> Option<String> {
+/// What auto-subdividing these selected leaves would replace, when there is anything: leaves
+/// with edits (a depth, a material, an opacity) among them or among the other members of their
+/// groups, which the split reaches too.
+fn subdivide_warning(s: &facade_core::EditSession, leaves: &[ShapeId]) -> Option<String> {
+    let doc = s.doc();
+    let tree = doc.tree();
+    let mut reached: std::collections::BTreeSet<ShapeId> = leaves.iter().copied().collect();
+    for &leaf in leaves {
+        for g in doc.groups().iter().filter(|g| g.members.contains(&leaf)) {
+            reached.extend(g.members.iter().flat_map(|&m| tree.leaves_under(m)));
+        }
+    }
+    let edited = reached
+        .iter()
+        .filter(|&&id| {
+            tree.get(id)
+                .and_then(|sh| sh.leaf())
+                .is_some_and(facade_core::LeafAttrs::is_edited)
+        })
+        .count();
+    let more = reached.len() - leaves.len();
+    if edited == 0 && more == 0 {
+        return None;
+    }
+    let groups = if more > 0 {
+        format!(", and {more} more leaf/leaves of their groups (a split applies to every member)")
+    } else {
+        String::new()
+    };
+    Some(format!(
+        "Auto-subdivide splits the {} selected leaf/leaves{groups}; {edited} of them have edits \
+         (a depth, a material), which the new tiles replace. Undo (Ctrl+Z) brings them back.",
+        leaves.len()
+    ))
+}
+
+/// What applying a rectification would replace (a new document over the rectified photo),
+/// when there is anything to lose.
+pub(super) fn replace_note(s: &facade_core::EditSession) -> Option<String> {
+    let (shapes, groups, edited) = replaced_work(s)?;
+    Some(format!(
+        "Applying replaces the document made for the old photo: its {shapes} shape(s), \
+         {groups} group(s) and {edited} edited leaf/leaves. Undo (Ctrl+Z) brings them back."
+    ))
+}
+
+/// The shapes, groups and edited leaves a new document would replace, when there is any
+/// work (also undo steps of this session).
+fn replaced_work(s: &facade_core::EditSession) -> Option<(usize, usize, usize)> {
     let tree = s.doc().tree();
     let shapes = tree.len();
     let groups = s.doc().groups().len();
@@ -357,6 +417,13 @@ fn replace_warning(s: &facade_core::EditSession) -> Option<String> {
     if shapes <= 1 && groups == 0 && edited == 0 && !s.history().can_undo() {
         return None;
     }
+    Some((shapes, groups, edited))
+}
+
+/// What auto-subdividing the whole photo would replace, when there is anything: splits (made by
+/// hand or earlier), groups, edited leaves, or undo steps of this session.
+fn replace_warning(s: &facade_core::EditSession) -> Option<String> {
+    let (shapes, groups, edited) = replaced_work(s)?;
     Some(format!(
         "Auto-subdivide replaces the whole document: its {shapes} shape(s), {groups} group(s) \
          and {edited} edited leaf/leaves are replaced by the detected floors and tiles. Undo \

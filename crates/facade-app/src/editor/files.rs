@@ -411,11 +411,21 @@ pub(super) fn dialogs(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<U
         egui::Modal::new(egui::Id::unique("confirm_replace")).show(ctx, |ui| {
             ui.label(warning);
             ui.horizontal(|ui| {
-                if ui.button("Replace the document").clicked() {
+                let whole = matches!(
+                    app.confirm_kind,
+                    None | Some(super::autosplit::AutoSplitKind::Subdivide)
+                );
+                let go = if whole {
+                    "Replace the document"
+                } else {
+                    "Subdivide them"
+                };
+                if ui.button(go).clicked() {
                     cmds.push(UiCommand::ReplaceBySubdivide);
                 }
                 if ui.button("Cancel").clicked() {
                     app.confirm_replace = None;
+                    app.confirm_kind = None;
                 }
             });
         });

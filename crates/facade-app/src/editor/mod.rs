@@ -79,9 +79,11 @@ pub struct EditorApp {
     pub prompt: Option<PathPrompt>,
     /// Close was requested with unsaved changes: ask.
     pub confirm_close: bool,
-    /// Auto-subdivide of the whole photo would replace this document: the warning shown
-    /// while the user decides.
+    /// Auto-subdivide would replace work (the whole document, or edited or grouped leaves of
+    /// the selection): the warning shown while the user decides.
     pub confirm_replace: Option<String>,
+    /// The auto-subdivide that waits for that answer.
+    confirm_kind: Option<autosplit::AutoSplitKind>,
     /// An autosave newer than the document was found: offer it.
     pub recover_from: Option<PathBuf>,
     pub recent: Vec<PathBuf>,
@@ -131,6 +133,7 @@ impl EditorApp {
             prompt: None,
             confirm_close: false,
             confirm_replace: None,
+            confirm_kind: None,
             recover_from,
             recent: files::load_recent(&state_dir()),
             state_dir: state_dir(),
@@ -210,7 +213,8 @@ impl EditorApp {
         egui::CentralPanel::default().show(ui, |ui| self.centre(ui, frame, &mut cmds));
         files::dialogs(&ctx, self, &mut cmds);
         if let Some(tool) = &mut self.rectify {
-            tool.ui(&ctx, &mut cmds);
+            let replaces = commands::replace_note(&self.session);
+            tool.ui(&ctx, replaces.as_deref(), &mut cmds);
         }
         if let Some(tool) = &mut self.rules {
             tool.ui(&ctx, &self.session, &self.photo_path, &mut cmds);

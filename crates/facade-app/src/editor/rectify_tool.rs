@@ -201,7 +201,9 @@ impl RectifyTool {
     }
 
     /// Draws the tool's window; returns what the user asked for.
-    pub fn ui(&mut self, ctx: &egui::Context, cmds: &mut Vec<UiCommand>) {
+    /// The tool's window; `replaces` says what applying would replace in the document (its
+    /// shapes, groups and edits are made for the old photo), shown beside the Apply button.
+    pub fn ui(&mut self, ctx: &egui::Context, replaces: Option<&str>, cmds: &mut Vec<UiCommand>) {
         if self.source_tex.is_none() {
             self.source_tex = Some(texture(ctx, "rectify source", &self.small));
         }
@@ -230,6 +232,9 @@ impl RectifyTool {
                 });
                 if let Some(p) = &self.problem {
                     ui.colored_label(ui.visuals().error_fg_color, p);
+                }
+                if let Some(note) = replaces {
+                    ui.colored_label(ui.visuals().warn_fg_color, note);
                 }
                 ui.horizontal(|ui| {
                     let apply = ui.add_enabled(self.problem.is_none(), egui::Button::new("Apply rectification"));
