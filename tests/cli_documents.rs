@@ -644,3 +644,23 @@ fn check_reports_the_files_own_format() {
     );
     assert!(stderr(&o).contains("is format 1"), "{}", stderr(&o));
 }
+
+#[test]
+fn the_editor_refuses_a_cut_photo_before_opening_a_window() {
+    // `facade edit cut.jpg` used to open a half-grey photo as a new document; the photo is
+    // decoded first, as `new` does, so it exits 2 naming the file (no display is needed).
+    let dir = tempfile::tempdir().unwrap();
+    write_jpeg(&dir.path().join("whole.jpg"), 256, 128);
+    let bytes = std::fs::read(dir.path().join("whole.jpg")).unwrap();
+    std::fs::write(dir.path().join("cut.jpg"), &bytes[..bytes.len() / 2]).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_facade"))
+        .args(["edit", "cut.jpg"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("cut.jpg") && e.contains("truncated"), "{e}");
+}

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use facade_core::{Facade, PhotoRef};
+use facade_core::Facade;
 
 #[derive(Debug, clap::Args)]
 pub struct NewArgs {
@@ -73,20 +73,7 @@ pub fn new(args: &NewArgs) -> anyhow::Result<()> {
             );
             (photo, Some(from))
         }
-        None => {
-            // Decoded in full (a regular file, within the limits): a cut or corrupt photo is
-            // refused here, not when the document is rendered; size and hash come from the
-            // bytes decoded.
-            let (luma, _, content_hash) =
-                crate::service::read_photo(&args.photo, facade_split::LoadLimits::default())?;
-            let photo = PhotoRef {
-                path: crate::service::stored_photo_path(&args.photo, &out)?,
-                width_px: luma.width_px(),
-                height_px: luma.height_px(),
-                content_hash,
-            };
-            (photo, None)
-        }
+        None => (crate::service::photo_ref(&args.photo, &out)?, None),
     };
     let mut doc = Facade::new(photo, args.metres_per_px).context("invalid --metres-per-px")?;
     doc.set_rectified_from(from)?;

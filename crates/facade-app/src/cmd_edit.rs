@@ -89,10 +89,17 @@ fn initial_document(file: Option<&Path>) -> anyhow::Result<(Facade, Option<PathB
 
 pub fn run(args: &EditArgs) -> anyhow::Result<()> {
     crate::logging::init();
-    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+    let no_display =
+        std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none();
+    // A file given is read first, so a bad one is named (exit 2) wherever it is opened; the
+    // built-in sample is made only when a window can show it.
+    if no_display && args.file.is_none() {
         return Err(NoDisplay.into());
     }
     let (doc, doc_path, photo) = initial_document(args.file.as_deref())?;
+    if no_display {
+        return Err(NoDisplay.into());
+    }
     let mut app = EditorApp::new(doc, doc_path, photo);
     app.exit_after_frames = args.exit_after_frames;
     app.smoke_resize = args.smoke_resize;

@@ -437,17 +437,16 @@ pub fn check_outputs_with_extensions(
 // Files the CLI and the editor both write: renders, GLB exports, photo references.
 
 /// The photo reference for a photo, with its path relative to the document's folder when the
-/// photo lies in or below it.
+/// photo lies in or below it. The photo is decoded in full (a regular file, within the
+/// limits): a cut or corrupt photo is refused here, not when the document is rendered; size
+/// and hash come from the bytes decoded.
 pub fn photo_ref(photo: &Path, document: &Path) -> anyhow::Result<PhotoRef> {
-    let (width_px, height_px) = crate::photo::dimensions(photo)?;
-    require_two_px(photo, width_px, height_px)?;
-    let content_hash = facade_core::content_hash(photo)
-        .with_context(|| format!("cannot read the photo {}", photo.display()))?;
-    let path = stored_photo_path(photo, document)?;
+    let (luma, _, content_hash) = read_photo(photo, LoadLimits::default())?;
+    require_two_px(photo, luma.width_px(), luma.height_px())?;
     Ok(PhotoRef {
-        path,
-        width_px,
-        height_px,
+        path: stored_photo_path(photo, document)?,
+        width_px: luma.width_px(),
+        height_px: luma.height_px(),
         content_hash,
     })
 }
