@@ -395,6 +395,8 @@ fn auto_model_models_only_the_selection_as_one_undo_step() {
 fn auto_model_with_nothing_selected_models_the_whole_facade() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = bare_sample(dir.path());
+    let own_scale = h.state().session.doc().metres_per_px();
+    assert_ne!(own_scale, Facade::DEFAULT_METRES_PER_PX);
     h.get_by_label("Auto model").click();
     wait_for_job(&mut h);
     let n = Facade::glass_leaves(h.state().session.doc()).len();
@@ -405,6 +407,29 @@ fn auto_model_with_nothing_selected_models_the_whole_facade() {
         h.state().status
     );
     assert!(h.state().status.contains("window"), "{}", h.state().status);
+    // A scale the document has is kept; one still at the default gets build's, from the
+    // storey pitch.
+    assert_eq!(h.state().session.doc().metres_per_px(), own_scale);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    h.state_mut()
+        .session
+        .apply(&facade_core::Edit::SetMetresPerPx(
+            Facade::DEFAULT_METRES_PER_PX,
+        ))
+        .unwrap();
+    h.get_by_label("Auto model").click();
+    wait_for_job(&mut h);
+    let scale = h.state().session.doc().metres_per_px();
+    assert!(
+        h.state().status.contains("from the median storey pitch"),
+        "{}",
+        h.state().status
+    );
+    assert!(
+        (scale - own_scale).abs() < 0.25 * own_scale,
+        "the storey pitch gives {scale} m/px, the sample was made at {own_scale}"
+    );
 }
 
 #[test]

@@ -190,7 +190,10 @@ pub fn build_rgb(
     })
 }
 
-fn choose_scale(elements: &Elements, width_px: f64, scale: Scale) -> (f64, ScaleSource) {
+/// The scale a build gives a photo `width_px` wide whose elements are `elements`: the one
+/// asked for, or the storey pitch of the window rows taken as the given storey height (the
+/// default when there are fewer than two rows). The editor's Auto model uses it too.
+pub fn choose_scale(elements: &Elements, width_px: f64, scale: Scale) -> (f64, ScaleSource) {
     let bounded = |m: f64| m.clamp(1e-6, 1e3);
     match scale {
         Scale::WidthM(w) => (bounded(w / width_px.max(1.0)), ScaleSource::Given),

@@ -57,7 +57,9 @@ mod synth_paint;
 pub mod tiles;
 mod work;
 
-pub use build::{BuildOptions, BuildTimings, Built, Scale, ScaleSource, build, build_rgb};
+pub use build::{
+    BuildOptions, BuildTimings, Built, Scale, ScaleSource, build, build_rgb, choose_scale,
+};
 pub use detect::{AxisSplits, Profile, RegionSplits, Split, detect_axis, detect_region};
 pub use elements::{
     Element, ElementKind, ElementParams, ElementTimings, Elements, detect_elements,

@@ -160,6 +160,21 @@ fn auto_model(
     let m = facade_split::model_leaves(doc, &elements, &targets, &options)
         .map_err(|e| e.to_string())?;
     let mut message = format!("{} window(s) and {} door(s) modeled", m.windows, m.doors);
+    let mut modeled = m.doc;
+    // A document still at the default scale gets the one `facade build` would give it (the
+    // storey pitch as 3.2 m), when the whole facade is modeled; a scale the user set is kept.
+    if leaves.is_empty() && doc.metres_per_px() == Facade::DEFAULT_METRES_PER_PX {
+        let width = f64::from(doc.photo().width_px);
+        if let (mpp, facade_split::ScaleSource::StoreyPitch { pitch_px, storey_m }) =
+            facade_split::choose_scale(&elements, width, options.scale)
+        {
+            modeled.set_metres_per_px(mpp).map_err(|e| e.to_string())?;
+            message.push_str(&format!(
+                "; scale {mpp:.4} m/px from the median storey pitch {pitch_px:.1} px = \
+                 {storey_m} m"
+            ));
+        }
+    }
     if m.skipped_edited > 0 {
         message.push_str(&format!(
             "; {} edited shape(s) kept as they were",
@@ -170,7 +185,7 @@ fn auto_model(
         message.push_str(&format!("; {note}"));
     }
     Ok(JobResult {
-        doc: Some(m.doc),
+        doc: Some(modeled),
         suggestions: Vec::new(),
         message,
     })
