@@ -177,7 +177,7 @@ fn auto_model(
     }
     if m.skipped_edited > 0 {
         message.push_str(&format!(
-            "; {} edited shape(s) kept as they were",
+            "; {} shape(s) already edited or modeled kept as they were",
             m.skipped_edited
         ));
     }

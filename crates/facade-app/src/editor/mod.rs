@@ -393,7 +393,14 @@ impl EditorApp {
                 self.status = format!("{label}: {}", result.message);
                 tracing::info!(target: "facade_app::editor", "{}", self.status);
             }
-            Some(Err(e)) => self.report(format!("automatic split failed: {e}")),
+            Some(Err(e)) => {
+                // Named by the job that failed (auto model, auto-subdivide, ...).
+                let label = self
+                    .splitter_label
+                    .take()
+                    .unwrap_or_else(|| "the automatic step".to_owned());
+                self.report(format!("{label} failed: {e}"));
+            }
             None => {}
         }
         if let Some((rx, label, _)) = &self.export
