@@ -163,7 +163,9 @@ fn auto_model(
     let mut modeled = m.doc;
     // A document still at the default scale gets the one `facade build` would give it (the
     // storey pitch as 3.2 m), when the whole facade is modeled; a scale the user set is kept.
-    if leaves.is_empty() && doc.metres_per_px() == Facade::DEFAULT_METRES_PER_PX {
+    let default_scale = (doc.metres_per_px() - Facade::DEFAULT_METRES_PER_PX).abs()
+        <= 1e-9 * Facade::DEFAULT_METRES_PER_PX;
+    if leaves.is_empty() && default_scale {
         let width = f64::from(doc.photo().width_px);
         if let (mpp, facade_split::ScaleSource::StoreyPitch { pitch_px, storey_m }) =
             facade_split::choose_scale(&elements, width, options.scale)
