@@ -365,10 +365,8 @@ fn subdivide_warning(s: &facade_core::EditSession, leaves: &[ShapeId]) -> Option
     let doc = s.doc();
     let tree = doc.tree();
     let mut reached: std::collections::BTreeSet<ShapeId> = leaves.iter().copied().collect();
-    for &leaf in leaves {
-        for g in doc.groups().iter().filter(|g| g.members.contains(&leaf)) {
-            reached.extend(g.members.iter().flat_map(|&m| tree.leaves_under(m)));
-        }
+    for g in leaves.iter().filter_map(|&leaf| doc.group_of(leaf)) {
+        reached.extend(g.members.iter().flat_map(|&m| tree.leaves_under(m)));
     }
     let edited = reached
         .iter()

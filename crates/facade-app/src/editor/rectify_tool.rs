@@ -46,14 +46,9 @@ pub fn open(
     doc_path: Option<&Path>,
     photo_path: &Path,
 ) -> anyhow::Result<RectifyTool> {
-    let base = doc_path.and_then(Path::parent).unwrap_or(Path::new(""));
-    let (source_path, recorded) = match doc.rectified_from() {
-        Some(from) => {
-            let path = if from.path.is_absolute() {
-                from.path.clone()
-            } else {
-                base.join(&from.path)
-            };
+    let original = doc.original_photo_path(doc_path.unwrap_or(Path::new("")));
+    let (source_path, recorded) = match (doc.rectified_from(), original) {
+        (Some(from), Some(path)) => {
             let corners = match from.corners {
                 Some(c) => Some(c.map(|[x, y]| (x, y))),
                 // The document photo's corners mapped back through the recorded map.
@@ -72,7 +67,7 @@ pub fn open(
             };
             (path, corners)
         }
-        None => (photo_path.to_owned(), None),
+        _ => (photo_path.to_owned(), None),
     };
     let pixels = service::read_pixels(&source_path)?;
     let (w, h) = (pixels.image.width_px, pixels.image.height_px);
@@ -200,9 +195,9 @@ impl RectifyTool {
         }
     }
 
-    /// Draws the tool's window; returns what the user asked for.
-    /// The tool's window; `replaces` says what applying would replace in the document (its
-    /// shapes, groups and edits are made for the old photo), shown beside the Apply button.
+    /// Draws the tool's window, pushing what the user asked for to `cmds`; `replaces` says
+    /// what applying would replace in the document (its shapes, groups and edits are made for
+    /// the old photo), shown beside the Apply button.
     pub fn ui(&mut self, ctx: &egui::Context, replaces: Option<&str>, cmds: &mut Vec<UiCommand>) {
         if self.source_tex.is_none() {
             self.source_tex = Some(texture(ctx, "rectify source", &self.small));
