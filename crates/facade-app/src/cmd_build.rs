@@ -317,7 +317,8 @@ fn create_out_dir(dir: &Path) -> anyhow::Result<()> {
 }
 
 /// Checks every output path before any work: refused paths fail the command, existing
-/// documents are skipped unless --force.
+/// documents are skipped unless --force. A photo refused on its own ([`Plan::Refused`]) fails
+/// alone in a batch, and fails the command when it is the only one.
 fn plan_jobs(
     args: &BuildArgs,
     photos: &[PathBuf],
@@ -329,78 +330,78 @@ fn plan_jobs(
     let inputs =
         facade_core::InputSet::new(&photos.iter().map(PathBuf::as_path).collect::<Vec<_>>());
     let mut jobs: Vec<Plan> = Vec::with_capacity(photos.len());
-    for (photo, out) in photos.iter().zip(outputs.iter().cloned()) {
-        // A name a document cannot store fails that photo; in a batch the others go on.
-        if let Err(e) = service::require_utf8(photo) {
-            if photos.len() == 1 {
-                return Err(e.into());
-            }
-            jobs.push(Plan::Refused(e.into()));
-            continue;
+    for (photo, out) in photos.iter().zip(outputs) {
+        match plan_one(args, photo, out, &inputs, rectify)? {
+            Plan::Refused(e) if photos.len() == 1 => return Err(e),
+            plan => jobs.push(plan),
         }
-        let skip = match facade_core::check_output_in(&out, &inputs, args.force) {
-            Ok(_) => false,
-            Err(facade_core::OutputError::Exists { .. }) => true,
-            Err(e) => return Err(e.into()),
-        };
-        // After the input policy (so an input named as the output is called that), before
-        // the skip: an existing image named as the document is no document to keep.
-        service::require_document_extension(&out)?;
-        // A document of an earlier --rectify build stands on its copy: without it, skipping
-        // would keep a document nothing can open.
-        if skip && rectify.is_some() {
-            let png = service::rectified_png_beside(&out);
-            if !png.exists() {
-                let refused: anyhow::Error = BadInput(format!(
+    }
+    Ok(jobs)
+}
+
+/// One photo's plan: its job, or why that photo alone is refused; an error refuses the whole
+/// command.
+fn plan_one(
+    args: &BuildArgs,
+    photo: &Path,
+    out: &Path,
+    inputs: &facade_core::InputSet,
+    rectify: Option<service::RectifyRequest>,
+) -> anyhow::Result<Plan> {
+    // A name a document cannot store fails that photo.
+    if let Err(e) = service::require_utf8(photo) {
+        return Ok(Plan::Refused(e.into()));
+    }
+    let skip = match facade_core::check_output_in(out, inputs, args.force) {
+        Ok(_) => false,
+        Err(facade_core::OutputError::Exists { .. }) => true,
+        Err(e) => return Err(e.into()),
+    };
+    // After the input policy (so an input named as the output is called that), before the
+    // skip: an existing image named as the document is no document to keep.
+    service::require_document_extension(out)?;
+    // A document of an earlier --rectify build stands on its copy: without it, skipping
+    // would keep a document nothing can open.
+    if skip && rectify.is_some() {
+        let png = service::rectified_png_beside(out);
+        if !png.exists() {
+            return Ok(Plan::Refused(
+                BadInput(format!(
                     "{} exists but its rectified photo {} does not; --force rebuilds both",
                     out.display(),
                     png.display()
                 ))
-                .into();
-                if photos.len() == 1 {
-                    return Err(refused);
-                }
-                jobs.push(Plan::Refused(refused));
-                continue;
-            }
+                .into(),
+            ));
         }
-        let rectify = match rectify {
-            Some(request) if !skip => {
-                let png = service::rectified_png_beside(&out);
-                service::require_extension(&png, "png")?;
-                match facade_core::check_output_in(&png, &inputs, args.force) {
-                    Ok(_) => {}
-                    // The rectified copy of a photo whose document is missing (a build cut
-                    // off between the two writes, or a file of the user's) is not replaced;
-                    // in a batch that photo fails and the others go on.
-                    Err(facade_core::OutputError::Exists { .. }) => {
-                        let refused = leftover_copy(&png, &out);
-                        if photos.len() == 1 {
-                            return Err(refused);
-                        }
-                        jobs.push(Plan::Refused(refused));
-                        continue;
-                    }
-                    // The copy's name is another photo of the batch: that photo is kept
-                    // and this one fails; the others go on.
-                    Err(e @ facade_core::OutputError::IsInput { .. }) if photos.len() > 1 => {
-                        jobs.push(Plan::Refused(e.into()));
-                        continue;
-                    }
-                    Err(e) => return Err(e.into()),
-                }
-                Some((request, png))
-            }
-            _ => None,
-        };
-        jobs.push(Plan::Job(PhotoJob {
-            photo: photo.clone(),
-            document: out,
-            skip,
-            rectify,
-        }));
     }
-    Ok(jobs)
+    let rectify = match rectify {
+        Some(request) if !skip => {
+            let png = service::rectified_png_beside(out);
+            service::require_extension(&png, "png")?;
+            match facade_core::check_output_in(&png, inputs, args.force) {
+                Ok(_) => {}
+                // The rectified copy of a photo whose document is missing (a build cut off
+                // between the two writes, or a file of the user's) is not replaced.
+                Err(facade_core::OutputError::Exists { .. }) => {
+                    return Ok(Plan::Refused(leftover_copy(&png, out)));
+                }
+                // The copy's name is another photo of the batch: that photo is kept.
+                Err(e @ facade_core::OutputError::IsInput { .. }) => {
+                    return Ok(Plan::Refused(e.into()));
+                }
+                Err(e) => return Err(e.into()),
+            }
+            Some((request, png))
+        }
+        _ => None,
+    };
+    Ok(Plan::Job(PhotoJob {
+        photo: photo.to_path_buf(),
+        document: out.to_path_buf(),
+        skip,
+        rectify,
+    }))
 }
 
 /// A photo of the batch: its job, or why it is not built.
