@@ -83,7 +83,8 @@ pub fn new(args: &NewArgs) -> anyhow::Result<()> {
 }
 
 pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
-    let doc = crate::service::load_document(&args.document)?;
+    // The file's own format too: an older one is read as the current one, and saved so.
+    let (doc, file_version) = crate::service::load_document_versioned(&args.document)?;
     match doc.verify_photo(&args.document) {
         Ok(_) => {}
         // Allowed: said as render and export say it, without the advice to allow it.
@@ -118,12 +119,6 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
         eprintln!("warning: {message}");
     }
     let (w, h) = doc.size_m();
-    // The file's own format (an older one is read as the current one, and saved so).
-    let file_version = facade_core::read_input(&args.document, facade_core::MAX_DOCUMENT_BYTES)
-        .ok()
-        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
-        .and_then(|v| v.get("format_version").and_then(serde_json::Value::as_u64))
-        .unwrap_or(u64::from(doc.format_version()));
     let mut summary = serde_json::json!({
         "document": args.document.display().to_string(),
         "format_version": file_version,

@@ -73,10 +73,15 @@ pub struct Pixels {
 /// setting of a pass this build does not have, or outside its pass's range, is bad input
 /// naming the file), so every command that renders reads a document the renderer takes as is.
 pub fn load_document(path: &Path) -> anyhow::Result<facade_core::Facade> {
-    let doc = facade_core::Facade::load(path)?;
+    load_document_versioned(path).map(|(doc, _)| doc)
+}
+
+/// [`load_document`], with the `format_version` the file has.
+pub fn load_document_versioned(path: &Path) -> anyhow::Result<(facade_core::Facade, u64)> {
+    let (doc, version) = facade_core::Facade::load_versioned(path)?;
     facade_render::check_settings(doc.render_settings())
         .map_err(|e| BadInput(format!("{}: {e}", path.display())))?;
-    Ok(doc)
+    Ok((doc, version))
 }
 
 /// The bytes of `path`, read only when it is a regular file of at most `max_bytes` (special

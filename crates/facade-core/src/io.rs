@@ -56,6 +56,12 @@ pub enum PhotoError {
 impl Facade {
     /// Reads and validates a document. Errors name the file, the place and the problem.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, DocumentError> {
+        Self::load_versioned(path).map(|(doc, _)| doc)
+    }
+
+    /// [`Facade::load`], with the `format_version` the file has (an older format is read as
+    /// the current one, and saved so).
+    pub fn load_versioned(path: impl AsRef<Path>) -> Result<(Self, u64), DocumentError> {
         let path = path.as_ref();
         let read_err = |source| DocumentError::Read {
             path: path.to_owned(),
@@ -73,11 +79,16 @@ impl Facade {
                 size,
             },
         })?;
-        Self::from_json(&bytes).map_err(|e| e.at(path))
+        Self::from_json_versioned(&bytes).map_err(|e| e.at(path))
     }
 
     /// Parses and validates a document from JSON bytes.
     pub fn from_json(bytes: &[u8]) -> Result<Self, ParseError> {
+        Self::from_json_versioned(bytes).map(|(doc, _)| doc)
+    }
+
+    /// [`Facade::from_json`], with the `format_version` the bytes have.
+    fn from_json_versioned(bytes: &[u8]) -> Result<(Self, u64), ParseError> {
         let top: serde_json::Value =
             serde_json::from_slice(bytes).map_err(|e| ParseError::Syntax(e.to_string()))?;
         let Some(object) = top.as_object() else {
@@ -94,26 +105,26 @@ impl Facade {
                  other document fields, found {kind}"
             )));
         };
-        match object.get("format_version").cloned() {
+        let version = match object.get("format_version").cloned() {
             None => return Err(ParseError::Syntax("missing field `format_version`".into())),
             Some(v) => match v.as_u64() {
                 Some(n) if n > u64::from(FORMAT_VERSION) => {
                     return Err(ParseError::FutureVersion(n));
                 }
-                Some(1) => return Self::from_json_v1(top),
-                Some(n) if n >= 1 => {}
+                Some(1) => return Self::from_json_v1(top).map(|doc| (doc, 1)),
+                Some(n) if n >= 1 => n,
                 _ => {
                     return Err(ParseError::Syntax(format!(
                         "format_version must be a whole number from 1, found {v}"
                     )));
                 }
             },
-        }
+        };
         let mut doc: Self =
             serde_json::from_slice(bytes).map_err(|e| ParseError::Syntax(e.to_string()))?;
         validate::link_tree(&mut doc.tree, doc.min_shape_px).map_err(ParseError::Invalid)?;
         validate::check(&doc).map_err(ParseError::Invalid)?;
-        Ok(doc)
+        Ok((doc, version))
     }
 
     /// Reads a document of format 1, whose glass had a `reflectivity` (the share of the sky mixed
