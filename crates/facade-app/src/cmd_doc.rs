@@ -90,8 +90,8 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
         // Allowed: said as render and export say it, without the advice to allow it.
         Err(facade_core::PhotoError::Changed { path, .. }) if args.allow_changed_photo => {
             eprintln!(
-                "warning: the photo {} changed since the document was made; using it anyway",
-                path.display()
+                "warning: {}",
+                facade_core::PhotoError::allowed_change(&path)
             );
         }
         Err(e) => return Err(e.into()),

@@ -53,6 +53,17 @@ pub enum PhotoError {
     },
 }
 
+impl PhotoError {
+    /// What is said of the changed photo at `path` when the user allowed it
+    /// (`--allow-changed-photo`): the change, without the advice to allow it.
+    pub fn allowed_change(path: &Path) -> String {
+        format!(
+            "the photo {} changed since the document was made; using it anyway",
+            path.display()
+        )
+    }
+}
+
 impl Facade {
     /// Reads and validates a document. Errors name the file, the place and the problem.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, DocumentError> {

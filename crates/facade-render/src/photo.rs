@@ -73,10 +73,7 @@ impl PhotoImage {
         let path = match doc.verify_photo(doc_path) {
             Ok(path) => path,
             Err(PhotoError::Changed { path, .. }) if allow_changed => {
-                warnings.push(format!(
-                    "the photo {} changed since the document was made; using it anyway",
-                    path.display()
-                ));
+                warnings.push(PhotoError::allowed_change(&path));
                 path
             }
             Err(e) => return Err(e.into()),
