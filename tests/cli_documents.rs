@@ -664,3 +664,30 @@ fn the_editor_refuses_a_cut_photo_before_opening_a_window() {
     let e = stderr(&o);
     assert!(e.contains("cut.jpg") && e.contains("truncated"), "{e}");
 }
+
+/// An output in a place nobody may create files (procfs, sysfs: refused even to root) is the
+/// user's to fix, exit 2 naming the path, from every command that writes one file; rectify and
+/// new used to exit 1 there while build's `--out-dir` exited 2.
+#[test]
+fn an_output_where_no_file_can_be_made_exits_2_from_every_command() {
+    let (dir, _doc) = setup();
+    assert!(facade(&["new", "wall.png"], dir.path()).status.success());
+    for args in [
+        &["new", "wall.png", "-o", "/proc/facade-test.facade"][..],
+        &[
+            "rectify",
+            "wall.png",
+            "--corners",
+            "2,2,60,2,60,44,2,44",
+            "-o",
+            "/proc/facade-test.png",
+        ],
+        &["rules", "wall.facade", "-o", "/proc/facade-test.cga"],
+        &["export", "wall.facade", "-o", "/sys/facade-test.glb"],
+    ] {
+        let o = facade(args, dir.path());
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains("facade-test"), "{args:?}: {e}");
+    }
+}

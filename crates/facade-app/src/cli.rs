@@ -129,6 +129,8 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
                 .is_some_and(|d| !matches!(d, facade_core::DocumentError::Write { .. }))
             || c.downcast_ref::<crate::photo::PhotoReadError>()
                 .is_some_and(|p| p.is_bad_input())
+            || c.downcast_ref::<std::io::Error>()
+                .is_some_and(|e| facade_core::file_error_is_users(e.kind()))
     });
     if bad_input { 2 } else { 1 }
 }
@@ -154,5 +156,59 @@ mod tests {
         let cli = Cli::try_parse_from(["facade", "render", "d.facade", "--exposure", "-1.5"])
             .expect("a negative exposure is a number");
         assert!(matches!(cli.command, Some(Command::Render(_))));
+    }
+
+    /// Every command that writes one file takes `-o` for it (export also `--out`), as rectify,
+    /// new, rules and resize did; and the command line has no clashing flags.
+    #[test]
+    fn every_single_output_takes_dash_o() {
+        use clap::CommandFactory as _;
+        Cli::command().debug_assert();
+        let out = |args: &[&str]| -> Option<std::path::PathBuf> {
+            let cli = Cli::try_parse_from(args).unwrap_or_else(|e| panic!("{args:?}: {e}"));
+            match cli.command {
+                Some(Command::Build(a)) => a.out,
+                Some(Command::Render(a)) => a.out,
+                Some(Command::Split(a)) => a.out,
+                Some(Command::Export(a)) => Some(a.gltf),
+                Some(Command::New(a)) => a.out,
+                Some(Command::Rectify(a)) => a.out,
+                Some(Command::Rules(a)) => a.out,
+                Some(Command::Resize(a)) => Some(a.out),
+                _ => None,
+            }
+        };
+        for args in [
+            &["facade", "build", "a.jpg", "-o", "x"][..],
+            &["facade", "render", "d.facade", "-o", "x"],
+            &["facade", "split", "a.jpg", "-o", "x"],
+            &["facade", "export", "d.facade", "-o", "x"],
+            &["facade", "export", "d.facade", "--out", "x"],
+            &["facade", "export", "d.facade", "--gltf", "x"],
+            &["facade", "new", "a.jpg", "-o", "x"],
+            &["facade", "rectify", "a.jpg", "-o", "x"],
+            &["facade", "rules", "d.facade", "-o", "x"],
+            &["facade", "resize", "d.facade", "--width-m", "9", "-o", "x"],
+        ] {
+            assert_eq!(out(args), Some("x".into()), "{args:?}");
+        }
+    }
+
+    /// A path the user cannot write to, or a folder that is not there, is theirs to fix (exit
+    /// 2); a full disk is not.
+    #[test]
+    fn file_errors_the_user_fixes_exit_2() {
+        let io = |kind| anyhow::Error::from(std::io::Error::from(kind)).context("cannot write x");
+        assert_eq!(
+            super::exit_code(&io(std::io::ErrorKind::PermissionDenied)),
+            2
+        );
+        assert_eq!(super::exit_code(&io(std::io::ErrorKind::NotFound)), 2);
+        assert_eq!(
+            super::exit_code(&io(std::io::ErrorKind::ReadOnlyFilesystem)),
+            2
+        );
+        assert_eq!(super::exit_code(&io(std::io::ErrorKind::StorageFull)), 1);
+        assert_eq!(super::exit_code(&io(std::io::ErrorKind::BrokenPipe)), 1);
     }
 }

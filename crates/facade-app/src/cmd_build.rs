@@ -25,7 +25,7 @@ pub struct BuildArgs {
     #[arg(required = true, value_name = "PHOTO")]
     pub inputs: Vec<PathBuf>,
     /// The document to write (one photo only) [default: beside the photo, PHOTO.facade].
-    #[arg(long, value_name = "DOC", conflicts_with = "out_dir")]
+    #[arg(long, short, value_name = "DOC", conflicts_with = "out_dir")]
     pub out: Option<PathBuf>,
     /// Write each document into this folder as STEM.facade (created when missing).
     #[arg(long, value_name = "DIR")]

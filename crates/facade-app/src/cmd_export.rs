@@ -14,7 +14,7 @@ pub struct ExportArgs {
     /// after its shape id (at the centre of the leaf on the wall plane), the photo embedded as
     /// the texture, glass as a transmissive dielectric. The facade is written as one closed slab
     /// (no faces between leaves of one depth, a back 0.3 m behind the deepest recess).
-    #[arg(long, value_name = "PATH")]
+    #[arg(long, short = 'o', visible_alias = "out", value_name = "PATH")]
     pub gltf: PathBuf,
     /// Write every leaf as its own closed box (front, four sides and a back on the slab's back
     /// plane) instead of one slab: each node is then a solid of its own, and neighbours touch

@@ -14,7 +14,7 @@ pub struct RenderArgs {
     /// The facade document to render.
     pub doc: PathBuf,
     /// Where to write the image (PNG).
-    #[arg(long, value_name = "PNG")]
+    #[arg(long, short, value_name = "PNG")]
     pub out: Option<PathBuf>,
     /// Image size in pixels, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size, value_name = "WxH")]

@@ -27,7 +27,7 @@ pub struct SplitArgs {
     #[arg(long)]
     pub json: bool,
     /// Write a facade document (`.facade`) with the photo split into floors and tiles.
-    #[arg(long, value_name = "DOC")]
+    #[arg(long, short, value_name = "DOC")]
     pub out: Option<PathBuf>,
     /// With --out: replace an existing document (never an input or a special file).
     #[arg(long)]

@@ -358,6 +358,22 @@ fn remove_stale_temporaries(dir: &Path, name: &str) {
     }
 }
 
+/// Whether a file error is the user's to fix by naming another path or changing a folder (one
+/// they may not write to, a file where a folder was named, a missing folder, a read-only disk),
+/// as opposed to a full disk or a device error: the CLI's exit code 2 against 1.
+pub fn file_error_is_users(kind: io::ErrorKind) -> bool {
+    use io::ErrorKind as K;
+    matches!(
+        kind,
+        K::PermissionDenied
+            | K::NotFound
+            | K::NotADirectory
+            | K::IsADirectory
+            | K::ReadOnlyFilesystem
+            | K::InvalidFilename
+    )
+}
+
 /// Writes `bytes` to `path` atomically (temporary file in the same folder, flush, rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     write_atomic_with(path, |f| f.write_all(bytes))

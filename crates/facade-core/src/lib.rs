@@ -36,7 +36,7 @@ pub use history::{CoalesceKey, History};
 pub use ids::{GroupId, MaterialId, ShapeId};
 pub use io::{
     DOCUMENT_EXTENSION, DocumentError, MAX_DOCUMENT_BYTES, ParseError, PhotoError, content_hash,
-    content_hash_of, write_atomic, write_atomic_with,
+    content_hash_of, file_error_is_users, write_atomic, write_atomic_with,
 };
 pub use material::{LeafAttrs, Material, MaterialKind};
 pub use rect::{Axis, Rect};

@@ -63,8 +63,13 @@ pub enum RenderError {
     },
     #[error("cannot encode {what}: {detail}")]
     Encode { what: &'static str, detail: String },
+    /// `kind` says whose the failure is ([`facade_core::file_error_is_users`]).
     #[error("cannot write {}: {detail}", path.display())]
-    Write { path: PathBuf, detail: String },
+    Write {
+        path: PathBuf,
+        detail: String,
+        kind: std::io::ErrorKind,
+    },
     #[error(
         "the frame made no {0} although its settings ask for it; this is a bug in facade-render, please report it"
     )]
@@ -86,7 +91,7 @@ impl RenderError {
                 | Self::PhotoDecode { .. }
                 | Self::PhotoSize { .. }
                 | Self::SkyImage { .. }
-        )
+        ) || matches!(self, Self::Write { kind, .. } if facade_core::file_error_is_users(*kind))
     }
 }
 

@@ -32,6 +32,7 @@ pub fn write_exr(path: &Path, layers: &Layers) -> RenderResult<()> {
         return Err(RenderError::Write {
             path: path.to_owned(),
             detail: "the layers differ in size".into(),
+            kind: std::io::ErrorKind::InvalidInput,
         });
     }
     let size = (w as usize, h as usize);
@@ -122,8 +123,19 @@ pub fn write_exr(path: &Path, layers: &Layers) -> RenderResult<()> {
             shape_layer,
         ],
     );
-    image.write().to_file(path).map_err(|e| RenderError::Write {
+    // Atomically, as every file we write: a failed or killed write leaves the previous file.
+    facade_core::write_atomic_with(path, |f| {
+        image
+            .write()
+            .to_buffered(std::io::BufWriter::new(f))
+            .map_err(|e| match e {
+                Error::Io(io) => io,
+                other => std::io::Error::other(other.to_string()),
+            })
+    })
+    .map_err(|e| RenderError::Write {
         path: path.to_owned(),
         detail: e.to_string(),
+        kind: e.kind(),
     })
 }

@@ -438,5 +438,6 @@ pub fn write_glb(path: &Path, scene: &Scene, photo: &EmbeddedImage) -> RenderRes
     facade_core::write_atomic(path, &bytes).map_err(|e| RenderError::Write {
         path: path.to_owned(),
         detail: e.to_string(),
+        kind: e.kind(),
     })
 }
