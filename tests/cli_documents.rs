@@ -118,6 +118,25 @@ fn changed_or_missing_photo_exits_2() {
         "{}",
         stderr(&o)
     );
+    // Its new size is one sentence, said by check and render alike (they used to word it
+    // differently).
+    let size = "wall.png is 64 x 47 px, but the document records 64 x 48 px; it is stretched \
+                over the facade";
+    assert!(stderr(&o).contains(size), "{}", stderr(&o));
+    let o = facade(
+        &[
+            "render",
+            "wall.facade",
+            "--allow-changed-photo",
+            "--size",
+            "32x18",
+            "-o",
+            "f.png",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains(size), "{}", stderr(&o));
     std::fs::remove_file(dir.path().join("wall.png")).unwrap();
     let o = facade(&["check", "wall.facade"], dir.path());
     assert_eq!(o.status.code(), Some(2));

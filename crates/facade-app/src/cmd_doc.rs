@@ -102,21 +102,22 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
     let (luma, _, _) = crate::service::read_photo(&photo_path, facade_split::LoadLimits::default())
         .with_context(|| format!("the photo of {} cannot be used", args.document.display()))?;
     if (luma.width_px(), luma.height_px()) != (doc.photo().width_px, doc.photo().height_px) {
-        let message = format!(
-            "the photo {} is {} x {} px, but {} records {} x {} px",
-            photo_path.display(),
-            luma.width_px(),
-            luma.height_px(),
-            args.document.display(),
-            doc.photo().width_px,
-            doc.photo().height_px
-        );
+        let found = (luma.width_px(), luma.height_px());
+        let recorded = (doc.photo().width_px, doc.photo().height_px);
+        let message = facade_core::PhotoError::size_differs(&photo_path, found, recorded);
         // A changed photo the user allowed may have another size; it is stretched over the
-        // facade, so say so rather than fail.
+        // facade, so say so (as render does) rather than fail.
         if !args.allow_changed_photo {
-            return Err(crate::cli::BadInput(message).into());
+            return Err(crate::cli::BadInput(format!(
+                "{message}; {}",
+                facade_core::PhotoError::SIZE_ADVICE
+            ))
+            .into());
         }
-        eprintln!("warning: {message}");
+        eprintln!(
+            "warning: {message}; {}",
+            facade_core::PhotoError::SIZE_ALLOWED
+        );
     }
     let (w, h) = doc.size_m();
     let mut summary = serde_json::json!({

@@ -62,6 +62,28 @@ impl PhotoError {
             path.display()
         )
     }
+
+    /// What is said of a photo at `path` whose size (`found`, width and height in pixels)
+    /// differs from the one the document records: by check and render alike, as an error
+    /// ([`PhotoError::SIZE_ADVICE`] follows) or, allowed, as a warning
+    /// ([`PhotoError::SIZE_ALLOWED`] follows).
+    pub fn size_differs(path: &Path, found: (u32, u32), recorded: (u32, u32)) -> String {
+        format!(
+            "the photo {} is {} x {} px, but the document records {} x {} px",
+            path.display(),
+            found.0,
+            found.1,
+            recorded.0,
+            recorded.1
+        )
+    }
+
+    /// What follows [`PhotoError::size_differs`] in an error.
+    pub const SIZE_ADVICE: &str = "make a new document from it (facade new or build), or pass \
+        --allow-changed-photo to stretch it over the facade";
+
+    /// What follows [`PhotoError::size_differs`] in the warning when the change is allowed.
+    pub const SIZE_ALLOWED: &str = "it is stretched over the facade";
 }
 
 impl Facade {

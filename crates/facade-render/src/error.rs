@@ -44,8 +44,9 @@ pub enum RenderError {
     #[error("cannot decode the photo {}: {detail}", path.display())]
     PhotoDecode { path: PathBuf, detail: String },
     #[error(
-        "the photo {} is {found_w}x{found_h} px but the document expects {want_w}x{want_h} px; re-split it",
-        path.display()
+        "{}; {}",
+        facade_core::PhotoError::size_differs(path, (*found_w, *found_h), (*want_w, *want_h)),
+        facade_core::PhotoError::SIZE_ADVICE
     )]
     PhotoSize {
         path: PathBuf,

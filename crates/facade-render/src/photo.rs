@@ -96,11 +96,9 @@ impl PhotoImage {
                 });
             }
             warnings.push(format!(
-                "the photo is {}x{} px, the document expects {}x{} px; it is stretched to fit",
-                rgba.width(),
-                rgba.height(),
-                want.0,
-                want.1
+                "{}; {}",
+                PhotoError::size_differs(&path, rgba.dimensions(), want),
+                PhotoError::SIZE_ALLOWED
             ));
         }
         Ok(Self { rgba, warnings })
