@@ -164,12 +164,39 @@ fn select_change_depth_undo_redo() {
         "title shows unsaved changes: {}",
         h.state().title()
     );
-    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
-    h.run();
-    assert_eq!(depth(&h), 0.0, "Ctrl+Z undoes");
-    h.key_press_modifiers(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::Z);
-    h.run();
-    assert_eq!(depth(&h), -0.3, "Ctrl+Shift+Z redoes");
+    // What the editor logs on this thread (the log panel's global buffer stays as it was, so
+    // the snapshots of other tests do not change).
+    #[derive(Clone, Default)]
+    struct Lines(std::sync::Arc<std::sync::Mutex<Vec<u8>>>);
+    impl std::io::Write for Lines {
+        fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+            self.0.lock().unwrap().extend_from_slice(b);
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let lines = Lines::default();
+    let writer = lines.clone();
+    let subscriber = tracing_subscriber::fmt()
+        .with_writer(move || writer.clone())
+        .with_ansi(false)
+        .finish();
+    tracing::subscriber::with_default(subscriber, || {
+        h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+        h.run();
+        assert_eq!(depth(&h), 0.0, "Ctrl+Z undoes");
+        h.key_press_modifiers(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::Z);
+        h.run();
+        assert_eq!(depth(&h), -0.3, "Ctrl+Shift+Z redoes");
+    });
+    // Both are in the log's history, not only in the status line.
+    let log = String::from_utf8_lossy(&lines.0.lock().unwrap()).into_owned();
+    assert!(
+        log.contains("undid set depth") && log.contains("redid set depth"),
+        "{log}"
+    );
     snapshot(&mut h, "editor_tile_selected");
 }
 

@@ -114,6 +114,8 @@ impl EditorApp {
                     (true, Some(l)) => format!("undid {l}"),
                     _ => "nothing to undo".into(),
                 };
+                // In the log too, so the panel's history of what happened stays whole.
+                tracing::info!(target: "facade_app::editor", "{}", self.status);
             }
             UiCommand::Redo => {
                 let label = s.history().redo_label().map(str::to_owned);
@@ -121,6 +123,7 @@ impl EditorApp {
                     (true, Some(l)) => format!("redid {l}"),
                     _ => "nothing to redo".into(),
                 };
+                tracing::info!(target: "facade_app::editor", "{}", self.status);
             }
             UiCommand::Select { shape, extend } => {
                 if extend {
