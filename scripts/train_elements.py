@@ -107,21 +107,8 @@ def write_forest(X, y, stage):
     out = ELEMENTS / ("forest_appearance.rs" if stage == "1" else "forest_repetition.rs")
     from sklearn.ensemble import GradientBoostingRegressor
 
-    import os
-    if os.environ.get("MODEL") == "rf":
-        from sklearn.ensemble import RandomForestRegressor
-        FOREST["max_depth"] = int(os.environ.get("RF_DEPTH", "6"))
-        m = RandomForestRegressor(n_estimators=int(os.environ.get("RF_N", "100")), max_depth=FOREST["max_depth"],
-                                  min_samples_leaf=int(os.environ.get("RF_LEAF", "50")),
-                                  max_features=float(os.environ.get("RF_MF", "0.5")), max_samples=0.8,
-                                  random_state=0, n_jobs=2).fit(X, y)
-        ests = list(m.estimators_)
-        m.learning_rate = 1.0 / len(ests)
-        base = 0.0
-    else:
-        m = GradientBoostingRegressor(**FOREST).fit(X, y)
-        base = float(m._raw_predict_init(X[:1])[0, 0])
-        ests = list(m.estimators_[:, 0])
+    m = GradientBoostingRegressor(**FOREST).fit(X, y)
+    base = float(m._raw_predict_init(X[:1])[0, 0])
     # Complete trees of depth D in heap order (node i's children are 2i+1 and 2i+2): a leaf
     # above the last level is copied into both subtrees under a split that always goes left,
     # so evaluation is D steps without branches on the tree's shape.
@@ -130,7 +117,7 @@ def write_forest(X, y, stage):
     feature, threshold, leaf = [], [], []
     always_left = 1.7976931348623157e308
 
-    for est in ests:
+    for est in m.estimators_[:, 0]:
         t = est.tree_
         f, th, lv = [0] * internal, [always_left] * internal, [0.0] * leaves
 
