@@ -618,6 +618,36 @@ fn street_fixture(dir: &Path) -> (Facade, PathBuf, PathBuf) {
     (doc, doc_path, photo)
 }
 
+/// An untitled document's rectified photo is written beside its photo, as `facade rectify`
+/// writes it, where the user finds it; it used to go to the editor's state folder.
+#[test]
+fn an_untitled_documents_rectified_photo_lies_beside_its_photo() {
+    let dir = tempfile::tempdir().unwrap();
+    let (doc, _doc_path, photo) = street_fixture(dir.path());
+    let mut app = EditorApp::new(doc, None, photo.clone());
+    app.state_dir = dir.path().join("state");
+    let mut h = harness_of(app);
+    h.get_by_label("Edit").click();
+    h.run();
+    h.get_by_label("Rectify photo\u{2026}").click();
+    h.run();
+    h.get_by_label("Automatic corners").click();
+    h.run();
+    h.get_by_label("Apply rectification").click();
+    h.run();
+    h.run();
+    assert!(h.state().rectify.is_none(), "{}", h.state().status);
+    let written = h.state().photo_path.clone();
+    assert_eq!(
+        std::path::absolute(&written).unwrap(),
+        std::path::absolute(dir.path().join("street.rectified.png")).unwrap(),
+        "{}",
+        h.state().status
+    );
+    assert!(written.is_file());
+    assert!(!dir.path().join("state/untitled.rectified.png").exists());
+}
+
 #[test]
 fn the_rectify_tool_drags_corners_previews_and_applies_as_one_undo_step() {
     let dir = tempfile::tempdir().unwrap();

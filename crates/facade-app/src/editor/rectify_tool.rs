@@ -339,15 +339,23 @@ impl RectifyTool {
     ) -> anyhow::Result<(Facade, PathBuf)> {
         let request = RectifyRequest::Corners(self.corners);
         let r = service::rectify_pixels(&self.source_path, &self.pixels, &request)?;
-        let base = match doc_path {
-            Some(p) => service::rectified_png_beside(p),
-            None => state_dir.join("untitled.rectified.png"),
+        // Beside the document; an untitled one's beside its photo, as `facade rectify` writes
+        // it, where the user finds it (in the state folder only when that folder cannot be
+        // written).
+        let beside = service::rectified_png_beside(doc_path.unwrap_or(&self.source_path));
+        let png = match write_new(&beside, &r.png) {
+            Ok(png) => png,
+            Err(e) if doc_path.is_none() && facade_core::file_error_is_users(e.kind()) => {
+                tracing::info!(
+                    target: "facade_app::editor",
+                    "cannot write the rectified photo beside {} ({e}): writing it to {}",
+                    self.source_path.display(),
+                    state_dir.display()
+                );
+                write_new(&state_dir.join("untitled.rectified.png"), &r.png)?
+            }
+            Err(e) => return Err(e.into()),
         };
-        let png = unused_path(&base);
-        if let Some(dir) = png.parent() {
-            std::fs::create_dir_all(dir)?;
-        }
-        facade_core::write_atomic(&png, &r.png)?;
         let png = std::path::absolute(&png)?;
         let photo = facade_core::PhotoRef {
             path: png.clone(),
@@ -361,6 +369,19 @@ impl RectifyTool {
         new_doc.set_rectified_from(Some(from))?;
         Ok((new_doc, png))
     }
+}
+
+/// Writes `bytes` at [`unused_path`] of `base` (its folder made when missing), never over a
+/// file; returns the path written.
+fn write_new(base: &Path, bytes: &[u8]) -> std::io::Result<PathBuf> {
+    let png = unused_path(base);
+    if let Some(dir) = png.parent()
+        && !dir.as_os_str().is_empty()
+    {
+        std::fs::create_dir_all(dir)?;
+    }
+    facade_core::write_atomic(&png, bytes)?;
+    Ok(png)
 }
 
 /// `base`, or `STEM-2.png`, `STEM-3.png`, ... : the first that does not exist.
