@@ -721,3 +721,55 @@ fn an_empty_folder_is_skipped_like_a_bad_file() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(o.stdout.is_empty());
 }
+
+/// `facade demo PHOTO` replaces its own earlier outputs (the README's main command can be run
+/// again), but never a file it did not write there or one changed since (an edited document),
+/// unless --force; it used to replace them all silently, and said it wrote the user's photo.
+#[test]
+fn demo_replaces_only_its_own_unchanged_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_facade_photo(&d.join("p.png"), 3);
+    let runtime = tempfile::tempdir().unwrap();
+    let demo = |extra: &[&str]| {
+        let mut args = vec!["demo", "p.png", "--out", ".", "--size", "64x36"];
+        args.extend_from_slice(extra);
+        Command::new(env!("CARGO_BIN_EXE_facade"))
+            .args(&args)
+            .env("XDG_RUNTIME_DIR", runtime.path())
+            .current_dir(d)
+            .output()
+            .unwrap()
+    };
+    let o = demo(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("wrote ./p.png"), "{}", stderr(&o));
+    for f in ["p.facade", "frame.png", "frame.exr", "p.glb"] {
+        assert!(d.join(f).is_file(), "{f}");
+    }
+    // Run again: its own outputs, unchanged, are replaced.
+    let o = demo(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The document edited since: refused (exit 2), naming it, and kept.
+    let mut edited = std::fs::read_to_string(d.join("p.facade")).unwrap();
+    edited.push('\n');
+    std::fs::write(d.join("p.facade"), &edited).unwrap();
+    let o = demo(&[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("p.facade") && stderr(&o).contains("--force"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read_to_string(d.join("p.facade")).unwrap(), edited);
+    // A frame of the user's own that no demo wrote: refused too.
+    std::fs::remove_file(d.join("p.facade")).unwrap();
+    std::fs::write(d.join("frame.png"), b"mine").unwrap();
+    let o = demo(&[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(std::fs::read(d.join("frame.png")).unwrap(), b"mine");
+    // --force replaces it.
+    let o = demo(&["--force"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_ne!(std::fs::read(d.join("frame.png")).unwrap(), b"mine");
+}

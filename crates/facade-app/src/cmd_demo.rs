@@ -27,11 +27,38 @@ pub struct DemoArgs {
     /// Graphics backend: auto, vulkan, gl, metal or dx12.
     #[arg(long, default_value = "auto")]
     pub backend: String,
+    /// Replace files in the output folder that an earlier `facade demo` did not write there,
+    /// or that were changed since (its own earlier outputs are replaced without it).
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let dir = &args.out;
+    // Every file the run writes, checked before anything is written.
+    let stem = match (&args.photo, args.scene) {
+        (Some(photo), _) => photo
+            .file_stem()
+            .context("the photo path has no file name")?
+            .to_string_lossy()
+            .into_owned(),
+        (None, scene) => scene
+            .map_or("sample", crate::scenes::SceneName::name)
+            .to_owned(),
+    };
+    let mut outputs = vec![
+        format!("{stem}.{}", facade_core::DOCUMENT_EXTENSION),
+        "frame.png".to_owned(),
+        "frame.exr".to_owned(),
+        format!("{stem}.glb"),
+    ];
+    if args.photo.is_none() {
+        outputs.push(crate::sample::SAMPLE_PHOTO.to_owned());
+    }
+    let inputs: Vec<&Path> = args.photo.as_deref().into_iter().collect();
+    let manifest = Manifest::read(dir);
+    manifest.check(&outputs, &inputs, args.force)?;
     let (doc, photo, doc_path) = match (&args.photo, args.scene) {
         (Some(photo), _) => user_document(photo, dir)?,
         (None, Some(scene)) => sample_document(dir, Some(scene))?,
@@ -68,9 +95,15 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let stats = crate::service::render_to_files(&job)?;
     crate::service::export_glb(&doc, &image, &photo, &glb, false)?;
     eprintln!("frame: {}", stats.to_json());
-    for p in [&photo, &doc_path, &png, &exr, &glb] {
+    // The user's own photo is read, not written.
+    let written: Vec<&PathBuf> = [&photo, &doc_path, &png, &exr, &glb]
+        .into_iter()
+        .filter(|p| args.photo.is_none() || **p != photo)
+        .collect();
+    for p in &written {
         eprintln!("wrote {}", p.display());
     }
+    manifest.record(&outputs)?;
     eprintln!("done in {:.2} s", start.elapsed().as_secs_f64());
     crate::cmd_doc::write_stdout_line(&std::path::absolute(dir)?.display().to_string())
 }
@@ -96,7 +129,7 @@ fn sample_document(
     Ok((doc, photo, doc_path))
 }
 
-/// The user's photo built into `dir/STEM.facade` (replacing an earlier demo's document).
+/// The user's photo built into `dir/STEM.facade` (its outputs checked by [`Manifest::check`]).
 fn user_document(
     photo: &Path,
     dir: &Path,
@@ -106,14 +139,6 @@ fn user_document(
         .file_stem()
         .context("the photo path has no file name")?;
     let doc_path = dir.join(Path::new(stem).with_extension(facade_core::DOCUMENT_EXTENSION));
-    let outputs = [
-        doc_path.clone(),
-        dir.join("frame.png"),
-        dir.join("frame.exr"),
-        doc_path.with_extension("glb"),
-    ];
-    let outputs: Vec<&Path> = outputs.iter().map(PathBuf::as_path).collect();
-    facade_core::check_outputs(&outputs, &[photo], true)?;
     let job = crate::service::PhotoJob {
         photo: photo.to_owned(),
         document: doc_path.clone(),
@@ -122,4 +147,72 @@ fn user_document(
     };
     let done = crate::service::build_photo(&job, &facade_split::BuildOptions::default())?;
     Ok((done.built.doc, photo.to_owned(), doc_path))
+}
+
+/// The files an earlier `facade demo` wrote into its output folder, with their content hashes
+/// (`DIR/.facade-demo.json`): those it may replace again without `--force`, unless they were
+/// changed since (an edited document is the user's work).
+struct Manifest {
+    dir: PathBuf,
+    files: std::collections::BTreeMap<String, String>,
+}
+
+impl Manifest {
+    const NAME: &str = ".facade-demo.json";
+
+    /// The folder's manifest; none (or one that cannot be read) lists nothing.
+    fn read(dir: &Path) -> Self {
+        let files = facade_core::open_input(&dir.join(Self::NAME), 1 << 20)
+            .ok()
+            .and_then(|(f, _)| serde_json::from_reader(std::io::BufReader::new(f)).ok())
+            .unwrap_or_default();
+        Self {
+            dir: dir.to_owned(),
+            files,
+        }
+    }
+
+    /// Refuses (exit 2) an output that exists and is not this folder's earlier demo output as
+    /// it was written, unless `force`; and, as every command does, an output that is an input
+    /// or a special file, or a folder in the output's place.
+    fn check(&self, outputs: &[String], inputs: &[&Path], force: bool) -> anyhow::Result<()> {
+        let paths: Vec<PathBuf> = outputs.iter().map(|n| self.dir.join(n)).collect();
+        let refs: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
+        facade_core::check_outputs(&refs, inputs, true)?;
+        if force {
+            return Ok(());
+        }
+        for (name, path) in outputs.iter().zip(&paths) {
+            if !path.exists() {
+                continue;
+            }
+            let ours = self
+                .files
+                .get(name)
+                .is_some_and(|hash| facade_core::content_hash(path).is_ok_and(|now| now == *hash));
+            if !ours {
+                return Err(crate::cli::BadInput(format!(
+                    "{} exists, and an earlier facade demo did not write it there (or it was \
+                     changed since); pass --force to replace it, or --out another folder",
+                    path.display()
+                ))
+                .into());
+            }
+        }
+        Ok(())
+    }
+
+    /// Records the hashes of `outputs` as written now, keeping the other entries.
+    fn record(mut self, outputs: &[String]) -> anyhow::Result<()> {
+        for name in outputs {
+            if let Ok(hash) = facade_core::content_hash(&self.dir.join(name)) {
+                self.files.insert(name.clone(), hash);
+            }
+        }
+        let path = self.dir.join(Self::NAME);
+        let mut text = serde_json::to_string_pretty(&self.files)?;
+        text.push('\n');
+        facade_core::write_atomic(&path, text.as_bytes())
+            .with_context(|| format!("cannot write {}", path.display()))
+    }
 }

@@ -11,6 +11,8 @@ use facade_split::synth::{SynthSpec, generate};
 pub const SAMPLE_SIZE_PX: (u32, u32) = (640, 480);
 /// Scale of the sample: the facade is 16 m wide.
 pub const SAMPLE_METRES_PER_PX: f64 = 0.025;
+/// The sample photo's file name in the folder [`build`] writes it to.
+pub const SAMPLE_PHOTO: &str = "sample-facade.png";
 /// How far the sample's windows sit back from the wall, metres.
 pub const WINDOW_RECESS_M: f64 = -0.25;
 
@@ -25,7 +27,7 @@ pub fn build(dir: &Path) -> anyhow::Result<(Facade, PathBuf)> {
         ..SynthSpec::default()
     };
     let facade = generate(&spec);
-    let photo = dir.join("sample-facade.png");
+    let photo = dir.join(SAMPLE_PHOTO);
     let mut png = Vec::new();
     facade
         .rgb
