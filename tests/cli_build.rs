@@ -741,6 +741,15 @@ fn demo_replaces_only_its_own_unchanged_outputs() {
             .output()
             .unwrap()
     };
+    // Into a folder not yet there (as the README's `facade demo` on a fresh clone).
+    let o = Command::new(env!("CARGO_BIN_EXE_facade"))
+        .args(["demo", "--out", "fresh/demo", "--size", "64x36"])
+        .env("XDG_RUNTIME_DIR", runtime.path())
+        .current_dir(d)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.join("fresh/demo/sample.facade").is_file());
     let o = demo(&[]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!stderr(&o).contains("wrote ./p.png"), "{}", stderr(&o));

@@ -57,6 +57,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         outputs.push(crate::sample::SAMPLE_PHOTO.to_owned());
     }
     let inputs: Vec<&Path> = args.photo.as_deref().into_iter().collect();
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let manifest = Manifest::read(dir);
     manifest.check(&outputs, &inputs, args.force)?;
     let (doc, photo, doc_path) = match (&args.photo, args.scene) {
