@@ -709,4 +709,26 @@ fn an_output_where_no_file_can_be_made_exits_2_from_every_command() {
         assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
         assert!(e.contains("facade-test"), "{args:?}: {e}");
     }
+    // With two outputs, the second's folder is tried before the first is written: the PNG is
+    // not left behind by a render whose EXR cannot be written.
+    let o = facade(
+        &[
+            "render",
+            "wall.facade",
+            "--size",
+            "32x18",
+            "-o",
+            "f.png",
+            "--exr",
+            "/sys/facade-test.exr",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("/sys/facade-test.exr"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.path().join("f.png").exists());
 }

@@ -28,6 +28,12 @@ pub enum OutputError {
     NoFolder { path: PathBuf, folder: PathBuf },
     #[error("{} is named as two outputs of one command; give each output its own path", path.display())]
     Duplicate { path: PathBuf },
+    #[error("cannot write {}: no file can be made in the folder {} ({detail})", path.display(), folder.display())]
+    Unwritable {
+        path: PathBuf,
+        folder: PathBuf,
+        detail: String,
+    },
 }
 
 /// Why an input file is refused before it is read.
@@ -212,13 +218,51 @@ pub fn check_distinct(outputs: &[&Path]) -> Result<(), OutputError> {
 }
 
 /// Checks every output of a command before any work: no two the same path
-/// ([`check_distinct`]), and each against the policy ([`check_output`]).
+/// ([`check_distinct`]), each against the policy ([`check_output`]), and each output's folder
+/// once for a file made and removed there ([`probe_folder`]), so a command with two outputs
+/// (a render's PNG and EXR) does not write the first and then fail on the second's folder.
 pub fn check_outputs(outputs: &[&Path], inputs: &[&Path], force: bool) -> Result<(), OutputError> {
     check_distinct(outputs)?;
     for p in outputs {
         check_output(p, inputs, force)?;
     }
+    let mut probed = std::collections::HashSet::new();
+    for p in outputs {
+        let folder = folder_of(p);
+        if probed.insert(folder.clone()) {
+            probe_folder(&folder).map_err(|e| OutputError::Unwritable {
+                path: p.to_path_buf(),
+                folder,
+                detail: e.to_string(),
+            })?;
+        }
+    }
     Ok(())
+}
+
+/// The folder a file at `path` is written in (`.` for a bare name).
+fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// Makes a new, empty file in `folder` and removes it again: whether the atomic write's
+/// temporary file can be made there (a folder the user may not write to, a read-only disk).
+pub fn probe_folder(folder: &Path) -> std::io::Result<()> {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let probe = folder.join(format!(
+        ".facade-probe-{}-{}",
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)?;
+    fs::remove_file(&probe)
 }
 
 /// Opens `path` for reading only if it is a regular file of at most `max_bytes`; returns the
