@@ -353,6 +353,51 @@ fn hostile_sizes_and_inputs_exit_2_and_write_nothing() {
 
 /// The photos of the dataset when it is here (`FACADE_CMP_DEV`, else
 /// `../shared/datasets/cmp-dev` beside the repository), else generated facades, saying so.
+/// A changed photo: rules and resize refuse it naming --allow-changed-photo, and take that
+/// flag (they used to advise it and then refuse it as an unknown argument); one of another
+/// size stays refused, in the sentence check and render use.
+#[test]
+fn rules_and_resize_take_the_changed_photo_flag_they_advise() {
+    let dir = built();
+    let d = dir.path();
+    let mut img = image::open(d.join("front.png")).unwrap().to_rgb8();
+    img.put_pixel(0, 0, image::Rgb([1, 2, 3]));
+    img.save(d.join("front.png")).unwrap();
+    for args in [
+        &["rules", "b.facade"][..],
+        &["resize", "b.facade", "--width-m", "30", "-o", "w.facade"],
+    ] {
+        let o = facade(args, d);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("--allow-changed-photo"),
+            "{}",
+            stderr(&o)
+        );
+        let mut allowed = args.to_vec();
+        allowed.push("--allow-changed-photo");
+        let o = ok(&allowed, d);
+        assert!(stderr(&o).contains("using it anyway"), "{}", stderr(&o));
+    }
+    let (w, h) = img.dimensions();
+    image::RgbImage::new(w, h - 1)
+        .save(d.join("front.png"))
+        .unwrap();
+    let o = facade(
+        &["rules", "b.facade", "--force", "--allow-changed-photo"],
+        d,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(&format!(
+            "is {w} x {} px, but the document records {w} x {h} px",
+            h - 1
+        )),
+        "{}",
+        stderr(&o)
+    );
+}
+
 fn dataset_photos(tmp: &Path) -> Vec<PathBuf> {
     let dir = std::env::var_os("FACADE_CMP_DEV").map_or_else(
         || Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/datasets/cmp-dev"),

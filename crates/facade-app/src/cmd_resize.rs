@@ -43,6 +43,10 @@ pub struct ResizeArgs {
     /// Replace existing outputs.
     #[arg(long)]
     pub force: bool,
+    /// Use the photo even if its content hash differs from the one the source records (it
+    /// must still have the recorded size: its pixels map to the shapes one to one).
+    #[arg(long)]
+    pub allow_changed_photo: bool,
 }
 
 /// What SOURCE is, from its extension.
@@ -129,8 +133,15 @@ pub fn run(args: &ResizeArgs) -> anyhow::Result<()> {
         (_, Some(d)) => d.photo().clone(),
         _ => unreachable!("a grammar or a document"),
     };
-    let pixels = rules_service::read_source_photo(&source_photo, &expected)
-        .with_context(|| format!("the photo of {} cannot be used", args.source.display()))?;
+    let (pixels, changed) =
+        rules_service::read_source_photo(&source_photo, &expected, args.allow_changed_photo)
+            .with_context(|| format!("the photo of {} cannot be used", args.source.display()))?;
+    if changed {
+        eprintln!(
+            "warning: {}",
+            facade_core::PhotoError::allowed_change(&source_photo)
+        );
+    }
     let extraction;
     let source = match (&grammar, &doc) {
         (Some(g), _) => ResizeSource::Rules(g),

@@ -23,6 +23,10 @@ pub struct RulesArgs {
     /// Replace an existing output.
     #[arg(long)]
     pub force: bool,
+    /// Use the photo even if its content hash differs from the one the document records (it
+    /// must still have the recorded size: its pixels map to the shapes one to one).
+    #[arg(long)]
+    pub allow_changed_photo: bool,
 }
 
 /// The format an output path asks for.
@@ -61,8 +65,15 @@ pub fn run(args: &RulesArgs) -> anyhow::Result<()> {
             args.force,
         )?;
     }
-    let photo = crate::rules_service::read_source_photo(&photo_path, doc.photo())
-        .with_context(|| format!("the photo of {} cannot be used", args.document.display()))?;
+    let (photo, changed) =
+        crate::rules_service::read_source_photo(&photo_path, doc.photo(), args.allow_changed_photo)
+            .with_context(|| format!("the photo of {} cannot be used", args.document.display()))?;
+    if changed {
+        eprintln!(
+            "warning: {}",
+            facade_core::PhotoError::allowed_change(&photo_path)
+        );
+    }
     // The photo as the rules file records it: relative to the file's folder, else absolute.
     let recorded = match &out {
         Some(o) => crate::service::stored_photo_path(&photo_path, o)?,

@@ -32,10 +32,17 @@ impl SourcePhoto {
 }
 
 /// Reads the photo at `path`, which must be the one `expected` records (same content hash
-/// and size): a changed photo would texture the rules with other pixels.
-pub fn read_source_photo(path: &Path, expected: &PhotoRef) -> anyhow::Result<SourcePhoto> {
+/// and size): a changed photo would texture the rules with other pixels. With
+/// `allow_changed`, a photo of the recorded size whose content changed is used (the user asked
+/// for it: `--allow-changed-photo`); the flag returned says whether it had changed.
+pub fn read_source_photo(
+    path: &Path,
+    expected: &PhotoRef,
+    allow_changed: bool,
+) -> anyhow::Result<(SourcePhoto, bool)> {
     let pixels = crate::service::read_pixels(path)?;
-    if pixels.hash != expected.content_hash {
+    let changed = pixels.hash != expected.content_hash;
+    if changed && !allow_changed {
         return Err(facade_core::PhotoError::Changed {
             path: path.to_owned(),
             expected: expected.content_hash.clone(),
@@ -44,18 +51,16 @@ pub fn read_source_photo(path: &Path, expected: &PhotoRef) -> anyhow::Result<Sou
         .into());
     }
     let photo = SourcePhoto::from_pixels(pixels);
-    if photo.size_px() != (expected.width_px, expected.height_px) {
+    let recorded = (expected.width_px, expected.height_px);
+    if photo.size_px() != recorded {
+        // Its pixels map to the shapes one to one: another size cannot be stretched here.
         return Err(BadInput(format!(
-            "the photo {} is {} x {} px, but {} x {} px were recorded",
-            path.display(),
-            photo.size_px().0,
-            photo.size_px().1,
-            expected.width_px,
-            expected.height_px
+            "{}; make a new document from it (facade new or build)",
+            facade_core::PhotoError::size_differs(path, photo.size_px(), recorded)
         ))
         .into());
     }
-    Ok(photo)
+    Ok((photo, changed))
 }
 
 /// The grammar of `doc`, terminals kept apart by their textures in `luma`. `document` names

@@ -53,7 +53,7 @@ pub struct RulesTool {
 
 /// Opens the tool on `doc`, whose photo is `photo_path`.
 pub fn open(doc: &Facade, doc_path: Option<&Path>, photo_path: &Path) -> anyhow::Result<RulesTool> {
-    let photo = rules_service::read_source_photo(photo_path, doc.photo())?;
+    let (photo, _) = rules_service::read_source_photo(photo_path, doc.photo(), false)?;
     let extraction = extract(doc, &photo, photo_path)?;
     let (w, h) = doc.size_m();
     let save = doc_path.map_or_else(
@@ -100,8 +100,8 @@ impl RulesTool {
             return;
         }
         if doc.photo() != self.for_doc.photo() {
-            match rules_service::read_source_photo(photo_path, doc.photo()) {
-                Ok(p) => {
+            match rules_service::read_source_photo(photo_path, doc.photo(), false) {
+                Ok((p, _)) => {
                     self.photo = p;
                     self.photo_path = photo_path.to_owned();
                 }
