@@ -732,3 +732,29 @@ fn an_output_where_no_file_can_be_made_exits_2_from_every_command() {
     );
     assert!(!dir.path().join("f.png").exists());
 }
+
+/// A scale that makes the facade too large to frame is refused by `new` (which used to write
+/// a document every other command refused) and by `build`, saying it once (the core's error
+/// used to be printed twice, as the build error's message and again as its cause).
+#[test]
+fn a_facade_too_large_to_frame_is_refused_once_and_nothing_is_written() {
+    let (dir, _doc) = setup();
+    let o = facade(&["new", "wall.png", "--metres-per-px", "1e5"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("facade size in metres"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.path().join("wall.facade").exists());
+    write_photo(&dir.path().join("needle.png"), 2, 8000);
+    let o = facade(&["build", "needle.png", "--width-m", "10000"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o).matches("facade size in metres").count(),
+        1,
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.path().join("needle.facade").exists());
+}

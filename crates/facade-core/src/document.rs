@@ -158,9 +158,27 @@ impl Facade {
             next_id: next_id + 1,
             in_batch: InBatch(false),
         };
+        // The camera frames the facade from 1.6 spans away: a facade too large for the
+        // document's camera range is refused here, in words, not by a later load's check of
+        // the camera (a document `new` wrote used to fail every other command).
+        let span = doc.size_m().0.max(doc.size_m().1);
+        let max_span = crate::ranges::CAMERA_DISTANCE_M.max / Self::FRAMING_SPANS;
+        if span > max_span {
+            return Err(EditError::OutOfRange {
+                what: "facade size in metres (the photo's longer side times metres per pixel)",
+                value: span,
+                min: 0.0,
+                max: max_span,
+            });
+        }
         doc.frame_defaults();
+        // Whatever is made here reads back: the same check as a load.
+        crate::validate::check(&doc)?;
         Ok(doc)
     }
+
+    /// How far the default camera stands from the facade, in facade spans (its longer side).
+    const FRAMING_SPANS: f64 = 1.6;
 
     /// Places the camera target at the facade centre and the light relative to it.
     fn frame_defaults(&mut self) {
@@ -168,7 +186,7 @@ impl Facade {
         let centre = glam::DVec3::new(w / 2.0, h / 2.0, 0.0);
         let span = w.max(h);
         self.camera.target_m = centre;
-        self.camera.distance_m = (span * 1.6).max(1e-3);
+        self.camera.distance_m = (span * Self::FRAMING_SPANS).max(1e-3);
         self.light.look_at_m = centre;
         self.light.position_m = centre + glam::DVec3::new(-0.4, 0.8, 1.0) * span;
     }

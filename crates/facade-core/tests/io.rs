@@ -357,3 +357,28 @@ fn format_1_glass_with_a_reflectivity_becomes_fresnel_glass() {
     let err = Facade::from_json(&serde_json::to_vec(&v).unwrap()).unwrap_err();
     assert!(err.to_string().contains("reflectivity"), "{err}");
 }
+
+/// A scale that makes the facade too large for the document's camera is refused when the
+/// document is made, naming the facade's size; the largest accepted one is valid to load. A
+/// document `facade new --metres-per-px 1e5` wrote used to fail every later command.
+#[test]
+fn a_facade_too_large_to_frame_is_refused_when_made() {
+    let photo = |w, h| facade_core::PhotoRef {
+        path: "p.png".into(),
+        width_px: w,
+        height_px: h,
+        content_hash: format!("sha256:{}", "0".repeat(64)),
+    };
+    let e = Facade::new(photo(682, 1024), 1e5).unwrap_err().to_string();
+    assert!(
+        e.contains("facade size in metres") && e.contains("got 102400000"),
+        "{e}"
+    );
+    let max = facade_core::ranges::CAMERA_DISTANCE_M.max / 1.6;
+    let largest = Facade::new(photo(1000, 10), max / 1000.0).expect("the largest facade");
+    let dir = tempfile::tempdir().unwrap();
+    largest.save(dir.path().join("d.facade")).unwrap();
+    let back = Facade::load(dir.path().join("d.facade")).expect("loads back");
+    assert_eq!(back, largest);
+    assert!(Facade::new(photo(1000, 10), max / 1000.0 * 1.001).is_err());
+}

@@ -80,15 +80,26 @@ pub enum SplitError {
         height_px: f64,
         max_side_px: u32,
     },
-    /// Building the facade document failed (a split the core refused).
+    /// Building the facade document failed (a split the core refused). The core's error is
+    /// part of this message, not a cause of its own, so a chain of causes says it once.
     #[error("cannot build the facade document: {0}")]
-    Edit(#[from] facade_core::EditError),
+    Edit(facade_core::EditError),
+}
+
+impl From<facade_core::EditError> for SplitError {
+    fn from(e: facade_core::EditError) -> Self {
+        Self::Edit(e)
+    }
 }
 
 impl SplitError {
     /// True for errors caused by the input (missing, corrupt or oversized file, bad buffer or
-    /// region): the CLI maps these to exit code 2. Only [`SplitError::Edit`] is a runtime failure.
+    /// region, a scale that makes the facade too large): the CLI maps these to exit code 2. A
+    /// split the core refused for any other reason is a runtime failure.
     pub fn is_bad_input(&self) -> bool {
-        !matches!(self, Self::Edit(_))
+        match self {
+            Self::Edit(e) => matches!(e, facade_core::EditError::OutOfRange { .. }),
+            _ => true,
+        }
     }
 }
