@@ -782,3 +782,31 @@ fn demo_replaces_only_its_own_unchanged_outputs() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_ne!(std::fs::read(d.join("frame.png")).unwrap(), b"mine");
 }
+
+/// A photo with no windows is built (a flat document), but a batch's user is told, without
+/// -v, that it has no windows and no storey pitch to scale it by; a facade with windows gets
+/// neither warning.
+#[test]
+fn a_build_without_windows_or_storey_pitch_warns() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    image::GrayImage::from_fn(120, 160, |x, y| {
+        image::Luma([120 + ((x * 7 + y * 13) % 5) as u8])
+    })
+    .save(d.join("wall.png"))
+    .unwrap();
+    write_facade_photo(&d.join("front.png"), 3);
+    let o = facade(&["build", "wall.png", "front.png", "--out-dir", "out"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("warning: wall.png: no windows or doors found"),
+        "{e}"
+    );
+    assert!(
+        e.contains("warning: wall.png: fewer than two window rows"),
+        "{e}"
+    );
+    assert!(!e.contains("front.png:"), "{e}");
+    assert!(d.join("out/wall.facade").is_file());
+}

@@ -207,7 +207,8 @@ pub fn run(args: &BuildArgs) -> anyhow::Result<()> {
         if job.skip {
             skipped += 1;
         } else {
-            match build_one(job, &options, args.json) {
+            let warn = |w: String| bar.suspend(|| eprintln!("warning: {w}"));
+            match build_one(job, &options, args.json, &warn) {
                 Ok(line) => {
                     built += 1;
                     // Standard output that cannot be written (a full disk) ends the batch:
@@ -421,8 +422,14 @@ fn leftover_copy(png: &Path, document: &Path) -> anyhow::Error {
     .into()
 }
 
-/// Builds one photo; with `json`, returns its line for standard output.
-fn build_one(job: &PhotoJob, options: &BuildOptions, json: bool) -> anyhow::Result<Option<String>> {
+/// Builds one photo; with `json`, returns its line for standard output. `warn` prints a
+/// warning (above a progress bar).
+fn build_one(
+    job: &PhotoJob,
+    options: &BuildOptions,
+    json: bool,
+    warn: &dyn Fn(String),
+) -> anyhow::Result<Option<String>> {
     let done = service::build_photo(job, options)?;
     let b = &done.built;
     match b.scale {
@@ -431,12 +438,21 @@ fn build_one(job: &PhotoJob, options: &BuildOptions, json: bool) -> anyhow::Resu
             job.photo.display(),
             b.doc.metres_per_px()
         ),
-        ScaleSource::Default => tracing::info!(
-            "{}: fewer than two window rows; default scale {} m/px",
+        // Said without -v: a batch's user should know which documents are not to scale, or
+        // flat.
+        ScaleSource::Default => warn(format!(
+            "{}: fewer than two window rows, so no storey pitch to measure: the default scale \
+             {} m/px is assumed (pass --width-m or --storey-m)",
             job.photo.display(),
             b.doc.metres_per_px()
-        ),
+        )),
         ScaleSource::Given => {}
+    }
+    if b.windows.is_empty() && b.doors.is_empty() {
+        warn(format!(
+            "{}: no windows or doors found; the document is the photo on flat shapes",
+            job.photo.display()
+        ));
     }
     if let Some(note) = b.elements.threshold_note(options.elements.min_score) {
         tracing::info!("{}: {note}", job.photo.display());

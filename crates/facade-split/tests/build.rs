@@ -73,13 +73,16 @@ fn recovers_generated_windows_recessed_and_glazed() {
             assert_eq!(e.threshold_note(given), None);
         } else {
             assert!((e.score_threshold - 0.43 * e.best_score).abs() < 1e-9);
-            let note = e
-                .threshold_note(given)
-                .expect("a lowered threshold is said");
-            assert!(
-                note.contains(&format!("{:.2}", e.score_threshold)),
-                "{note}"
-            );
+            // Said when the lowering shows at two decimals.
+            if format!("{:.2}", e.score_threshold) != format!("{given:.2}") {
+                let note = e
+                    .threshold_note(given)
+                    .expect("a lowered threshold is said");
+                assert!(
+                    note.contains(&format!("{:.2}", e.score_threshold)),
+                    "{note}"
+                );
+            }
         }
         assert!(
             built.windows.len() <= f.windows_px.len(),
@@ -383,5 +386,8 @@ fn a_lowered_threshold_is_said_with_its_numbers() {
         "{note}"
     );
     e.score_threshold = 0.35;
+    assert_eq!(e.threshold_note(0.35), None);
+    // Lowered by less than shows at two decimals: not said ("0.35 instead of 0.35").
+    e.score_threshold = 0.348;
     assert_eq!(e.threshold_note(0.35), None);
 }

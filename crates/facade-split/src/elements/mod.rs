@@ -119,8 +119,10 @@ pub struct ElementTimings {
 impl Elements {
     /// A sentence for the log when this photo's threshold was lowered below `min_score` (the
     /// one asked for; see [`ElementParams::min_score`]), naming both and the best score.
+    /// A lowering too small to show at two decimals is not noted ("0.35 instead of 0.35").
     pub fn threshold_note(&self, min_score: f64) -> Option<String> {
-        (self.score_threshold < min_score).then(|| {
+        let hundredths = |v: f64| (v * 100.0).round();
+        (hundredths(self.score_threshold) < hundredths(min_score)).then(|| {
             format!(
                 "element threshold {:.2} instead of {:.2}: the best box scores {:.2}, a style \
                  the detector doubts",
