@@ -621,12 +621,20 @@ fn street_fixture(dir: &Path) -> (Facade, PathBuf, PathBuf) {
 /// An untitled document's rectified photo is written beside its photo, as `facade rectify`
 /// writes it, where the user finds it; it used to go to the editor's state folder.
 #[test]
-fn an_untitled_documents_rectified_photo_lies_beside_its_photo() {
+fn an_untitled_documents_rectified_photo_lies_beside_its_photo_and_is_split() {
     let dir = tempfile::tempdir().unwrap();
     let (doc, _doc_path, photo) = street_fixture(dir.path());
     let mut app = EditorApp::new(doc, None, photo.clone());
     app.state_dir = dir.path().join("state");
     let mut h = harness_of(app);
+    // An automatic step on the old photo first: its luminance is cached.
+    h.get_by_label("Auto-subdivide").click();
+    wait_for_job(&mut h);
+    assert!(
+        h.state().session.doc().tree().leaves().count() > 1,
+        "{}",
+        h.state().status
+    );
     h.get_by_label("Edit").click();
     h.run();
     h.get_by_label("Rectify photo\u{2026}").click();
@@ -646,6 +654,20 @@ fn an_untitled_documents_rectified_photo_lies_beside_its_photo() {
     );
     assert!(written.is_file());
     assert!(!dir.path().join("state/untitled.rectified.png").exists());
+    // Automatic steps work on the new photo, not on the old one's cached luminance (they all
+    // failed after a rectification, on the old photo's size). Asked first: there is history.
+    h.get_by_label("Auto-subdivide").click();
+    h.run();
+    if h.state().confirm_replace.is_some() {
+        h.get_by_label("Replace the document").click();
+    }
+    wait_for_job(&mut h);
+    assert!(
+        h.state().session.doc().tree().leaves().count() > 1,
+        "{}",
+        h.state().status
+    );
+    assert!(!h.state().status.contains("failed"), "{}", h.state().status);
 }
 
 #[test]

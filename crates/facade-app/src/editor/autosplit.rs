@@ -37,7 +37,7 @@ pub struct JobResult {
 }
 
 enum Outcome {
-    Luma(Arc<Luma>),
+    Luma(PhotoKey, Arc<Luma>),
     Done(Box<JobResult>),
     Failed(String),
 }
@@ -49,10 +49,16 @@ pub struct Job {
     pub started: Instant,
 }
 
+/// Which photo a cached luminance is of: its path and the content hash the document records.
+type PhotoKey = (PathBuf, String);
+
 /// The editor's photo luminance and at most one running job.
 #[derive(Default)]
 pub struct AutoSplitter {
-    pub luma: Option<Arc<Luma>>,
+    /// The luminance of the photo it was decoded from: used only for a document over that
+    /// photo (a rectified or another document has its own; the cache used to be kept across
+    /// them, so every automatic split after a rectification failed on the old photo's size).
+    pub luma: Option<(PhotoKey, Arc<Luma>)>,
     pub job: Option<Job>,
 }
 
@@ -68,7 +74,13 @@ impl AutoSplitter {
             return Err("an automatic split is already running".into());
         }
         let (tx, rx) = channel();
-        let (doc, luma) = (doc.clone(), self.luma.clone());
+        let key: PhotoKey = (photo.clone(), doc.photo().content_hash.clone());
+        let luma = self
+            .luma
+            .as_ref()
+            .filter(|(k, _)| *k == key)
+            .map(|(_, l)| l.clone());
+        let doc = doc.clone();
         let label = match &kind {
             AutoSplitKind::Leaves(axis, l) => format!("auto-split {axis} of {} shape(s)", l.len()),
             AutoSplitKind::Subdivide => "auto-subdivide".to_owned(),
@@ -92,7 +104,7 @@ impl AutoSplitter {
                     None => match crate::service::read_luma(&photo) {
                         Ok(l) => {
                             let l = Arc::new(l);
-                            let _ = tx.send(Outcome::Luma(l.clone()));
+                            let _ = tx.send(Outcome::Luma(key, l.clone()));
                             l
                         }
                         Err(e) => {
@@ -121,7 +133,7 @@ impl AutoSplitter {
         let mut result = None;
         while let Ok(o) = job.rx.try_recv() {
             match o {
-                Outcome::Luma(l) => self.luma = Some(l),
+                Outcome::Luma(k, l) => self.luma = Some((k, l)),
                 Outcome::Done(r) => result = Some(Ok(*r)),
                 Outcome::Failed(e) => result = Some(Err(e)),
             }
@@ -143,7 +155,11 @@ fn auto_model(
     let (luma, rgb, _) =
         crate::service::read_photo(photo, LoadLimits::default()).map_err(|e| format!("{e:#}"))?;
     if (luma.width_px(), luma.height_px()) != (doc.photo().width_px, doc.photo().height_px) {
-        return Err("the photo's size differs from the document's".into());
+        return Err(size_differs(
+            photo,
+            (luma.width_px(), luma.height_px()),
+            doc,
+        ));
     }
     let options = facade_split::BuildOptions::default();
     let elements =
@@ -197,7 +213,11 @@ fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<JobResult, Str
     let params = Params::default();
     let image = luma.view();
     if (image.width_px(), image.height_px()) != (doc.photo().width_px, doc.photo().height_px) {
-        return Err("the photo's size differs from the document's".into());
+        return Err(size_differs(
+            &doc.photo().path,
+            (image.width_px(), image.height_px()),
+            doc,
+        ));
     }
     match kind {
         AutoSplitKind::Subdivide => {
@@ -292,4 +312,14 @@ fn run(doc: &Facade, luma: &Luma, kind: &AutoSplitKind) -> Result<JobResult, Str
             })
         }
     }
+}
+
+/// The photo at `path` is `found` (width, height) but `doc` records another size: said as
+/// check and render say it.
+fn size_differs(path: &std::path::Path, found: (u32, u32), doc: &Facade) -> String {
+    let recorded = (doc.photo().width_px, doc.photo().height_px);
+    format!(
+        "{}; make a new document from it",
+        facade_core::PhotoError::size_differs(path, found, recorded)
+    )
 }
