@@ -1100,6 +1100,43 @@ fn delete_right_after_dragging_a_split_line_removes_it() {
     );
 }
 
+/// A split line dragged at a normal hand's speed moves: the whole move in one frame after the
+/// press (the pointer is off the line by when egui reports the drag). It used to move only
+/// when the drag crept a few pixels at a time.
+#[test]
+fn a_fast_drag_moves_the_split_line_under_the_press() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let root = h.state().session.doc().tree().root();
+    assert_eq!(
+        h.state().session.doc().tree().split_lines(root).unwrap()[0],
+        80.0
+    );
+    let start = photo_on_screen(&h, 40.0, 80.0);
+    h.hover_at(start);
+    h.run();
+    h.event(egui::Event::PointerButton {
+        pos: start,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: Modifiers::NONE,
+    });
+    let end = photo_on_screen(&h, 40.0, 100.0);
+    h.hover_at(end);
+    h.run();
+    h.hover_at(end + egui::vec2(0.0, 1.0));
+    h.run();
+    h.event(egui::Event::PointerButton {
+        pos: end,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+    let moved = h.state().session.doc().tree().split_lines(root).unwrap()[0];
+    assert!(moved > 95.0, "the line followed the drag: {moved}");
+}
+
 #[test]
 fn many_suggestions_leave_the_groups_in_reach_and_pointing_at_one_outlines_its_tiles() {
     let dir = tempfile::tempdir().unwrap();

@@ -297,7 +297,13 @@ fn interact(
         cmds.push(UiCommand::Hover(under));
     }
     if response.drag_started_by(egui::PointerButton::Primary) && state.tool == Tool::Select {
-        state.dragging = hovered_line;
+        // The line under the press, not under the pointer now: egui reports a drag once the
+        // pointer has moved some pixels (or, on a slow frame, further), by when a normal-speed
+        // drag has left the thin line and used to fall through to the shape beside it.
+        let press = response.ctx.input(|i| i.pointer.press_origin());
+        let pressed_line = press.and_then(|p| line_at(session, m, p));
+        state.dragging = pressed_line.or(hovered_line);
+        let hovered_line = state.dragging;
         // The dragged line is the selected one: Delete right after the drag removes it.
         if hovered_line.is_some() {
             state.selected_line = hovered_line;
