@@ -1100,6 +1100,56 @@ fn delete_right_after_dragging_a_split_line_removes_it() {
     );
 }
 
+/// Opening another document with unsaved changes asks first (Keep editing keeps them), and
+/// Save as onto another existing document asks before replacing it; both used to go ahead.
+#[test]
+fn opening_over_unsaved_changes_and_saving_over_a_file_ask_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let other = dir.path().join("other.facade");
+    std::fs::copy(dir.path().join("wall.facade"), &other).unwrap();
+    let theirs = std::fs::read(&other).unwrap();
+    let tile = leaf_at(&h, 120.0, 40.0);
+    click_photo(&mut h, 120.0, 40.0, Modifiers::NONE);
+    h.get_by_label("Depth").set_value_accesskit(-0.3);
+    h.run();
+    assert!(h.state().session.is_dirty());
+    let edited = h.state().session.doc().clone();
+    let open = |h: &mut Harness<'_, EditorApp>| {
+        h.key_press_modifiers(Modifiers::COMMAND, Key::O);
+        h.run();
+        h.get_by_label("Path")
+            .set_text_value_accesskit(other.to_str().unwrap());
+        h.run();
+        h.get_by_label("Open").click();
+        h.run();
+    };
+    open(&mut h);
+    assert!(
+        h.query_by_label_contains("There are unsaved changes to wall.facade")
+            .is_some(),
+        "{}",
+        h.state().status
+    );
+    h.get_by_label("Keep editing").click();
+    h.run();
+    assert_eq!(*h.state().session.doc(), edited, "the edits are kept");
+    assert!(h.state().confirm_file.is_none());
+    // Save as onto the other document: asked, Cancel leaves it as it was.
+    save_as(&mut h, &other);
+    assert!(h.query_by_label_contains("other.facade exists").is_some());
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert_eq!(std::fs::read(&other).unwrap(), theirs);
+    // Asked again and confirmed: the edits are discarded and the other document opens.
+    open(&mut h);
+    h.get_by_label("Discard changes").click();
+    h.run();
+    assert_eq!(h.state().doc_path.as_deref(), Some(other.as_path()));
+    assert!(h.state().session.doc().tree().get(tile).is_some());
+    assert!(!h.state().session.is_dirty());
+}
+
 /// A split line dragged at a normal hand's speed moves: the whole move in one frame after the
 /// press (the pointer is off the line by when egui reports the drag). It used to move only
 /// when the drag crept a few pixels at a time.

@@ -84,8 +84,11 @@ pub enum UiCommand {
     SelectGroup(GroupId),
     /// Open the file prompt for an action.
     Prompt(PathAction),
-    /// Carry out a file action on a path.
+    /// Carry out a file action on a path (asking first when it would lose unsaved changes or
+    /// replace a file).
     File(PathAction, PathBuf),
+    /// Carry out a file action the user confirmed.
+    FileConfirmed(PathAction, PathBuf),
     Save,
     /// Replace the document with the autosave it was offered.
     Recover(PathBuf),
@@ -318,7 +321,11 @@ impl EditorApp {
             UiCommand::Prompt(action) => {
                 self.prompt = Some(PathPrompt::new(action, self.prompt_default(action)));
             }
-            UiCommand::File(action, path) => self.file_action(ctx, action, path),
+            UiCommand::File(action, path) => match self.file_question(action, &path) {
+                Some(question) => self.confirm_file = Some((action, path, question)),
+                None => self.file_action(ctx, action, path),
+            },
+            UiCommand::FileConfirmed(action, path) => self.file_action(ctx, action, path),
             UiCommand::Save => match self.doc_path.clone() {
                 Some(p) => self.file_action(ctx, PathAction::SaveAs, p),
                 None => {

@@ -114,6 +114,64 @@ impl EditorApp {
         }
     }
 
+    /// What to ask before `action` on `path`, if anything: opening or making another document
+    /// loses unsaved changes; saving or exporting onto an existing file (other than the
+    /// document's own, for Save as) replaces it.
+    pub(super) fn file_question(&self, action: PathAction, path: &Path) -> Option<String> {
+        // A path the output policy refuses (the photo, the document's original) is refused by
+        // the action itself, not offered for replacing.
+        let original = self
+            .session
+            .doc()
+            .original_photo_path(self.doc_path.as_deref().unwrap_or(Path::new("")));
+        let mut inputs = vec![self.photo_path.as_path()];
+        inputs.extend(original.as_deref());
+        let replaceable = path.exists() && facade_core::check_output(path, &inputs, true).is_ok();
+        let same = |a: &Path, b: &Path| {
+            std::path::absolute(a)
+                .ok()
+                .is_some_and(|a| std::path::absolute(b).ok() == Some(a))
+        };
+        match action {
+            PathAction::Open | PathAction::NewFromPhoto if self.session.is_dirty() => {
+                let name = self
+                    .doc_path
+                    .as_deref()
+                    .and_then(Path::file_name)
+                    .map_or_else(
+                        || "the untitled document".to_owned(),
+                        |n| n.to_string_lossy().into_owned(),
+                    );
+                Some(format!(
+                    "There are unsaved changes to {name}. {} {} and lose them?",
+                    if action == PathAction::Open {
+                        "Open"
+                    } else {
+                        "Make a new document from"
+                    },
+                    path.display()
+                ))
+            }
+            PathAction::SaveAs
+                if replaceable && !self.doc_path.as_deref().is_some_and(|d| same(d, path)) =>
+            {
+                Some(format!(
+                    "{} exists. Replace it with this document?",
+                    path.display()
+                ))
+            }
+            PathAction::ExportPng | PathAction::ExportExr | PathAction::ExportGltf
+                if replaceable =>
+            {
+                Some(format!(
+                    "{} exists. Replace it with the export?",
+                    path.display()
+                ))
+            }
+            _ => None,
+        }
+    }
+
     fn open(&mut self, path: &Path) -> anyhow::Result<String> {
         let doc = crate::service::load_document(path)?;
         let photo_path = match doc.verify_photo(path) {
@@ -388,6 +446,27 @@ pub(super) fn dialogs(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<U
             }
             app.prompt = None;
         }
+    }
+    if let Some((action, path, question)) = app.confirm_file.clone() {
+        egui::Modal::new(egui::Id::unique("confirm_file")).show(ctx, |ui| {
+            ui.label(question);
+            ui.horizontal(|ui| {
+                let (go, keep) = match action {
+                    PathAction::Open | PathAction::NewFromPhoto => {
+                        ("Discard changes", "Keep editing")
+                    }
+                    _ => ("Replace", "Cancel"),
+                };
+                if ui.button(go).clicked() {
+                    cmds.push(UiCommand::FileConfirmed(action, path.clone()));
+                    app.confirm_file = None;
+                }
+                if ui.button(keep).clicked() {
+                    app.close_after_save = false;
+                    app.confirm_file = None;
+                }
+            });
+        });
     }
     if app.confirm_close {
         egui::Modal::new(egui::Id::unique("confirm_close")).show(ctx, |ui| {

@@ -82,6 +82,9 @@ pub struct EditorApp {
     /// Auto-subdivide would replace work (the whole document, or edited or grouped leaves of
     /// the selection): the warning shown while the user decides.
     pub confirm_replace: Option<String>,
+    /// A file action that would lose unsaved changes (Open, New from photo) or replace an
+    /// existing file (Save as, Export), with the question asked before it is carried out.
+    pub confirm_file: Option<(PathAction, PathBuf, String)>,
     /// The auto-subdivide that waits for that answer.
     confirm_kind: Option<autosplit::AutoSplitKind>,
     /// An autosave newer than the document was found: offer it.
@@ -133,6 +136,7 @@ impl EditorApp {
             prompt: None,
             confirm_close: false,
             confirm_replace: None,
+            confirm_file: None,
             confirm_kind: None,
             recover_from,
             recent: files::load_recent(&state_dir()),
