@@ -762,6 +762,26 @@ fn the_rectify_tool_drags_corners_previews_and_applies_as_one_undo_step() {
     h.get_by_label("Automatic corners").click();
     h.run();
     h.get_by_label("Apply rectification").click();
+    h.step();
+    // An autosave written right after (before the view catches up) names the new photo, whose
+    // size and hash it records: recovered, it is the document Save would write. It used to
+    // name the old photo with the new one's size and hash.
+    facade_app::editor::write_autosave(h.state());
+    let autosave =
+        facade_app::editor::autosave_path(h.state().doc_path.as_deref(), &h.state().state_dir);
+    let saved = Facade::load(&autosave).expect("the autosave");
+    assert!(
+        saved
+            .photo()
+            .path
+            .to_string_lossy()
+            .ends_with(".rectified.png"),
+        "{}",
+        saved.photo().path.display()
+    );
+    saved
+        .verify_photo(&autosave)
+        .expect("its photo is the one it records");
     h.run();
     h.run();
     assert!(h.state().rectify.is_none(), "{}", h.state().status);

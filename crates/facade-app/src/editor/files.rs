@@ -381,7 +381,11 @@ pub(super) fn autosave_tick(app: &mut EditorApp) {
 /// Writes the autosave now (photo path made absolute, so it opens from anywhere).
 pub fn write_autosave(app: &EditorApp) {
     let path = autosave_path(app.doc_path.as_deref(), &app.state_dir);
-    let photo = std::path::absolute(&app.photo_path).unwrap_or_else(|_| app.photo_path.clone());
+    // The photo the document names now: the view's `photo_path` follows a changed document
+    // (a rectification) only when it is next drawn, and an autosave written before that named
+    // the old photo with the new one's size and hash.
+    let named = app.document_photo_path();
+    let photo = std::path::absolute(&named).unwrap_or(named);
     let doc = rebased(app.session.doc(), &photo, Path::new("/"));
     let result = path
         .parent()
@@ -511,8 +515,16 @@ pub(super) fn dialogs(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<U
     }
     if let Some(auto) = app.recover_from.clone() {
         egui::Modal::new(egui::Id::unique("recover")).show(ctx, |ui| {
+            // When it was saved, not "an earlier session": it may be this session's.
+            let when = std::fs::metadata(&auto)
+                .and_then(|m| m.modified())
+                .ok()
+                .and_then(|t| t.elapsed().ok())
+                .map_or_else(String::new, |age| {
+                    format!(" (autosaved {} ago)", age_in_words(age.as_secs()))
+                });
             ui.label(format!(
-                "Unsaved work from an earlier session was found in {}.",
+                "Unsaved work was found in {}{when}, newer than the document.",
                 auto.display()
             ));
             ui.horizontal(|ui| {
@@ -535,4 +547,25 @@ fn rendered_beside(doc: &Path, ext: &str) -> String {
     doc.with_file_name(format!("{stem}-render.{ext}"))
         .display()
         .to_string()
+}
+
+/// `secs` as "12 s", "5 min", "3 h" or "2 days".
+fn age_in_words(secs: u64) -> String {
+    match secs {
+        0..60 => format!("{secs} s"),
+        60..3600 => format!("{} min", secs / 60),
+        3600..86_400 => format!("{} h", secs / 3600),
+        _ => format!("{} days", secs / 86_400),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn an_autosave_age_is_said_in_its_unit() {
+        assert_eq!(super::age_in_words(5), "5 s");
+        assert_eq!(super::age_in_words(125), "2 min");
+        assert_eq!(super::age_in_words(7300), "2 h");
+        assert_eq!(super::age_in_words(3 * 86_400 + 5), "3 days");
+    }
 }

@@ -122,6 +122,18 @@ pub struct EditorApp {
 }
 
 impl EditorApp {
+    /// The photo the document names now, resolved against the document's folder: what
+    /// [`EditorApp::photo_path`] becomes once the view catches up with a changed document (a
+    /// rectification, an undo across one).
+    pub fn document_photo_path(&self) -> PathBuf {
+        let current = &self.session.doc().photo().path;
+        if current.is_absolute() {
+            return current.clone();
+        }
+        let base = self.doc_path.as_deref().and_then(std::path::Path::parent);
+        base.unwrap_or(std::path::Path::new("")).join(current)
+    }
+
     /// An editor on `doc`, whose photo is `photo_path` and which is saved at `doc_path`.
     pub fn new(doc: Facade, doc_path: Option<PathBuf>, photo_path: PathBuf) -> Self {
         let recover_from = doc_path.as_deref().and_then(files::newer_autosave);
@@ -246,12 +258,7 @@ impl EditorApp {
         let current = self.session.doc().photo();
         match &self.shown_photo {
             Some(shown) if shown != current => {
-                let base = self.doc_path.as_deref().and_then(std::path::Path::parent);
-                self.photo_path = if current.path.is_absolute() {
-                    current.path.clone()
-                } else {
-                    base.unwrap_or(std::path::Path::new("")).join(&current.path)
-                };
+                self.photo_path = self.document_photo_path();
                 self.photo = None;
                 self.shown_photo = Some(current.clone());
             }
