@@ -1170,6 +1170,26 @@ fn opening_over_unsaved_changes_and_saving_over_a_file_ask_first() {
     assert!(!h.state().session.is_dirty());
 }
 
+/// The editor says which passes the last frame ran and which it left out, and why, as
+/// `render --stats` does (the status line listed only the passes that ran).
+#[test]
+fn the_panel_lists_the_passes_run_and_the_ones_skipped_with_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    h.run();
+    // The panel shows the frame before the one it is drawn in.
+    let st = h.state().view3d.last_stats.clone().expect("a frame");
+    h.step();
+    assert!(!st.skipped.is_empty(), "the wireframe is off by default");
+    for (pass, reason) in &st.skipped {
+        let line = format!("{}: skipped: {reason}", pass.label());
+        assert!(h.query_by_label(&line).is_some(), "{line}: shown");
+    }
+    let ran: Vec<&str> = st.passes.iter().map(|p| p.pass.label()).collect();
+    let line = format!("ran: {}", ran.join(", "));
+    assert!(h.query_by_label(&line).is_some(), "{line}: shown");
+}
+
 /// A split line dragged at a normal hand's speed moves: the whole move in one frame after the
 /// press (the pointer is off the line by when egui reports the drag). It used to move only
 /// when the drag crept a few pixels at a time.

@@ -222,6 +222,7 @@ impl EditorApp {
                     panels::properties(ui, &self.session, &mut cmds);
                     ui.separator();
                     panels::render_settings(ui, self.session.doc().render_settings(), &mut cmds);
+                    panels::last_frame(ui, self.view3d.last_stats.as_ref());
                     ui.separator();
                     panels::light_and_scale(ui, self.session.doc(), &mut cmds);
                 });
@@ -347,11 +348,30 @@ impl EditorApp {
                     .view3d
                     .last_gpu_ms()
                     .map_or(String::new(), |ms| format!(" done within {ms:.1} ms"));
+                let skipped: Vec<&str> = st.skipped.iter().map(|(p, _)| p.label()).collect();
+                let why: Vec<String> = st
+                    .skipped
+                    .iter()
+                    .map(|(p, reason)| format!("{}: {reason}", p.label()))
+                    .collect();
                 ui.label(format!(
-                    "frame {}x{}{gpu}: {}",
+                    "frame {}x{}{gpu}: {}; skipped {}",
                     st.width_px,
                     st.height_px,
-                    passes.join(", ")
+                    passes.join(", "),
+                    if skipped.is_empty() {
+                        "none".to_owned()
+                    } else {
+                        skipped.join(", ")
+                    }
+                ))
+                .on_hover_text(format!(
+                    "Left out of this frame, and why:\n{}",
+                    if why.is_empty() {
+                        "nothing".to_owned()
+                    } else {
+                        why.join("\n")
+                    }
                 ));
                 ui.separator();
             }

@@ -321,3 +321,22 @@ pub fn light_and_scale(ui: &mut egui::Ui, doc: &facade_core::Facade, cmds: &mut 
         cmds.push(UiCommand::Edit(Edit::SetMetresPerPx(mpp)));
     }
 }
+
+/// What the last 3D frame ran and what it left out, and why (the frame plan decides from the
+/// scene as well as the switches: a flat facade runs no shadow map or SSAO, a reused shadow
+/// map is not drawn again). The passes' times are in the status line.
+pub fn last_frame(ui: &mut egui::Ui, stats: Option<&facade_render::FrameStats>) {
+    egui::CollapsingHeader::new("Passes of the last frame")
+        .default_open(true)
+        .show(ui, |ui| {
+            let Some(st) = stats else {
+                ui.label("no frame drawn yet");
+                return;
+            };
+            let ran: Vec<&str> = st.passes.iter().map(|p| p.pass.label()).collect();
+            ui.label(format!("ran: {}", ran.join(", ")));
+            for (pass, reason) in &st.skipped {
+                ui.label(format!("{}: skipped: {reason}", pass.label()));
+            }
+        });
+}
