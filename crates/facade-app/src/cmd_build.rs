@@ -448,6 +448,13 @@ fn build_one(
         )),
         ScaleSource::Given => {}
     }
+    if !b.elements.in_colour {
+        warn(format!(
+            "{}: a grey photo; the window detector leans on colour and finds fewer windows \
+             without it (on grey copies of cmp-dev, window F1 0.40 against 0.61 in colour)",
+            job.photo.display()
+        ));
+    }
     if b.windows.is_empty() && b.doors.is_empty() {
         warn(format!(
             "{}: no windows or doors found; the document is the photo on flat shapes",

@@ -378,6 +378,7 @@ fn a_lowered_threshold_is_said_with_its_numbers() {
         contrast_threshold: 0.1,
         best_score: 0.6,
         score_threshold: 0.258,
+        in_colour: true,
         timings: Default::default(),
     };
     let note = e.threshold_note(0.35).expect("lowered");
@@ -390,4 +391,31 @@ fn a_lowered_threshold_is_said_with_its_numbers() {
     // Lowered by less than shows at two decimals: not said ("0.35 instead of 0.35").
     e.score_threshold = 0.348;
     assert_eq!(e.threshold_note(0.35), None);
+}
+
+/// The detector says whether it saw the photo in colour: a generated facade in colour is,
+/// the same pixels grey (stored as RGB, or given as luminance alone) are not.
+#[test]
+fn the_detector_says_whether_the_photo_was_in_colour() {
+    let f = generate(&spec(3));
+    let luma = f.luma();
+    let params = facade_split::ElementParams::default();
+    let colour =
+        facade_split::detect_elements_rgb(luma.view(), Some(f.rgb.as_raw()), &params).unwrap();
+    assert!(colour.in_colour);
+    let grey: Vec<u8> = f
+        .rgb
+        .pixels()
+        .flat_map(|p| {
+            let v = ((u32::from(p[0]) + u32::from(p[1]) + u32::from(p[2])) / 3) as u8;
+            [v, v, v]
+        })
+        .collect();
+    let as_rgb = facade_split::detect_elements_rgb(luma.view(), Some(&grey), &params).unwrap();
+    assert!(!as_rgb.in_colour);
+    assert!(
+        !facade_split::detect_elements(luma.view(), &params)
+            .unwrap()
+            .in_colour
+    );
 }

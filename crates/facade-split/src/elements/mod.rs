@@ -99,6 +99,11 @@ pub struct Elements {
     /// The second-stage score a box needed on this photo: [`ElementParams::min_score`], or
     /// less on a photo whose best box scores under 0.814 (see there).
     pub score_threshold: f64,
+    /// Whether the photo was seen in colour (its mean saturation at least 0.01; the least
+    /// colourful photo of cmp-dev has 0.023). The forests lean on colour: grey copies of
+    /// cmp-dev score window F1 0.540 / 0.397 (tuned / held-out half) against 0.741 / 0.605 in
+    /// colour.
+    pub in_colour: bool,
     /// Time spent in each stage.
     pub timings: ElementTimings,
 }

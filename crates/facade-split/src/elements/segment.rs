@@ -123,6 +123,7 @@ impl Found {
             contrast_threshold: self.threshold,
             best_score: 0.0,
             score_threshold: 0.0,
+            in_colour: work.has_colour,
             timings: super::ElementTimings::default(),
         }
     }

@@ -8,6 +8,11 @@ use crate::{LumaRef, Region};
 /// Luminance below this (0..=1) touching the image edge is a border, not the facade.
 const BORDER_LUMA: f32 = 0.035;
 
+/// A photo whose mean saturation (max - min channel, 0..=1) is below this is grey: a
+/// greyscale file, or grey pixels stored as RGB (with JPEG's chroma noise). The least
+/// colourful photo of cmp-dev has 0.023, the median one 0.080.
+pub(crate) const GREY_SATURATION: f32 = 0.01;
+
 pub(crate) struct WorkImage {
     pub width: usize,
     pub height: usize,
@@ -23,6 +28,9 @@ pub(crate) struct WorkImage {
     /// grey photo.
     pub blue_red: Vec<f32>,
     pub saturation: Vec<f32>,
+    /// The photo has colour (mean saturation at least [`GREY_SATURATION`]): its colour
+    /// features mean something. The forests were fitted on colour photos and lean on them.
+    pub has_colour: bool,
 }
 
 impl WorkImage {
@@ -52,9 +60,13 @@ impl WorkImage {
             }
             _ => (vec![0.0; width * height], vec![0.0; width * height]),
         };
+        let mean_saturation =
+            saturation.iter().map(|&v| f64::from(v)).sum::<f64>() / saturation.len().max(1) as f64;
+        let has_colour = mean_saturation >= f64::from(GREY_SATURATION);
         Self {
             blue_red,
             saturation,
+            has_colour,
             width,
             height,
             factor: f64::from(factor),
