@@ -457,6 +457,33 @@ fn auto_model_with_nothing_selected_models_the_whole_facade() {
         (scale - own_scale).abs() < 0.25 * own_scale,
         "the storey pitch gives {scale} m/px, the sample was made at {own_scale}"
     );
+    // The camera scaled with the facade: it still looks at the facade's centre (it stayed on
+    // the old, smaller facade's centre, a corner of the new one).
+    let doc = h.state().session.doc();
+    let (w, hgt) = doc.size_m();
+    let target = doc.camera().target_m;
+    assert!(
+        (target.x - w / 2.0).abs() < 0.05 * w && (target.y - hgt / 2.0).abs() < 0.05 * hgt,
+        "camera target {target:?} on a {w} x {hgt} m facade"
+    );
+    // With the root selected (a first click on a new document's photo selects it), Auto model
+    // is of the whole facade too, and sets the scale.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(
+        h.state().session.doc().metres_per_px(),
+        Facade::DEFAULT_METRES_PER_PX
+    );
+    let root = h.state().session.doc().tree().root();
+    h.state_mut().session.selection.select_only(root);
+    h.run();
+    h.get_by_label("Auto model").click();
+    wait_for_job(&mut h);
+    assert!(
+        h.state().status.contains("from the median storey pitch"),
+        "{}",
+        h.state().status
+    );
 }
 
 #[test]
@@ -1161,11 +1188,14 @@ fn opening_over_unsaved_changes_and_saving_over_a_file_ask_first() {
     h.get_by_label("Cancel").click();
     h.run();
     assert_eq!(std::fs::read(&other).unwrap(), theirs);
-    // Asked again and confirmed: the edits are discarded and the other document opens.
+    // Asked again and confirmed: the edits are discarded and the other document opens, without
+    // the group suggestions made for this one (they name its shapes).
+    h.state_mut().suggested_groups = vec![vec![tile]];
     open(&mut h);
     h.get_by_label("Discard changes").click();
     h.run();
     assert_eq!(h.state().doc_path.as_deref(), Some(other.as_path()));
+    assert!(h.state().suggested_groups.is_empty());
     assert!(h.state().session.doc().tree().get(tile).is_some());
     assert!(!h.state().session.is_dirty());
 }

@@ -158,10 +158,21 @@ impl Facade {
             next_id: next_id + 1,
             in_batch: InBatch(false),
         };
-        // The camera frames the facade from 1.6 spans away: a facade too large for the
-        // document's camera range is refused here, in words, not by a later load's check of
-        // the camera (a document `new` wrote used to fail every other command).
-        let span = doc.size_m().0.max(doc.size_m().1);
+        Self::check_span(&doc.photo, metres_per_px)?;
+        doc.frame_defaults();
+        // Whatever is made here reads back: the same check as a load.
+        crate::validate::check(&doc)?;
+        Ok(doc)
+    }
+
+    /// How far the default camera stands from the facade, in facade spans (its longer side).
+    const FRAMING_SPANS: f64 = 1.6;
+
+    /// The camera frames the facade from 1.6 spans away: a facade too large for the document's
+    /// camera range is refused where it is made or rescaled, in words, not by a later load's
+    /// check of the camera (a document `new` wrote used to fail every other command).
+    fn check_span(photo: &PhotoRef, metres_per_px: f64) -> EditResult<()> {
+        let span = f64::from(photo.width_px.max(photo.height_px)) * metres_per_px;
         let max_span = crate::ranges::CAMERA_DISTANCE_M.max / Self::FRAMING_SPANS;
         if span > max_span {
             return Err(EditError::OutOfRange {
@@ -171,14 +182,8 @@ impl Facade {
                 max: max_span,
             });
         }
-        doc.frame_defaults();
-        // Whatever is made here reads back: the same check as a load.
-        crate::validate::check(&doc)?;
-        Ok(doc)
+        Ok(())
     }
-
-    /// How far the default camera stands from the facade, in facade spans (its longer side).
-    const FRAMING_SPANS: f64 = 1.6;
 
     /// Places the camera target at the facade centre and the light relative to it.
     fn frame_defaults(&mut self) {
@@ -709,9 +714,29 @@ impl Facade {
     }
 
     /// Sets the scale in metres per pixel, > 0.
+    /// The camera and the light scale with the facade (their positions are metres of the
+    /// document's frame), so the view keeps its framing: a scale set by Auto model used to
+    /// leave the camera on a corner of the larger facade. Refused, with the document unchanged,
+    /// when the facade would be too large for the camera ([`Facade::new`]'s limit).
     pub fn set_metres_per_px(&mut self, metres_per_px: f64) -> EditResult<()> {
         crate::ranges::METRES_PER_PX.check(metres_per_px)?;
-        self.metres_per_px = metres_per_px;
+        Self::check_span(&self.photo, metres_per_px)?;
+        let k = metres_per_px / self.metres_per_px;
+        let mut next = self.clone();
+        next.metres_per_px = metres_per_px;
+        if k.is_finite() && k > 0.0 {
+            let distance = &crate::ranges::CAMERA_DISTANCE_M;
+            next.camera.target_m *= k;
+            next.camera.distance_m = (next.camera.distance_m * k).clamp(distance.min, distance.max);
+            next.light.position_m *= k;
+            next.light.look_at_m *= k;
+        }
+        // The scaled camera and light must still be valid; else the scale alone changes.
+        if crate::validate::check(&next).is_err() {
+            next.camera = self.camera.clone();
+            next.light = self.light.clone();
+        }
+        *self = next;
         Ok(())
     }
 

@@ -262,3 +262,22 @@ fn settings_are_validated() {
         d.set_render_settings(preset).expect("presets are valid");
     }
 }
+
+/// A new scale carries the camera and the light with the facade, so the view keeps its
+/// framing; a scale that makes the facade too large to frame is refused, the document as it
+/// was.
+#[test]
+fn a_new_scale_scales_the_camera_and_the_light_with_the_facade() {
+    let mut d = common::doc(300, 200);
+    let (cam, light) = (d.camera().clone(), d.light().clone());
+    d.set_metres_per_px(d.metres_per_px() * 3.0).unwrap();
+    let (w, h) = d.size_m();
+    assert!((d.camera().target_m.x - w / 2.0).abs() < 1e-9);
+    assert!((d.camera().target_m.y - h / 2.0).abs() < 1e-9);
+    assert!((d.camera().distance_m - 3.0 * cam.distance_m).abs() < 1e-9);
+    assert!((d.light().position_m - 3.0 * light.position_m).length() < 1e-9);
+    assert_eq!(d.camera().yaw_deg, cam.yaw_deg);
+    let before = d.clone();
+    assert!(d.set_metres_per_px(1e5).is_err());
+    assert_eq!(d, before);
+}

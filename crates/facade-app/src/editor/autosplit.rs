@@ -181,7 +181,10 @@ fn auto_model(
     // storey pitch as 3.2 m), when the whole facade is modeled; a scale the user set is kept.
     let default_scale = (doc.metres_per_px() - Facade::DEFAULT_METRES_PER_PX).abs()
         <= 1e-9 * Facade::DEFAULT_METRES_PER_PX;
-    if leaves.is_empty() && default_scale {
+    // The whole facade: nothing selected, or the root (a first click on a new document's photo
+    // selects it).
+    let whole = leaves.is_empty() || leaves.contains(&doc.tree().root());
+    if whole && default_scale {
         let width = f64::from(doc.photo().width_px);
         if let (mpp, facade_split::ScaleSource::StoreyPitch { pitch_px, storey_m }) =
             facade_split::choose_scale(&elements, width, options.scale)

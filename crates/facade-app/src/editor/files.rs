@@ -255,6 +255,8 @@ impl EditorApp {
 
     fn replace(&mut self, doc: Facade, doc_path: Option<PathBuf>, photo_path: PathBuf) {
         self.session = EditSession::new(doc);
+        // Suggestions name the old document's shapes.
+        self.suggested_groups.clear();
         self.doc_path = doc_path;
         self.photo_path = photo_path;
     }
