@@ -106,6 +106,8 @@ pub fn run(args: &EditArgs) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([1400.0, 860.0])
+            // Below this the three panels leave the views too little room.
+            .with_min_inner_size([800.0, 560.0])
             .with_title(app.title()),
         renderer: eframe::Renderer::Wgpu,
         ..Default::default()

@@ -1220,6 +1220,32 @@ fn the_panel_lists_the_passes_run_and_the_ones_skipped_with_why() {
     assert!(h.query_by_label(&line).is_some(), "{line}: shown");
 }
 
+/// On a small window (800 x 600) both views and the whole toolbar lie inside the central
+/// area, clear of the properties panel: the toolbar's row used to widen it, so the 3D view
+/// was drawn under the panel (a 16 px sliver showed) and Split X, Split Y and Fit were cut off.
+#[test]
+fn a_small_window_keeps_both_views_and_the_toolbar_in_sight() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    h.set_size(egui::vec2(800.0, 600.0));
+    h.run();
+    let panel_left = h.get_by_label("Render settings").rect().left();
+    let v2 = h.get_by_label(VIEW_LABEL).rect();
+    let v3 = h.get_by_label(facade_app::editor::VIEW_3D_LABEL).rect();
+    assert!(v2.width() > 60.0 && v3.width() > 60.0, "{v2:?} {v3:?}");
+    assert!(
+        v3.right() <= panel_left + 1.0,
+        "3D view {v3:?}, panel at {panel_left}"
+    );
+    for tool in ["Split X", "Split Y", "Fit", "Profiles"] {
+        let r = h.get_by_label(tool).rect();
+        assert!(
+            r.right() <= panel_left + 1.0,
+            "{tool} at {r:?}, panel at {panel_left}"
+        );
+    }
+}
+
 /// A split line dragged at a normal hand's speed moves: the whole move in one frame after the
 /// press (the pointer is off the line by when egui reports the drag). It used to move only
 /// when the drag crept a few pixels at a time.

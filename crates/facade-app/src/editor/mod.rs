@@ -246,7 +246,9 @@ impl EditorApp {
     }
 
     fn centre(&mut self, ui: &mut egui::Ui, frame: &eframe::Frame, cmds: &mut Vec<UiCommand>) {
-        ui.horizontal(|ui| {
+        // Wrapped: a row wider than the panel widened the panel's content instead, so on a
+        // small window the views were laid out under the properties panel.
+        ui.horizontal_wrapped(|ui| {
             ui.selectable_value(&mut self.layout, CentreLayout::SideBySide, "Side by side");
             ui.selectable_value(&mut self.layout, CentreLayout::Only2d, "2D only");
             ui.selectable_value(&mut self.layout, CentreLayout::Only3d, "3D only");
