@@ -1244,6 +1244,16 @@ fn a_small_window_keeps_both_views_and_the_toolbar_in_sight() {
             "{tool} at {r:?}, panel at {panel_left}"
         );
     }
+    // The status message comes before the frame's statistics, so it is seen first; a long
+    // one is cut to the bar, not beyond it.
+    h.state_mut().status = "auto model: 20 window(s) and 1 door(s) modeled; scale 0.0340 m/px \
+                            from the median storey pitch 94.0 px = 3.2 m"
+        .into();
+    h.run();
+    let message = h.get_by_label_contains("auto model: 20 window(s)").rect();
+    let frame = h.get_by_label_contains("; skipped ").rect();
+    assert!(message.left() < frame.left(), "{message:?} {frame:?}");
+    assert!(message.right() <= 801.0, "{message:?}");
 }
 
 /// A split line dragged at a normal hand's speed moves: the whole move in one frame after the

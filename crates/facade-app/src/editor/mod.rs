@@ -337,6 +337,12 @@ impl EditorApp {
                 ));
                 ui.separator();
             }
+            // The message first: it says what the user just did. Cut with an ellipsis when
+            // the bar is narrow, whole on hover (it used to be cut mid-word after the frame).
+            if !self.status.is_empty() {
+                ui.add(egui::Label::new(&self.status).truncate());
+                ui.separator();
+            }
             if let Some(st) = &self.view3d.last_stats {
                 let passes: Vec<String> = st
                     .passes
@@ -356,17 +362,20 @@ impl EditorApp {
                     .iter()
                     .map(|(p, reason)| format!("{}: {reason}", p.label()))
                     .collect();
-                ui.label(format!(
-                    "frame {}x{}{gpu}: {}; skipped {}",
-                    st.width_px,
-                    st.height_px,
-                    passes.join(", "),
-                    if skipped.is_empty() {
-                        "none".to_owned()
-                    } else {
-                        skipped.join(", ")
-                    }
-                ))
+                ui.add(
+                    egui::Label::new(format!(
+                        "frame {}x{}{gpu}: {}; skipped {}",
+                        st.width_px,
+                        st.height_px,
+                        passes.join(", "),
+                        if skipped.is_empty() {
+                            "none".to_owned()
+                        } else {
+                            skipped.join(", ")
+                        }
+                    ))
+                    .truncate(),
+                )
                 .on_hover_text(format!(
                     "Left out of this frame, and why:\n{}",
                     if why.is_empty() {
@@ -375,9 +384,7 @@ impl EditorApp {
                         why.join("\n")
                     }
                 ));
-                ui.separator();
             }
-            ui.label(&self.status);
         });
     }
 
