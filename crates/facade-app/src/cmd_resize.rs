@@ -162,9 +162,18 @@ pub fn run(args: &ResizeArgs) -> anyhow::Result<()> {
         _ => unreachable!("a grammar or a document"),
     };
     let width_m = args.width_m.unwrap_or(own_width);
+    // To the millimetre (the source's own width can have 17 digits), or as `Num` writes
+    // sizes beyond that range.
+    let num = |v: f64| {
+        if (1e-3..1e12).contains(&v.abs()) {
+            ((v * 1000.0).round() / 1000.0).to_string()
+        } else {
+            facade_core::Num(v).to_string()
+        }
+    };
     let size = match args.height_m {
-        Some(h) => format!("{width_m} m x {h} m"),
-        None => format!("{width_m} m wide"),
+        Some(h) => format!("{} m x {} m", num(width_m), num(h)),
+        None => format!("{} m wide", num(width_m)),
     };
     let r = rules_service::resize(
         source,
@@ -204,7 +213,7 @@ pub fn run(args: &ResizeArgs) -> anyhow::Result<()> {
             "size_m": [w, h],
             "leaves": doc2.tree().leaves().count(),
             "repeats": r.resized.repeat_counts.iter().map(|(rule, a, b)| serde_json::json!({"rule": rule, "from": (*a > 0).then_some(*a), "to": b})).collect::<Vec<_>>(),
-            "ms": r.ms,
+            "ms": (r.ms * 1000.0).round() / 1000.0,
         });
         crate::cmd_doc::write_stdout_line(&line.to_string())?;
     }

@@ -166,7 +166,7 @@ pub fn changed_counts(counts: &[(String, usize, usize)]) -> Vec<String> {
         .map(|((rule, a, b), n)| {
             // From rules alone the source's count is unknown (0).
             let change = if *a == 0 {
-                format!("{rule} {b} copies")
+                format!("{rule} {b} {}", if *b == 1 { "copy" } else { "copies" })
             } else {
                 format!("{rule} {a} to {b}")
             };
