@@ -122,8 +122,22 @@ impl Facade {
 
     /// [`Facade::from_json`], with the `format_version` the bytes have.
     fn from_json_versioned(bytes: &[u8]) -> Result<(Self, u64), ParseError> {
-        let top: serde_json::Value =
-            serde_json::from_slice(bytes).map_err(|e| ParseError::Syntax(e.to_string()))?;
+        let top: serde_json::Value = serde_json::from_slice(bytes).map_err(|e| {
+            // A photo given where a document belongs is named as such, with the way on.
+            let image = [
+                (&b"\x89PNG"[..], "a PNG image"),
+                (&b"\xff\xd8\xff"[..], "a JPEG image"),
+            ]
+            .into_iter()
+            .find(|(magic, _)| bytes.starts_with(magic));
+            ParseError::Syntax(match image {
+                Some((_, what)) => format!(
+                    "it is {what}, not a document; make a document from it with `facade new` \
+                     or `facade build` (File > New from photo in the editor)"
+                ),
+                None => e.to_string(),
+            })
+        })?;
         let Some(object) = top.as_object() else {
             let kind = match top {
                 serde_json::Value::Null => "null",

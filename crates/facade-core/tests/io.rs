@@ -217,6 +217,15 @@ fn syntax_errors_give_line_and_column() {
         Facade::load(&path),
         Err(DocumentError::Syntax { .. })
     ));
+    // A photo where a document belongs is named as one, with the way to make a document.
+    for (magic, what) in [
+        (&b"\x89PNG\r\n"[..], "a PNG image"),
+        (b"\xff\xd8\xff\xe0", "a JPEG image"),
+    ] {
+        std::fs::write(&path, magic).unwrap();
+        let msg = Facade::load(&path).unwrap_err().to_string();
+        assert!(msg.contains(what) && msg.contains("facade new"), "{msg}");
+    }
     let err = Facade::load(dir.path().join("missing.facade")).unwrap_err();
     assert!(
         matches!(err, DocumentError::Read { .. }) && err.to_string().contains("missing.facade")
