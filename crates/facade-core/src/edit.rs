@@ -193,12 +193,15 @@ pub struct EditSession {
     pub selection: Selection,
     /// Edits since the last save (or load).
     dirty: bool,
+    /// The document as last saved (or loaded): undo or redo back to it is not a change.
+    saved: Option<Facade>,
     revisions: Revisions,
 }
 
 impl EditSession {
     pub fn new(doc: Facade) -> Self {
         Self {
+            saved: Some(doc.clone()),
             doc,
             history: History::default(),
             selection: Selection::default(),
@@ -251,6 +254,7 @@ impl EditSession {
     /// path rebased), without an undo step; the document is marked saved.
     pub fn rebase(&mut self, doc: Facade) {
         self.revisions.note(&self.doc, &doc);
+        self.saved = Some(doc.clone());
         self.doc = doc;
         self.dirty = false;
     }
@@ -299,7 +303,8 @@ impl EditSession {
         self.doc = doc;
         selection.retain_existing(self.doc.tree());
         self.selection = selection;
-        self.dirty = true;
+        // Back at the saved document (undo of every edit since the save): no change to save.
+        self.dirty = self.saved.as_ref() != Some(&self.doc);
         true
     }
 
@@ -308,13 +313,16 @@ impl EditSession {
         self.dirty
     }
 
-    /// Marks the document as having unsaved changes (for example after recovering an autosave).
+    /// Marks the document as having unsaved changes (for example after recovering an autosave:
+    /// it is not the file at the document's path).
     pub fn mark_dirty(&mut self) {
         self.dirty = true;
+        self.saved = None;
     }
 
     /// Marks the document saved.
     pub fn mark_saved(&mut self) {
         self.dirty = false;
+        self.saved = Some(self.doc.clone());
     }
 }

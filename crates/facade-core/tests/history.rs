@@ -305,3 +305,31 @@ fn undo_after_a_save_elsewhere_keeps_the_photo_path_of_the_new_place() {
     assert!(s.undo());
     assert_eq!(s.doc().photo(), &photo);
 }
+
+/// Undo back to the saved document leaves nothing to save; a redo past it, or a recovered
+/// document, has changes again.
+#[test]
+fn undo_back_to_the_saved_document_is_not_a_change() {
+    let mut s = EditSession::new(doc(300, 200));
+    let root = s.doc().tree().root();
+    assert!(!s.is_dirty());
+    s.apply(&Edit::Split {
+        shape: root,
+        axis: Axis::Y,
+        positions: vec![100.0],
+    })
+    .unwrap();
+    assert!(s.is_dirty());
+    assert!(s.undo());
+    assert!(!s.is_dirty(), "back at the loaded document");
+    assert!(s.redo());
+    assert!(s.is_dirty());
+    s.mark_saved();
+    assert!(s.undo());
+    assert!(s.is_dirty(), "the saved document has the split");
+    assert!(s.redo());
+    assert!(!s.is_dirty(), "back at the saved document");
+    s.mark_dirty();
+    assert!(s.undo() && s.redo());
+    assert!(s.is_dirty(), "a recovered document is not the file");
+}
