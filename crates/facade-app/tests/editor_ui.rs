@@ -1504,6 +1504,12 @@ fn recovered_work_saved_elsewhere_still_finds_its_photo() {
 fn an_export_proposes_its_own_name_and_never_writes_over_the_photo() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(dir.path());
+    // A model is named after the document, as `facade export` and `demo` name it.
+    assert_eq!(
+        h.state()
+            .prompt_default(facade_app::editor::PathAction::ExportGltf),
+        dir.path().join("wall.glb").display().to_string()
+    );
     let photo = dir.path().join("wall.png");
     let before = std::fs::read(&photo).unwrap();
     h.get_by_label("File").click();

@@ -303,7 +303,8 @@ impl EditorApp {
             // "-render": a document named after its photo would otherwise propose the photo.
             PathAction::ExportPng => rendered_beside(&doc, "png"),
             PathAction::ExportExr => rendered_beside(&doc, "exr"),
-            PathAction::ExportGltf => rendered_beside(&doc, "glb"),
+            // A model, not a render: named like `facade export` and `demo` name it.
+            PathAction::ExportGltf => doc.with_extension("glb").display().to_string(),
         }
     }
 
