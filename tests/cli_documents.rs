@@ -758,3 +758,37 @@ fn a_facade_too_large_to_frame_is_refused_once_and_nothing_is_written() {
     );
     assert!(!dir.path().join("needle.facade").exists());
 }
+
+/// `split --out` refuses a scale its document cannot have before it finds and prints lines,
+/// saying it once; and its working size has a bound, as build's has.
+#[test]
+fn split_refuses_an_impossible_scale_before_its_work() {
+    let (dir, _doc) = setup();
+    for mpp in ["1e5", "1e7"] {
+        let o = facade(
+            &[
+                "split",
+                "wall.png",
+                "--out",
+                "s.facade",
+                "--metres-per-px",
+                mpp,
+            ],
+            dir.path(),
+        );
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(o.stdout.is_empty(), "nothing printed as if it worked");
+        assert_eq!(
+            stderr(&o).matches("must lie in").count(),
+            1,
+            "{}",
+            stderr(&o)
+        );
+        assert!(!dir.path().join("s.facade").exists());
+    }
+    let o = facade(
+        &["split", "wall.png", "--json", "--work-px", "100000"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

@@ -38,7 +38,8 @@ pub struct SplitArgs {
     /// Scale of the document written by --out, in metres per photo pixel.
     #[arg(long, default_value_t = 0.01, value_name = "M")]
     pub metres_per_px: f64,
-    /// Working resolution: longer side in pixels after box downsampling (the gradient scale).
+    /// Working resolution: longer side in pixels after box downsampling (the gradient scale),
+    /// 8..=4096.
     #[arg(long, default_value_t = Params::default().max_work_px, value_name = "PX")]
     pub work_px: u32,
     /// Line threshold: minimum prominence in units of the evidence profile's mean.
@@ -65,18 +66,16 @@ impl SplitArgs {
                 )))
             }
         };
-        if self.work_px < 8 {
+        if !(8..=4096).contains(&self.work_px) {
             return Err(BadInput(format!(
-                "--work-px must be at least 8, got {}",
+                "--work-px must be between 8 and 4096, got {}",
                 self.work_px
             )));
         }
-        if !(self.metres_per_px.is_finite() && self.metres_per_px > 0.0) {
-            return Err(BadInput(format!(
-                "--metres-per-px must be > 0, got {}",
-                self.metres_per_px
-            )));
-        }
+        // The document's own range, as `new` checks it, before any work.
+        facade_core::ranges::METRES_PER_PX
+            .check(self.metres_per_px)
+            .map_err(|e| BadInput(format!("invalid --metres-per-px: {e}")))?;
         if !(self.threshold.is_finite() && self.threshold >= 0.0) {
             return Err(BadInput(format!(
                 "--threshold must be >= 0, got {}",
@@ -211,6 +210,16 @@ fn is_image_name(path: &Path) -> bool {
 /// Detects, prints and (with --out) writes the document for one image.
 fn run_one(path: &Path, args: &SplitArgs, params: &Params) -> anyhow::Result<()> {
     let luma = crate::service::read_luma(path)?;
+    // A document this photo cannot make is refused before the lines are found and printed.
+    if args.out.is_some() {
+        facade_core::Facade::check_scale(luma.width_px(), luma.height_px(), args.metres_per_px)
+            .map_err(|e| {
+                BadInput(format!(
+                    "invalid --metres-per-px for {}: {e}",
+                    path.display()
+                ))
+            })?;
+    }
     let start = Instant::now();
     let splits = facade_split::top_level_splits(luma.view(), params)?;
     let detect_ms = start.elapsed().as_secs_f64() * 1e3;

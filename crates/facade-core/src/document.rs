@@ -172,7 +172,15 @@ impl Facade {
     /// camera range is refused where it is made or rescaled, in words, not by a later load's
     /// check of the camera (a document `new` wrote used to fail every other command).
     fn check_span(photo: &PhotoRef, metres_per_px: f64) -> EditResult<()> {
-        let span = f64::from(photo.width_px.max(photo.height_px)) * metres_per_px;
+        Self::check_scale(photo.width_px, photo.height_px, metres_per_px)
+    }
+
+    /// Whether a photo of `width_px` x `height_px` at `metres_per_px` makes a document: the
+    /// scale in its range, and the facade small enough for the camera to frame. For commands
+    /// to check before their work.
+    pub fn check_scale(width_px: u32, height_px: u32, metres_per_px: f64) -> EditResult<()> {
+        crate::ranges::METRES_PER_PX.check(metres_per_px)?;
+        let span = f64::from(width_px.max(height_px)) * metres_per_px;
         let max_span = crate::ranges::CAMERA_DISTANCE_M.max / Self::FRAMING_SPANS;
         if span > max_span {
             return Err(EditError::OutOfRange {
