@@ -351,8 +351,21 @@ fn hostile_sizes_and_inputs_exit_2_and_write_nothing() {
     assert!(stderr(&o).contains("front.png"), "{}", stderr(&o));
 }
 
-/// The photos of the dataset when it is here (`FACADE_CMP_DEV`, else
-/// `../shared/datasets/cmp-dev` beside the repository), else generated facades, saying so.
+/// With neither size, resize writes the facade at its own size (the help says both default to
+/// the source's; it used to demand --width-m).
+#[test]
+fn resize_with_no_size_gives_the_facade_back() {
+    let dir = built();
+    let d = dir.path();
+    ok(&["resize", "b.facade", "-o", "same.facade"], d);
+    let (a, b) = (
+        Facade::load(d.join("b.facade")).unwrap(),
+        Facade::load(d.join("same.facade")).unwrap(),
+    );
+    assert_eq!(a.size_m(), b.size_m());
+    assert_eq!(a.tree().leaves().count(), b.tree().leaves().count());
+}
+
 /// A changed photo: rules and resize refuse it naming --allow-changed-photo, and take that
 /// flag (they used to advise it and then refuse it as an unknown argument); one of another
 /// size stays refused, in the sentence check and render use.
@@ -398,6 +411,8 @@ fn rules_and_resize_take_the_changed_photo_flag_they_advise() {
     );
 }
 
+/// The photos of the dataset when it is here (`FACADE_CMP_DEV`, else
+/// `../shared/datasets/cmp-dev` beside the repository), else generated facades, saying so.
 fn dataset_photos(tmp: &Path) -> Vec<PathBuf> {
     let dir = std::env::var_os("FACADE_CMP_DEV").map_or_else(
         || Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/datasets/cmp-dev"),

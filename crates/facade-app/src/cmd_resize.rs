@@ -24,12 +24,8 @@ pub struct ResizeArgs {
     /// (or RULES.cga).
     pub source: PathBuf,
     /// The new width in metres [default: the source's; `facade check DOC` prints its size_m].
-    #[arg(
-        long,
-        value_name = "M",
-        allow_negative_numbers = true,
-        required_unless_present = "height_m"
-    )]
+    /// With neither size, the facade is written at its own size (its tree given back).
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub width_m: Option<f64>,
     /// The new height in metres [default: the source's].
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
