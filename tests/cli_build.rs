@@ -781,6 +781,26 @@ fn demo_replaces_only_its_own_unchanged_outputs() {
     let o = demo(&["--force"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_ne!(std::fs::read(d.join("frame.png")).unwrap(), b"mine");
+    // A run that fails after writing the document (here its render) leaves outputs that are
+    // its own: the rerun replaces them.
+    std::fs::copy(d.join("p.png"), d.join("my.photo.png")).unwrap();
+    let run = |backend: Option<&str>| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_facade"));
+        c.args(["demo", "my.photo.png", "--out", "again", "--size", "64x36"])
+            .env("XDG_RUNTIME_DIR", runtime.path())
+            .current_dir(d);
+        if let Some(b) = backend {
+            c.env("WGPU_BACKEND", b);
+        }
+        c.output().unwrap()
+    };
+    let o = run(Some("nonsense"));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // Named as the checks named it (my.photo.facade, not my.facade).
+    assert!(d.join("again/my.photo.facade").is_file(), "{}", stderr(&o));
+    let o = run(None);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.join("again/my.photo.glb").is_file());
 }
 
 /// A photo with no windows is built (a flat document), but a batch's user is told, without

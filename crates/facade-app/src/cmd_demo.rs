@@ -36,34 +36,57 @@ pub struct DemoArgs {
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let dir = &args.out;
-    // Every file the run writes, checked before anything is written.
-    let stem = match (&args.photo, args.scene) {
+    // Everything that can be refused is, before anything is written.
+    let backend: facade_render::Backend = args.backend.parse()?;
+    // Every file the run writes, by the names it writes them under, checked first.
+    let stem: std::ffi::OsString = match (&args.photo, args.scene) {
         (Some(photo), _) => photo
             .file_stem()
             .context("the photo path has no file name")?
-            .to_string_lossy()
-            .into_owned(),
+            .to_owned(),
         (None, scene) => scene
             .map_or("sample", crate::scenes::SceneName::name)
-            .to_owned(),
+            .into(),
+    };
+    let named = |ext: &str| {
+        let mut n = stem.clone();
+        n.push(format!(".{ext}"));
+        PathBuf::from(n)
     };
     let mut outputs = vec![
-        format!("{stem}.{}", facade_core::DOCUMENT_EXTENSION),
-        "frame.png".to_owned(),
-        "frame.exr".to_owned(),
-        format!("{stem}.glb"),
+        named(facade_core::DOCUMENT_EXTENSION),
+        "frame.png".into(),
+        "frame.exr".into(),
+        named("glb"),
     ];
     if args.photo.is_none() {
-        outputs.push(crate::sample::SAMPLE_PHOTO.to_owned());
+        outputs.push(crate::sample::SAMPLE_PHOTO.into());
     }
     let inputs: Vec<&Path> = args.photo.as_deref().into_iter().collect();
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let manifest = Manifest::read(dir);
     manifest.check(&outputs, &inputs, args.force)?;
-    let (doc, photo, doc_path) = match (&args.photo, args.scene) {
-        (Some(photo), _) => user_document(photo, dir)?,
-        (None, Some(scene)) => sample_document(dir, Some(scene))?,
-        (None, None) => sample_document(dir, None)?,
+    let doc_path = dir.join(&outputs[0]);
+    let result = produce(args, backend, &doc_path);
+    // Recorded whether or not the run finished: what it wrote is its own, so a rerun after a
+    // failed render (no GPU, Ctrl-C) replaces it instead of refusing it as the user's.
+    let recorded = manifest.record(&outputs);
+    result?;
+    recorded?;
+    eprintln!("done in {:.2} s", start.elapsed().as_secs_f64());
+    crate::cmd_doc::write_stdout_line(&std::path::absolute(dir)?.display().to_string())
+}
+
+/// Builds (or generates) the document at `doc_path`, renders it and exports it beside it.
+fn produce(
+    args: &DemoArgs,
+    backend: facade_render::Backend,
+    doc_path: &Path,
+) -> anyhow::Result<()> {
+    let dir = &args.out;
+    let (doc, photo) = match (&args.photo, args.scene) {
+        (Some(photo), _) => user_document(photo, doc_path)?,
+        (None, scene) => sample_document(dir, scene, doc_path)?,
     };
     let glass = doc.glass_leaves().len();
     eprintln!(
@@ -73,8 +96,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         doc.tree().leaves().count(),
         doc.groups().len()
     );
-    let backend: facade_render::Backend = args.backend.parse()?;
-    let image = facade_render::PhotoImage::load(&doc, &doc_path, false)?;
+    let image = facade_render::PhotoImage::load(&doc, doc_path, false)?;
     let aspect = f64::from(args.size.0) / f64::from(args.size.1.max(1));
     let [camera, _] = crate::scenes::cameras(&doc, aspect);
     let (png, exr, glb) = (
@@ -97,6 +119,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     crate::service::export_glb(&doc, &image, &photo, &glb, false)?;
     eprintln!("frame: {}", stats.to_json());
     // The user's own photo is read, not written.
+    let doc_path = doc_path.to_owned();
     let written: Vec<&PathBuf> = [&photo, &doc_path, &png, &exr, &glb]
         .into_iter()
         .filter(|p| args.photo.is_none() || **p != photo)
@@ -104,16 +127,16 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     for p in &written {
         eprintln!("wrote {}", p.display());
     }
-    manifest.record(&outputs)?;
-    eprintln!("done in {:.2} s", start.elapsed().as_secs_f64());
-    crate::cmd_doc::write_stdout_line(&std::path::absolute(dir)?.display().to_string())
+    Ok(())
 }
 
-/// The built-in sample, or a named scene on it: its photo and document written into `dir`.
+/// The built-in sample, or a named scene on it: its photo written into `dir`, its document at
+/// `doc_path`.
 fn sample_document(
     dir: &Path,
     scene: Option<crate::scenes::SceneName>,
-) -> anyhow::Result<(facade_core::Facade, PathBuf, PathBuf)> {
+    doc_path: &Path,
+) -> anyhow::Result<(facade_core::Facade, PathBuf)> {
     let (mut doc, photo) = match scene {
         Some(s) => crate::scenes::build(s, dir)?,
         None => crate::sample::build(dir)?,
@@ -124,30 +147,20 @@ fn sample_document(
         .context("the sample photo has no file name")?
         .into();
     doc.set_photo(photo_ref)?;
-    let stem = scene.map_or("sample", crate::scenes::SceneName::name);
-    let doc_path = dir.join(format!("{stem}.{}", facade_core::DOCUMENT_EXTENSION));
-    doc.save(&doc_path)?;
-    Ok((doc, photo, doc_path))
+    doc.save(doc_path)?;
+    Ok((doc, photo))
 }
 
-/// The user's photo built into `dir/STEM.facade` (its outputs checked by [`Manifest::check`]).
-fn user_document(
-    photo: &Path,
-    dir: &Path,
-) -> anyhow::Result<(facade_core::Facade, PathBuf, PathBuf)> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let stem = photo
-        .file_stem()
-        .context("the photo path has no file name")?;
-    let doc_path = dir.join(Path::new(stem).with_extension(facade_core::DOCUMENT_EXTENSION));
+/// The user's photo built into `doc_path` (its outputs checked by [`Manifest::check`]).
+fn user_document(photo: &Path, doc_path: &Path) -> anyhow::Result<(facade_core::Facade, PathBuf)> {
     let job = crate::service::PhotoJob {
         photo: photo.to_owned(),
-        document: doc_path.clone(),
+        document: doc_path.to_owned(),
         skip: false,
         rectify: None,
     };
     let done = crate::service::build_photo(&job, &facade_split::BuildOptions::default())?;
-    Ok((done.built.doc, photo.to_owned(), doc_path))
+    Ok((done.built.doc, photo.to_owned()))
 }
 
 /// The files an earlier `facade demo` wrote into its output folder, with their content hashes
@@ -176,7 +189,7 @@ impl Manifest {
     /// Refuses (exit 2) an output that exists and is not this folder's earlier demo output as
     /// it was written, unless `force`; and, as every command does, an output that is an input
     /// or a special file, or a folder in the output's place.
-    fn check(&self, outputs: &[String], inputs: &[&Path], force: bool) -> anyhow::Result<()> {
+    fn check(&self, outputs: &[PathBuf], inputs: &[&Path], force: bool) -> anyhow::Result<()> {
         let paths: Vec<PathBuf> = outputs.iter().map(|n| self.dir.join(n)).collect();
         let refs: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
         facade_core::check_outputs(&refs, inputs, true)?;
@@ -189,7 +202,7 @@ impl Manifest {
             }
             let ours = self
                 .files
-                .get(name)
+                .get(name.to_string_lossy().as_ref())
                 .is_some_and(|hash| facade_core::content_hash(path).is_ok_and(|now| now == *hash));
             if !ours {
                 return Err(crate::cli::BadInput(format!(
@@ -203,11 +216,12 @@ impl Manifest {
         Ok(())
     }
 
-    /// Records the hashes of `outputs` as written now, keeping the other entries.
-    fn record(mut self, outputs: &[String]) -> anyhow::Result<()> {
+    /// Records the hashes of `outputs` as they are now (those that exist), keeping the other
+    /// entries.
+    fn record(mut self, outputs: &[PathBuf]) -> anyhow::Result<()> {
         for name in outputs {
             if let Ok(hash) = facade_core::content_hash(&self.dir.join(name)) {
-                self.files.insert(name.clone(), hash);
+                self.files.insert(name.to_string_lossy().into_owned(), hash);
             }
         }
         let path = self.dir.join(Self::NAME);
