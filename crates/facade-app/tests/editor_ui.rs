@@ -445,6 +445,21 @@ fn auto_model_with_nothing_selected_models_the_whole_facade() {
             Facade::DEFAULT_METRES_PER_PX,
         ))
         .unwrap();
+    h.run();
+    // The view's camera follows a scale typed in too: it stays on the facade's centre.
+    let (w0, h0) = h.state().session.doc().size_m();
+    let view = h
+        .state()
+        .view3d
+        .camera
+        .clone()
+        .expect("the 3D view's camera");
+    assert!(
+        (view.target_m.x - w0 / 2.0).abs() < 0.1 * w0
+            && (view.target_m.y - h0 / 2.0).abs() < 0.1 * h0,
+        "view camera target {:?} on a {w0} x {h0} m facade",
+        view.target_m
+    );
     h.get_by_label("Auto model").click();
     wait_for_job(&mut h);
     let scale = h.state().session.doc().metres_per_px();
@@ -465,6 +480,19 @@ fn auto_model_with_nothing_selected_models_the_whole_facade() {
     assert!(
         (target.x - w / 2.0).abs() < 0.05 * w && (target.y - hgt / 2.0).abs() < 0.05 * hgt,
         "camera target {target:?} on a {w} x {hgt} m facade"
+    );
+    // And so did the view's own camera, the one the user sees and the editor's exports use.
+    let view = h
+        .state()
+        .view3d
+        .camera
+        .clone()
+        .expect("the 3D view's camera");
+    assert!(
+        (view.target_m.x - w / 2.0).abs() < 0.1 * w
+            && (view.target_m.y - hgt / 2.0).abs() < 0.1 * hgt,
+        "view camera target {:?} on a {w} x {hgt} m facade",
+        view.target_m
     );
     // With the root selected (a first click on a new document's photo selects it), Auto model
     // is of the whole facade too, and sets the scale.

@@ -51,6 +51,9 @@ pub struct View3d {
     /// The screen segments of the last frame's selection outline (the selected leaves' front
     /// faces, and where they meet the wall), in points.
     pub selection_outline: Vec<[egui::Pos2; 2]>,
+    /// The scale (metres per pixel) the cameras above are for: a new scale (Auto model, the
+    /// scale field, an undo) scales them with the facade, as the document's own camera is.
+    scale: Option<f64>,
 }
 
 fn init_gpu(frame: &eframe::Frame) -> Result<Gpu, String> {
@@ -110,11 +113,37 @@ impl View3d {
         });
     }
 
+    /// Scales the view's cameras with the facade when the document's scale changed since they
+    /// were set (they stayed on the old facade: after Auto model's scale the view showed a
+    /// corner of the ground floor).
+    fn follow_scale(&mut self, metres_per_px: f64) {
+        if let Some(old) = self.scale.replace(metres_per_px)
+            && old != metres_per_px
+        {
+            let k = metres_per_px / old;
+            let scale = |c: &mut OrbitCamera| {
+                c.target_m *= k;
+                c.distance_m = (c.distance_m * k).clamp(1e-4, 1e7);
+            };
+            if let Some(c) = &mut self.camera {
+                scale(c);
+            }
+            if let Some((_, back)) = &mut self.focus {
+                scale(back);
+            }
+            if let Some(a) = &mut self.animation {
+                scale(&mut a.from);
+                scale(&mut a.to);
+            }
+        }
+    }
+
     /// Forgets the camera, focus, photo and scene of the previous document (keeps the GPU).
     pub fn reset_document(&mut self) {
         self.camera = None;
         self.focus = None;
         self.animation = None;
+        self.scale = None;
         if let Some(Ok(gpu)) = &mut self.gpu {
             gpu.live.reset();
         }
@@ -159,6 +188,12 @@ impl View3d {
         doc_path: &Path,
         cmds: &mut Vec<UiCommand>,
     ) {
+        let scale = self
+            .preview
+            .as_ref()
+            .map_or(session.doc(), |(d, _, _)| d)
+            .metres_per_px();
+        self.follow_scale(scale);
         let doc = self.preview.as_ref().map_or(session.doc(), |(d, _, _)| d);
         let revisions = self
             .preview
