@@ -119,7 +119,8 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
         c.is::<BadInput>()
             || c.is::<facade_core::PhotoError>()
             || c.is::<facade_core::EditError>()
-            || c.is::<facade_core::OutputError>()
+            || c.downcast_ref::<facade_core::OutputError>()
+                .is_some_and(facade_core::OutputError::is_bad_input)
             || c.is::<facade_core::InputError>()
             || c.downcast_ref::<facade_split::SplitError>()
                 .is_some_and(facade_split::SplitError::is_bad_input)
@@ -210,5 +211,19 @@ mod tests {
         );
         assert_eq!(super::exit_code(&io(std::io::ErrorKind::StorageFull)), 1);
         assert_eq!(super::exit_code(&io(std::io::ErrorKind::BrokenPipe)), 1);
+        // A folder the probe could not write to: the user's when denied, not when full.
+        let probe = |kind| {
+            anyhow::Error::from(facade_core::OutputError::Unwritable {
+                path: "d/x.png".into(),
+                folder: "d".into(),
+                detail: String::new(),
+                kind,
+            })
+        };
+        assert_eq!(
+            super::exit_code(&probe(std::io::ErrorKind::PermissionDenied)),
+            2
+        );
+        assert_eq!(super::exit_code(&probe(std::io::ErrorKind::StorageFull)), 1);
     }
 }

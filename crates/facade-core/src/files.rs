@@ -33,7 +33,20 @@ pub enum OutputError {
         path: PathBuf,
         folder: PathBuf,
         detail: String,
+        /// Whose the failure is ([`crate::file_error_is_users`]): a full disk is not the user's.
+        kind: std::io::ErrorKind,
     },
+}
+
+impl OutputError {
+    /// Whether the user is to fix it (exit 2): every refusal, and a folder that cannot be
+    /// written for a reason of theirs; not a full disk or a device error.
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            Self::Unwritable { kind, .. } => crate::file_error_is_users(*kind),
+            _ => true,
+        }
+    }
 }
 
 /// Why an input file is refused before it is read.
@@ -234,6 +247,7 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path], force: bool) -> Result
                 path: p.to_path_buf(),
                 folder,
                 detail: e.to_string(),
+                kind: e.kind(),
             })?;
         }
     }
