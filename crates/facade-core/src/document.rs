@@ -168,6 +168,9 @@ impl Facade {
     /// How far the default camera stands from the facade, in facade spans (its longer side).
     const FRAMING_SPANS: f64 = 1.6;
 
+    /// The largest facade (its longer side, metres) the default camera can frame.
+    pub(crate) const MAX_SPAN_M: f64 = crate::ranges::CAMERA_DISTANCE_M.max / Self::FRAMING_SPANS;
+
     /// The camera frames the facade from 1.6 spans away: a facade too large for the document's
     /// camera range is refused where it is made or rescaled, in words, not by a later load's
     /// check of the camera (a document `new` wrote used to fail every other command).
@@ -181,7 +184,7 @@ impl Facade {
     pub fn check_scale(width_px: u32, height_px: u32, metres_per_px: f64) -> EditResult<()> {
         crate::ranges::METRES_PER_PX.check(metres_per_px)?;
         let span = f64::from(width_px.max(height_px)) * metres_per_px;
-        let max_span = crate::ranges::CAMERA_DISTANCE_M.max / Self::FRAMING_SPANS;
+        let max_span = Self::MAX_SPAN_M;
         if span > max_span {
             return Err(EditError::OutOfRange {
                 what: "facade size in metres (the photo's longer side times metres per pixel)",

@@ -680,3 +680,23 @@ fn rows_heights(d: &Facade) -> Vec<f64> {
         .filter_map(|c| d.tree().get(*c).map(|s| s.rect.height()))
         .collect()
 }
+
+/// A grammar whose recorded size is under two pixels, or beyond what a camera frames, still
+/// resizes to a valid size: the template it lends its settings from is kept within a
+/// document's limits (making it used to fail where the asked size was fine).
+#[test]
+fn a_grammar_recorded_at_an_extreme_size_still_resizes() {
+    let single = doc(300, 200);
+    let mut g = rules_of(&single).grammar.clone();
+    let mpp = g.metres_per_px;
+    for recorded in [[0.5 * mpp, 0.5 * mpp], [1e7, 1e7]] {
+        g.size_m = recorded;
+        let r = g
+            .resize(300.0 * mpp, Some(200.0 * mpp), "o.png".into())
+            .unwrap_or_else(|e| panic!("recorded at {recorded:?}: {e}"));
+        assert_eq!(
+            (r.doc.photo().width_px, r.doc.photo().height_px),
+            (300, 200)
+        );
+    }
+}

@@ -703,14 +703,14 @@ impl Grammar {
             self.metres_per_px,
             self.min_shape_px,
         )?;
-        let (tw, th) = (
-            (self.size_m[0] / self.metres_per_px)
-                .round()
-                .clamp(1.0, 1e9) as u32,
-            (self.size_m[1] / self.metres_per_px)
-                .round()
-                .clamp(1.0, 1e9) as u32,
-        );
+        // The template lends its materials, settings and framing; its size is the recorded
+        // one, kept within what a document may be (2 px a side, a facade the camera frames),
+        // so a grammar recorded on a sliver or a huge facade still resizes to a valid size.
+        let max_px = (Facade::MAX_SPAN_M / self.metres_per_px)
+            .floor()
+            .clamp(2.0, 1e9);
+        let px = |m: f64| (m / self.metres_per_px).round().clamp(2.0, max_px) as u32;
+        let (tw, th) = (px(self.size_m[0]), px(self.size_m[1]));
         let mut template = Facade::new(
             placeholder_photo(photo_path.clone(), tw, th),
             self.metres_per_px,
