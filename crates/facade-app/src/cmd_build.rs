@@ -442,7 +442,7 @@ fn build_one(
         // flat.
         ScaleSource::Default => warn(format!(
             "{}: fewer than two window rows, so no storey pitch to measure: the default scale \
-             {} m/px is assumed (pass --width-m or --storey-m)",
+             {} m/px is assumed (pass --width-m)",
             job.photo.display(),
             b.doc.metres_per_px()
         )),

@@ -42,22 +42,24 @@ pub fn read_source_photo(
 ) -> anyhow::Result<(SourcePhoto, bool)> {
     let pixels = crate::service::read_pixels(path)?;
     let changed = pixels.hash != expected.content_hash;
-    if changed && !allow_changed {
-        return Err(facade_core::PhotoError::Changed {
-            path: path.to_owned(),
-            expected: expected.content_hash.clone(),
-            found: pixels.hash,
-        }
-        .into());
-    }
+    let hash = pixels.hash.clone();
     let photo = SourcePhoto::from_pixels(pixels);
     let recorded = (expected.width_px, expected.height_px);
+    // The size first: its pixels map to the shapes one to one, so another size cannot be used
+    // even when allowed (advising --allow-changed-photo first would only lead to this).
     if photo.size_px() != recorded {
-        // Its pixels map to the shapes one to one: another size cannot be stretched here.
         return Err(BadInput(format!(
             "{}; make a new document from it (facade new or build)",
             facade_core::PhotoError::size_differs(path, photo.size_px(), recorded)
         ))
+        .into());
+    }
+    if changed && !allow_changed {
+        return Err(facade_core::PhotoError::Changed {
+            path: path.to_owned(),
+            expected: expected.content_hash.clone(),
+            found: hash,
+        }
         .into());
     }
     Ok((photo, changed))

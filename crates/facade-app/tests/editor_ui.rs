@@ -1181,8 +1181,12 @@ fn delete_right_after_dragging_a_split_line_removes_it() {
 fn opening_over_unsaved_changes_and_saving_over_a_file_ask_first() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = harness(dir.path());
+    // Another document over the same photo, told apart by a recessed leaf.
     let other = dir.path().join("other.facade");
-    std::fs::copy(dir.path().join("wall.facade"), &other).unwrap();
+    let mut theirs_doc = Facade::load(dir.path().join("wall.facade")).unwrap();
+    let first = theirs_doc.tree().leaves().next().unwrap().id;
+    theirs_doc.set_depth(&[first], -0.7).unwrap();
+    theirs_doc.save(&other).unwrap();
     let theirs = std::fs::read(&other).unwrap();
     let tile = leaf_at(&h, 120.0, 40.0);
     click_photo(&mut h, 120.0, 40.0, Modifiers::NONE);
@@ -1224,7 +1228,11 @@ fn opening_over_unsaved_changes_and_saving_over_a_file_ask_first() {
     h.run();
     assert_eq!(h.state().doc_path.as_deref(), Some(other.as_path()));
     assert!(h.state().suggested_groups.is_empty());
-    assert!(h.state().session.doc().tree().get(tile).is_some());
+    assert_eq!(
+        *h.state().session.doc(),
+        theirs_doc,
+        "the other document is open"
+    );
     assert!(!h.state().session.is_dirty());
 }
 

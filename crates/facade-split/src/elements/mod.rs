@@ -126,14 +126,16 @@ impl Elements {
     /// one asked for; see [`ElementParams::min_score`]), naming both and the best score.
     /// A lowering too small to show at two decimals is not noted ("0.35 instead of 0.35").
     pub fn threshold_note(&self, min_score: f64) -> Option<String> {
-        let hundredths = |v: f64| (v * 100.0).round();
-        (hundredths(self.score_threshold) < hundredths(min_score)).then(|| {
-            format!(
-                "element threshold {:.2} instead of {:.2}: the best box scores {:.2}, a style \
+        let shown = |v: f64| format!("{v:.2}");
+        (self.score_threshold < min_score && shown(self.score_threshold) != shown(min_score)).then(
+            || {
+                format!(
+                    "element threshold {:.2} instead of {:.2}: the best box scores {:.2}, a style \
                  the detector doubts",
-                self.score_threshold, min_score, self.best_score
-            )
-        })
+                    self.score_threshold, min_score, self.best_score
+                )
+            },
+        )
     }
 
     /// The boxes of one kind.
