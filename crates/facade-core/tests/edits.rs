@@ -268,7 +268,7 @@ fn settings_are_validated() {
 /// was.
 #[test]
 fn a_new_scale_scales_the_camera_and_the_light_with_the_facade() {
-    let mut d = common::doc(300, 200);
+    let mut d = doc(300, 200);
     let (cam, light) = (d.camera().clone(), d.light().clone());
     d.set_metres_per_px(d.metres_per_px() * 3.0).unwrap();
     let (w, h) = d.size_m();
