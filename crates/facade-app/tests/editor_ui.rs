@@ -418,6 +418,31 @@ fn auto_model_models_only_the_selection_as_one_undo_step() {
     );
 }
 
+/// `target` lies within `share` of the facade's size from its centre.
+fn assert_near_the_centre(
+    doc: &Facade,
+    target: facade_render::glam::DVec3,
+    share: f64,
+    what: &str,
+) {
+    let (w, h) = doc.size_m();
+    assert!(
+        (target.x - w / 2.0).abs() < share * w && (target.y - h / 2.0).abs() < share * h,
+        "{what} looks at {target:?} on a {w} x {h} m facade"
+    );
+}
+
+/// The 3D view's own camera looks at about the facade's centre.
+fn assert_view_on_the_centre(h: &Harness<'_, EditorApp>) {
+    let view = h
+        .state()
+        .view3d
+        .camera
+        .clone()
+        .expect("the 3D view's camera");
+    assert_near_the_centre(h.state().session.doc(), view.target_m, 0.1, "the 3D view");
+}
+
 #[test]
 fn auto_model_with_nothing_selected_models_the_whole_facade() {
     let dir = tempfile::tempdir().unwrap();
@@ -447,19 +472,7 @@ fn auto_model_with_nothing_selected_models_the_whole_facade() {
         .unwrap();
     h.run();
     // The view's camera follows a scale typed in too: it stays on the facade's centre.
-    let (w0, h0) = h.state().session.doc().size_m();
-    let view = h
-        .state()
-        .view3d
-        .camera
-        .clone()
-        .expect("the 3D view's camera");
-    assert!(
-        (view.target_m.x - w0 / 2.0).abs() < 0.1 * w0
-            && (view.target_m.y - h0 / 2.0).abs() < 0.1 * h0,
-        "view camera target {:?} on a {w0} x {h0} m facade",
-        view.target_m
-    );
+    assert_view_on_the_centre(&h);
     h.get_by_label("Auto model").click();
     wait_for_job(&mut h);
     let scale = h.state().session.doc().metres_per_px();
@@ -475,25 +488,9 @@ fn auto_model_with_nothing_selected_models_the_whole_facade() {
     // The camera scaled with the facade: it still looks at the facade's centre (it stayed on
     // the old, smaller facade's centre, a corner of the new one).
     let doc = h.state().session.doc();
-    let (w, hgt) = doc.size_m();
-    let target = doc.camera().target_m;
-    assert!(
-        (target.x - w / 2.0).abs() < 0.05 * w && (target.y - hgt / 2.0).abs() < 0.05 * hgt,
-        "camera target {target:?} on a {w} x {hgt} m facade"
-    );
+    assert_near_the_centre(doc, doc.camera().target_m, 0.05, "the document's camera");
     // And so did the view's own camera, the one the user sees and the editor's exports use.
-    let view = h
-        .state()
-        .view3d
-        .camera
-        .clone()
-        .expect("the 3D view's camera");
-    assert!(
-        (view.target_m.x - w / 2.0).abs() < 0.1 * w
-            && (view.target_m.y - hgt / 2.0).abs() < 0.1 * hgt,
-        "view camera target {:?} on a {w} x {hgt} m facade",
-        view.target_m
-    );
+    assert_view_on_the_centre(&h);
     // With the root selected (a first click on a new document's photo selects it), Auto model
     // is of the whole facade too, and sets the scale.
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
@@ -1128,15 +1125,10 @@ fn the_light_scale_and_slope_bias_have_controls() {
     );
 }
 
-#[test]
-fn delete_right_after_dragging_a_split_line_removes_it() {
-    let dir = tempfile::tempdir().unwrap();
-    let mut h = harness(dir.path());
-    let root = h.state().session.doc().tree().root();
-    let line_y = h.state().session.doc().tree().split_lines(root).unwrap()[0];
-    assert_eq!(line_y, 80.0);
-    // Drag the floor line from y = 80 down to about y = 90, without clicking it first.
-    let start = photo_on_screen(&h, 40.0, 80.0);
+/// Presses at photo point `from`, moves to `to` in `steps` frames and releases there.
+fn drag_on_photo(h: &mut Harness<'_, EditorApp>, from: (f64, f64), to: (f64, f64), steps: u32) {
+    let start = photo_on_screen(h, from.0, from.1);
+    let end = photo_on_screen(h, to.0, to.1);
     h.hover_at(start);
     h.run();
     h.event(egui::Event::PointerButton {
@@ -1145,10 +1137,8 @@ fn delete_right_after_dragging_a_split_line_removes_it() {
         pressed: true,
         modifiers: Modifiers::NONE,
     });
-    h.run();
-    let end = photo_on_screen(&h, 40.0, 90.0);
-    for step in 1..=5 {
-        h.hover_at(start + (end - start) * (step as f32 / 5.0));
+    for step in 1..=steps {
+        h.hover_at(start + (end - start) * (step as f32 / steps as f32));
         h.run();
     }
     h.event(egui::Event::PointerButton {
@@ -1158,6 +1148,17 @@ fn delete_right_after_dragging_a_split_line_removes_it() {
         modifiers: Modifiers::NONE,
     });
     h.run();
+}
+
+#[test]
+fn delete_right_after_dragging_a_split_line_removes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    let root = h.state().session.doc().tree().root();
+    let line_y = h.state().session.doc().tree().split_lines(root).unwrap()[0];
+    assert_eq!(line_y, 80.0);
+    // Drag the floor line from y = 80 down to about y = 90, without clicking it first.
+    drag_on_photo(&mut h, (40.0, 80.0), (40.0, 90.0), 5);
     let moved = h.state().session.doc().tree().split_lines(root).unwrap()[0];
     assert!(moved > 84.0, "the line was dragged: {moved}");
     h.key_press(Key::Delete);
@@ -1304,27 +1305,8 @@ fn a_fast_drag_moves_the_split_line_under_the_press() {
         h.state().session.doc().tree().split_lines(root).unwrap()[0],
         80.0
     );
-    let start = photo_on_screen(&h, 40.0, 80.0);
-    h.hover_at(start);
-    h.run();
-    h.event(egui::Event::PointerButton {
-        pos: start,
-        button: egui::PointerButton::Primary,
-        pressed: true,
-        modifiers: Modifiers::NONE,
-    });
-    let end = photo_on_screen(&h, 40.0, 100.0);
-    h.hover_at(end);
-    h.run();
-    h.hover_at(end + egui::vec2(0.0, 1.0));
-    h.run();
-    h.event(egui::Event::PointerButton {
-        pos: end,
-        button: egui::PointerButton::Primary,
-        pressed: false,
-        modifiers: Modifiers::NONE,
-    });
-    h.run();
+    // The whole move in the first frame after the press.
+    drag_on_photo(&mut h, (40.0, 80.0), (40.0, 100.0), 1);
     let moved = h.state().session.doc().tree().split_lines(root).unwrap()[0];
     assert!(moved > 95.0, "the line followed the drag: {moved}");
 }
