@@ -436,6 +436,18 @@ fn draw_shapes(
             );
         }
     }
+    // A selected split node (a floor, the root) has no leaf of its own to tint: its outline
+    // shows what is selected.
+    for id in &session.selection.selected {
+        if let Some(s) = doc.tree().get(*id).filter(|s| s.split_axis().is_some()) {
+            painter.rect_stroke(
+                m.rect(&s.rect),
+                0.0,
+                Stroke::new(3.0, Color32::from_rgb(60, 140, 255)),
+                egui::StrokeKind::Inside,
+            );
+        }
+    }
     for s in doc.tree().shapes() {
         let Some(axis) = s.split_axis() else { continue };
         let Ok(lines) = doc.tree().split_lines(s.id) else {
