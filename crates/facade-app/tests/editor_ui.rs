@@ -1471,6 +1471,38 @@ fn the_file_browser_opens_folders_and_save_as_keeps_the_name() {
     assert_eq!(h.state().doc_path.as_deref(), Some(want.as_path()));
 }
 
+/// The recovery offer can delete the autosave, so it is not offered at every open ("Ignore"
+/// keeps it for later).
+#[test]
+fn the_recovery_offer_can_delete_the_autosave() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(dir.path());
+    h.get_by_label("Ambient occlusion").click();
+    h.run();
+    facade_app::editor::write_autosave(h.state());
+    drop(h);
+    let doc_path = dir.path().join("wall.facade");
+    let autosave = facade_app::editor::autosave_path(Some(&doc_path), &dir.path().join("state"));
+    assert!(autosave.is_file());
+    let open = |offer: &Path| {
+        let doc = Facade::load(&doc_path).unwrap();
+        let mut app = EditorApp::new(doc, Some(doc_path.clone()), dir.path().join("wall.png"));
+        app.state_dir = dir.path().join("state");
+        app.recover_from = Some(offer.to_owned());
+        harness_of(app)
+    };
+    let mut h = open(&autosave);
+    h.get_by_label("Ignore").click();
+    h.run();
+    assert!(autosave.is_file(), "Ignore keeps it");
+    drop(h);
+    let mut h = open(&autosave);
+    h.get_by_label("Delete the autosave").click();
+    h.run();
+    assert!(!autosave.exists(), "{}", h.state().status);
+    assert!(h.state().recover_from.is_none());
+}
+
 #[test]
 fn recovered_work_saved_elsewhere_still_finds_its_photo() {
     let dir = tempfile::tempdir().unwrap();

@@ -534,7 +534,22 @@ pub(super) fn dialogs(ctx: &egui::Context, app: &mut EditorApp, cmds: &mut Vec<U
                 if ui.button("Recover").clicked() {
                     cmds.push(UiCommand::Recover(auto.clone()));
                 }
+                // Kept for later: offered again the next time the document opens.
                 if ui.button("Ignore").clicked() {
+                    app.recover_from = None;
+                }
+                // Gone for good, so it is not offered at every open.
+                if ui.button("Delete the autosave").clicked() {
+                    match std::fs::remove_file(&auto) {
+                        Ok(()) => {
+                            app.status = format!("deleted the autosave {}", auto.display());
+                            tracing::info!(target: "facade_app::editor", "{}", app.status);
+                        }
+                        Err(e) => app.report(format!(
+                            "cannot delete the autosave {}: {e}",
+                            auto.display()
+                        )),
+                    }
                     app.recover_from = None;
                 }
             });
