@@ -102,7 +102,10 @@ pub fn properties(ui: &mut egui::Ui, session: &EditSession, cmds: &mut Vec<UiCom
                     .suffix(" m"),
             )
             .labelled_by(label.id)
-            .on_hover_text("negative: recessed (windows); positive: protruding (cornices)");
+            .on_hover_text(format!(
+                "negative: recessed (windows); positive: protruding (cornices); \
+                 -{max}..={max} m (a typed value beyond is set to the nearest end)"
+            ));
         end_gesture(&r, cmds);
         ui.end_row();
         let label = ui.label("Material");
