@@ -741,6 +741,21 @@ fn demo_replaces_only_its_own_unchanged_outputs() {
             .output()
             .unwrap()
     };
+    // An --out that is a file: exit 2, said so, the file kept.
+    std::fs::write(d.join("afile"), b"mine").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_facade"))
+        .args(["demo", "--out", "afile", "--size", "64x36"])
+        .env("XDG_RUNTIME_DIR", runtime.path())
+        .current_dir(d)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("afile is not a folder"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read(d.join("afile")).unwrap(), b"mine");
     // Into a folder not yet there (as the README's `facade demo` on a fresh clone).
     let o = Command::new(env!("CARGO_BIN_EXE_facade"))
         .args(["demo", "--out", "fresh/demo", "--size", "64x36"])

@@ -786,6 +786,13 @@ fn split_refuses_an_impossible_scale_before_its_work() {
         );
         assert!(!dir.path().join("s.facade").exists());
     }
+    // A document that cannot be written is refused before the lines are printed too.
+    let o = facade(
+        &["split", "wall.png", "--out", "/proc/facade-test.facade"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(o.stdout.is_empty(), "nothing printed as if it worked");
     let o = facade(
         &["split", "wall.png", "--json", "--work-px", "100000"],
         dir.path(),

@@ -294,12 +294,12 @@ fn check_distinct_documents(photos: &[PathBuf], outputs: &[PathBuf]) -> Result<(
 
 /// Creates `--out-dir` (and its parents); a path that is a file or a special file, or a
 /// folder that cannot be made, is the user's to fix (exit 2), named with the reason.
-fn create_out_dir(dir: &Path) -> anyhow::Result<()> {
+pub(crate) fn create_out_dir(dir: &Path) -> anyhow::Result<()> {
     if let Ok(meta) = std::fs::metadata(dir)
         && !meta.is_dir()
     {
         return Err(anyhow::Error::from(BadInput(format!(
-            "--out-dir {} is not a folder; name a folder (it is made when missing)",
+            "{} is not a folder; name a folder for the outputs (it is made when missing)",
             dir.display()
         ))));
     }

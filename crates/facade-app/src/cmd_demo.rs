@@ -63,7 +63,9 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         outputs.push(crate::sample::SAMPLE_PHOTO.into());
     }
     let inputs: Vec<&Path> = args.photo.as_deref().into_iter().collect();
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    // As build's --out-dir: a file in its place, or a folder that cannot be made, is the
+    // user's to fix (exit 2), said so.
+    crate::cmd_build::create_out_dir(dir)?;
     let manifest = Manifest::read(dir);
     manifest.check(&outputs, &inputs, args.force)?;
     let doc_path = dir.join(&outputs[0]);

@@ -106,7 +106,9 @@ pub fn run(args: &SplitArgs) -> anyhow::Result<()> {
     if let Some(out) = &args.out {
         crate::service::require_utf8(&files[0])?;
         crate::service::require_utf8(out)?;
-        facade_core::check_output(out, &[files[0].as_path()], args.force)?;
+        // With the folder tried for a new file: a document that cannot be written is refused
+        // before the lines are found and printed.
+        facade_core::check_outputs(&[out.as_path()], &[files[0].as_path()], args.force)?;
         crate::service::require_document_extension(out)?;
     } else if args.groups {
         return Err(BadInput("--groups needs --out DOC: groups live in a document".into()).into());
