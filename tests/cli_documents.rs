@@ -51,6 +51,13 @@ fn new_then_check() {
     let o = facade(&["new", "wall.png"], dir.path());
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--force"));
+    // A name that is not a document's is refused as such, not first as existing (--force
+    // would only have led to that refusal).
+    std::fs::write(dir.path().join("notes.txt"), b"mine").unwrap();
+    let o = facade(&["new", "wall.png", "-o", "notes.txt"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("must end in .facade"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("--force"), "{}", stderr(&o));
 }
 
 #[test]

@@ -124,17 +124,23 @@ impl Facade {
     fn from_json_versioned(bytes: &[u8]) -> Result<(Self, u64), ParseError> {
         let top: serde_json::Value = serde_json::from_slice(bytes).map_err(|e| {
             // A photo given where a document belongs is named as such, with the way on.
+            const PHOTO: &str = "make a document from it with `facade new` or `facade build` \
+                                 (File > New from photo in the editor)";
+            const OUTPUT: &str = "give the .facade document it was made from";
             let image = [
-                (&b"\x89PNG"[..], "a PNG image"),
-                (&b"\xff\xd8\xff"[..], "a JPEG image"),
+                (&b"\x89PNG"[..], "a PNG image", PHOTO),
+                (&b"\xff\xd8\xff"[..], "a JPEG image", PHOTO),
+                (
+                    &b"\x76\x2f\x31\x01"[..],
+                    "an OpenEXR image (a render)",
+                    OUTPUT,
+                ),
+                (&b"glTF"[..], "a binary glTF model (an export)", OUTPUT),
             ]
             .into_iter()
-            .find(|(magic, _)| bytes.starts_with(magic));
+            .find(|(magic, _, _)| bytes.starts_with(magic));
             ParseError::Syntax(match image {
-                Some((_, what)) => format!(
-                    "it is {what}, not a document; make a document from it with `facade new` \
-                     or `facade build` (File > New from photo in the editor)"
-                ),
+                Some((_, what, advice)) => format!("it is {what}, not a document; {advice}"),
                 None => e.to_string(),
             })
         })?;

@@ -218,13 +218,23 @@ fn syntax_errors_give_line_and_column() {
         Err(DocumentError::Syntax { .. })
     ));
     // A photo where a document belongs is named as one, with the way to make a document.
-    for (magic, what) in [
-        (&b"\x89PNG\r\n"[..], "a PNG image"),
-        (b"\xff\xd8\xff\xe0", "a JPEG image"),
+    for (magic, what, advice) in [
+        (&b"\x89PNG\r\n"[..], "a PNG image", "facade new"),
+        (b"\xff\xd8\xff\xe0", "a JPEG image", "facade new"),
+        (
+            b"\x76\x2f\x31\x01\x02",
+            "an OpenEXR image",
+            "the .facade document",
+        ),
+        (
+            b"glTF\x02\x00\x00\x00",
+            "a binary glTF model",
+            "the .facade document",
+        ),
     ] {
         std::fs::write(&path, magic).unwrap();
         let msg = Facade::load(&path).unwrap_err().to_string();
-        assert!(msg.contains(what) && msg.contains("facade new"), "{msg}");
+        assert!(msg.contains(what) && msg.contains(advice), "{msg}");
     }
     let err = Facade::load(dir.path().join("missing.facade")).unwrap_err();
     assert!(
