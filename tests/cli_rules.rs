@@ -484,3 +484,51 @@ fn on_every_dataset_photo_build_rules_resize_keeps_the_windows() {
         photos.len()
     );
 }
+
+/// A resize too small is refused with the facade's real minimum (its fixed parts and room for
+/// its smallest shapes, all the way down): a little above it resizes, a little below does not.
+/// It used to give two smallest shapes, about 150 times too little.
+#[test]
+fn a_resize_too_small_names_the_size_that_fits() {
+    let dir = built();
+    let d = dir.path();
+    let o = facade(
+        &["resize", "b.facade", "--width-m", "0.001", "-o", "w.facade"],
+        d,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    let need: f64 = e
+        .split("needs at least ")
+        .nth(1)
+        .and_then(|r| r.split(" m").next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no size in: {e}"));
+    let above = format!("{}", need * 1.02);
+    ok(
+        &[
+            "resize",
+            "b.facade",
+            "--width-m",
+            &above,
+            "-o",
+            "w.facade",
+            "--force",
+        ],
+        d,
+    );
+    let below = format!("{}", need * 0.98);
+    let o = facade(
+        &[
+            "resize",
+            "b.facade",
+            "--width-m",
+            &below,
+            "-o",
+            "w.facade",
+            "--force",
+        ],
+        d,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

@@ -665,7 +665,8 @@ impl Extraction {
     ) -> Result<super::Resized, super::RulesError> {
         let doc = &self.source;
         let mpp = doc.metres_per_px();
-        let (w, h) = super::resize::size_px(
+        let (w, h) = super::resize::size_with_room(
+            &self.derivation,
             width_m,
             height_m.unwrap_or(doc.size_m().1),
             mpp,
@@ -697,7 +698,8 @@ impl Grammar {
         photo_path: PathBuf,
     ) -> Result<super::Resized, super::RulesError> {
         let root = super::resize::derivation_of(self)?;
-        let (w, h) = super::resize::size_px(
+        let (w, h) = super::resize::size_with_room(
+            &root,
             width_m,
             height_m.unwrap_or(self.size_m[1]),
             self.metres_per_px,

@@ -114,6 +114,33 @@ pub(crate) fn size_px(
     Ok((w as u32, h as u32))
 }
 
+/// [`size_px`], refusing a size the derivation `root` cannot fill: each axis needs at least
+/// [`min_inner`] (its fixed parts, and room for the smallest shapes, all the way down), so the
+/// error gives the facade's real minimum (it gave two smallest shapes, 150 times too little).
+pub(crate) fn size_with_room(
+    root: &Inst,
+    width_m: f64,
+    height_m: f64,
+    metres_per_px: f64,
+    min_shape_px: f64,
+) -> Result<(u32, u32), RulesError> {
+    let sized = size_px(width_m, height_m, metres_per_px, min_shape_px);
+    if matches!(sized, Ok(_) | Err(RulesError::TooSmall { .. })) {
+        for (axis, got_m) in [(Axis::X, width_m), (Axis::Y, height_m)] {
+            let need = min_inner(root, axis, min_shape_px.max(2.0));
+            if (got_m / metres_per_px).round() < need * (1.0 - 1e-9) {
+                return Err(RulesError::TooSmall {
+                    symbol: "the facade".into(),
+                    axis,
+                    need_m: need * metres_per_px,
+                    got_m,
+                });
+            }
+        }
+    }
+    sized
+}
+
 struct Builder<'a> {
     cx: &'a Context<'a>,
     shapes: BTreeMap<ShapeId, Shape>,
@@ -513,7 +540,14 @@ impl Builder<'_> {
             .map(|c| c.size_px)
             .fold(f64::INFINITY, f64::min);
         if k * smallest_floating < min_ok || smallest_fixed < min_ok {
-            let k_min = min / smallest_floating;
+            // The floating parts share one scale: the smallest that leaves each of them room
+            // for its own content (its fixed parts and smallest shapes, all the way down), not
+            // only for one smallest shape, which understated the need 150 times over.
+            let k_min = sequence
+                .iter()
+                .filter(|c| c.sizing == Sizing::Floating)
+                .map(|c| min_inner(&c.inst, axis, min).max(min) / c.size_px)
+                .fold(0.0, f64::max);
             return Err(RulesError::TooSmall {
                 symbol: symbol.to_owned(),
                 axis,
@@ -674,4 +708,48 @@ fn inst_of(
     let inst = Arc::new(inst);
     memo.insert(symbol, inst.clone());
     Ok(inst)
+}
+
+/// The least size in photo pixels `inst` can take along `axis`, as [`Builder::scale`] lays a
+/// split out: its fixed parts at their size, its floating parts at one shared scale that
+/// leaves each of them its own least size (and `min_px`), each repeat at one copy; across a
+/// split along the other axis, its largest child's. A bound for the error's advice.
+fn min_inner(inst: &Inst, axis: Axis, min_px: f64) -> f64 {
+    match &inst.node {
+        InstNode::Terminal(_) => min_px,
+        InstNode::Split { axis: a, parts } if *a == axis => {
+            let sequence: Vec<&Child> = parts
+                .iter()
+                .flat_map(|p| match p {
+                    InstPart::One(c) => vec![c],
+                    InstPart::Repeat(copies) => {
+                        copies.first().map_or(Vec::new(), |c| c.iter().collect())
+                    }
+                })
+                .collect();
+            let fixed: f64 = sequence
+                .iter()
+                .filter(|c| c.sizing == Sizing::Fixed)
+                .map(|c| c.size_px)
+                .sum();
+            let floating: Vec<&&Child> = sequence
+                .iter()
+                .filter(|c| c.sizing == Sizing::Floating)
+                .collect();
+            let k = floating
+                .iter()
+                .filter(|c| c.size_px > 0.0)
+                .map(|c| min_inner(&c.inst, axis, min_px).max(min_px) / c.size_px)
+                .fold(0.0, f64::max);
+            fixed + k * floating.iter().map(|c| c.size_px).sum::<f64>()
+        }
+        InstNode::Split { parts, .. } => parts
+            .iter()
+            .flat_map(|p| match p {
+                InstPart::One(c) => vec![c],
+                InstPart::Repeat(copies) => copies.iter().flatten().collect(),
+            })
+            .map(|c| min_inner(&c.inst, axis, min_px).max(min_px))
+            .fold(min_px, f64::max),
+    }
 }
