@@ -43,7 +43,9 @@ pub fn new(args: &NewArgs) -> anyhow::Result<()> {
         .unwrap_or_else(|| args.photo.with_extension(facade_core::DOCUMENT_EXTENSION));
     crate::service::require_utf8(&args.photo)?;
     crate::service::require_utf8(&out)?;
-    // The name first: "exists, pass --force" would only lead to this refusal.
+    // An input, a special file or a folder that cannot be written first; then the name, before
+    // "exists, pass --force", which would only lead to the name's refusal.
+    facade_core::check_outputs(&[out.as_path()], &[args.photo.as_path()], true)?;
     crate::service::require_document_extension(&out)?;
     facade_core::check_outputs(&[out.as_path()], &[args.photo.as_path()], args.force)?;
     let rectify = crate::cmd_rectify::rectify_plan(args.rectify, &args.rectify_how)?
