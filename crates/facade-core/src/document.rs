@@ -158,7 +158,7 @@ impl Facade {
             next_id: next_id + 1,
             in_batch: InBatch(false),
         };
-        Self::check_span(&doc.photo, metres_per_px)?;
+        Self::check_span(doc.photo.width_px, doc.photo.height_px, metres_per_px)?;
         doc.frame_defaults();
         // Whatever is made here reads back: the same check as a load.
         crate::validate::check(&doc)?;
@@ -174,8 +174,17 @@ impl Facade {
     /// The camera frames the facade from 1.6 spans away: a facade too large for the document's
     /// camera range is refused where it is made or rescaled, in words, not by a later load's
     /// check of the camera (a document `new` wrote used to fail every other command).
-    fn check_span(photo: &PhotoRef, metres_per_px: f64) -> EditResult<()> {
-        Self::check_scale(photo.width_px, photo.height_px, metres_per_px)
+    fn check_span(width_px: u32, height_px: u32, metres_per_px: f64) -> EditResult<()> {
+        let span = f64::from(width_px.max(height_px)) * metres_per_px;
+        if span > Self::MAX_SPAN_M {
+            return Err(EditError::OutOfRange {
+                what: "facade size in metres (the photo's longer side times metres per pixel)",
+                value: span,
+                min: 0.0,
+                max: Self::MAX_SPAN_M,
+            });
+        }
+        Ok(())
     }
 
     /// Whether a photo of `width_px` x `height_px` at `metres_per_px` makes a document: the
@@ -183,17 +192,7 @@ impl Facade {
     /// to check before their work.
     pub fn check_scale(width_px: u32, height_px: u32, metres_per_px: f64) -> EditResult<()> {
         crate::ranges::METRES_PER_PX.check(metres_per_px)?;
-        let span = f64::from(width_px.max(height_px)) * metres_per_px;
-        let max_span = Self::MAX_SPAN_M;
-        if span > max_span {
-            return Err(EditError::OutOfRange {
-                what: "facade size in metres (the photo's longer side times metres per pixel)",
-                value: span,
-                min: 0.0,
-                max: max_span,
-            });
-        }
-        Ok(())
+        Self::check_span(width_px, height_px, metres_per_px)
     }
 
     /// Places the camera target at the facade centre and the light relative to it.
@@ -730,24 +729,21 @@ impl Facade {
     /// leave the camera on a corner of the larger facade. Refused, with the document unchanged,
     /// when the facade would be too large for the camera ([`Facade::new`]'s limit).
     pub fn set_metres_per_px(&mut self, metres_per_px: f64) -> EditResult<()> {
-        crate::ranges::METRES_PER_PX.check(metres_per_px)?;
-        Self::check_span(&self.photo, metres_per_px)?;
+        Self::check_scale(self.photo.width_px, self.photo.height_px, metres_per_px)?;
         let k = metres_per_px / self.metres_per_px;
-        let mut next = self.clone();
-        next.metres_per_px = metres_per_px;
         if k.is_finite() && k > 0.0 {
-            let distance = &crate::ranges::CAMERA_DISTANCE_M;
-            next.camera.target_m *= k;
-            next.camera.distance_m = (next.camera.distance_m * k).clamp(distance.min, distance.max);
-            next.light.position_m *= k;
-            next.light.look_at_m *= k;
+            let mut camera = self.camera.clone();
+            camera.scale_with_facade(k);
+            let mut light = self.light.clone();
+            light.position_m *= k;
+            light.look_at_m *= k;
+            // The scaled camera and light must still be valid; else the scale alone changes.
+            if crate::validate::camera(&camera).is_ok() && crate::validate::light(&light).is_ok() {
+                self.camera = camera;
+                self.light = light;
+            }
         }
-        // The scaled camera and light must still be valid; else the scale alone changes.
-        if crate::validate::check(&next).is_err() {
-            next.camera = self.camera.clone();
-            next.light = self.light.clone();
-        }
-        *self = next;
+        self.metres_per_px = metres_per_px;
         Ok(())
     }
 

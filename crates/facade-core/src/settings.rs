@@ -99,6 +99,14 @@ impl Default for OrbitCamera {
 }
 
 impl OrbitCamera {
+    /// The camera for the same facade drawn `k` times larger (a new scale): its target and
+    /// distance scaled, the distance kept in its range; its angles as they were.
+    pub fn scale_with_facade(&mut self, k: f64) {
+        let range = &crate::ranges::CAMERA_DISTANCE_M;
+        self.target_m *= k;
+        self.distance_m = (self.distance_m * k).clamp(range.min, range.max);
+    }
+
     /// Camera position in world metres.
     pub fn eye_m(&self) -> DVec3 {
         let (yaw, pitch) = (self.yaw_deg.to_radians(), self.pitch_deg.to_radians());

@@ -121,19 +121,15 @@ impl View3d {
             && old != metres_per_px
         {
             let k = metres_per_px / old;
-            let scale = |c: &mut OrbitCamera| {
-                c.target_m *= k;
-                c.distance_m = (c.distance_m * k).clamp(1e-4, 1e7);
-            };
             if let Some(c) = &mut self.camera {
-                scale(c);
+                c.scale_with_facade(k);
             }
             if let Some((_, back)) = &mut self.focus {
-                scale(back);
+                back.scale_with_facade(k);
             }
             if let Some(a) = &mut self.animation {
-                scale(&mut a.from);
-                scale(&mut a.to);
+                a.from.scale_with_facade(k);
+                a.to.scale_with_facade(k);
             }
         }
     }
