@@ -200,10 +200,7 @@ pub fn check_output_in(
             }
         }
         Err(_) => {
-            let folder = match path.parent() {
-                Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
-                _ => PathBuf::from("."),
-            };
+            let folder = folder_of(path);
             if folder.is_dir() {
                 Ok(OutputState::New)
             } else {
@@ -255,7 +252,7 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path], force: bool) -> Result
 }
 
 /// The folder a file at `path` is written in (`.` for a bare name).
-fn folder_of(path: &Path) -> PathBuf {
+pub(crate) fn folder_of(path: &Path) -> PathBuf {
     match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
         _ => PathBuf::from("."),

@@ -543,15 +543,10 @@ impl Builder<'_> {
             // The floating parts share one scale: the smallest that leaves each of them room
             // for its own content (its fixed parts and smallest shapes, all the way down), not
             // only for one smallest shape, which understated the need 150 times over.
-            let k_min = sequence
-                .iter()
-                .filter(|c| c.sizing == Sizing::Floating)
-                .map(|c| min_inner(&c.inst, axis, min).max(min) / c.size_px)
-                .fold(0.0, f64::max);
             return Err(RulesError::TooSmall {
                 symbol: symbol.to_owned(),
                 axis,
-                need_m: (fixed + k_min * floating) * mpp,
+                need_m: least_size(sequence, axis, min) * mpp,
                 got_m: size * mpp,
             });
         }
@@ -727,21 +722,7 @@ fn min_inner(inst: &Inst, axis: Axis, min_px: f64) -> f64 {
                     }
                 })
                 .collect();
-            let fixed: f64 = sequence
-                .iter()
-                .filter(|c| c.sizing == Sizing::Fixed)
-                .map(|c| c.size_px)
-                .sum();
-            let floating: Vec<&&Child> = sequence
-                .iter()
-                .filter(|c| c.sizing == Sizing::Floating)
-                .collect();
-            let k = floating
-                .iter()
-                .filter(|c| c.size_px > 0.0)
-                .map(|c| min_inner(&c.inst, axis, min_px).max(min_px) / c.size_px)
-                .fold(0.0, f64::max);
-            fixed + k * floating.iter().map(|c| c.size_px).sum::<f64>()
+            least_size(&sequence, axis, min_px)
         }
         InstNode::Split { parts, .. } => parts
             .iter()
@@ -752,4 +733,22 @@ fn min_inner(inst: &Inst, axis: Axis, min_px: f64) -> f64 {
             .map(|c| min_inner(&c.inst, axis, min_px).max(min_px))
             .fold(min_px, f64::max),
     }
+}
+
+/// The least size along `axis` of a split's children laid out in `sequence`: the fixed ones
+/// at their size, the floating ones at one shared scale that leaves each of them its own least
+/// size ([`min_inner`], and `min_px`).
+fn least_size(sequence: &[&Child], axis: Axis, min_px: f64) -> f64 {
+    let along = |sizing: Sizing| {
+        sequence
+            .iter()
+            .filter(move |c| c.sizing == sizing)
+            .map(|c| c.size_px)
+    };
+    let k = sequence
+        .iter()
+        .filter(|c| c.sizing == Sizing::Floating && c.size_px > 0.0)
+        .map(|c| min_inner(&c.inst, axis, min_px).max(min_px) / c.size_px)
+        .fold(0.0, f64::max);
+    along(Sizing::Fixed).sum::<f64>() + k * along(Sizing::Floating).sum::<f64>()
 }
