@@ -47,7 +47,7 @@ pub fn new(args: &NewArgs) -> anyhow::Result<()> {
     // "exists, pass --force", which would only lead to the name's refusal.
     facade_core::check_outputs(&[out.as_path()], &[args.photo.as_path()], true)?;
     crate::service::require_document_extension(&out)?;
-    facade_core::check_outputs(&[out.as_path()], &[args.photo.as_path()], args.force)?;
+    facade_core::check_output(&out, &[args.photo.as_path()], args.force)?;
     let rectify = crate::cmd_rectify::rectify_plan(args.rectify, &args.rectify_how)?
         .map(|request| (request, crate::service::rectified_png_beside(&out)));
     if let Some((_, png)) = &rectify {

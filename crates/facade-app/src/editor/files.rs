@@ -114,18 +114,26 @@ impl EditorApp {
         }
     }
 
+    /// The photo shown and, for a rectified document, its original: files no output of the
+    /// editor may replace (an untitled document's original is recorded by its absolute path).
+    fn photos_in_use(&self) -> Vec<PathBuf> {
+        let original = self
+            .session
+            .doc()
+            .original_photo_path(self.doc_path.as_deref().unwrap_or(Path::new("")));
+        std::iter::once(self.photo_path.clone())
+            .chain(original)
+            .collect()
+    }
+
     /// What to ask before `action` on `path`, if anything: opening or making another document
     /// loses unsaved changes; saving or exporting onto an existing file (other than the
     /// document's own, for Save as) replaces it.
     pub(super) fn file_question(&self, action: PathAction, path: &Path) -> Option<String> {
         // A path the output policy refuses (the photo, the document's original) is refused by
         // the action itself, not offered for replacing.
-        let original = self
-            .session
-            .doc()
-            .original_photo_path(self.doc_path.as_deref().unwrap_or(Path::new("")));
-        let mut inputs = vec![self.photo_path.as_path()];
-        inputs.extend(original.as_deref());
+        let photos = self.photos_in_use();
+        let inputs: Vec<&Path> = photos.iter().map(PathBuf::as_path).collect();
         let replaceable = path.exists() && facade_core::check_output(path, &inputs, true).is_ok();
         let same = |a: &Path, b: &Path| {
             std::path::absolute(a)
@@ -224,14 +232,9 @@ impl EditorApp {
             PathAction::ExportExr => "exr",
             _ => "glb",
         };
-        // An untitled document's original is recorded by its absolute path.
-        let original = self
-            .session
-            .doc()
-            .original_photo_path(self.doc_path.as_deref().unwrap_or(Path::new("")));
-        let mut inputs = vec![self.photo_path.as_path()];
+        let photos = self.photos_in_use();
+        let mut inputs: Vec<&Path> = photos.iter().map(PathBuf::as_path).collect();
         inputs.extend(self.doc_path.as_deref());
-        inputs.extend(original.as_deref());
         crate::service::check_outputs_with_extensions(&[(Some(&out), ext)], &inputs, true)?;
         let doc = self.session.doc().clone();
         let photo_path = self.photo_path.clone();

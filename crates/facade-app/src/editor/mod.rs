@@ -126,12 +126,8 @@ impl EditorApp {
     /// [`EditorApp::photo_path`] becomes once the view catches up with a changed document (a
     /// rectification, an undo across one).
     pub fn document_photo_path(&self) -> PathBuf {
-        let current = &self.session.doc().photo().path;
-        if current.is_absolute() {
-            return current.clone();
-        }
-        let base = self.doc_path.as_deref().and_then(std::path::Path::parent);
-        base.unwrap_or(std::path::Path::new("")).join(current)
+        let doc_path = self.doc_path.as_deref().unwrap_or(std::path::Path::new(""));
+        self.session.doc().photo_path(doc_path)
     }
 
     /// An editor on `doc`, whose photo is `photo_path` and which is saved at `doc_path`.
