@@ -757,25 +757,7 @@ fn the_rectify_tool_drags_corners_previews_and_applies_as_one_undo_step() {
     assert_eq!(tool.corners, facade_split::rectify::sort_corners(auto));
     // Drag corner 1 by 20 screen pixels to the right: the corner moves in photo pixels.
     let handle = h.get_by_label("Corner 1").rect().center();
-    h.hover_at(handle);
-    h.event(egui::Event::PointerButton {
-        pos: handle,
-        button: egui::PointerButton::Primary,
-        pressed: true,
-        modifiers: Modifiers::NONE,
-    });
-    h.run();
-    for step in 1..=4 {
-        h.hover_at(handle + Vec2::new(5.0 * step as f32, 0.0));
-        h.run();
-    }
-    h.event(egui::Event::PointerButton {
-        pos: handle + Vec2::new(20.0, 0.0),
-        button: egui::PointerButton::Primary,
-        pressed: false,
-        modifiers: Modifiers::NONE,
-    });
-    h.run();
+    drag(&mut h, handle, handle + Vec2::new(20.0, 0.0), 4);
     let moved = h.state().rectify.as_ref().unwrap().corners[0];
     assert!(moved.0 > auto[0].0 + 5.0, "{moved:?} vs {:?}", auto[0]);
     assert!(
@@ -788,23 +770,7 @@ fn the_rectify_tool_drags_corners_previews_and_applies_as_one_undo_step() {
     // renderer): the corner ends under the pointer, not thrown elsewhere.
     let handle = h.get_by_label("Corner 3").rect().center();
     let target = handle + Vec2::new(-40.0, -25.0);
-    h.hover_at(handle);
-    h.event(egui::Event::PointerButton {
-        pos: handle,
-        button: egui::PointerButton::Primary,
-        pressed: true,
-        modifiers: Modifiers::NONE,
-    });
-    h.run();
-    h.hover_at(target);
-    h.run();
-    h.event(egui::Event::PointerButton {
-        pos: target,
-        button: egui::PointerButton::Primary,
-        pressed: false,
-        modifiers: Modifiers::NONE,
-    });
-    h.run();
+    drag(&mut h, handle, target, 1);
     let now = h.get_by_label("Corner 3").rect().center();
     assert!(
         (now - target).length() < 2.0,
@@ -1127,8 +1093,16 @@ fn the_light_scale_and_slope_bias_have_controls() {
 
 /// Presses at photo point `from`, moves to `to` in `steps` frames and releases there.
 fn drag_on_photo(h: &mut Harness<'_, EditorApp>, from: (f64, f64), to: (f64, f64), steps: u32) {
-    let start = photo_on_screen(h, from.0, from.1);
-    let end = photo_on_screen(h, to.0, to.1);
+    let (start, end) = (
+        photo_on_screen(h, from.0, from.1),
+        photo_on_screen(h, to.0, to.1),
+    );
+    drag(h, start, end, steps);
+}
+
+/// Presses at screen point `start` (a frame after the pointer got there), moves to `end` in
+/// `steps` frames after the press's and releases there.
+fn drag(h: &mut Harness<'_, EditorApp>, start: egui::Pos2, end: egui::Pos2, steps: u32) {
     h.hover_at(start);
     h.run();
     h.event(egui::Event::PointerButton {
@@ -1137,6 +1111,7 @@ fn drag_on_photo(h: &mut Harness<'_, EditorApp>, from: (f64, f64), to: (f64, f64
         pressed: true,
         modifiers: Modifiers::NONE,
     });
+    h.run();
     for step in 1..=steps {
         h.hover_at(start + (end - start) * (step as f32 / steps as f32));
         h.run();
