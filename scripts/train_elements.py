@@ -7,12 +7,16 @@ each candidate with its overlap (IoU) with the nearest ground-truth window, fits
 gradient-boosted regression forest to that overlap (scikit-learn), checks that the exported
 tables give scikit-learn's own predictions, and writes them as a Rust file.
 
-Usage: train_elements.py FACADE_BINARY DATASET_DIR [PHOTOS [STAGE]]
+Usage: train_elements.py FACADE_BINARY DATASET_DIR [PHOTOS [STAGE]] [--network A-B=FILE,...]
 (PHOTOS: ranges of photo numbers, "A-B[/STEP],...", default "1-60"; stage 1: the appearance
 forest, written to crates/facade-split/src/elements/forest_appearance.rs; stage 2: the
 repetition forest over the appearance and repetition features, which the binary computes with
 its current appearance forest, written to forest_repetition.rs: rebuild the binary between the
-stages; needs rebuild again after stage 2)
+stages; needs rebuild again after stage 2). --network gives the window network that scores
+the photos of each range (`facade build --network FILE`), so a training photo is scored by a
+network fitted without it, as an unseen photo is: with the README's folds,
+"1-30=w_31-60.bin,31-60=w_1-30.bin", the exports of `scripts/train_cnn.py DATASET 31-60 4000
+w_31-60.bin` and of 1-30.)
 """
 import json
 import subprocess
@@ -62,11 +66,20 @@ def parse_photos(spec):
 
 
 def main():
-    if len(sys.argv) < 3:
+    argv = sys.argv[1:]
+    networks = {}
+    if "--network" in argv:
+        i = argv.index("--network")
+        for part in argv[i + 1].split(","):
+            span, _, path = part.partition("=")
+            for n in parse_photos(span):
+                networks[n] = path
+        del argv[i : i + 2]
+    if len(argv) < 2:
         sys.exit(__doc__)
-    binary, dataset = sys.argv[1], Path(sys.argv[2])
-    photos = parse_photos(sys.argv[3] if len(sys.argv) > 3 else TRAINING)
-    stage = sys.argv[4] if len(sys.argv) > 4 else "1"
+    binary, dataset = argv[0], Path(argv[1])
+    photos = parse_photos(argv[2] if len(argv) > 2 else TRAINING)
+    stage = argv[3] if len(argv) > 3 else "1"
     if stage not in ("1", "2"):
         sys.exit(f"unknown stage {stage!r}: 1 or 2")
     X, y = [], []
@@ -79,7 +92,9 @@ def main():
             dump = Path(tmp) / f"{n}.jsonl"
             out = Path(tmp) / f"{n}.facade"
             subprocess.run([binary, "build", str(photo), "--out", str(out), "--force",
-                            "--dump-candidates", str(dump)], check=True, capture_output=True)
+                            "--dump-candidates", str(dump)]
+                           + (["--network", networks[n]] if n in networks else []),
+                           check=True, capture_output=True)
             line = subprocess.run([binary, "check", str(out)], capture_output=True, text=True).stdout
             info = json.loads(line)
             truth = windows(xml, info["width_px"], info["height_px"])

@@ -80,6 +80,10 @@ pub struct BuildArgs {
     /// scripts/train_elements.py).
     #[arg(long, value_name = "FILE", hide = true)]
     pub dump_candidates: Option<PathBuf>,
+    /// Window-probability network weights in place of the embedded ones (for
+    /// scripts/train_elements.py).
+    #[arg(long, value_name = "FILE", hide = true)]
+    pub network: Option<PathBuf>,
 }
 
 /// Parses `K/N` with `0 <= K < N`.
@@ -126,6 +130,7 @@ impl BuildArgs {
             min_score: range("min-score", self.min_score, 0.0, 1.0)?,
             max_work_px: range("work-px", f64::from(self.work_px), 32.0, 4096.0)? as u32,
             dump_candidates: self.dump_candidates.clone(),
+            network: self.network.clone(),
             ..facade_split::ElementParams::default()
         };
         Ok(BuildOptions {
@@ -450,8 +455,9 @@ fn build_one(
     }
     if !b.elements.in_colour {
         warn(format!(
-            "{}: a grey photo; the window detector leans on colour and finds fewer windows \
-             without it (on grey copies of cmp-dev, window F1 0.40 against 0.61 in colour)",
+            "{}: a grey photo; the window detector uses colour and finds fewer windows \
+             without it (on grey copies of cmp-dev's held-out half, window F1 0.64 against 0.68 \
+             in colour)",
             job.photo.display()
         ));
     }

@@ -6,7 +6,7 @@
 //! every photo in it (totals over the folder; with ROUNDS, that many rounds over the folder, one
 //! table row each, then the median round by build total). The photos are decoded first; the build
 //! gets their colour, as `facade build` does. Stages: the working image (streaming box
-//! downsampling, colour), contrast against the wall, candidates (split lines, tiles, blobs) and
+//! downsampling, colour), contrast against the wall, the window network's map, candidates (split lines, tiles, blobs) and
 //! their scoring, consensus, and modeling the document. `split` is `top_level_splits` on the
 //! same photo.
 
@@ -21,8 +21,9 @@ use facade_core::PhotoRef;
 use facade_split::synth::{SynthSpec, generate};
 use facade_split::{BuildOptions, Luma, Params, build_rgb, top_level_splits};
 
-/// Per-stage milliseconds of one photo: work, contrast, tiles, consensus, model, split alone.
-fn measure(luma: &Luma, rgb: Option<&[u8]>) -> [f64; 6] {
+/// Per-stage milliseconds of one photo: work, contrast, network, tiles, consensus, model, split
+/// alone.
+fn measure(luma: &Luma, rgb: Option<&[u8]>) -> [f64; 7] {
     let photo = PhotoRef {
         path: "bench.png".into(),
         width_px: luma.width_px(),
@@ -37,6 +38,7 @@ fn measure(luma: &Luma, rgb: Option<&[u8]>) -> [f64; 6] {
     [
         t.work_ms,
         t.contrast_ms,
+        t.network_ms,
         t.candidates_ms,
         t.consensus_ms,
         built.timings.model_ms,
@@ -49,15 +51,15 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn total(mp: f64, per_stage: [f64; 6]) -> f64 {
-    per_stage[..5].iter().sum::<f64>() / mp
+fn total(mp: f64, per_stage: [f64; 7]) -> f64 {
+    per_stage[..6].iter().sum::<f64>() / mp
 }
 
-fn table(name: &str, mp: f64, per_stage: [f64; 6]) {
-    let [work, contrast, cands, consensus, model, split] = per_stage.map(|ms| ms / mp);
+fn table(name: &str, mp: f64, per_stage: [f64; 7]) {
+    let [work, contrast, network, cands, consensus, model, split] = per_stage.map(|ms| ms / mp);
     let total = total(mp, per_stage);
     println!(
-        "| {name} | {mp:.1} | {work:.2} | {contrast:.2} | {cands:.2} | {consensus:.3} | {model:.3} | **{total:.2}** | {split:.2} |"
+        "| {name} | {mp:.1} | {work:.2} | {contrast:.2} | {network:.2} | {cands:.2} | {consensus:.3} | {model:.3} | **{total:.2}** | {split:.2} |"
     );
 }
 
@@ -65,9 +67,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("ms per megapixel, one core (build stages, then `split` alone on the same photo)");
     println!();
     println!(
-        "| photos | MP | working image | contrast | candidates + scoring | consensus | model | build total | split alone |"
+        "| photos | MP | working image | contrast | network | candidates + scoring | consensus | model | build total | split alone |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     let spec = SynthSpec {
         width_px: 4000,
         height_px: 3000,
@@ -77,7 +79,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let facade = generate(&spec);
     let (luma, rgb) = (facade.luma(), facade.rgb.into_raw());
-    let runs: Vec<[f64; 6]> = (0..9).map(|_| measure(&luma, Some(&rgb))).collect();
+    let runs: Vec<[f64; 7]> = (0..9).map(|_| measure(&luma, Some(&rgb))).collect();
     let med = std::array::from_fn(|i| median(runs.iter().map(|r| r[i]).collect()));
     table("generated 4000 x 3000 (median of 9)", 12.0, med);
     let mut args = std::env::args().skip(1);
@@ -106,7 +108,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .sum();
         let mut sums = Vec::with_capacity(rounds);
         for round in 0..rounds.max(1) {
-            let mut sum = [0.0; 6];
+            let mut sum = [0.0; 7];
             for (luma, rgb) in &photos {
                 let m = measure(luma, rgb.as_deref());
                 for (s, v) in sum.iter_mut().zip(m) {

@@ -51,6 +51,9 @@ pub enum SplitError {
         width_px: u32,
         height_px: u32,
     },
+    /// An element network given in place of the embedded one cannot be used.
+    #[error("cannot use {} as the element network: {message}", path.display())]
+    Network { path: PathBuf, message: String },
     /// The image is too small to hold a facade.
     #[error(
         "a {width_px} x {height_px} px image is too small to build a facade from; it needs at least 2 px on each side"

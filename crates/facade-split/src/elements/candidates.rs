@@ -87,7 +87,12 @@ const FRAME_FRAC: f64 = 0.1;
 const MAX_UNION: usize = 3;
 
 /// All candidates of a photo.
-pub(crate) fn candidates(image: LumaRef<'_>, work: &WorkImage, c: &Contrast) -> Vec<Candidate> {
+pub(crate) fn candidates(
+    image: LumaRef<'_>,
+    work: &WorkImage,
+    c: &Contrast,
+    window_map: &[f32],
+) -> Vec<Candidate> {
     let strips = tile_grid(image, work);
     let mut out = Distinct::default();
     let push = |b: WorkBox, source: Source, out: &mut Distinct| {
@@ -139,8 +144,23 @@ pub(crate) fn candidates(image: LumaRef<'_>, work: &WorkImage, c: &Contrast) -> 
         };
         push(grown, Source::Blob, &mut out);
     }
+    // The regions the window network believes in (more than one half), as they are.
+    for (x0, y0, x1, y1) in super::cnn::regions(window_map, work.width, work.height, NETWORK_MIN_PX)
+    {
+        let b = WorkBox {
+            x0: x0 as f64,
+            y0: y0 as f64,
+            x1: x1 as f64,
+            y1: y1 as f64,
+        };
+        push(b, Source::Blob, &mut out);
+    }
     out.candidates
 }
+
+/// A region of the window network's map smaller than this many working pixels is no
+/// candidate.
+const NETWORK_MIN_PX: usize = 6;
 
 /// The candidates so far, with an index of their left edges for the duplicate check.
 #[derive(Default)]

@@ -139,12 +139,14 @@ mod tests {
         // from edge to edge) away from them and unlike them.
         let mut window = [0.0; N_FEATURES + N_FEATURES2];
         window[..N_FEATURES].copy_from_slice(&[
-            0.8, 1.5, 1.0, -0.5, 1.5, 1.1, 0.8, -0.4, 0.0, 2.5, 0.1, -1.0, 0.0, 0.0, 0.0, 0.0,
+            0.8, 1.5, 1.0, -0.5, 1.5, 1.1, 0.8, -0.4, 0.0, 2.5, 0.1, -1.0, 0.0, 0.0, 0.0, 0.0, 0.8,
+            0.1,
         ]);
         window[N_FEATURES..].copy_from_slice(&[3.0, 2.0, 0.05, 0.05, 0.1, 0.8]);
         let mut wall = [0.0; N_FEATURES + N_FEATURES2];
         wall[..N_FEATURES].copy_from_slice(&[
-            0.0, 0.0, 0.0, 0.0, 0.1, 0.05, 0.1, -0.4, 0.0, 0.0, 0.0, 0.3, 0.0, 0.0, 1.0, 1.0,
+            0.0, 0.0, 0.0, 0.0, 0.1, 0.05, 0.1, -0.4, 0.0, 0.0, 0.0, 0.3, 0.0, 0.0, 1.0, 1.0, 0.0,
+            0.0,
         ]);
         wall[N_FEATURES..].copy_from_slice(&[-6.0, 0.0, 1.0, 1.0, 1.0, 0.0]);
         let (pw, pn) = (REPETITION.predict(&window), REPETITION.predict(&wall));

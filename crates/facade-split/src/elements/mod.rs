@@ -11,18 +11,22 @@
 //!    difference from that level in units of the photo's median luminance. The threshold is
 //!    Otsu's split of the photo's own contrast histogram, never under
 //!    [`ElementParams::min_contrast`].
-//! 3. **Candidates** (`candidates.rs`, `blobs.rs`): the tiles of the split-line subdivision
+//! 3. **Window network** (`cnn.rs`): a small U-Net, fitted on cmp_b0001-0060, maps the
+//!    working image to a window probability per pixel (at a quarter of the working size,
+//!    interpolated back onto it).
+//! 4. **Candidates** (`candidates.rs`, `blobs.rs`): the tiles of the split-line subdivision
 //!    (floors from the whole photo's horizontal lines, tiles from each floor's own vertical
 //!    lines), each also trimmed to its contrast; unions of up to three tiles that one element
 //!    spans (stacked across a transom line, side by side across a mullion line); and the blobs
 //!    of four contrast masks (either way at the threshold, darker at 0.7, 1 and 1.4 times it),
 //!    closed across mullions, opened against wires, kept when they fill an element-shaped box,
-//!    each also grown by its frame.
-//! 4. **Scoring** (`score.rs`, `forest.rs`): sixteen features of a box against the ring of
+//!    each also grown by its frame; and the regions where the network's probability is over
+//!    one half.
+//! 5. **Scoring** (`score.rs`, `forest.rs`): eighteen features of a box against the ring of
 //!    wall around it (contrast share, darkness, colour and saturation difference, edge
 //!    strength on its four sides, texture, shape, size, twins among the candidates, the
-//!    longest band of wall rows or columns inside it), every one relative to the photo's own
-//!    statistics. A gradient-boosted forest of 100 depth-3 trees predicts from them each box's
+//!    longest band of wall rows or columns inside it, the network's mean probability inside
+//!    it and in the ring), every one relative to the photo's own statistics. A gradient-boosted forest of 100 depth-3 trees predicts from them each box's
 //!    overlap with a window and picks the confident boxes (seeds: 0.5, or within 0.8 of the
 //!    photo's best when none reaches it). Copies of the seeds (`repeat.rs`: a seed's patch
 //!    with a margin of wall, found again over the whole image by normalised cross-correlation)
@@ -33,12 +37,12 @@
 //!    and the likeness of the box's patch to a seed's elsewhere). Greedy non-maximum
 //!    suppression keeps the best boxes (as they are: moving their edges to the strongest
 //!    gradient nearby lowered F1 once the forests scored tight boxes highest). The forests were fitted on cmp_b0001-0060 only.
-//! 5. **Consensus** (`score.rs`, `consensus.rs`): facades repeat. Each empty cell of the grid
+//! 6. **Consensus** (`score.rs`, `consensus.rs`): facades repeat. Each empty cell of the grid
 //!    the kept boxes form (rows and columns of two or more) is scored as a candidate of its own,
 //!    so a window that a tree, a sign or a reflection spoiled is restored by its twins; boxes
 //!    that agree in size with their column take its median left and right, and their row's
 //!    median top and bottom.
-//! 6. **Doors**: a box of the lowest row whose column stays contrast down to the facade's
+//! 7. **Doors**: a box of the lowest row whose column stays contrast down to the facade's
 //!    bottom is extended there (unless most of the row would be: that is a plinth); tall ones
 //!    are doors.
 //!
@@ -47,6 +51,7 @@
 
 mod blobs;
 mod candidates;
+mod cnn;
 mod consensus;
 mod contrast;
 mod forest;
@@ -100,9 +105,10 @@ pub struct Elements {
     /// less on a photo whose best box scores under 0.814 (see there).
     pub score_threshold: f64,
     /// Whether the photo was seen in colour (its mean saturation at least 0.01; the least
-    /// colourful photo of cmp-dev has 0.023). The forests lean on colour: grey copies of
-    /// cmp-dev score window F1 0.540 / 0.397 (tuned / held-out half) against 0.741 / 0.605 in
-    /// colour.
+    /// colourful photo of cmp-dev has 0.023). The detector uses colour: grey copies of
+    /// cmp-dev score window F1 0.779 / 0.638 (tuned / held-out half) against 0.827 / 0.682 in
+    /// colour (before the window network, which was fitted with grey copies among its
+    /// training crops, 0.540 / 0.397 against 0.741 / 0.605).
     pub in_colour: bool,
     /// Time spent in each stage.
     pub timings: ElementTimings,
@@ -115,6 +121,8 @@ pub struct ElementTimings {
     pub work_ms: f64,
     /// Wall levels, contrast and its threshold.
     pub contrast_ms: f64,
+    /// The window-probability network's map.
+    pub network_ms: f64,
     /// Candidates (split lines, tiles, blobs) and their scoring.
     pub candidates_ms: f64,
     /// Consensus over rows and columns, and doors.
@@ -169,6 +177,10 @@ pub struct ElementParams {
     /// Write every candidate's box, features and second-stage score to this file as JSON
     /// lines (for `scripts/train_elements.py`; default none).
     pub dump_candidates: Option<std::path::PathBuf>,
+    /// Window-probability network weights to use in place of the embedded ones (an export of
+    /// `scripts/train_cnn.py`; for `scripts/train_elements.py`, which scores each training
+    /// photo with a network that did not see it; default none).
+    pub network: Option<std::path::PathBuf>,
 }
 
 impl ElementParams {
@@ -184,6 +196,7 @@ impl Default for ElementParams {
             min_score: Self::DEFAULT_MIN_SCORE,
             consensus: true,
             dump_candidates: None,
+            network: None,
         }
     }
 }
@@ -214,8 +227,19 @@ pub fn detect_elements_rgb(
     let contrast = contrast::Contrast::new(&work, params.min_contrast);
     let contrast_ms = ms(t);
     let t = Instant::now();
-    let cands = candidates::candidates(image, &work, &contrast);
-    let selected = score::select(&work, &contrast, &cands, params.min_score);
+    let loaded;
+    let net = match &params.network {
+        None => cnn::Net::embedded(),
+        Some(path) => {
+            loaded = cnn::Net::load(path)?;
+            &loaded
+        }
+    };
+    let window_map = net.window_map(&work).upsampled(work.width, work.height);
+    let network_ms = ms(t);
+    let t = Instant::now();
+    let cands = candidates::candidates(image, &work, &contrast, &window_map);
+    let selected = score::select(&work, &contrast, &window_map, &cands, params.min_score);
     if let Some(path) = &params.dump_candidates {
         dump(path, &work, &selected.dumped);
     }
@@ -234,6 +258,7 @@ pub fn detect_elements_rgb(
     elements.timings = ElementTimings {
         work_ms,
         contrast_ms,
+        network_ms,
         candidates_ms,
         consensus_ms: ms(t),
     };

@@ -13,7 +13,7 @@ use super::segment::{WorkBox, median, round_px};
 use super::work::WorkImage;
 
 /// Number of features.
-pub(crate) const N_FEATURES: usize = 16;
+pub(crate) const N_FEATURES: usize = 18;
 
 /// Number of second-stage (repetition) features.
 pub(crate) const N_FEATURES2: usize = 6;
@@ -169,6 +169,8 @@ pub(crate) struct Tables {
     /// The luma table again on its own, for the descriptors, which read only it (an eighth
     /// of the memory the interleaved tables take for it).
     luma: Sat<1>,
+    /// The window network's probability ([`super::cnn`]) on the working grid.
+    window: Sat<1>,
     /// Contrast pixels before each column of each row (`h` rows of `w + 1` counts), and
     /// before each row of each column (`w` columns of `h + 1`): a line's count across a box
     /// is two reads of a compact table ([`Tables::wall_band`] reads every line of a box).
@@ -185,7 +187,7 @@ impl Drop for Tables {
 }
 
 impl Tables {
-    pub fn new(work: &WorkImage, c: &Contrast) -> Self {
+    pub fn new(work: &WorkImage, c: &Contrast, map: &[f32]) -> Self {
         let (w, h) = (work.width, work.height);
         let luma = &work.luma;
         // Mean and standard deviation over the photo's pixels of luma, blue-red, saturation
@@ -230,6 +232,7 @@ impl Tables {
                 (mean, var.sqrt())
             });
         let luma = Sat::build(w, h, take_spare(&SPARE_LUMA), |x, y| [luma[y * w + x]]);
+        let window = Sat::build(w, h, Vec::new(), |x, y| [map[y * w + x]]);
         let mut on_rows = Vec::with_capacity(h * (w + 1));
         let mut on_cols = vec![0u32; w * (h + 1)];
         for (y, row) in c.on.chunks_exact(w.max(1)).take(h).enumerate() {
@@ -246,6 +249,7 @@ impl Tables {
             h,
             sat,
             luma,
+            window,
             on_rows,
             on_cols,
             stats: [
@@ -305,6 +309,17 @@ impl Tables {
 
     /// Mean of `t` over the ring between the box and the box grown by `m` pixels.
     fn ring_mean(&self, t: usize, inner: (usize, usize, usize, usize), m: usize) -> f64 {
+        self.ring_mean_of(&self.sat, t, inner, m)
+    }
+
+    /// [`Tables::ring_mean`] of table `t` of `sat`.
+    fn ring_mean_of<const N: usize>(
+        &self,
+        sat: &Sat<N>,
+        t: usize,
+        inner: (usize, usize, usize, usize),
+        m: usize,
+    ) -> f64 {
         let outer = (
             inner.0.saturating_sub(m),
             inner.1.saturating_sub(m),
@@ -312,11 +327,11 @@ impl Tables {
             (inner.3 + m).min(self.h),
         );
         let (so, no) = (
-            self.sat.sum(t, outer.0, outer.1, outer.2, outer.3),
+            sat.sum(t, outer.0, outer.1, outer.2, outer.3),
             ((outer.2 - outer.0) * (outer.3 - outer.1)) as f64,
         );
         let (si, ni) = (
-            self.sat.sum(t, inner.0, inner.1, inner.2, inner.3),
+            sat.sum(t, inner.0, inner.1, inner.2, inner.3),
             ((inner.2 - inner.0) * (inner.3 - inner.1)) as f64,
         );
         if no - ni <= 0.0 {
@@ -511,6 +526,8 @@ pub(crate) fn features(
         1.0 - valid_in,
         t.wall_band(ib, true),
         t.wall_band(ib, false),
+        t.window.mean(0, ib),
+        t.ring_mean_of(&t.window, 0, ib, m),
     ];
     f.map(|v| {
         if v.is_finite() {
@@ -768,6 +785,61 @@ fn photo_min_score(min_score: f64, best: f64) -> f64 {
     min_score * (best / CONFIDENT_BEST).min(1.0)
 }
 
+/// A kept box with a band of wall across it of at least this share of its height (or width)
+/// is two elements taken as one when confident parts on both sides of the band exist
+/// ([`split_at_wall`]). A transom or mullion is a thin band.
+const SPLIT_WALL_BAND: f64 = 0.2;
+/// The parts must score at least this share of the box's own score.
+const SPLIT_PART_SHARE: f64 = 0.8;
+
+/// The kept boxes (`kept`, indices into `boxes`, best first), each box that spans a band of
+/// wall ([`SPLIT_WALL_BAND`]: two stacked windows and the wall between them, which a box
+/// trained to overlap one window may still score above the two) replaced by its parts: the
+/// best disjoint candidates inside it, a part at most 60 % of its area, each scoring at least
+/// `min_score` and [`SPLIT_PART_SHARE`] of the box, when there are two or more of them.
+fn split_at_wall(
+    t: &Tables,
+    boxes: &[WorkBox],
+    scores: &[f64],
+    kept: &[usize],
+    min_score: f64,
+) -> Vec<WorkBox> {
+    let mut out = Vec::with_capacity(kept.len());
+    for &k in kept {
+        let b = &boxes[k];
+        let ib = t.clamp_box(b);
+        let banded = ib.2 > ib.0
+            && ib.3 > ib.1
+            && (t.wall_band(ib, true) >= SPLIT_WALL_BAND
+                || t.wall_band(ib, false) >= SPLIT_WALL_BAND);
+        if !banded {
+            out.push(*b);
+            continue;
+        }
+        let area = b.width() * b.height();
+        let floor = min_score.max(SPLIT_PART_SHARE * scores[k]);
+        let mut inside: Vec<usize> = (0..boxes.len())
+            .filter(|&j| {
+                let c = &boxes[j];
+                scores[j] >= floor && c.width() * c.height() <= 0.6 * area && overlap(c, b) >= 0.9
+            })
+            .collect();
+        inside.sort_by(|&i, &j| scores[j].total_cmp(&scores[i]));
+        let mut parts: Vec<WorkBox> = Vec::new();
+        for j in inside {
+            if parts.iter().all(|p| overlap(p, &boxes[j]) <= MAX_OVERLAP) {
+                parts.push(boxes[j]);
+            }
+        }
+        if parts.len() >= 2 {
+            out.extend(parts);
+        } else {
+            out.push(*b);
+        }
+    }
+    out
+}
+
 /// Greedy non-maximum suppression: indices of the best non-overlapping candidates scoring at
 /// least `min_score`, best first.
 fn suppress(boxes: &[WorkBox], scores: &[f64], min_score: f64) -> Vec<usize> {
@@ -848,10 +920,11 @@ pub(crate) type Dumped = (WorkBox, [f64; N_FEATURES], [f64; N_FEATURES2], f64);
 pub(crate) fn select(
     work: &WorkImage,
     c: &Contrast,
+    map: &[f32],
     cands: &[Candidate],
     min_score: f64,
 ) -> Selected {
-    let t = Tables::new(work, c);
+    let t = Tables::new(work, c, map);
     let areas: Vec<f64> = cands.iter().map(|c| c.b.width() * c.b.height()).collect();
     let typical = median(&areas);
     let mut boxes: Vec<WorkBox> = cands.iter().map(|c| c.b).collect();
@@ -895,10 +968,13 @@ pub(crate) fn select(
     );
     let best2 = s2.iter().copied().fold(0.0, f64::max);
     let min_score = photo_min_score(min_score, best2);
-    let mut kept: Vec<WorkBox> = suppress(&boxes, &s2, min_score)
-        .into_iter()
-        .map(|i| boxes[i])
-        .collect();
+    let mut kept: Vec<WorkBox> = split_at_wall(
+        &t,
+        &boxes,
+        &s2,
+        &suppress(&boxes, &s2, min_score),
+        min_score,
+    );
     // Consensus over the grid: an empty cell of the kept rows and columns (a window an
     // occluder or a reflection spoiled) is scored as a candidate of its own.
     let kept_set = Seeds::new(&t, kept.clone());
@@ -1084,7 +1160,13 @@ mod tests {
         let image = crate::LumaRef::from_u8(w as u32, h as u32, &px).unwrap();
         let work = WorkImage::new(image, None, 120);
         let c = Contrast::new(&work, 0.08);
-        let t = Tables::new(&work, &c);
+        let t = Tables::new(
+            &work,
+            &c,
+            &super::super::cnn::Net::embedded()
+                .window_map(&work)
+                .upsampled(work.width, work.height),
+        );
         let line_wall = |x0: usize, y0: usize, x1: usize, y1: usize| {
             let on = (y0..y1)
                 .flat_map(|y| (x0..x1).map(move |x| (x, y)))
@@ -1180,7 +1262,13 @@ mod tests {
         let image = crate::LumaRef::from_u8(w as u32, h as u32, &px).unwrap();
         let work = WorkImage::new(image, None, 160);
         let c = Contrast::new(&work, 0.08);
-        let t = Tables::new(&work, &c);
+        let t = Tables::new(
+            &work,
+            &c,
+            &super::super::cnn::Net::embedded()
+                .window_map(&work)
+                .upsampled(work.width, work.height),
+        );
         let mut rng = crate::synth::Rng::new(8);
         let random_box = |rng: &mut crate::synth::Rng| {
             let (x0, y0) = (rng.unit() * 140.0, rng.unit() * 100.0);
