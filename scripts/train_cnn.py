@@ -22,7 +22,6 @@ import math
 import struct
 import sys
 import time
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -31,25 +30,14 @@ import torch.nn as nn
 import torch.nn.functional as F
 from PIL import Image
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from train_elements import windows  # noqa: E402  (the same reading of the annotations)
+
 CHANNELS = (8, 16, 24, 32)
 CROP = 96
 BATCH = 8
 # The share of training crops that are a plain wall (see `plain`).
 PLAIN_SHARE = 0.1
-
-
-def windows(xml, w, h):
-    root = ET.fromstring("<root>" + xml.read_text() + "</root>")
-    out = []
-    for o in root.iter("object"):
-        if o.findtext("labelname", "").strip() != "window":
-            continue
-        xs = [float(v.text) for v in o.find("points").findall("x")]
-        ys = [float(v.text) for v in o.find("points").findall("y")]
-        t, b = sorted(v * h for v in xs)
-        l, r = sorted(v * w for v in ys)
-        out.append((l, t, r, b))
-    return out
 
 
 def work_input(rgb):

@@ -241,6 +241,12 @@ impl Bits {
     }
 }
 
+/// Bounding boxes and pixel counts of the 4-connected components of a row-major mask, in the
+/// raster order of their first pixel ([`Bits::components`]).
+pub(super) fn mask_components(mask: &[bool], w: usize, h: usize) -> Vec<(WorkBox, usize)> {
+    Bits::from_bools(mask, w, h).components()
+}
+
 /// Binary morphology on a row-major mask: dilation (`grow`) or erosion with a square of
 /// radius `r` (see [`Bits`]).
 #[cfg(test)]

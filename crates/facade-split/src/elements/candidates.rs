@@ -145,15 +145,11 @@ pub(crate) fn candidates(
         push(grown, Source::Blob, &mut out);
     }
     // The regions the window network believes in (more than one half), as they are.
-    for (x0, y0, x1, y1) in super::cnn::regions(window_map, work.width, work.height, NETWORK_MIN_PX)
-    {
-        let b = WorkBox {
-            x0: x0 as f64,
-            y0: y0 as f64,
-            x1: x1 as f64,
-            y1: y1 as f64,
-        };
-        push(b, Source::Blob, &mut out);
+    let believed: Vec<bool> = window_map.iter().map(|&p| p > 0.5).collect();
+    for (b, n) in super::blobs::mask_components(&believed, work.width, work.height) {
+        if n >= NETWORK_MIN_PX {
+            push(b, Source::Blob, &mut out);
+        }
     }
     out.candidates
 }

@@ -65,54 +65,6 @@ impl WindowMap {
     }
 }
 
-/// The boxes around the 4-connected regions where `p` (a `w` x `h` grid) is over one half,
-/// `(x0, y0, x1, y1)` in grid pixels (end exclusive), of at least `min_px` pixels.
-pub(crate) fn regions(
-    p: &[f32],
-    w: usize,
-    h: usize,
-    min_px: usize,
-) -> Vec<(usize, usize, usize, usize)> {
-    let mut seen = vec![false; w * h];
-    let mut out = Vec::new();
-    let mut stack = Vec::new();
-    for start in 0..w * h {
-        if seen[start] || p[start] <= 0.5 {
-            continue;
-        }
-        seen[start] = true;
-        stack.push(start);
-        let (mut x0, mut y0, mut x1, mut y1, mut n) = (w, h, 0, 0, 0usize);
-        while let Some(i) = stack.pop() {
-            let (x, y) = (i % w, i / w);
-            (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x + 1), y1.max(y + 1));
-            n += 1;
-            let mut visit = |j: usize| {
-                if !seen[j] && p[j] > 0.5 {
-                    seen[j] = true;
-                    stack.push(j);
-                }
-            };
-            if x > 0 {
-                visit(i - 1);
-            }
-            if x + 1 < w {
-                visit(i + 1);
-            }
-            if y > 0 {
-                visit(i - w);
-            }
-            if y + 1 < h {
-                visit(i + w);
-            }
-        }
-        if n >= min_px {
-            out.push((x0, y0, x1, y1));
-        }
-    }
-    out
-}
-
 /// A cursor over an export's bytes.
 struct Reader<'a> {
     bytes: &'a [u8],
@@ -584,23 +536,6 @@ mod tests {
                 assert!((got - m / 8.0).abs() < 1e-6, "x {x}, y {y}: {got}");
             }
         }
-    }
-
-    #[test]
-    fn regions_are_the_boxes_of_the_connected_parts_over_one_half() {
-        let (w, h) = (10, 6);
-        let mut p = vec![0.1f32; w * h];
-        // An L of five pixels, a lone pixel, and a 2 x 2 square at exactly one half (not over).
-        for (x, y) in [(1, 1), (1, 2), (1, 3), (2, 3), (3, 3)] {
-            p[y * w + x] = 0.9;
-        }
-        p[w + 8] = 0.7;
-        for (x, y) in [(6, 4), (7, 4), (6, 5), (7, 5)] {
-            p[y * w + x] = 0.5;
-        }
-        assert_eq!(regions(&p, w, h, 2), vec![(1, 1, 4, 4)]);
-        assert_eq!(regions(&p, w, h, 1), vec![(1, 1, 4, 4), (8, 1, 9, 2)]);
-        assert!(regions(&p, w, h, 6).is_empty());
     }
 
     #[test]

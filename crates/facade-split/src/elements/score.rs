@@ -1046,6 +1046,12 @@ fn grid_cells(kept: &[WorkBox]) -> Vec<WorkBox> {
 mod tests {
     use super::*;
 
+    /// The tables of a working image, with the embedded network's map.
+    fn tables(work: &WorkImage, c: &Contrast) -> Tables {
+        let map = super::super::cnn::Net::embedded().window_map(work);
+        Tables::new(work, c, &map.upsampled(work.width, work.height))
+    }
+
     #[test]
     fn a_doubtful_photos_threshold_is_relative_to_its_best_box_within_bounds() {
         // A confident photo keeps the given threshold; one whose best box scores low gets
@@ -1160,13 +1166,7 @@ mod tests {
         let image = crate::LumaRef::from_u8(w as u32, h as u32, &px).unwrap();
         let work = WorkImage::new(image, None, 120);
         let c = Contrast::new(&work, 0.08);
-        let t = Tables::new(
-            &work,
-            &c,
-            &super::super::cnn::Net::embedded()
-                .window_map(&work)
-                .upsampled(work.width, work.height),
-        );
+        let t = tables(&work, &c);
         let line_wall = |x0: usize, y0: usize, x1: usize, y1: usize| {
             let on = (y0..y1)
                 .flat_map(|y| (x0..x1).map(move |x| (x, y)))
@@ -1262,13 +1262,7 @@ mod tests {
         let image = crate::LumaRef::from_u8(w as u32, h as u32, &px).unwrap();
         let work = WorkImage::new(image, None, 160);
         let c = Contrast::new(&work, 0.08);
-        let t = Tables::new(
-            &work,
-            &c,
-            &super::super::cnn::Net::embedded()
-                .window_map(&work)
-                .upsampled(work.width, work.height),
-        );
+        let t = tables(&work, &c);
         let mut rng = crate::synth::Rng::new(8);
         let random_box = |rng: &mut crate::synth::Rng| {
             let (x0, y0) = (rng.unit() * 140.0, rng.unit() * 100.0);
