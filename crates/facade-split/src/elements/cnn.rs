@@ -6,15 +6,19 @@
 //! working image at half its size as luma, blue minus red and saturation, each less its mean
 //! over the photo and over the photo's luma deviation, and predicts at a quarter of the working
 //! size whether a pixel lies in a window. It was fitted by `scripts/train_cnn.py` on
-//! cmp_b0001-0060 only. Its map is not a detector on its own: the scorer reads it as two more
-//! features of every candidate box (its mean inside the box, and in the ring of wall around),
-//! and the forests decide.
+//! cmp_b0001-0060 only. Its map is not a detector on its own: its regions over one half join
+//! the candidates, the scorer reads it as two more features of every candidate box (its mean
+//! inside the box, and in the ring of wall around), and the forests decide.
 
 use super::work::WorkImage;
 use crate::simd::{Kernel, wide};
 
 /// The fitted weights: `scripts/train_cnn.py`'s export (see [`Net::parse`] for the layout).
 const WEIGHTS: &[u8] = include_bytes!("cnn_weights.bin");
+
+/// The largest export [`Net::load`] reads (the embedded one is 184 KiB; 64 layers of the widest
+/// 3x3 convolution take about 36 MiB).
+const MAX_EXPORT_BYTES: u64 = 64 << 20;
 
 /// The widest layer (output channels) the forward pass is written for.
 const MAX_CHANNELS: usize = 64;
@@ -32,37 +36,6 @@ struct Conv {
 /// The network's layers in order: encoder levels 0-3 (two each), decoder levels 2 and 1, output.
 pub(crate) struct Net {
     layers: Vec<Conv>,
-}
-
-impl WindowMap {
-    /// The map on a `w` x `h` working grid (four working pixels a map pixel), interpolated
-    /// linearly between map pixel centres (clamped at the borders).
-    pub(crate) fn upsampled(&self, w: usize, h: usize) -> Vec<f32> {
-        // Working pixel centre `x + 0.5` lies at map coordinate `(x + 0.5) / 4 - 0.5`.
-        let axis = |n_out: usize, n_map: usize| -> Vec<(usize, usize, f32)> {
-            (0..n_out)
-                .map(|x| {
-                    let m = ((x as f32 + 0.5) / 4.0 - 0.5).clamp(0.0, (n_map - 1) as f32);
-                    let i = (m.floor() as usize).min(n_map - 1);
-                    ((i), (i + 1).min(n_map - 1), m - i as f32)
-                })
-                .collect()
-        };
-        let (xs, ys) = (axis(w, self.w), axis(h, self.h));
-        let mut out = Vec::with_capacity(w * h);
-        for &(y0, y1, fy) in &ys {
-            let (r0, r1) = (
-                &self.p[y0 * self.w..][..self.w],
-                &self.p[y1 * self.w..][..self.w],
-            );
-            for &(x0, x1, fx) in &xs {
-                let top = r0[x0] + (r0[x1] - r0[x0]) * fx;
-                let bottom = r1[x0] + (r1[x1] - r1[x0]) * fx;
-                out.push(top + (bottom - top) * fy);
-            }
-        }
-        out
-    }
 }
 
 /// A cursor over an export's bytes.
@@ -110,6 +83,37 @@ pub(crate) struct WindowMap {
     pub p: Vec<f32>,
 }
 
+impl WindowMap {
+    /// The map on a `w` x `h` working grid (four working pixels a map pixel), interpolated
+    /// linearly between map pixel centres (clamped at the borders).
+    pub(crate) fn upsampled(&self, w: usize, h: usize) -> Vec<f32> {
+        // Working pixel centre `x + 0.5` lies at map coordinate `(x + 0.5) / 4 - 0.5`.
+        let axis = |n_out: usize, n_map: usize| -> Vec<(usize, usize, f32)> {
+            (0..n_out)
+                .map(|x| {
+                    let m = ((x as f32 + 0.5) / 4.0 - 0.5).clamp(0.0, (n_map - 1) as f32);
+                    let i = (m.floor() as usize).min(n_map - 1);
+                    (i, (i + 1).min(n_map - 1), m - i as f32)
+                })
+                .collect()
+        };
+        let (xs, ys) = (axis(w, self.w), axis(h, self.h));
+        let mut out = Vec::with_capacity(w * h);
+        for &(y0, y1, fy) in &ys {
+            let (r0, r1) = (
+                &self.p[y0 * self.w..][..self.w],
+                &self.p[y1 * self.w..][..self.w],
+            );
+            for &(x0, x1, fx) in &xs {
+                let top = r0[x0] + (r0[x1] - r0[x0]) * fx;
+                let bottom = r1[x0] + (r1[x1] - r1[x0]) * fx;
+                out.push(top + (bottom - top) * fy);
+            }
+        }
+        out
+    }
+}
+
 impl Net {
     /// The embedded network.
     pub(crate) fn embedded() -> &'static Net {
@@ -119,16 +123,24 @@ impl Net {
         })
     }
 
-    /// A network from an export file (see [`Net::parse`]).
+    /// A network from an export file (see [`Net::parse`]), read only as a regular file of at
+    /// most [`MAX_EXPORT_BYTES`] (`facade_core::read_input`: a FIFO never blocks the build).
     pub(crate) fn load(path: &std::path::Path) -> Result<Net, crate::SplitError> {
-        let bytes = std::fs::read(path).map_err(|source| crate::SplitError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Net::parse(&bytes).map_err(|message| crate::SplitError::Network {
+        use facade_core::InputError;
+        let network = |message: String| crate::SplitError::Network {
             path: path.to_path_buf(),
             message,
-        })
+        };
+        let bytes = facade_core::read_input(path, MAX_EXPORT_BYTES).map_err(|e| match e {
+            InputError::Open { path, source } => crate::SplitError::Io { path, source },
+            InputError::NotRegular { kind, .. } => {
+                network(format!("it is {kind}, not a regular file"))
+            }
+            InputError::TooLarge { size, max, .. } => network(format!(
+                "it is {size} bytes, over the {max} an export may have"
+            )),
+        })?;
+        Net::parse(&bytes).map_err(network)
     }
 
     /// Reads the export: the bytes `FCN1`, the layer count (u32), then per layer its kernel
@@ -288,6 +300,15 @@ fn join(coarse: &Map, fine: &Map) -> Map {
     }
 }
 
+/// The offsets `0..k` of a `k`-wide kernel centred on position `p` of an axis of `n` that lie
+/// on the axis (zero padding: the others add nothing); the tap at offset `o` reads position
+/// `p + o - k / 2`.
+#[inline(always)]
+fn taps(p: usize, k: usize, n: usize) -> std::ops::Range<usize> {
+    let r = k / 2;
+    r.saturating_sub(p)..k.min(n + r - p)
+}
+
 /// One convolution with zero padding, followed by a ReLU unless it is the 1x1 output layer.
 fn conv(m: &Map, l: &Conv) -> Map {
     let v = match l.oc {
@@ -331,14 +352,10 @@ impl<const OC: usize> Kernel for ConvKernel<'_, OC> {
         for y in 0..m.h {
             for x in 0..m.w {
                 let mut acc = bias;
-                for ky in 0..k {
-                    let Some(iy) = (y + ky).checked_sub(r).filter(|&iy| iy < m.h) else {
-                        continue;
-                    };
-                    for kx in 0..k {
-                        let Some(ix) = (x + kx).checked_sub(r).filter(|&ix| ix < m.w) else {
-                            continue;
-                        };
+                for ky in taps(y, k, m.h) {
+                    let iy = y + ky - r;
+                    for kx in taps(x, k, m.w) {
+                        let ix = x + kx - r;
                         let px = &m.v[(iy * m.w + ix) * ic..][..ic];
                         let wt = &rows[(ky * k + kx) * ic..][..ic];
                         for (&p, row) in px.iter().zip(wt) {
@@ -369,14 +386,10 @@ fn conv_any(m: &Map, l: &Conv) -> Vec<f32> {
             let mut acc = [0.0f32; MAX_CHANNELS];
             let acc = &mut acc[..oc];
             acc.copy_from_slice(&l.b);
-            for ky in 0..k {
-                let Some(iy) = (y + ky).checked_sub(r).filter(|&iy| iy < m.h) else {
-                    continue;
-                };
-                for kx in 0..k {
-                    let Some(ix) = (x + kx).checked_sub(r).filter(|&ix| ix < m.w) else {
-                        continue;
-                    };
+            for ky in taps(y, k, m.h) {
+                let iy = y + ky - r;
+                for kx in taps(x, k, m.w) {
+                    let ix = x + kx - r;
                     let px = &m.v[(iy * m.w + ix) * ic..][..ic];
                     let wt = &l.w[(ky * k + kx) * ic * oc..][..ic * oc];
                     for (&p, row) in px.iter().zip(wt.chunks_exact(oc)) {
@@ -536,6 +549,25 @@ mod tests {
                 assert!((got - m / 8.0).abs() < 1e-6, "x {x}, y {y}: {got}");
             }
         }
+    }
+
+    #[test]
+    fn an_export_file_is_read_only_as_a_regular_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("net.bin");
+        std::fs::write(&file, WEIGHTS).unwrap();
+        assert_eq!(Net::load(&file).unwrap().layers.len(), 11);
+        let refused = |path: &std::path::Path| Net::load(path).err().map(|e| e.to_string());
+        let folder = refused(dir.path()).unwrap();
+        assert!(
+            folder.contains("it is a folder, not a regular file"),
+            "{folder}"
+        );
+        let missing = refused(&dir.path().join("none.bin")).unwrap();
+        assert!(missing.starts_with("cannot read"), "{missing}");
+        std::fs::write(&file, &WEIGHTS[..100]).unwrap();
+        let short = refused(&file).unwrap();
+        assert!(short.contains("the export ends early"), "{short}");
     }
 
     #[test]
