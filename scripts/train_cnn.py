@@ -13,8 +13,8 @@ lighting gradient, noise, sometimes a faint pattern) with no window: without the
 export mapped a plain wall to a probability of one half. Deterministic for a given seed on a given PyTorch.
 
 Usage: train_cnn.py DATASET_DIR [PHOTOS [STEPS [OUT]]]
-PHOTOS: "A-B" (photo numbers; default 1-60, the tuned half), STEPS default 4000, OUT default
-crates/facade-split/src/elements/cnn_weights.bin. Prints the pixel IoU of the thresholded map
+PHOTOS: "A-B[/STEP],..." as train_elements.py takes them (default 1-60, the tuned half), STEPS
+default 4000, OUT default crates/facade-split/src/elements/cnn_weights.bin. Prints the pixel IoU of the thresholded map
 against the annotated windows on the training photos and on the rest of DATASET_DIR.
 Needs torch, numpy and Pillow (pip install torch numpy pillow).
 """
@@ -31,7 +31,7 @@ import torch.nn.functional as F
 from PIL import Image
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from train_elements import windows  # noqa: E402  (the same reading of the annotations)
+from train_elements import parse_photos, windows  # noqa: E402  (the same photos and annotations)
 
 CHANNELS = (8, 16, 24, 32)
 CROP = 96
@@ -105,8 +105,7 @@ class Net(nn.Module):
         return F.interpolate(s.half(x), size=x.shape[-2:], mode="bilinear", align_corners=False)
 
     def layers(s):
-        seq = [s.e0[0], s.e0[2], s.e1[0], s.e1[2], s.e2[0], s.e2[2], s.e3[0], s.e3[2], s.d2[0], s.d1[0], s.out]
-        return seq
+        return [s.e0[0], s.e0[2], s.e1[0], s.e1[2], s.e2[0], s.e2[2], s.e3[0], s.e3[2], s.d2[0], s.d1[0], s.out]
 
 
 def export(net, path):
@@ -125,14 +124,15 @@ def main():
     if not args:
         sys.exit(__doc__)
     dataset = Path(args[0])
-    a, b = (int(v) for v in (args[1] if len(args) > 1 else "1-60").split("-"))
+    photos = parse_photos(args[1] if len(args) > 1 else "1-60")
     steps = int(args[2]) if len(args) > 2 else 4000
     out = args[3] if len(args) > 3 else "crates/facade-split/src/elements/cnn_weights.bin"
     torch.set_num_threads(2)
     torch.manual_seed(0)
     rng = np.random.default_rng(0)
-    train = load(dataset, range(a, b + 1))
-    rest = load(dataset, [n for n in range(1, 10000) if not a <= n <= b])
+    train = load(dataset, photos)
+    numbers = sorted(int(p.stem[len("cmp_b") :]) for p in dataset.glob("cmp_b*.jpg"))
+    rest = load(dataset, [n for n in numbers if n not in set(photos)])
     net = Net(CHANNELS)
     opt = torch.optim.Adam(net.parameters(), 3e-3)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, 3e-3, total_steps=steps)

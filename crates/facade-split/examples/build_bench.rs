@@ -6,8 +6,8 @@
 //! every photo in it (totals over the folder; with ROUNDS, that many rounds over the folder, one
 //! table row each, then the median round by build total). The photos are decoded first; the build
 //! gets their colour, as `facade build` does. Stages: the working image (streaming box
-//! downsampling, colour), contrast against the wall, the window network's map, candidates (split lines, tiles, blobs) and
-//! their scoring, consensus, and modeling the document. `split` is `top_level_splits` on the
+//! downsampling, colour), contrast against the wall, the window network's map, candidates (split
+//! lines, tiles, blobs) and their scoring, consensus, and modeling the document. `split` is `top_level_splits` on the
 //! same photo.
 
 #![expect(
@@ -21,9 +21,12 @@ use facade_core::PhotoRef;
 use facade_split::synth::{SynthSpec, generate};
 use facade_split::{BuildOptions, Luma, Params, build_rgb, top_level_splits};
 
+/// The columns of [`measure`]: the build's stages, then `split` alone.
+const COLUMNS: usize = 7;
+
 /// Per-stage milliseconds of one photo: work, contrast, network, tiles, consensus, model, split
 /// alone.
-fn measure(luma: &Luma, rgb: Option<&[u8]>) -> [f64; 7] {
+fn measure(luma: &Luma, rgb: Option<&[u8]>) -> [f64; COLUMNS] {
     let photo = PhotoRef {
         path: "bench.png".into(),
         width_px: luma.width_px(),
@@ -51,11 +54,12 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn total(mp: f64, per_stage: [f64; 7]) -> f64 {
-    per_stage[..6].iter().sum::<f64>() / mp
+/// The build's total per megapixel: every column but `split` alone.
+fn total(mp: f64, per_stage: [f64; COLUMNS]) -> f64 {
+    per_stage[..COLUMNS - 1].iter().sum::<f64>() / mp
 }
 
-fn table(name: &str, mp: f64, per_stage: [f64; 7]) {
+fn table(name: &str, mp: f64, per_stage: [f64; COLUMNS]) {
     let [work, contrast, network, cands, consensus, model, split] = per_stage.map(|ms| ms / mp);
     let total = total(mp, per_stage);
     println!(
@@ -79,7 +83,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let facade = generate(&spec);
     let (luma, rgb) = (facade.luma(), facade.rgb.into_raw());
-    let runs: Vec<[f64; 7]> = (0..9).map(|_| measure(&luma, Some(&rgb))).collect();
+    let runs: Vec<[f64; COLUMNS]> = (0..9).map(|_| measure(&luma, Some(&rgb))).collect();
     let med = std::array::from_fn(|i| median(runs.iter().map(|r| r[i]).collect()));
     table("generated 4000 x 3000 (median of 9)", 12.0, med);
     let mut args = std::env::args().skip(1);
@@ -108,7 +112,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .sum();
         let mut sums = Vec::with_capacity(rounds);
         for round in 0..rounds.max(1) {
-            let mut sum = [0.0; 7];
+            let mut sum = [0.0; COLUMNS];
             for (luma, rgb) in &photos {
                 let m = measure(luma, rgb.as_deref());
                 for (s, v) in sum.iter_mut().zip(m) {

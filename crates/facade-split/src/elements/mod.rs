@@ -26,8 +26,9 @@
 //!    wall around it (contrast share, darkness, colour and saturation difference, edge
 //!    strength on its four sides, texture, shape, size, twins among the candidates, the
 //!    longest band of wall rows or columns inside it, the network's mean probability inside
-//!    it and in the ring), every one relative to the photo's own statistics. A gradient-boosted forest of 100 depth-3 trees predicts from them each box's
-//!    overlap with a window and picks the confident boxes (seeds: 0.5, or within 0.8 of the
+//!    it and in the ring), every one relative to the photo's own statistics. A
+//!    gradient-boosted forest of 100 depth-3 trees predicts from them each box's overlap with
+//!    a window and picks the confident boxes (seeds: 0.5, or within 0.8 of the
 //!    photo's best when none reaches it). Copies of the seeds (`repeat.rs`: a seed's patch
 //!    with a margin of wall, found again over the whole image by normalised cross-correlation)
 //!    join the candidates, so a window column or a floor the split lines missed still gets

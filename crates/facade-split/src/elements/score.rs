@@ -127,6 +127,9 @@ thread_local! {
     /// The same for the luma table alone.
     static SPARE_LUMA: std::cell::RefCell<Vec<[f64; 1]>> =
         const { std::cell::RefCell::new(Vec::new()) };
+    /// The same for the window network's table.
+    static SPARE_WINDOW: std::cell::RefCell<Vec<[f64; 1]>> =
+        const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// Takes the storage `spare` holds, leaving it empty.
@@ -183,6 +186,7 @@ impl Drop for Tables {
     fn drop(&mut self) {
         keep_spare(&SPARE, std::mem::take(&mut self.sat.s));
         keep_spare(&SPARE_LUMA, std::mem::take(&mut self.luma.s));
+        keep_spare(&SPARE_WINDOW, std::mem::take(&mut self.window.s));
     }
 }
 
@@ -232,7 +236,7 @@ impl Tables {
                 (mean, var.sqrt())
             });
         let luma = Sat::build(w, h, take_spare(&SPARE_LUMA), |x, y| [luma[y * w + x]]);
-        let window = Sat::build(w, h, Vec::new(), |x, y| [map[y * w + x]]);
+        let window = Sat::build(w, h, take_spare(&SPARE_WINDOW), |x, y| [map[y * w + x]]);
         let mut on_rows = Vec::with_capacity(h * (w + 1));
         let mut on_cols = vec![0u32; w * (h + 1)];
         for (y, row) in c.on.chunks_exact(w.max(1)).take(h).enumerate() {
